@@ -1,0 +1,17 @@
+# mi_core: the Marching Intersections algorithm. No file I/O, no Boost; TBB only via parallel.h.
+add_library(mi_core
+  src/status.cpp
+  src/types.cpp
+  src/grid.cpp
+  src/discretize.cpp
+  src/slab.cpp
+  src/intercept_table.cpp
+  src/parallel.cpp
+  src/mc_table.cpp
+  src/reconstruct.cpp
+  src/pipeline.cpp
+  src/mesh_topology.cpp
+  src/surface_distance.cpp
+)
+target_include_directories(mi_core PUBLIC include)
+target_link_libraries(mi_core PUBLIC TBB::tbb PRIVATE mi_warnings)

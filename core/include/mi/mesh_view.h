@@ -1,0 +1,35 @@
+// The input adapter of the pipeline: a random-access sequence of triangles. An in-RAM mesh,
+// a memory-mapped file and a test fixture all satisfy it (cf. OpenVDB's MeshDataAdapter).
+#pragma once
+
+#include <cstddef>
+#include <optional>
+
+#include "mi/types.h"
+
+namespace mi {
+
+class MeshView {
+ public:
+  virtual ~MeshView() = default;
+  virtual size_t triangleCount() const = 0;
+  /// Writes triangles [first, first + count) to out[0 .. count). Safe to call concurrently.
+  virtual void triangles(size_t first, size_t count, Triangle* out) const = 0;
+  /// Bounds of the triangles when the view knows them without a pass over the faces.
+  virtual std::optional<Aabb> knownBounds() const { return std::nullopt; }
+};
+
+/// A MeshView over an IndexedMesh held by the caller.
+class IndexedMeshView final : public MeshView {
+ public:
+  explicit IndexedMeshView(const IndexedMesh& mesh) : mesh_(mesh) {}
+  size_t triangleCount() const override { return mesh_.triangles.size(); }
+  void triangles(size_t first, size_t count, Triangle* out) const override {
+    for (size_t i = 0; i < count; ++i) out[i] = mesh_.triangle(first + i);
+  }
+
+ private:
+  const IndexedMesh& mesh_;
+};
+
+}  // namespace mi

@@ -1,0 +1,56 @@
+// Surface reconstruction (Rocchini et al. 2001, section 2.2): virtual cells are classified from
+// the intercepts on their edges and triangulated with the MC table, slab after slab.
+//
+// Visiting order. A cell is active when one of its twelve edges carries an intercept. Each
+// occupied edge proposes its four cells, and a cell is taken only from its occupied edge of
+// lowest id (numbering of mc_table.h). This is the paper's XY/XZ/YZ rule ("cells presenting
+// other intersections already considered are discarded") with a total order on edges, so
+// every active cell is triangulated exactly once without a visited set.
+//
+// Vertices. Output vertices are the intercepts themselves: one per intercept, numbered in
+// order of first use, so the output is a pure function of the intercept lists.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mi/grid.h"
+#include "mi/intercept_table.h"
+#include "mi/mesh_sink.h"
+
+namespace mi {
+
+struct CellCoord {
+  int32_t x, y, z;
+};
+
+struct ReconstructStats {
+  uint64_t active_cells = 0;
+  uint64_t noncanonical_cells = 0;  ///< active cells whose intercepts fit no MC configuration
+  uint64_t vertices = 0;
+  uint64_t triangles = 0;
+};
+
+/// Walks slabs in order and streams their triangles into a sink. Holds, between slabs, only
+/// the vertex numbers of the intercepts on the plane shared with the next slab.
+class SlabReconstructor {
+ public:
+  SlabReconstructor(const GridSpec& grid, MeshSink& sink);
+
+  /// Triangulates the cells of one slab. Slabs must be given in order, each once; the first
+  /// failing sink call is returned and ends the run.
+  Status addSlab(const SlabTables& slab);
+
+  const ReconstructStats& stats() const { return stats_; }
+  /// Non-canonical cells seen so far, in (z, y, x) visiting order; for hole closing.
+  const std::vector<CellCoord>& noncanonicalCells() const { return noncanonical_; }
+
+ private:
+  const GridSpec grid_;
+  MeshSink& sink_;
+  ReconstructStats stats_;
+  std::vector<CellCoord> noncanonical_;
+  std::vector<uint32_t> carry_x_, carry_y_;  ///< vertex ids of the shared plane's X/Y intercepts
+};
+
+}  // namespace mi

@@ -1,0 +1,90 @@
+#include "mi/grid.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <string>
+
+namespace mi {
+
+namespace {
+
+// Grid-space coordinates stay below 2^kGridSpaceBits, so the barycentric numerators of the
+// discretizer (about 3 * kGridSpaceBits + 3 bits) fit a signed 128-bit integer.
+constexpr int kGridSpaceBits = 40;
+constexpr int kMaxFracBits = 30;
+constexpr int kMinFracBits = 12;
+
+double sizeFromOptions(const Vec3d& extent, const GridOptions& options) {
+  const double longest = std::max({extent.x, extent.y, extent.z});
+  switch (options.sizing) {
+    case GridOptions::Sizing::kCellSize:
+      return options.value;
+    case GridOptions::Sizing::kResolution:
+      return longest / options.value;
+    case GridOptions::Sizing::kCells: {
+      // The paper's convention: about N cells over the bounding box. A flat or thin box would
+      // give a vanishing cell, so each extent counts as at least 1/1000 of the longest one.
+      const double floor_extent = longest * 1e-3;
+      const double volume = std::max(extent.x, floor_extent) * std::max(extent.y, floor_extent) *
+                            std::max(extent.z, floor_extent);
+      return std::cbrt(volume / options.value);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+double GridSpec::cellDiagonal() const { return cell_size * std::sqrt(3.0); }
+
+GridPoint GridSpec::snap(const Vec3d& world) const {
+  const double scale = std::ldexp(1.0, frac_bits) / cell_size;
+  GridPoint p;
+  for (int a = 0; a < 3; ++a) p.c[a] = std::llround((world[a] - origin[a]) * scale);
+  return p;
+}
+
+Status makeGrid(const Aabb& bounds, const GridOptions& options, GridSpec& out) {
+  if (bounds.empty()) return invalidArgument("cannot build a grid over an empty bounding box");
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(bounds.min[a]) || !std::isfinite(bounds.max[a]))
+      return invalidArgument("bounding box is not finite");
+  if (!(options.value > 0) || !std::isfinite(options.value))
+    return invalidArgument("grid size must be a positive number");
+  if (options.padding < 1) return invalidArgument("grid padding must be at least one cell");
+  for (int a = 0; a < 3; ++a)
+    if (!(options.shift[a] >= 0 && options.shift[a] < 1))
+      return invalidArgument("grid shift components must lie in [0, 1)");
+
+  const Vec3d extent = bounds.extent();
+  const double h = sizeFromOptions(extent, options);
+  if (!(h > 0) || !std::isfinite(h))
+    return invalidArgument("the requested grid gives no positive cell size for this bounding box");
+
+  GridSpec grid;
+  grid.cell_size = h;
+  for (int a = 0; a < 3; ++a) {
+    // Origin at least `padding` cells below the box, moved by the shift or onto the anchor.
+    double origin = bounds.min[a] - h * (options.padding + options.shift[a]);
+    if (options.anchor) {
+      const double anchor = (*options.anchor)[a];
+      origin = anchor - h * std::ceil((anchor - (bounds.min[a] - h * options.padding)) / h);
+    }
+    const double cells = std::ceil((bounds.max[a] - origin) / h) + options.padding;
+    if (!(cells + 1 <= double(kMaxNodesPerAxis)))
+      return invalidArgument("grid too large: " + std::to_string(cells) + " cells along axis " +
+                             std::to_string(a) + " (at most " + std::to_string(kMaxNodesPerAxis - 1) +
+                             ")");
+    grid.origin[a] = origin;
+    grid.nodes[a] = int32_t(cells) + 1;
+  }
+  const int32_t most = std::max({grid.nodes[0], grid.nodes[1], grid.nodes[2]});
+  const int node_bits = std::bit_width(uint32_t(most));
+  grid.frac_bits = std::min(kMaxFracBits, kGridSpaceBits - node_bits);
+  if (grid.frac_bits < kMinFracBits) return invalidArgument("grid too large for exact grid space");
+  out = grid;
+  return Status::ok();
+}
+
+}  // namespace mi

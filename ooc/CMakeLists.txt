@@ -1,0 +1,11 @@
+# mi_ooc: files and memory: mesh readers/writers, spill files, the slab pipeline.
+add_library(mi_ooc
+  src/mesh_reader.cpp
+  src/mesh_writer.cpp
+  src/obj_reader.cpp
+  src/off_reader.cpp
+  src/ply_reader.cpp
+  src/stl_reader.cpp
+)
+target_include_directories(mi_ooc PUBLIC include)
+target_link_libraries(mi_ooc PUBLIC mi_core PRIVATE mi_warnings Boost::iostreams PkgConfig::ZSTD)

@@ -1,0 +1,17 @@
+// The mimesh subcommands. Each adds itself to the CLI and records its outcome for main().
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include "mi/status.h"
+
+namespace mi::cli {
+
+void addResampleCommand(CLI::App& app);
+
+/// Prints a failed Status as "mimesh: <message>" and remembers the exit code.
+void reportFailure(const Status& status);
+/// 0 after success, 1 after a failure, 2 after a usage error found by a command.
+int exitCode();
+
+}  // namespace mi::cli

@@ -1,0 +1,21 @@
+// mimesh: Marching Intersections resampling from the command line. Every subcommand turns a
+// Status into a message on stderr and an exit code: 0 success, 1 failure, 2 bad usage.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <string>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"mimesh: Marching Intersections resampling of triangle meshes"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "mimesh 0.1.0");
+  mi::cli::addResampleCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  return mi::cli::exitCode();
+}

@@ -1,0 +1,128 @@
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "mi/ooc/mesh_reader.h"
+#include "mi/ooc/mesh_writer.h"
+#include "mi/parallel.h"
+#include "mi/pipeline.h"
+#include "run_report.h"
+
+namespace mi::cli {
+
+namespace {
+
+int g_exit_code = 0;
+
+struct ResampleArgs {
+  std::string input, output, json, format;
+  double cells = 0, cell_size = 0, resolution = 0;
+  std::vector<double> shift;
+  std::vector<double> anchor;
+  int threads = 0;
+  int slabs = 1;
+  bool quiet = false;
+};
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+Status gridOptions(const ResampleArgs& a, GridOptions& o) {
+  const int given = (a.cells > 0) + (a.cell_size > 0) + (a.resolution > 0);
+  if (given > 1) return invalidArgument("give only one of --cells, --cell-size, --resolution");
+  if (a.cell_size > 0) {
+    o.sizing = GridOptions::Sizing::kCellSize;
+    o.value = a.cell_size;
+  } else if (a.resolution > 0) {
+    o.sizing = GridOptions::Sizing::kResolution;
+    o.value = a.resolution;
+  } else {
+    o.sizing = GridOptions::Sizing::kCells;
+    o.value = a.cells > 0 ? a.cells : 100000;
+  }
+  if (!a.shift.empty()) o.shift = {a.shift[0], a.shift[1], a.shift[2]};
+  if (!a.anchor.empty()) o.anchor = Vec3d{a.anchor[0], a.anchor[1], a.anchor[2]};
+  return Status::ok();
+}
+
+Status outputFormat(const ResampleArgs& a, ooc::OutputFormat& f) {
+  if (a.format.empty()) return ooc::outputFormatFromPath(a.output, f);
+  if (a.format == "ply") f = ooc::OutputFormat::kPlyBinary;
+  else if (a.format == "ply-ascii") f = ooc::OutputFormat::kPlyAscii;
+  else if (a.format == "obj") f = ooc::OutputFormat::kObj;
+  else if (a.format == "stl") f = ooc::OutputFormat::kStl;
+  else return invalidArgument("unknown --format '" + a.format + "' (ply, ply-ascii, obj, stl)");
+  return Status::ok();
+}
+
+Status runResample(const ResampleArgs& a) {
+  GridOptions grid_options;
+  MI_RETURN_IF_ERROR(gridOptions(a, grid_options));
+  ooc::OutputFormat format;
+  MI_RETURN_IF_ERROR(outputFormat(a, format));
+  const ThreadLimit threads(a.threads);
+
+  auto start = std::chrono::steady_clock::now();
+  IndexedMesh mesh;
+  ooc::ReadReport read_report;
+  MI_RETURN_IF_ERROR(ooc::readMesh(a.input, mesh, &read_report));
+  const double read_seconds = secondsSince(start);
+  if (!a.quiet)
+    for (const std::string& w : read_report.warnings) std::fprintf(stderr, "mimesh: warning: %s\n", w.c_str());
+
+  std::unique_ptr<ooc::MeshFileWriter> writer;
+  MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(a.output, format, writer));
+  ResampleStats stats;
+  const IndexedMeshView view(mesh);
+  Status status = resampleInMemory(view, grid_options, a.slabs, *writer, stats);
+  if (!status.isOk()) return Status(status.code(), a.input + ": " + status.message());
+  start = std::chrono::steady_clock::now();
+  MI_RETURN_IF_ERROR(writer->finish());
+  const double write_seconds = secondsSince(start);
+
+  const nlohmann::json report = resampleJson(a.input, a.output, read_seconds, write_seconds, stats);
+  if (!a.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(a.json, report));
+  if (!a.quiet) std::fputs(resampleSummary(report).c_str(), stderr);
+  return Status::ok();
+}
+
+}  // namespace
+
+void reportFailure(const Status& status) {
+  std::fprintf(stderr, "mimesh: %s\n", status.toString().c_str());
+  g_exit_code = status.code() == StatusCode::kInvalidArgument ? 2 : 1;
+}
+
+int exitCode() { return g_exit_code; }
+
+void addResampleCommand(CLI::App& app) {
+  auto args = std::make_shared<ResampleArgs>();
+  CLI::App* cmd = app.add_subcommand("resample", "Resample a triangle mesh into a watertight, manifold mesh");
+  cmd->add_option("input", args->input, "Input mesh (PLY, OBJ, STL, OFF; .gz/.zst accepted)")->required();
+  cmd->add_option("-o,--output", args->output, "Output mesh (.ply binary, .obj, .stl)")->required();
+  auto* cells = cmd->add_option("--cells", args->cells, "About N virtual cells over the bounding box (default 100000)");
+  auto* size = cmd->add_option("--cell-size", args->cell_size, "Cell edge length in input units");
+  auto* res = cmd->add_option("--resolution", args->resolution, "Cells along the longest bounding-box axis");
+  cells->excludes(size)->excludes(res);
+  size->excludes(res);
+  cmd->add_option("--grid-shift", args->shift, "Move the grid origin by -SX,-SY,-SZ cells, each in [0,1)")
+      ->expected(3)
+      ->delimiter(',');
+  cmd->add_option("--grid-anchor", args->anchor, "Make grid nodes pass through the world point X,Y,Z")
+      ->expected(3)
+      ->delimiter(',');
+  cmd->add_option("--format", args->format, "Output format: ply (binary), ply-ascii, obj, stl (default: from extension)");
+  cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--slabs", args->slabs, "Slabs the grid is cut into along Z (default 1)")->check(CLI::PositiveNumber);
+  cmd->add_option("--json", args->json, "Also write the run's figures to this JSON file");
+  cmd->add_flag("-q,--quiet", args->quiet, "No summary on stderr");
+  cmd->callback([args] {
+    const Status status = runResample(*args);
+    if (!status.isOk()) reportFailure(status);
+  });
+}
+
+}  // namespace mi::cli

@@ -1,0 +1,103 @@
+#include "run_report.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace mi::cli {
+
+uint64_t peakRssBytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return uint64_t(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
+}
+
+nlohmann::json resampleJson(const std::string& input, const std::string& output, double read_seconds,
+                            double write_seconds, const ResampleStats& stats) {
+  const GridSpec& g = stats.grid;
+  const ReconstructStats& r = stats.reconstruct;
+  return {
+      {"input", input},
+      {"output", output},
+      {"input_triangles", stats.input_triangles},
+      {"grid",
+       {{"cells", {g.cells(0), g.cells(1), g.cells(2)}},
+        {"cell_count", g.cellCount()},
+        {"cell_size", g.cell_size},
+        {"origin", {g.origin.x, g.origin.y, g.origin.z}},
+        {"slabs", stats.slabs}}},
+      {"intercepts", {{"found", stats.intercepts_found}, {"kept", stats.intercepts_kept}}},
+      {"cells", {{"active", r.active_cells}, {"noncanonical", r.noncanonical_cells}}},
+      {"output_vertices", r.vertices},
+      {"output_triangles", r.triangles},
+      {"seconds",
+       {{"read", read_seconds},
+        {"scan", stats.seconds.scan},
+        {"discretize", stats.seconds.discretize},
+        {"seal", stats.seconds.seal},
+        {"reconstruct", stats.seconds.reconstruct},
+        {"write", write_seconds}}},
+      {"peak_rss_bytes", peakRssBytes()},
+  };
+}
+
+std::string resampleSummary(const nlohmann::json& j) {
+  std::ostringstream s;
+  const auto& g = j["grid"];
+  const auto& t = j["seconds"];
+  char line[512];
+  std::snprintf(line, sizeof line, "mimesh resample %s -> %s\n", j["input"].get<std::string>().c_str(),
+                j["output"].get<std::string>().c_str());
+  s << line;
+  std::snprintf(line, sizeof line, "  input triangles      %llu\n", (unsigned long long)j["input_triangles"]);
+  s << line;
+  std::snprintf(line, sizeof line, "  grid                 %d x %d x %d cells (%llu), cell size %.6g, %d slab(s)\n",
+                g["cells"][0].get<int>(), g["cells"][1].get<int>(), g["cells"][2].get<int>(),
+                (unsigned long long)g["cell_count"], g["cell_size"].get<double>(), g["slabs"].get<int>());
+  s << line;
+  std::snprintf(line, sizeof line, "  intercepts           %llu found, %llu after removal\n",
+                (unsigned long long)j["intercepts"]["found"], (unsigned long long)j["intercepts"]["kept"]);
+  s << line;
+  std::snprintf(line, sizeof line, "  cells                %llu active, %llu non-canonical\n",
+                (unsigned long long)j["cells"]["active"], (unsigned long long)j["cells"]["noncanonical"]);
+  s << line;
+  std::snprintf(line, sizeof line, "  output               %llu vertices, %llu triangles\n",
+                (unsigned long long)j["output_vertices"], (unsigned long long)j["output_triangles"]);
+  s << line;
+  std::snprintf(line, sizeof line,
+                "  seconds              read %.3f, scan %.3f, discretize %.3f, seal %.3f, reconstruct %.3f, write %.3f\n",
+                t["read"].get<double>(), t["scan"].get<double>(), t["discretize"].get<double>(),
+                t["seal"].get<double>(), t["reconstruct"].get<double>(), t["write"].get<double>());
+  s << line;
+  std::snprintf(line, sizeof line, "  peak memory          %.1f MiB\n",
+                double(j["peak_rss_bytes"].get<uint64_t>()) / (1024.0 * 1024.0));
+  s << line;
+  return s.str();
+}
+
+Status writeJsonFile(const std::string& path, const nlohmann::json& report) {
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << report.dump(2) << '\n';
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      return ioError(path + ": cannot write the JSON report");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    return ioError(path + ": cannot write the JSON report: " + ec.message());
+  }
+  return Status::ok();
+}
+
+}  // namespace mi::cli
