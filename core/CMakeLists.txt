@@ -9,6 +9,7 @@ add_library(mi_core
   src/parallel.cpp
   src/mc_table.cpp
   src/reconstruct.cpp
+  src/mesh_slab_source.cpp
   src/pipeline.cpp
   src/mesh_topology.cpp
   src/surface_distance.cpp

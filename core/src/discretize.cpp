@@ -1,7 +1,6 @@
 #include "mi/discretize.h"
 
 #include <algorithm>
-#include <cmath>
 
 namespace mi {
 
@@ -75,7 +74,6 @@ void scanFamily(const GridSpec& grid, const std::array<GridPoint, 3>& tri, int w
 
   // Edge (from -> to) orientations with the query at node (qu, qv).
   const int ea[3] = {1, 2, 0}, eb[3] = {2, 0, 1};  // barycentric weight i uses edge ea[i]->eb[i]
-  const double inv_cell = 1.0 / double(one);
   for (int64_t iv = iv0; iv <= iv1; ++iv) {
     const int64_t qv = iv << shift;
     for (int64_t iu = iu0; iu <= iu1; ++iu) {
@@ -101,19 +99,20 @@ void scanFamily(const GridSpec& grid, const std::array<GridPoint, 3>& tri, int w
       const i128 q = num / den;  // num >= 0: grid space coordinates are non-negative
       const i128 r = num % den;
       int64_t edge = int64_t(q >> shift);
+      const i128 within = q & (one - 1);
       uint32_t frac;
-      if (r == 0 && (q & (one - 1)) == 0) {
+      if (r == 0 && within == 0) {
         // Exactly on node `edge`: the perturbation puts it just below or just above.
         if (tie_sign < 0) {
           --edge;
-          frac = kInterceptFracMax;
+          frac = kInterceptFracOne;
         } else {
           frac = 0;
         }
       } else {
-        const double within = (double(q & (one - 1)) + double(r) / double(den)) * inv_cell;
-        const double scaled = std::floor(within * double(1u << kInterceptFracBits));
-        frac = uint32_t(std::clamp(scaled, 0.0, double(kInterceptFracMax)));
+        // floor((within + r / den) * 2^(31 - shift)), exact (shift <= 30, den < 2^83).
+        const int up = kInterceptFracBits - shift;
+        frac = uint32_t((within << up) + ((r << up) / den));
       }
       LineHit hit;
       hit.axis = Axis(w);

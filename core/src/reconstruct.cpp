@@ -67,9 +67,8 @@ class LayerBuilder {
     const FamilyTable& t = slab_.family[family];
     const Intercept* b = t.values.data() + t.offsets[line];
     const Intercept* e = t.values.data() + t.offsets[line + 1];
-    const Intercept lo = Intercept(edge) << 32, hi = Intercept(edge + 1) << 32;
-    const Intercept* first = std::lower_bound(b, e, lo);
-    const Intercept* last = std::lower_bound(first, e, hi);
+    const Intercept* first = std::lower_bound(b, e, edgeBegin(edge));
+    const Intercept* last = std::lower_bound(first, e, edgeBegin(edge + 1));
     return {base_[family] + uint32_t(first - t.values.data()), uint32_t(last - first)};
   }
 

@@ -113,7 +113,7 @@ TEST(Discretize, FlippedOrientationFlipsSigns) {
   for (const auto& [key, values] : a) {
     const auto& other = b.at(key);
     ASSERT_EQ(values.size(), other.size());
-    for (size_t i = 0; i < values.size(); ++i) EXPECT_EQ(values[i] ^ 1, other[i]);
+    for (size_t i = 0; i < values.size(); ++i) EXPECT_EQ(values[i] ^ 1, other[i]);  // same position, opposite sign
   }
 }
 

@@ -10,24 +10,28 @@ enum class Axis : uint8_t { kX = 0, kY = 1, kZ = 2 };
 inline constexpr int kAxisCount = 3;
 
 /// An intercept packed in 64 bits so that ordering the integers orders intercepts along their
-/// line: bits 63..32 the cell edge (the intercept lies between nodes edge and edge + 1), bits
-/// 31..1 the position within the edge in units of 2^-31 cells, bit 0 set when entering the
-/// object (walking towards +w). Two intercepts with equal values are interchangeable, which is
-/// what makes sorting deterministic without a tie-break on triangle ids.
+/// line: bits 63..33 the cell edge (the intercept lies between nodes edge and edge + 1), bits
+/// 32..1 the position within the edge in units of 2^-31 cells, from 0 (on node edge) to 2^31
+/// (on node edge + 1, reached from below), bit 0 set when entering the object (walking towards
+/// +w). Positions are exact floors of the exact rational position, so the same surface point
+/// gives the same bits on every grid that shares the line. Two intercepts with equal values
+/// are interchangeable, which makes sorting deterministic without a tie-break on triangles.
 using Intercept = uint64_t;
 
 inline constexpr int kInterceptFracBits = 31;
-inline constexpr uint32_t kInterceptFracMax = (1u << kInterceptFracBits) - 1;
+inline constexpr uint32_t kInterceptFracOne = 1u << kInterceptFracBits;
 
 constexpr Intercept makeIntercept(uint32_t edge, uint32_t frac, bool entering) {
-  return (uint64_t(edge) << 32) | (uint64_t(frac) << 1) | uint64_t(entering);
+  return (uint64_t(edge) << 33) | (uint64_t(frac) << 1) | uint64_t(entering);
 }
-constexpr uint32_t interceptEdge(Intercept i) { return uint32_t(i >> 32); }
-constexpr uint32_t interceptFrac(Intercept i) { return uint32_t(i >> 1) & kInterceptFracMax; }
+constexpr uint32_t interceptEdge(Intercept i) { return uint32_t(i >> 33); }
+constexpr uint32_t interceptFrac(Intercept i) { return uint32_t(i >> 1); }
 constexpr bool isEntering(Intercept i) { return (i & 1) != 0; }
+/// First value of edge `edge` in the packed order (for searches along a line).
+constexpr Intercept edgeBegin(uint32_t edge) { return uint64_t(edge) << 33; }
 /// Position along the line in grid units.
 constexpr double interceptPosition(Intercept i) {
-  return double(interceptEdge(i)) + double(interceptFrac(i)) * (1.0 / double(1u << kInterceptFracBits));
+  return double(interceptEdge(i)) + double(interceptFrac(i)) * (1.0 / double(kInterceptFracOne));
 }
 
 /// An intercept tagged with the line it belongs to; lines are numbered per slab (LineLayout).

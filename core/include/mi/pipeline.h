@@ -1,6 +1,7 @@
 // The resampling pipeline, stage by stage: scan (bounds and grid), discretize (intercepts
 // routed to their slab's store), seal (sort and removal per slab), reconstruct (slabs in
-// order into a sink). Whether slabs live in RAM or in spill files is decided by the SlabStore.
+// order into a sink). The in-memory run and the out-of-core run are this same pipeline; they
+// differ only in the SlabStore behind the mesh source.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +11,7 @@
 #include "mi/mesh_view.h"
 #include "mi/reconstruct.h"
 #include "mi/slab.h"
+#include "mi/slab_source.h"
 #include "mi/slab_store.h"
 
 namespace mi {
@@ -28,12 +30,16 @@ struct ResampleStats {
   StageSeconds seconds;
 };
 
-/// Scan stage: bounds of the input's triangles and the grid over them. Fails on an empty
-/// input or non-finite coordinates (naming the triangle).
-Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid, double& seconds);
+/// Scan stage: bounds of the input's triangles (or the view's known bounds). Fails on an
+/// empty input or a non-finite coordinate, naming the triangle.
+Status scanBounds(const MeshView& mesh, Aabb& bounds);
 
-/// Discretizes every triangle into `store` (slab by slab), then seals and reconstructs the
-/// slabs in order into `sink`. `stats` gets the figures of every stage.
+/// Seal and reconstruct stages for any source: slabs in order into `sink`. Adds the time
+/// spent in the source to `seal_seconds` and in the reconstructor to `reconstruct_seconds`.
+Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
+                        ReconstructStats& stats, StageSeconds& seconds);
+
+/// Resamples a mesh on `grid` through `store`: discretize, then seal and reconstruct.
 Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
                 MeshSink& sink, ResampleStats& stats);
 
