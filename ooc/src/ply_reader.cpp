@@ -1,0 +1,453 @@
+// PLY reader: ascii, binary_little_endian and binary_big_endian bodies, any scalar types.
+// Reference: Greg Turk, "The PLY Polygon File Format" (1994).
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "mi/ooc/mesh_reader.h"
+
+namespace mi::ooc::detail {
+namespace {
+
+enum class PlyType : uint8_t { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
+
+bool plyTypeFromName(std::string_view name, PlyType& type) {
+  struct Entry {
+    std::string_view name;
+    PlyType type;
+  };
+  static constexpr Entry kTypes[] = {
+      {"char", PlyType::kInt8},      {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
+      {"uint8", PlyType::kUint8},    {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
+      {"ushort", PlyType::kUint16},  {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
+      {"int32", PlyType::kInt32},    {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
+      {"float", PlyType::kFloat32},  {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
+      {"float64", PlyType::kFloat64}};
+  for (const Entry& e : kTypes) {
+    if (e.name == name) {
+      type = e.type;
+      return true;
+    }
+  }
+  return false;
+}
+
+size_t plyTypeSize(PlyType t) {
+  switch (t) {
+    case PlyType::kInt8:
+    case PlyType::kUint8: return 1;
+    case PlyType::kInt16:
+    case PlyType::kUint16: return 2;
+    case PlyType::kInt32:
+    case PlyType::kUint32:
+    case PlyType::kFloat32: return 4;
+    case PlyType::kFloat64: return 8;
+  }
+  return 1;
+}
+
+bool isFloatType(PlyType t) { return t == PlyType::kFloat32 || t == PlyType::kFloat64; }
+
+/// What the reader does with a property: keep a coordinate, keep face indices, or skip it.
+enum class Role : uint8_t { kSkip, kX, kY, kZ, kIndices };
+
+struct PlyProperty {
+  std::string name;
+  PlyType type = PlyType::kFloat32;  ///< the value type; for lists, the element type
+  bool is_list = false;
+  PlyType count_type = PlyType::kUint8;
+  Role role = Role::kSkip;
+};
+
+struct PlyElement {
+  std::string name;
+  uint64_t count = 0;
+  uint64_t line = 0;  ///< header line declaring it, for messages about the count
+  std::vector<PlyProperty> props;
+};
+
+struct PlyHeader {
+  std::string format;
+  std::vector<PlyElement> elements;
+  size_t body_offset = 0;
+  uint64_t body_line = 0;
+};
+
+Status parseHeader(std::string_view name, std::string_view bytes, PlyHeader& header) {
+  // Checked first so a header cut mid-line is reported as such, not as a bad keyword.
+  if (bytes.find("end_header") == std::string_view::npos) {
+    return lineError(name, 1 + std::count(bytes.begin(), bytes.end(), '\n'), "PLY header has no end_header");
+  }
+  TextCursor cursor(bytes, /*hash_comments=*/false);
+  std::string_view tok;
+  cursor.lineToken(tok);  // "ply", checked by the caller
+  cursor.skipLine();
+  for (;;) {
+    if (cursor.remaining() == 0) return lineError(name, cursor.line(), "PLY header has no end_header line");
+    const uint64_t line = cursor.line();
+    if (!cursor.lineToken(tok)) {
+      cursor.skipLine();
+      continue;
+    }
+    if (tok == "end_header") {
+      cursor.skipLine();
+      header.body_offset = cursor.offset();
+      header.body_line = cursor.line();
+      break;
+    }
+    if (tok == "comment" || tok == "obj_info") {
+      cursor.skipLine();
+      continue;
+    }
+    if (tok == "format") {
+      if (!cursor.lineToken(tok)) return lineError(name, line, "format line without a format");
+      header.format = std::string(tok);
+      if (tok != "ascii" && tok != "binary_little_endian" && tok != "binary_big_endian") {
+        return lineError(name, line, "unknown PLY format '" + header.format + "'");
+      }
+    } else if (tok == "element") {
+      PlyElement element;
+      std::string_view count_tok;
+      int64_t count = 0;
+      if (!cursor.lineToken(tok) || !cursor.lineToken(count_tok) || !parseInt64(count_tok, count) ||
+          count < 0) {
+        return lineError(name, line, "malformed element line (expected: element <name> <count>)");
+      }
+      element.name = std::string(tok);
+      element.count = static_cast<uint64_t>(count);
+      element.line = line;
+      header.elements.push_back(std::move(element));
+    } else if (tok == "property") {
+      if (header.elements.empty()) return lineError(name, line, "property before any element");
+      PlyProperty prop;
+      std::string_view type_tok;
+      if (!cursor.lineToken(type_tok)) return lineError(name, line, "property without a type");
+      if (type_tok == "list") {
+        std::string_view count_tok;
+        prop.is_list = true;
+        if (!cursor.lineToken(count_tok) || !cursor.lineToken(type_tok)) {
+          return lineError(name, line, "malformed list property (expected: property list <count type> <type> <name>)");
+        }
+        if (!plyTypeFromName(count_tok, prop.count_type) || isFloatType(prop.count_type)) {
+          return lineError(name, line, "list count type '" + std::string(count_tok) + "' is not an integer type");
+        }
+      }
+      if (!plyTypeFromName(type_tok, prop.type)) {
+        return lineError(name, line, "unknown property type '" + std::string(type_tok) + "'");
+      }
+      if (!cursor.lineToken(tok)) return lineError(name, line, "property without a name");
+      prop.name = std::string(tok);
+      header.elements.back().props.push_back(std::move(prop));
+    } else {
+      return lineError(name, line, "unknown PLY header keyword " + quoted(tok));
+    }
+    cursor.skipLine();
+  }
+  if (header.format.empty()) return lineError(name, 2, "PLY header has no format line");
+  return Status::ok();
+}
+
+/// Marks the coordinate and index properties; fails when the mesh cannot be found.
+Status assignRoles(std::string_view name, PlyHeader& header, uint64_t& vertex_count) {
+  bool have_vertex = false;
+  for (PlyElement& element : header.elements) {
+    if (element.name == "vertex" && !have_vertex) {
+      have_vertex = true;
+      Role want[3] = {Role::kX, Role::kY, Role::kZ};
+      const char* axis_names[3] = {"x", "y", "z"};
+      for (int axis = 0; axis < 3; ++axis) {
+        bool found = false;
+        for (PlyProperty& prop : element.props) {
+          if (!prop.is_list && prop.role == Role::kSkip && prop.name == axis_names[axis]) {
+            prop.role = want[axis];
+            found = true;
+            break;
+          }
+        }
+        if (!found) {
+          return lineError(name, element.line, std::string("vertex element has no '") + axis_names[axis] + "' property");
+        }
+      }
+      if (element.count > kMaxVertices) {
+        return lineError(name, element.line, std::to_string(element.count) +
+                                                 " vertices exceed the limit of 2^32-1 (uint32 indices)");
+      }
+      vertex_count = element.count;
+    } else if (element.name == "face") {
+      bool found = false;
+      for (PlyProperty& prop : element.props) {
+        if (prop.is_list && (prop.name == "vertex_indices" || prop.name == "vertex_index")) {
+          if (isFloatType(prop.type)) {
+            return lineError(name, element.line, "face vertex indices have a floating-point type");
+          }
+          prop.role = Role::kIndices;
+          found = true;
+          break;
+        }
+      }
+      if (!found) return lineError(name, element.line, "face element has no vertex_indices list");
+    }
+  }
+  if (!have_vertex) return lineError(name, 2, "PLY header declares no vertex element");
+  return Status::ok();
+}
+
+template <class T>
+T loadRaw(const unsigned char* p, bool swap) {
+  using Bits = std::conditional_t<sizeof(T) == 1, uint8_t,
+               std::conditional_t<sizeof(T) == 2, uint16_t, std::conditional_t<sizeof(T) == 4, uint32_t, uint64_t>>>;
+  Bits bits;
+  std::memcpy(&bits, p, sizeof bits);
+  if (swap) {
+    if constexpr (sizeof(T) == 2) bits = __builtin_bswap16(bits);
+    if constexpr (sizeof(T) == 4) bits = __builtin_bswap32(bits);
+    if constexpr (sizeof(T) == 8) bits = __builtin_bswap64(bits);
+  }
+  T value;
+  std::memcpy(&value, &bits, sizeof value);
+  return value;
+}
+
+/// One scalar of type `t` converted to `Out`. Integers are only requested for integer types
+/// (the header checks reject float list counts and indices), so no float-to-int conversion.
+template <class Out>
+Out loadAs(const unsigned char* p, PlyType t, bool swap) {
+  switch (t) {
+    case PlyType::kInt8: return static_cast<Out>(loadRaw<int8_t>(p, swap));
+    case PlyType::kUint8: return static_cast<Out>(loadRaw<uint8_t>(p, swap));
+    case PlyType::kInt16: return static_cast<Out>(loadRaw<int16_t>(p, swap));
+    case PlyType::kUint16: return static_cast<Out>(loadRaw<uint16_t>(p, swap));
+    case PlyType::kInt32: return static_cast<Out>(loadRaw<int32_t>(p, swap));
+    case PlyType::kUint32: return static_cast<Out>(loadRaw<uint32_t>(p, swap));
+    case PlyType::kFloat32:
+      MI_ASSERT(std::is_floating_point_v<Out>);
+      if constexpr (std::is_floating_point_v<Out>) return static_cast<Out>(loadRaw<float>(p, swap));
+      break;
+    case PlyType::kFloat64:
+      MI_ASSERT(std::is_floating_point_v<Out>);
+      if constexpr (std::is_floating_point_v<Out>) return static_cast<Out>(loadRaw<double>(p, swap));
+      break;
+  }
+  return 0;
+}
+
+/// Binary body values. Reads return false at the end of the data; fail() then explains.
+class BinarySource {
+ public:
+  static constexpr bool kAscii = false;
+
+  BinarySource(std::string_view name, std::string_view bytes, size_t offset, bool swap)
+      : name_(name), data_(reinterpret_cast<const unsigned char*>(bytes.data())), size_(bytes.size()),
+        pos_(offset), last_(offset), swap_(swap) {}
+
+  bool readCoordinate(PlyType t, double& value) {
+    if (!take(plyTypeSize(t))) return false;
+    value = loadAs<double>(data_ + last_, t, swap_);
+    return true;
+  }
+  bool readInteger(PlyType t, int64_t& value) {
+    if (!take(plyTypeSize(t))) return false;
+    value = loadAs<int64_t>(data_ + last_, t, swap_);
+    return true;
+  }
+  bool skip(PlyType t, uint64_t n) {
+    const size_t size = plyTypeSize(t);
+    if (n > (size_ - pos_) / size) return take(size_ - pos_ + 1);
+    return take(static_cast<size_t>(n) * size);
+  }
+  size_t remaining() const { return size_ - pos_; }
+  size_t position() const { return pos_; }
+  /// An error at the last value read, or at the end when a read ran out of data.
+  Status fail(std::string_view what) const { return byteError(name_, last_, what); }
+  Status failTruncated(std::string_view element) const {
+    return byteError(name_, size_, "file ends inside element '" + std::string(element) + "'");
+  }
+  Status failAt(size_t offset, std::string_view what) const { return byteError(name_, offset, what); }
+
+ private:
+  bool take(size_t n) {
+    if (n > size_ - pos_) return false;
+    last_ = pos_;
+    pos_ += n;
+    return true;
+  }
+
+  std::string_view name_;
+  const unsigned char* data_;
+  size_t size_;
+  size_t pos_;
+  size_t last_;
+  bool swap_;
+};
+
+/// Ascii body values: one whitespace-separated token each, lines counted for messages.
+class AsciiSource {
+ public:
+  static constexpr bool kAscii = true;
+
+  AsciiSource(std::string_view name, std::string_view bytes, size_t offset, uint64_t first_line)
+      : name_(name), cursor_(bytes.substr(offset), /*hash_comments=*/false), first_line_(first_line) {}
+
+  bool readCoordinate(PlyType, double& value) {
+    if (!next()) return false;
+    if (parseDouble(token_, value)) return true;
+    bad_ = true;
+    return false;
+  }
+  bool readInteger(PlyType, int64_t& value) {
+    if (!next()) return false;
+    if (parseInt64(token_, value)) return true;
+    bad_ = true;
+    return false;
+  }
+  bool skip(PlyType, uint64_t n) {
+    for (uint64_t i = 0; i < n; ++i) {
+      if (!next()) return false;
+    }
+    return true;
+  }
+  size_t remaining() const { return cursor_.remaining(); }
+  size_t position() const { return cursor_.offset(); }
+  Status fail(std::string_view what) const { return lineError(name_, line(), what); }
+  Status failTruncated(std::string_view element) const {
+    if (bad_) {
+      return fail("malformed number " + quoted(token_) + " in element '" + std::string(element) + "'");
+    }
+    return fail("file ends inside element '" + std::string(element) + "'");
+  }
+  Status failAt(size_t, std::string_view what) const { return fail(what); }
+
+ private:
+  bool next() { return cursor_.nextToken(token_); }
+  uint64_t line() const { return first_line_ + cursor_.line() - 1; }
+
+  std::string_view name_;
+  TextCursor cursor_;
+  uint64_t first_line_;
+  std::string_view token_;
+  bool bad_ = false;
+};
+
+/// The fewest body bytes one item of `element` occupies (0 for an element without
+/// properties); with `valid_faces`, assuming its index list holds a triangle at least.
+/// Without that assumption it bounds any file, so lying counts are rejected before anything
+/// is allocated while short faces still get their own message.
+uint64_t minItemBytes(const PlyElement& element, bool ascii, bool valid_faces) {
+  uint64_t bytes = 0;
+  for (const PlyProperty& prop : element.props) {
+    const uint64_t values = valid_faces && prop.role == Role::kIndices ? 3 : 0;
+    if (ascii) {
+      bytes += 2 * (1 + (prop.is_list ? values : 0));
+    } else if (prop.is_list) {
+      bytes += plyTypeSize(prop.count_type) + values * plyTypeSize(prop.type);
+    } else {
+      bytes += plyTypeSize(prop.type);
+    }
+  }
+  return bytes;
+}
+
+template <class Source>
+Status parseElement(const PlyElement& element, uint64_t vertex_count, Source& src, std::vector<uint32_t>& polygon,
+                    IndexedMesh& out, ReadReport& report) {
+  const bool is_vertex = std::any_of(element.props.begin(), element.props.end(),
+                                     [](const PlyProperty& p) { return p.role == Role::kX; });
+  const bool is_face = std::any_of(element.props.begin(), element.props.end(),
+                                   [](const PlyProperty& p) { return p.role == Role::kIndices; });
+  if (is_vertex) out.positions.reserve(element.count);
+  if (is_face) {
+    const uint64_t plausible = src.remaining() / minItemBytes(element, Source::kAscii, /*valid_faces=*/true);
+    out.triangles.reserve(out.triangles.size() + std::min(element.count, plausible));
+  }
+  for (uint64_t item = 0; item < element.count; ++item) {
+    const size_t item_start = src.position();
+    Vec3d p;
+    for (const PlyProperty& prop : element.props) {
+      if (!prop.is_list) {
+        if (prop.role == Role::kSkip) {
+          if (!src.skip(prop.type, 1)) return src.failTruncated(element.name);
+        } else {
+          double value;
+          if (!src.readCoordinate(prop.type, value)) return src.failTruncated(element.name);
+          p[static_cast<int>(prop.role) - static_cast<int>(Role::kX)] = value;
+        }
+        continue;
+      }
+      int64_t n = 0;
+      if (!src.readInteger(prop.count_type, n)) return src.failTruncated(element.name);
+      if (n < 0) return src.fail("negative list length " + std::to_string(n));
+      if (prop.role != Role::kIndices) {
+        if (!src.skip(prop.type, static_cast<uint64_t>(n))) return src.failTruncated(element.name);
+        continue;
+      }
+      if (n < 3) return src.fail("face with " + std::to_string(n) + " vertices (at least 3 needed)");
+      if (static_cast<uint64_t>(n) > src.remaining()) return src.failTruncated(element.name);
+      polygon.clear();
+      for (int64_t k = 0; k < n; ++k) {
+        int64_t index = 0;
+        if (!src.readInteger(prop.type, index)) return src.failTruncated(element.name);
+        if (index < 0 || static_cast<uint64_t>(index) >= vertex_count) {
+          return src.fail("face index " + std::to_string(index) + " out of range (" + std::to_string(vertex_count) +
+                          " vertices)");
+        }
+        polygon.push_back(static_cast<uint32_t>(index));
+      }
+      addPolygon(polygon, out, report);
+    }
+    if (is_vertex) {
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+        return src.failAt(item_start, "non-finite coordinate in vertex " + std::to_string(item));
+      }
+      out.positions.push_back(p);
+    }
+  }
+  return Status::ok();
+}
+
+template <class Source>
+Status parseBody(std::string_view name, const PlyHeader& header, uint64_t vertex_count, bool ascii, Source& src,
+                 IndexedMesh& out, ReadReport& report) {
+  std::vector<uint32_t> polygon;
+  for (const PlyElement& element : header.elements) {
+    if (element.count == 0) continue;
+    if (element.props.empty()) continue;  // occupies no bytes, whatever its count
+    const uint64_t min_bytes = minItemBytes(element, ascii, /*valid_faces=*/false);
+    const uint64_t available = src.remaining() + (ascii ? 1 : 0);  // the last ascii token needs no separator
+    if (element.count > available / min_bytes) {
+      return src.failAt(src.position(), "element '" + element.name + "' declares " + std::to_string(element.count) +
+                                            " items (header line " + std::to_string(element.line) +
+                                            ") but only " + std::to_string(src.remaining()) + " bytes remain");
+    }
+    MI_RETURN_IF_ERROR(parseElement(element, vertex_count, src, polygon, out, report));
+  }
+  if (!ascii && src.remaining() > 0) {
+    report.warnings.push_back(std::string(name) + ": " + std::to_string(src.remaining()) +
+                              " bytes after the last PLY element ignored");
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
+Status parsePly(std::string_view name, std::string_view bytes, IndexedMesh& out, ReadReport& report) {
+  report.format = MeshFormat::kPly;
+  PlyHeader header;
+  MI_RETURN_IF_ERROR(parseHeader(name, bytes, header));
+  report.variant = header.format;
+  uint64_t vertex_count = 0;
+  MI_RETURN_IF_ERROR(assignRoles(name, header, vertex_count));
+  if (header.format == "ascii") {
+    AsciiSource src(name, bytes, header.body_offset, header.body_line);
+    return parseBody(name, header, vertex_count, true, src, out, report);
+  }
+  const bool file_big_endian = header.format == "binary_big_endian";
+  const bool swap = file_big_endian != (std::endian::native == std::endian::big);
+  BinarySource src(name, bytes, header.body_offset, swap);
+  return parseBody(name, header, vertex_count, false, src, out, report);
+}
+
+}  // namespace mi::ooc::detail
