@@ -1,0 +1,79 @@
+// Writing meshes to PLY, OBJ and STL files without holding them in RAM.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "mi/mesh_sink.h"
+#include "mi/status.h"
+#include "mi/types.h"
+
+namespace mi::ooc {
+
+enum class OutputFormat {
+  kPlyBinary,  ///< binary little-endian PLY; float coordinates unless they would move (see finish())
+  kPlyAscii,   ///< ascii PLY with double coordinates
+  kObj,        ///< Wavefront OBJ, `v` and `f` lines only
+  kStl,        ///< binary STL (float32 corners, normals from the float corners)
+};
+
+/// Picks the format from the extension, case-insensitively: .ply -> kPlyBinary, .obj, .stl.
+/// Fails with kInvalidArgument naming `path` for any other extension.
+Status outputFormatFromPath(const std::string& path, OutputFormat& out);
+
+/// A MeshSink that streams to a mesh file and never holds the whole mesh in RAM.
+///
+/// Vertices and triangles go to temporary part files next to the destination; finish()
+/// assembles "<path>.tmp-<pid>" and renames it onto `path`, so `path` only ever appears
+/// complete. If finish() is not reached or fails, every temporary file is removed and `path`
+/// is left untouched. The bytes written are a pure function of the calls made.
+///
+/// Errors are sticky: after one call fails, every later call returns the same Status.
+/// kIoError or kNoSpace (disk full) name the file concerned; kInvalidArgument reports a
+/// non-finite vertex or a triangle referencing a vertex not yet added. Not thread-safe.
+class MeshFileWriter final : public MeshSink {
+ public:
+  static Status open(const std::string& path, OutputFormat format, std::unique_ptr<MeshFileWriter>& out);
+
+  MeshFileWriter(const MeshFileWriter&) = delete;
+  MeshFileWriter& operator=(const MeshFileWriter&) = delete;
+  ~MeshFileWriter() override;  ///< removes every temporary file if finish() did not succeed
+
+  Status addVertex(const Vec3d& position) override;
+  Status addTriangle(uint32_t a, uint32_t b, uint32_t c) override;
+
+  /// Writes the destination file. Binary PLY stores coordinates as float unless rounding to
+  /// float would move some vertex by more than 1e-7 of the bounding-box diagonal of all
+  /// vertices added; then as double. STL reads the vertex part back into RAM (12 bytes per
+  /// vertex) and fails with kInvalidArgument beyond 2^32-1 triangles. Call at most once.
+  Status finish();
+
+  uint64_t vertexCount() const { return vertex_count_; }
+  uint64_t triangleCount() const { return triangle_count_; }
+
+ private:
+  class PartFile;
+
+  MeshFileWriter(std::string path, OutputFormat format);
+  Status fail(Status status);
+  Status assemble();
+  void removeTemporaries();
+
+  std::string path_;
+  OutputFormat format_;
+  std::string tmp_path_;
+  std::unique_ptr<PartFile> vertices_;
+  std::unique_ptr<PartFile> triangles_;
+  Status error_;
+  bool finished_ = false;
+  uint64_t vertex_count_ = 0;
+  uint64_t triangle_count_ = 0;
+  Aabb bounds_;
+  double max_float_rounding_ = 0;  ///< largest distance a vertex moves when stored as float
+};
+
+/// Writes `mesh` to `path` through a MeshFileWriter.
+Status writeMesh(const std::string& path, const IndexedMesh& mesh, OutputFormat format);
+
+}  // namespace mi::ooc

@@ -1,0 +1,377 @@
+// MeshFileWriter: streams vertices and triangles to part files, assembles the output at finish().
+#include "mi/ooc/mesh_writer.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+namespace mi::ooc {
+namespace {
+
+constexpr size_t kBufferBytes = size_t{1} << 20;
+
+Status osError(const std::string& path, const char* action, int err) {
+  const std::string message = path + ": " + action + " failed: " + std::strerror(err);
+  if (err == ENOSPC || err == EDQUOT) return {StatusCode::kNoSpace, message};
+  return ioError(message);
+}
+
+/// Reads a part file back sequentially in blocks of records.
+class PartReader {
+ public:
+  PartReader(const PartReader&) = delete;
+  PartReader& operator=(const PartReader&) = delete;
+  explicit PartReader(std::string path) : path_(std::move(path)) {}
+  ~PartReader() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+
+  Status open() {
+    fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+    return fd_ < 0 ? osError(path_, "open", errno) : Status::ok();
+  }
+
+  /// Calls `visit(record)` for each of the `count` records of type T in the file.
+  template <class T, class Visit>
+  Status forEach(uint64_t count, Visit&& visit) {
+    std::vector<T> block(std::max<size_t>(1, kBufferBytes / sizeof(T)));
+    while (count > 0) {
+      const size_t n = static_cast<size_t>(std::min<uint64_t>(count, block.size()));
+      MI_RETURN_IF_ERROR(readExactly(block.data(), n * sizeof(T)));
+      for (size_t i = 0; i < n; ++i) MI_RETURN_IF_ERROR(visit(block[i]));
+      count -= n;
+    }
+    return Status::ok();
+  }
+
+ private:
+  Status readExactly(void* dst, size_t bytes) {
+    char* p = static_cast<char*>(dst);
+    while (bytes > 0) {
+      const ssize_t got = ::read(fd_, p, bytes);
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) return osError(path_, "read", errno);
+      if (got == 0) return ioError(path_ + ": temporary part file is shorter than written");
+      p += got;
+      bytes -= static_cast<size_t>(got);
+    }
+    return Status::ok();
+  }
+
+  std::string path_;
+  int fd_ = -1;
+};
+
+void appendLe32(std::string& out, uint32_t v) {
+  if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap32(v);
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+void appendLe64(std::string& out, uint64_t v) {
+  if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap64(v);
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+void appendFloat(std::string& out, float v) { appendLe32(out, std::bit_cast<uint32_t>(v)); }
+void appendDouble(std::string& out, double v) { appendLe64(out, std::bit_cast<uint64_t>(v)); }
+
+/// Shortest text that reads back as exactly `v`.
+void appendNumber(std::string& out, double v) {
+  char text[32];
+  const auto result = std::to_chars(text, text + sizeof text, v);
+  out.append(text, result.ptr);
+}
+void appendNumber(std::string& out, uint64_t v) {
+  char text[24];
+  const auto result = std::to_chars(text, text + sizeof text, v);
+  out.append(text, result.ptr);
+}
+
+struct StoredTriangle {
+  uint32_t v[3];
+};
+
+}  // namespace
+
+/// A temporary file written through a buffer; removed on destruction unless released.
+class MeshFileWriter::PartFile {
+ public:
+  PartFile(const PartFile&) = delete;
+  PartFile& operator=(const PartFile&) = delete;
+  ~PartFile() {
+    if (fd_ >= 0) ::close(fd_);
+    if (!released_) ::unlink(path_.c_str());
+  }
+
+  static Status create(const std::string& path, std::unique_ptr<PartFile>& out) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) return osError(path, "create", errno);
+    out.reset(new PartFile(path, fd));
+    return Status::ok();
+  }
+
+  const std::string& path() const { return path_; }
+
+  Status append(const void* data, size_t bytes) {
+    buffer_.append(static_cast<const char*>(data), bytes);
+    return buffer_.size() >= kBufferBytes ? flush() : Status::ok();
+  }
+  /// Text and binary formatters build records directly in the buffer.
+  std::string& buffer() { return buffer_; }
+  Status maybeFlush() { return buffer_.size() >= kBufferBytes ? flush() : Status::ok(); }
+
+  Status close() {
+    MI_RETURN_IF_ERROR(flush());
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0) return osError(path_, "close", errno);
+    return Status::ok();
+  }
+
+  /// Keeps the file after destruction (it has been renamed to its final name).
+  void release() { released_ = true; }
+
+ private:
+  PartFile(std::string path, int fd) : path_(std::move(path)), fd_(fd) { buffer_.reserve(kBufferBytes + 256); }
+
+  Status flush() {
+    const char* p = buffer_.data();
+    size_t left = buffer_.size();
+    while (left > 0) {
+      const ssize_t done = ::write(fd_, p, left);
+      if (done < 0 && errno == EINTR) continue;
+      if (done < 0) return osError(path_, "write", errno);
+      p += done;
+      left -= static_cast<size_t>(done);
+    }
+    buffer_.clear();
+    return Status::ok();
+  }
+
+  std::string path_;
+  int fd_;
+  std::string buffer_;
+  bool released_ = false;
+};
+
+Status outputFormatFromPath(const std::string& path, OutputFormat& out) {
+  std::string lower = path;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  auto endsWith = [&](std::string_view suffix) {
+    return lower.size() >= suffix.size() && lower.compare(lower.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  if (endsWith(".ply")) {
+    out = OutputFormat::kPlyBinary;
+  } else if (endsWith(".obj")) {
+    out = OutputFormat::kObj;
+  } else if (endsWith(".stl")) {
+    out = OutputFormat::kStl;
+  } else {
+    return invalidArgument(path + ": unknown output format (expected .ply, .obj or .stl)");
+  }
+  return Status::ok();
+}
+
+MeshFileWriter::MeshFileWriter(std::string path, OutputFormat format)
+    : path_(std::move(path)), format_(format), tmp_path_(path_ + ".tmp-" + std::to_string(::getpid())) {}
+
+MeshFileWriter::~MeshFileWriter() = default;
+
+Status MeshFileWriter::open(const std::string& path, OutputFormat format, std::unique_ptr<MeshFileWriter>& out) {
+  std::unique_ptr<MeshFileWriter> writer(new MeshFileWriter(path, format));
+  MI_RETURN_IF_ERROR(PartFile::create(writer->tmp_path_ + ".vertices", writer->vertices_));
+  MI_RETURN_IF_ERROR(PartFile::create(writer->tmp_path_ + ".triangles", writer->triangles_));
+  out = std::move(writer);
+  return Status::ok();
+}
+
+Status MeshFileWriter::fail(Status status) {
+  error_ = status;
+  removeTemporaries();
+  return status;
+}
+
+void MeshFileWriter::removeTemporaries() {
+  vertices_.reset();
+  triangles_.reset();
+}
+
+Status MeshFileWriter::addVertex(const Vec3d& p) {
+  if (!error_.isOk()) return error_;
+  if (finished_) return invalidArgument(path_ + ": addVertex after finish()");
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+    return fail(invalidArgument(path_ + ": vertex " + std::to_string(vertex_count_) + " is not finite"));
+  }
+  Status status = vertices_->append(&p, sizeof p);
+  if (!status.isOk()) return fail(std::move(status));
+  ++vertex_count_;
+  bounds_.add(p);
+  const Vec3d rounded{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
+  max_float_rounding_ = std::max(max_float_rounding_, length(rounded - p));
+  return Status::ok();
+}
+
+Status MeshFileWriter::addTriangle(uint32_t a, uint32_t b, uint32_t c) {
+  if (!error_.isOk()) return error_;
+  if (finished_) return invalidArgument(path_ + ": addTriangle after finish()");
+  if (a >= vertex_count_ || b >= vertex_count_ || c >= vertex_count_) {
+    return fail(invalidArgument(path_ + ": triangle " + std::to_string(triangle_count_) +
+                                " references a vertex not yet added (" + std::to_string(vertex_count_) +
+                                " vertices)"));
+  }
+  const StoredTriangle t{{a, b, c}};
+  Status status = triangles_->append(&t, sizeof t);
+  if (!status.isOk()) return fail(std::move(status));
+  ++triangle_count_;
+  return Status::ok();
+}
+
+Status MeshFileWriter::finish() {
+  if (!error_.isOk()) return error_;
+  if (finished_) return invalidArgument(path_ + ": finish() called twice");
+  Status status = assemble();
+  if (!status.isOk()) return fail(std::move(status));
+  finished_ = true;
+  removeTemporaries();
+  return Status::ok();
+}
+
+namespace {
+
+struct Parts {
+  PartReader& vertices;
+  PartReader& triangles;
+  uint64_t vertex_count;
+  uint64_t triangle_count;
+};
+
+std::string plyHeader(const char* encoding, const char* coordinate_type, const Parts& parts) {
+  const char* index_type = parts.vertex_count > uint64_t{std::numeric_limits<int32_t>::max()} ? "uint" : "int";
+  std::string h = std::string("ply\nformat ") + encoding + " 1.0\ncomment generated by mimesh\n";
+  h += "element vertex " + std::to_string(parts.vertex_count) + "\n";
+  for (const char* axis : {"x", "y", "z"}) h += std::string("property ") + coordinate_type + " " + axis + "\n";
+  h += "element face " + std::to_string(parts.triangle_count) + "\n";
+  h += std::string("property list uchar ") + index_type + " vertex_indices\nend_header\n";
+  return h;
+}
+
+Status writePlyBinary(const Parts& parts, bool use_double, std::string& buf, auto&& flush) {
+  buf += plyHeader("binary_little_endian", use_double ? "double" : "float", parts);
+  MI_RETURN_IF_ERROR(parts.vertices.forEach<Vec3d>(parts.vertex_count, [&](const Vec3d& p) {
+    for (int axis = 0; axis < 3; ++axis) {
+      if (use_double) {
+        appendDouble(buf, p[axis]);
+      } else {
+        appendFloat(buf, static_cast<float>(p[axis]));
+      }
+    }
+    return flush();
+  }));
+  return parts.triangles.forEach<StoredTriangle>(parts.triangle_count, [&](const StoredTriangle& t) {
+    buf += '\3';
+    for (uint32_t v : t.v) appendLe32(buf, v);
+    return flush();
+  });
+}
+
+Status writeText(const Parts& parts, bool obj, std::string& buf, auto&& flush) {
+  buf += obj ? std::string("# generated by mimesh\n") : plyHeader("ascii", "double", parts);
+  MI_RETURN_IF_ERROR(parts.vertices.forEach<Vec3d>(parts.vertex_count, [&](const Vec3d& p) {
+    if (obj) buf += "v ";
+    for (int axis = 0; axis < 3; ++axis) {
+      appendNumber(buf, p[axis]);
+      buf += axis < 2 ? ' ' : '\n';
+    }
+    return flush();
+  }));
+  const uint64_t base = obj ? 1 : 0;  // OBJ counts vertices from 1
+  return parts.triangles.forEach<StoredTriangle>(parts.triangle_count, [&](const StoredTriangle& t) {
+    buf += obj ? "f" : "3";
+    for (uint32_t v : t.v) {
+      buf += ' ';
+      appendNumber(buf, v + base);
+    }
+    buf += '\n';
+    return flush();
+  });
+}
+
+Status writeStl(const std::string& path, const Parts& parts, std::string& buf, auto&& flush) {
+  if (parts.triangle_count > std::numeric_limits<uint32_t>::max()) {
+    return invalidArgument(path + ": " + std::to_string(parts.triangle_count) +
+                           " triangles exceed the binary STL limit of 2^32-1");
+  }
+  std::vector<float> corners;
+  corners.reserve(3 * parts.vertex_count);
+  MI_RETURN_IF_ERROR(parts.vertices.forEach<Vec3d>(parts.vertex_count, [&](const Vec3d& p) {
+    for (int axis = 0; axis < 3; ++axis) corners.push_back(static_cast<float>(p[axis]));
+    return Status::ok();
+  }));
+  // Must not start with "solid": readers would take the file for ascii STL.
+  std::string header = "binary STL generated by mimesh";
+  header.resize(80, ' ');
+  buf += header;
+  appendLe32(buf, static_cast<uint32_t>(parts.triangle_count));
+  return parts.triangles.forEach<StoredTriangle>(parts.triangle_count, [&](const StoredTriangle& t) {
+    Vec3d p[3];
+    for (int k = 0; k < 3; ++k) p[k] = {corners[3 * t.v[k]], corners[3 * t.v[k] + 1], corners[3 * t.v[k] + 2]};
+    Vec3d normal = cross(p[1] - p[0], p[2] - p[0]);
+    const double len = length(normal);
+    normal = len > 0 ? normal * (1.0 / len) : Vec3d{};
+    for (int axis = 0; axis < 3; ++axis) appendFloat(buf, static_cast<float>(normal[axis]));
+    for (const Vec3d& corner : p) {
+      for (int axis = 0; axis < 3; ++axis) appendFloat(buf, static_cast<float>(corner[axis]));
+    }
+    buf.append(2, '\0');  // attribute byte count
+    return flush();
+  });
+}
+
+}  // namespace
+
+Status MeshFileWriter::assemble() {
+  MI_RETURN_IF_ERROR(vertices_->close());
+  MI_RETURN_IF_ERROR(triangles_->close());
+  PartReader vertex_reader(vertices_->path());
+  PartReader triangle_reader(triangles_->path());
+  MI_RETURN_IF_ERROR(vertex_reader.open());
+  MI_RETURN_IF_ERROR(triangle_reader.open());
+  const Parts parts{vertex_reader, triangle_reader, vertex_count_, triangle_count_};
+
+  std::unique_ptr<PartFile> out;
+  MI_RETURN_IF_ERROR(PartFile::create(tmp_path_, out));
+  std::string& buf = out->buffer();
+  auto flush = [&] { return out->maybeFlush(); };
+  switch (format_) {
+    case OutputFormat::kPlyBinary: {
+      const bool use_double = max_float_rounding_ > 1e-7 * bounds_.diagonal();
+      MI_RETURN_IF_ERROR(writePlyBinary(parts, use_double, buf, flush));
+      break;
+    }
+    case OutputFormat::kPlyAscii: MI_RETURN_IF_ERROR(writeText(parts, /*obj=*/false, buf, flush)); break;
+    case OutputFormat::kObj: MI_RETURN_IF_ERROR(writeText(parts, /*obj=*/true, buf, flush)); break;
+    case OutputFormat::kStl: MI_RETURN_IF_ERROR(writeStl(path_, parts, buf, flush)); break;
+  }
+  MI_RETURN_IF_ERROR(out->close());
+  if (::rename(tmp_path_.c_str(), path_.c_str()) != 0) return osError(path_, "rename", errno);
+  out->release();
+  return Status::ok();
+}
+
+Status writeMesh(const std::string& path, const IndexedMesh& mesh, OutputFormat format) {
+  std::unique_ptr<MeshFileWriter> writer;
+  MI_RETURN_IF_ERROR(MeshFileWriter::open(path, format, writer));
+  for (const Vec3d& p : mesh.positions) MI_RETURN_IF_ERROR(writer->addVertex(p));
+  for (const TriangleIndices& t : mesh.triangles) MI_RETURN_IF_ERROR(writer->addTriangle(t[0], t[1], t[2]));
+  return writer->finish();
+}
+
+}  // namespace mi::ooc
