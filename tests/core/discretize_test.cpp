@@ -38,9 +38,19 @@ std::map<LineKey, std::vector<Intercept>> linesOf(const IndexedMesh& mesh, const
   return lines;
 }
 
+// The lists as the pipeline keeps them: sorted, then discordant pairs removed. Intercepts at
+// exactly the same position (a line grazing an edge) sort in sign order rather than in their
+// perturbed order; removal cancels them, so parity is asserted after it.
+std::map<LineKey, std::vector<Intercept>> cleanLinesOf(const IndexedMesh& mesh, const GridSpec& grid) {
+  auto lines = linesOf(mesh, grid);
+  for (auto& [key, values] : lines)
+    values.resize(size_t(removeDiscordantPairs(values.data(), values.data() + values.size()) - values.data()));
+  return lines;
+}
+
 // Every line alternates entering/leaving, starting with entering; returns the lines checked.
 size_t expectAlternatingLines(const IndexedMesh& mesh, const GridSpec& grid) {
-  const auto lines = linesOf(mesh, grid);
+  const auto lines = cleanLinesOf(mesh, grid);
   for (const auto& [key, values] : lines) {
     EXPECT_EQ(values.size() % 2, 0u) << "axis " << std::get<0>(key) << " line " << std::get<1>(key) << ","
                                      << std::get<2>(key);
@@ -65,7 +75,7 @@ TEST(Discretize, LatticeOctahedronThroughVerticesAndEdges) {
 TEST(Discretize, BoxAlignedWithGridPlanes) {
   // Every face lies in a grid plane; lines run inside faces and along edges.
   const IndexedMesh box = test::subdividedBox({2, 2, 2}, {7, 6, 5}, 5);
-  const auto lines = linesOf(box, unitGrid({0, 0, 0}, 10));
+  const auto lines = cleanLinesOf(box, unitGrid({0, 0, 0}, 10));
   expectAlternatingLines(box, unitGrid({0, 0, 0}, 10));
   // Through the perturbed grid the box covers lines y, z in [2, 6) x [2, 5) for X, etc.:
   // each of those lines is crossed exactly twice.
