@@ -1,0 +1,1 @@
+mi_add_test(e2e_bunny_test bunny_test.cpp)

@@ -1,0 +1,69 @@
+// The Stanford bunny at the paper's three grid sizes (Rocchini et al. 2001, Table 1).
+#include <gtest/gtest.h>
+
+#include "mi/mesh_topology.h"
+#include "mi/ooc/mesh_reader.h"
+#include "mi/pipeline.h"
+#include "support/mesh_checks.h"
+#include "support/test_env.h"
+
+namespace mi {
+namespace {
+
+struct Resampled {
+  IndexedMesh mesh;
+  ResampleStats stats;
+};
+
+Resampled resampleCells(const IndexedMesh& input, double cells) {
+  GridOptions options;
+  options.value = cells;
+  MemoryMeshSink sink;
+  Resampled r;
+  const IndexedMeshView view(input);
+  const Status status = resampleInMemory(view, options, 4, sink, r.stats);
+  EXPECT_TRUE(status.isOk()) << status.toString();
+  r.mesh = std::move(sink.mesh);
+  return r;
+}
+
+// The zippered scan has holes in its base: lines through them cross the surface an odd number
+// of times, and the cells they cut are non-canonical (left open until hole closing). The rest
+// must be crack-free: no non-manifold or misoriented edge, and an open boundary only where
+// non-canonical cells are.
+TEST(Bunny, ZipperedScanAtThePapersGrids) {
+  MI_REQUIRE_SHARED_MESH(path, "stanford_bunny_zipper.ply");
+  IndexedMesh input;
+  ASSERT_TRUE(ooc::readMesh(path, input).isOk());
+  const double diag = input.bounds().diagonal();
+  for (double cells : {1e4, 1e5, 5e5}) {
+    SCOPED_TRACE(cells);
+    const Resampled r = resampleCells(input, cells);
+    const TopologyReport topo = analyzeTopology(r.mesh);
+    EXPECT_EQ(topo.nonmanifold_edges, 0u) << test::describeTopology(topo);
+    EXPECT_EQ(topo.misoriented_edges, 0u);
+    EXPECT_EQ(topo.boundary_edges == 0, r.stats.reconstruct.noncanonical_cells == 0);
+    EXPECT_GT(enclosedVolume(r.mesh), 0);
+    EXPECT_LE(test::maxDistanceToSurface(r.mesh, input), 1e-6 * diag);
+    EXPECT_LE(test::oneSidedHausdorff(r.mesh, input, 2), r.stats.grid.cellDiagonal());
+    // Output size follows the grid: the paper reports 3,201 / 16,187 / 48,746 triangles.
+    const double paper = cells == 1e4 ? 3201 : cells == 1e5 ? 16187 : 48746;
+    EXPECT_GT(double(r.stats.reconstruct.triangles), 0.5 * paper);
+    EXPECT_LT(double(r.stats.reconstruct.triangles), 2.0 * paper);
+  }
+}
+
+TEST(Bunny, ClosedBunnyGivesClosedGenusZeroOutput) {
+  MI_REQUIRE_SHARED_MESH(path, "npm_bunny.ply");
+  IndexedMesh input;
+  ASSERT_TRUE(ooc::readMesh(path, input).isOk());
+  for (double cells : {1e4, 1e5}) {
+    const Resampled r = resampleCells(input, cells);
+    EXPECT_TRUE(test::isWatertightManifoldOriented(r.mesh));
+    EXPECT_EQ(analyzeTopology(r.mesh).genus, 0);
+    EXPECT_EQ(r.stats.reconstruct.noncanonical_cells, 0u);
+  }
+}
+
+}  // namespace
+}  // namespace mi
