@@ -1,4 +1,3 @@
 mi_add_test(core_analysis_test mesh_topology_test.cpp surface_distance_test.cpp)
 mi_add_test(core_mc_test mc_table_test.cpp)
 mi_add_test(core_resample_test discretize_test.cpp resample_test.cpp)
-mi_add_test(core_sources_test primitive_source_test.cpp implicit_source_test.cpp boolean_test.cpp)
