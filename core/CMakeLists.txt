@@ -13,6 +13,7 @@ add_library(mi_core
   src/pipeline.cpp
   src/mesh_topology.cpp
   src/surface_distance.cpp
+  src/lod.cpp
 )
 target_include_directories(mi_core PUBLIC include)
 target_link_libraries(mi_core PUBLIC TBB::tbb PRIVATE mi_warnings)

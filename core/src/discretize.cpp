@@ -1,6 +1,7 @@
 #include "mi/discretize.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace mi {
 
@@ -109,10 +110,14 @@ void scanFamily(const GridSpec& grid, const std::array<GridPoint, 3>& tri, int w
         } else {
           frac = 0;
         }
-      } else {
-        // floor((within + r / den) * 2^(31 - shift)), exact (shift <= 30, den < 2^83).
+      } else if (shift <= kInterceptFracBits) {
+        // floor((within + r / den) * 2^(31 - shift)), exact (den < 2^83).
         const int up = kInterceptFracBits - shift;
         frac = uint32_t((within << up) + ((r << up) / den));
+      } else {
+        // Finer grid space than the intercept (coarse LOD levels, lod.h): r / den < 1 cannot
+        // carry the floor of an integer divided by 2^(shift - 31).
+        frac = uint32_t(within >> (shift - kInterceptFracBits));
       }
       LineHit hit;
       hit.axis = Axis(w);
@@ -135,6 +140,26 @@ void scanFamily(const GridSpec& grid, const std::array<GridPoint, 3>& tri, int w
 void discretizeTriangle(const GridSpec& grid, const std::array<GridPoint, 3>& tri,
                         std::vector<LineHit>& out) {
   for (int w = 0; w < 3; ++w) scanFamily(grid, tri, w, out);
+}
+
+void discretizeTriangle(const GridSpec& grid, const Triangle& world, std::vector<LineHit>& out) {
+  const double inv_h = 1.0 / grid.cell_size;
+  // Snapping moves a coordinate by at most half a grid-space unit; the margin also covers the
+  // rounding of this estimate.
+  const double margin = std::ldexp(1.0, -grid.frac_bits) + 1e-9;
+  double lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    const double g0 = (world[0][a] - grid.origin[a]) * inv_h;
+    const double g1 = (world[1][a] - grid.origin[a]) * inv_h;
+    const double g2 = (world[2][a] - grid.origin[a]) * inv_h;
+    lo[a] = std::min({g0, g1, g2}) - margin;
+    hi[a] = std::max({g0, g1, g2}) + margin;
+  }
+  auto spansNode = [&](int a) { return std::floor(hi[a]) >= std::ceil(lo[a]); };
+  const bool x = spansNode(0), y = spansNode(1), z = spansNode(2);
+  // A line of family w needs a node on both other axes.
+  if (!((y && z) || (x && z) || (x && y))) return;
+  discretizeTriangle(grid, {grid.snap(world[0]), grid.snap(world[1]), grid.snap(world[2])}, out);
 }
 
 }  // namespace mi

@@ -76,7 +76,7 @@ Status MeshSlabSource::discretize() {
     mesh_.triangles(lo, hi - lo, s.batch.data());
     for (const Triangle& tri : s.batch) {
       s.hits.clear();
-      discretizeTriangle(grid_, {grid_.snap(tri[0]), grid_.snap(tri[1]), grid_.snap(tri[2])}, s.hits);
+      discretizeTriangle(grid_, tri, s.hits);
       for (const LineHit& hit : s.hits) {
         ++s.found;
         router.route(hit, [&](int slab, uint32_t line) {

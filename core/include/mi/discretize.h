@@ -39,4 +39,9 @@ struct LineHit {
 void discretizeTriangle(const GridSpec& grid, const std::array<GridPoint, 3>& tri,
                         std::vector<LineHit>& out);
 
+/// The same for a triangle in world coordinates. Most triangles of a fine input meet no grid
+/// line; a conservative floating-point test on the projected bounding boxes skips them before
+/// snapping, so it decides nothing the exact path would decide differently.
+void discretizeTriangle(const GridSpec& grid, const Triangle& world, std::vector<LineHit>& out);
+
 }  // namespace mi

@@ -37,10 +37,8 @@ struct Aabb {
 
   bool empty() const { return !(min.x <= max.x && min.y <= max.y && min.z <= max.z); }
   void add(Vec3d p) {
-    for (int a = 0; a < 3; ++a) {
-      min[a] = std::fmin(min[a], p[a]);
-      max[a] = std::fmax(max[a], p[a]);
-    }
+    min = {p.x < min.x ? p.x : min.x, p.y < min.y ? p.y : min.y, p.z < min.z ? p.z : min.z};
+    max = {p.x > max.x ? p.x : max.x, p.y > max.y ? p.y : max.y, p.z > max.z ? p.z : max.z};
   }
   void add(const Aabb& b) {
     if (b.empty()) return;

@@ -1,0 +1,185 @@
+#include "mi/lod.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "mi/intercept_table.h"
+#include "mi/mesh_slab_source.h"
+#include "mi/pipeline.h"
+
+namespace mi {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// One level of a pyramid: remaps the records of each fine slab onto its own lines, routes them
+// to its own slabs, and seals and reconstructs each coarse slab as soon as no later fine slab
+// can add to it.
+class LevelBuilder {
+ public:
+  LevelBuilder(const GridSpec& fine, int level, int slab_count, MeshSink& sink)
+      : fine_(fine),
+        level_(level),
+        grid_(coarsenGrid(fine, level)),
+        plan_(grid_, slab_count),
+        reconstructor_(grid_, sink),
+        pending_(size_t(plan_.slabCount())) {
+    stats_.grid = grid_;
+    stats_.slabs = plan_.slabCount();
+  }
+
+  // Adds the records of fine slab `slab` of `fine_plan`, family `family`. The bottom plane of a
+  // slab after the first repeats the previous slab's top plane, so it is skipped.
+  void add(const SlabPlan& fine_plan, int slab, Axis family, const std::vector<LineRecord>& records) {
+    const auto start = std::chrono::steady_clock::now();
+    const int32_t begin = fine_plan.begin(slab);
+    const int32_t nx = fine_.nodes[0], ny = fine_.nodes[1];
+    const int32_t mask = (int32_t(1) << level_) - 1;
+    for (const LineRecord& r : records) {
+      const Intercept coarse = coarsenIntercept(r.intercept, level_);
+      if (family == Axis::kZ) {
+        const int32_t x = int32_t(r.line % uint32_t(nx)), y = int32_t(r.line / uint32_t(nx));
+        if ((x | y) & mask) continue;
+        const int s = plan_.slabOfLayer(int32_t(interceptEdge(coarse)));
+        pending_[size_t(s)][2].push_back({layout(s).zLine(x >> level_, y >> level_), coarse});
+        continue;
+      }
+      const int32_t across = family == Axis::kX ? ny : nx;
+      const int32_t a = int32_t(r.line % uint32_t(across));
+      const int32_t z = begin + int32_t(r.line / uint32_t(across));
+      if (slab > 0 && z == begin) continue;
+      if ((a | z) & mask) continue;
+      const int32_t cz = z >> level_;
+      auto push = [&](int s) {
+        const LineLayout l = layout(s);
+        const uint32_t line = family == Axis::kX ? l.xLine(a >> level_, cz) : l.yLine(a >> level_, cz);
+        pending_[size_t(s)][size_t(family)].push_back({line, coarse});
+      };
+      const int s = plan_.slabOfLayer(std::min(cz, grid_.cells(2) - 1));
+      push(s);
+      if (s > 0 && cz == plan_.begin(s)) push(s - 1);
+    }
+    stats_.seconds += secondsSince(start);
+  }
+
+  // Seals and reconstructs every coarse slab complete once the fine planes up to
+  // `fine_plane_done` (inclusive) have been added; `last` when no fine slab is left.
+  Status emitComplete(int32_t fine_plane_done, bool last) {
+    const auto start = std::chrono::steady_clock::now();
+    for (; next_ < plan_.slabCount(); ++next_) {
+      if (!last && (int64_t(plan_.end(next_)) << level_) > fine_plane_done) break;
+      const LineLayout l = layout(next_);
+      SlabTables tables;
+      tables.begin = plan_.begin(next_);
+      tables.end = plan_.end(next_);
+      for (int f = 0; f < kAxisCount; ++f) {
+        const uint32_t lines = l.lineCount(Axis(f));
+        buildFamilyTable(lines, std::move(pending_[size_t(next_)][size_t(f)]), tables.family[f]);
+        const FamilyTable& t = tables.family[f];
+        const bool shares_top = f != int(Axis::kZ) && next_ + 1 < plan_.slabCount();
+        const uint32_t plane_lines = uint32_t(f == 0 ? grid_.nodes[1] : grid_.nodes[0]);
+        stats_.intercepts_kept += shares_top ? t.offsets[lines - plane_lines] : t.values.size();
+      }
+      MI_RETURN_IF_ERROR(reconstructor_.addSlab(tables));
+    }
+    stats_.reconstruct = reconstructor_.stats();
+    stats_.seconds += secondsSince(start);
+    return Status::ok();
+  }
+
+  const LodLevelStats& stats() const { return stats_; }
+
+ private:
+  LineLayout layout(int s) const { return LineLayout(grid_, plan_.begin(s), plan_.end(s)); }
+
+  const GridSpec& fine_;
+  const int level_;
+  const GridSpec grid_;
+  const SlabPlan plan_;
+  SlabReconstructor reconstructor_;
+  std::vector<std::array<std::vector<LineRecord>, kAxisCount>> pending_;
+  int next_ = 0;
+  LodLevelStats stats_;
+};
+
+}  // namespace
+
+GridSpec coarsenGrid(const GridSpec& fine, int level) {
+  GridSpec g = fine;
+  // Scaling by a power of two is exact, so snap() computes the same scale 2^frac_bits / h.
+  g.cell_size = std::ldexp(fine.cell_size, level);
+  for (int a = 0; a < 3; ++a) {
+    const int32_t cells = fine.cells(a);
+    g.nodes[a] = ((cells + (int32_t(1) << level) - 1) >> level) + 1;
+  }
+  g.frac_bits = fine.frac_bits + level;
+  return g;
+}
+
+std::string lodOutputPath(const std::string& path, int level) {
+  if (level == 0) return path;
+  const std::string suffix = "_lod" + std::to_string(level);
+  const size_t slash = path.find_last_of('/');
+  const size_t dot = path.find_last_of('.');
+  const size_t name = slash == std::string::npos ? 0 : slash + 1;
+  // A leading dot names a hidden file, not an extension.
+  if (dot == std::string::npos || dot <= name) return path + suffix;
+  return path.substr(0, dot) + suffix + path.substr(dot);
+}
+
+Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPlan& plan, SlabStore& store,
+                       std::span<MeshSink* const> sinks, PyramidStats& stats) {
+  if (sinks.empty() || sinks.size() > size_t(kMaxLodLevels))
+    return invalidArgument("a pyramid has 1 to " + std::to_string(kMaxLodLevels) + " levels, not " +
+                           std::to_string(sinks.size()));
+  stats.input_triangles = mesh.triangleCount();
+
+  // The discretization pass of the fine grid; its records are then taken from the store
+  // directly, before removal, instead of through MeshSlabSource::slab().
+  MeshSlabSource source(mesh, fine, plan, store);
+  auto start = std::chrono::steady_clock::now();
+  MI_RETURN_IF_ERROR(source.discretize());
+  stats.discretize_seconds = secondsSince(start);
+  stats.intercepts_found = source.interceptsFound();
+
+  std::vector<std::unique_ptr<LevelBuilder>> levels;
+  for (size_t l = 0; l < sinks.size(); ++l)
+    levels.push_back(std::make_unique<LevelBuilder>(fine, int(l), plan.slabCount(), *sinks[l]));
+
+  for (int s = 0; s < plan.slabCount(); ++s) {
+    for (int f = 0; f < kAxisCount; ++f) {
+      std::vector<LineRecord> records;
+      MI_RETURN_IF_ERROR(store.take(s, Axis(f), records));
+      for (auto& level : levels) level->add(plan, s, Axis(f), records);
+    }
+    const bool last = s + 1 == plan.slabCount();
+    for (auto& level : levels) MI_RETURN_IF_ERROR(level->emitComplete(plan.end(s), last));
+  }
+  stats.levels.clear();
+  for (const auto& level : levels) stats.levels.push_back(level->stats());
+  return Status::ok();
+}
+
+Status resamplePyramidInMemory(const MeshView& mesh, const GridOptions& options, int slab_count,
+                               std::span<MeshSink* const> sinks, PyramidStats& stats) {
+  const auto start = std::chrono::steady_clock::now();
+  Aabb bounds;
+  MI_RETURN_IF_ERROR(scanBounds(mesh, bounds));
+  GridSpec grid;
+  MI_RETURN_IF_ERROR(makeGrid(bounds, options, grid));
+  const double scan_seconds = secondsSince(start);
+  const SlabPlan plan(grid, slab_count);
+  MemorySlabStore store(plan.slabCount());
+  MI_RETURN_IF_ERROR(resamplePyramid(mesh, grid, plan, store, sinks, stats));
+  stats.scan_seconds = scan_seconds;
+  return Status::ok();
+}
+
+}  // namespace mi
