@@ -1,0 +1,21 @@
+// Runs the built mimesh binary from tests (its path comes from the build: MI_MIMESH_BINARY).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace mi::test {
+
+struct CliResult {
+  int exit_code = -1;
+  std::string err;  ///< everything the command wrote to stderr
+};
+
+/// Runs `mimesh args...` with stdout discarded and stderr captured.
+CliResult runMimesh(const std::vector<std::string>& args);
+
+/// Whole content of a file ("" when absent).
+std::string readFileBytes(const std::string& path);
+bool fileExists(const std::string& path);
+
+}  // namespace mi::test
