@@ -6,6 +6,12 @@ add_library(mi_ooc
   src/off_reader.cpp
   src/ply_reader.cpp
   src/stl_reader.cpp
+  src/ram_budget.cpp
+  src/spill_file.cpp
+  src/spill_slab_store.cpp
+  src/mapped_mesh.cpp
+  src/slab_planner.cpp
+  src/budget_resample.cpp
 )
 target_include_directories(mi_ooc PUBLIC include)
-target_link_libraries(mi_ooc PUBLIC mi_core PRIVATE mi_warnings Boost::iostreams PkgConfig::ZSTD)
+target_link_libraries(mi_ooc PUBLIC mi_core PRIVATE mi_warnings Boost::iostreams PkgConfig::ZSTD xxhash)

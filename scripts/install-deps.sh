@@ -7,6 +7,7 @@ packages=(
   libtbb-dev libboost-iostreams-dev libboost-dev libzstd-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libmeshoptimizer-dev
+  libxxhash-dev time
 )
 
 missing=()

@@ -1,1 +1,2 @@
 add_subdirectory(mimesh)
+add_subdirectory(meshgen)

@@ -11,8 +11,10 @@ namespace {
 
 constexpr size_t kTriangleGrain = 8192;
 // Per-thread records buffered before they go to the store: large enough to amortize the
-// store's lock, small enough to stay bounded per thread and slab.
-constexpr size_t kFlushRecords = size_t(1) << 16;
+// store's lock, small enough to stay bounded per thread whatever the slab count (the
+// out-of-core run plans hundreds of slabs and budgets about 2^17 records per thread).
+constexpr size_t kThreadRecords = size_t(1) << 17;
+constexpr size_t kMinFlushRecords = 1024;
 
 // Per-thread discretization scratch: the current batch, its hits, and records per slab.
 struct DiscretizeScratch {
@@ -63,6 +65,7 @@ Status MeshSlabSource::discretize() {
     s.records.resize(slabs);
     return s;
   });
+  const size_t flush_records = std::max(kMinFlushRecords, kThreadRecords / (slabs * kAxisCount));
   auto flush = [&](DiscretizeScratch& s, size_t limit) {
     for (size_t slab = 0; slab < slabs && s.status.isOk(); ++slab)
       for (int f = 0; f < kAxisCount && s.status.isOk(); ++f)
@@ -84,7 +87,7 @@ Status MeshSlabSource::discretize() {
         });
       }
     }
-    flush(s, kFlushRecords);
+    flush(s, flush_records);
   });
 
   found_ = 0;

@@ -1,0 +1,63 @@
+// The resampling run of a mesh file under a RAM budget: the one pipeline behind `mimesh
+// resample`. Binary PLY and STL are mapped (MappedMesh), other inputs are read into RAM; the
+// slabs are planned from the budget; intercepts wait in a SpillSlabStore, which keeps them in
+// RAM when the budget allows (the in-memory run) and spills them otherwise. The output bytes
+// depend only on the input and the grid, never on the budget, the slab count or the threads.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "mi/grid.h"
+#include "mi/mesh_sink.h"
+#include "mi/ooc/spill_slab_store.h"
+#include "mi/pipeline.h"
+#include "mi/status.h"
+
+namespace mi::ooc {
+
+/// Counters another thread may read while a run is going (for a progress line).
+struct RunProgress {
+  enum Stage : int { kRead = 0, kScan, kPlan, kDiscretize, kReconstruct, kDone };
+  std::atomic<int> stage{kRead};
+  std::atomic<uint64_t> done{0}, total{0};  ///< faces (scan, discretize) or slabs (reconstruct)
+};
+
+const char* runStageName(int stage);
+
+struct BudgetOptions {
+  uint64_t max_ram_bytes = 0;     ///< 0: defaultRamBudgetBytes()
+  std::string tmp_dir;            ///< empty: $TMPDIR, else /tmp
+  int threads = 0;                ///< as given to ThreadLimit (0 = every core); for estimates
+  int slabs = 0;                  ///< 0: planned from the budget; else this many slabs
+  uint64_t spill_disk_cap_bytes = 0;  ///< 0: no cap (the disk's own size)
+  double safety = 1.5;            ///< factor on the sampled intercept estimate of each slab
+  RunProgress* progress = nullptr;
+};
+
+struct BudgetStats {
+  ResampleStats resample;
+  bool mapped = false;            ///< the input was mapped, not read into RAM
+  double read_seconds = 0;        ///< reading into RAM (0 when mapped)
+  uint64_t budget_bytes = 0;
+  uint64_t reserved_peak_bytes = 0;
+  uint64_t spill_buffer_bytes = 0;
+  double estimated_records = 0;
+  SpillStoreStats spill;
+  uint64_t spill_files = 0;
+  uint64_t spill_peak_disk_bytes = 0;
+};
+
+/// Resamples the mesh file `input` on the grid chosen by `grid_options` into `sink`.
+///
+/// Failures: those of the readers (kIoError, kParseError naming the file); kBudgetExceeded
+/// before any output is made when the budget cannot hold the smallest working set, with the
+/// smallest --max-ram that would work in the message; kIoError when the spill directory
+/// cannot be created under the temporary directory; kNoSpace or kIoError when a spill write
+/// fails; kCorruption when a spill file does not read back; kCancelled after SIGINT/SIGTERM
+/// (with SpillManager::installSignalCleanup()). Spill files are gone when this returns.
+Status resampleFileWithinBudget(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
+                                MeshSink& sink, BudgetStats& stats);
+
+}  // namespace mi::ooc

@@ -1,0 +1,75 @@
+// A MeshView over a memory-mapped binary PLY or binary STL file: faces are decoded straight
+// from the mapping, front to back, and the pages of every batch are dropped from the process
+// (madvise MADV_DONTNEED) once decoded, so resident input pages stay within a window per
+// worker instead of growing to the file size.
+//
+// Indexed PLY: the vertex array is read at random and stays resident; its size is reported by
+// vertexBytes() so the caller can charge it to the RAM budget (and refuse, with the smallest
+// budget that would work, when it does not fit; see docs/memory_model.md).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "mi/mesh_view.h"
+#include "mi/status.h"
+
+namespace mi::ooc {
+
+class MappedMesh final : public MeshView {
+ public:
+  /// Maps `path`. Handles binary little-endian PLY whose faces are all triangles (a list with
+  /// a 1-byte count and 4-byte indices, checked through the file size; other fixed-size
+  /// properties and elements are skipped) with float or double x, y, z, and binary STL.
+  /// Fails with kUnsupported for any other file (the caller then reads it with readMesh),
+  /// kIoError naming the path when it cannot be opened or mapped, kParseError for a header
+  /// that promises more bytes than the file has.
+  static Status open(const std::string& path, std::unique_ptr<MappedMesh>& out);
+  ~MappedMesh() override;
+  MappedMesh(const MappedMesh&) = delete;
+  MappedMesh& operator=(const MappedMesh&) = delete;
+
+  size_t triangleCount() const override { return face_count_; }
+  /// Decodes faces [first, first + count) and releases their pages. Thread-safe. A face that
+  /// is not a triangle or references a missing vertex yields a degenerate triangle and sets
+  /// status() (the first such face by index wins, so the message is deterministic).
+  void triangles(size_t first, size_t count, Triangle* out) const override;
+
+  /// kOk, or kParseError naming the file, byte offset and face of the first bad face seen.
+  Status status() const;
+
+  /// Bytes of the vertex array (0 for STL): resident while faces are decoded.
+  uint64_t vertexBytes() const { return vertex_bytes_; }
+  /// Bytes of one face record in the file.
+  uint64_t faceStride() const { return face_stride_; }
+  uint64_t fileBytes() const { return size_; }
+  /// "ply" or "stl".
+  const char* formatName() const { return vertex_bytes_ || is_ply_ ? "ply" : "stl"; }
+  /// Drops every resident page of the mapping (after a pass that read the vertex array).
+  void releasePages() const;
+
+ private:
+  MappedMesh() = default;
+  Status parsePly(const std::string& path);
+  Status parseStl(const std::string& path);
+  void noteBadFace(size_t face, const std::string& what) const;
+
+  std::string path_;
+  const char* data_ = nullptr;
+  size_t size_ = 0;
+  bool is_ply_ = false;
+  size_t face_count_ = 0, vertex_count_ = 0;
+  size_t face_offset_ = 0, face_stride_ = 0;
+  size_t vertex_offset_ = 0, vertex_stride_ = 0, vertex_bytes_ = 0;
+  int coord_offset_[3] = {0, 0, 0};
+  bool coord_double_ = false;
+  mutable std::mutex error_mutex_;
+  mutable size_t bad_face_ = SIZE_MAX;
+  mutable std::string bad_what_;
+  mutable std::atomic<bool> has_error_{false};
+};
+
+}  // namespace mi::ooc

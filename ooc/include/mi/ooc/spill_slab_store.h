@@ -1,0 +1,108 @@
+// The out-of-core SlabStore: records buffered per slab and family, flushed as compressed
+// spill frames when the spill-buffer reservation is full, read back when the slab is sealed.
+// One SpillManager owns the directory the files live in.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "mi/grid.h"
+#include "mi/ooc/ram_budget.h"
+#include "mi/ooc/spill_file.h"
+#include "mi/slab.h"
+#include "mi/slab_store.h"
+
+namespace mi::ooc {
+
+/// Owns one private directory "<tmp_dir>/mimesh-<pid>-<n>" with the spill files of a run:
+/// their names, the bytes on disk (with an optional cap), and their removal. The directory and
+/// everything in it are removed when the manager is destroyed, whether the run succeeded or
+/// failed; installSignalCleanup() extends that to SIGINT and SIGTERM.
+class SpillManager {
+ public:
+  /// Creates the private directory under `tmp_dir` (which must exist). Fails with kIoError
+  /// naming `tmp_dir` when it cannot be created (missing, read-only, not a directory).
+  /// `disk_cap_bytes` (0 = none) bounds the bytes on disk: a write beyond it fails with
+  /// kNoSpace, as a full disk does.
+  static Status create(const std::string& tmp_dir, uint64_t disk_cap_bytes, std::unique_ptr<SpillManager>& out);
+  ~SpillManager();
+  SpillManager(const SpillManager&) = delete;
+  SpillManager& operator=(const SpillManager&) = delete;
+
+  const std::string& directory() const { return dir_; }
+  /// Path of the spill file of (slab, family); names are fixed so the signal handler can
+  /// rebuild them without allocating.
+  std::string filePath(uint32_t slab, Axis family) const;
+
+  /// Appends a frame to the file of (slab, family), charging it to the disk cap. Thread-safe
+  /// across different files; a caller serializes appends to one file.
+  Status append(uint32_t slab, Axis family, std::string_view frame);
+  /// Reads and removes the file of (slab, family); `bytes` is empty when nothing was spilled.
+  Status takeFile(uint32_t slab, Axis family, std::string& bytes);
+
+  uint64_t bytesOnDisk() const { return on_disk_.load(); }
+  uint64_t peakBytesOnDisk() const { return peak_on_disk_.load(); }
+  uint64_t bytesWritten() const { return written_.load(); }
+  uint64_t filesCreated() const { return files_.load(); }
+
+  /// Installs SIGINT/SIGTERM handlers (once per process). The first signal sets the flag seen
+  /// by cancelRequested() so the run unwinds and cleans up normally; a second one removes the
+  /// spill files of every live manager at once and exits with 128 + signal.
+  static void installSignalCleanup();
+  /// True once SIGINT or SIGTERM arrived after installSignalCleanup().
+  static bool cancelRequested();
+
+ private:
+  SpillManager(std::string dir, uint64_t cap);
+  void removeAll();
+
+  std::string dir_;
+  uint64_t cap_;
+  std::atomic<uint64_t> on_disk_{0}, peak_on_disk_{0}, written_{0}, files_{0};
+  std::mutex mutex_;
+  std::vector<uint8_t> exists_;  ///< per (slab, family): whether the file was created
+};
+
+struct SpillStoreStats {
+  uint64_t records_spilled = 0;
+  uint64_t frames = 0;
+  uint64_t encoded_bytes = 0;  ///< frame bytes written (headers included)
+  uint64_t records_in_ram = 0; ///< records never spilled (taken straight from the buffers)
+};
+
+/// A SlabStore that keeps at most `buffer_bytes` of records in RAM (16 B each) and spills
+/// the largest buffers beyond that. With a buffer as large as the whole run, nothing touches
+/// the disk and the store behaves as MemorySlabStore.
+class SpillSlabStore final : public SlabStore {
+ public:
+  /// `manager` outlives the store. `grid` and `plan` give each family's line count for checks.
+  SpillSlabStore(const GridSpec& grid, const SlabPlan& plan, SpillManager& manager, uint64_t buffer_bytes);
+  ~SpillSlabStore() override;
+
+  /// Thread-safe. Fails with kNoSpace/kIoError from the manager, kCancelled after a signal.
+  Status append(int slab, Axis family, std::vector<LineRecord>& records) override;
+  /// Fails with kCorruption when a spill file does not read back exactly as written.
+  Status take(int slab, Axis family, std::vector<LineRecord>& out) override;
+
+  SpillStoreStats stats() const;
+
+ private:
+  struct Bucket;
+  Status flushLargest(std::unique_lock<std::mutex>& lock);
+  SpillKey key(int slab, Axis family) const;
+
+  GridSpec grid_;
+  SlabPlan plan_;
+  SpillManager& manager_;
+  const uint64_t buffer_records_;
+  mutable std::mutex mutex_;
+  uint64_t buffered_records_ = 0;
+  std::vector<std::unique_ptr<Bucket>> buckets_;
+  SpillStoreStats stats_;
+};
+
+}  // namespace mi::ooc

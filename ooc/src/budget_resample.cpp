@@ -1,0 +1,217 @@
+#include "mi/ooc/budget_resample.h"
+
+#include <tbb/task_arena.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <memory>
+
+#include "mi/ooc/mapped_mesh.h"
+#include "mi/ooc/mesh_reader.h"
+#include "mi/ooc/ram_budget.h"
+#include "mi/ooc/slab_planner.h"
+
+namespace mi::ooc {
+
+namespace {
+
+constexpr uint64_t kMiB = uint64_t(1) << 20;
+// Below this the spill store would write frames too small to compress well.
+constexpr uint64_t kMinSpillBufferBytes = 4 * kMiB;
+// Faces a worker decodes per batch (mesh_slab_source.cpp and pipeline.cpp use 8192).
+constexpr uint64_t kBatchFaces = 8192;
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Counts the faces handed out, for the progress line.
+class CountingView final : public MeshView {
+ public:
+  CountingView(const MeshView& inner, RunProgress* progress) : inner_(inner), progress_(progress) {}
+  size_t triangleCount() const override { return inner_.triangleCount(); }
+  void triangles(size_t first, size_t count, Triangle* out) const override {
+    inner_.triangles(first, count, out);
+    if (progress_) progress_->done += count;
+  }
+  std::optional<Aabb> knownBounds() const override { return inner_.knownBounds(); }
+
+ private:
+  const MeshView& inner_;
+  RunProgress* progress_;
+};
+
+// Moves the progress to the reconstruct stage on the first take and counts sealed slabs.
+class CountingStore final : public SlabStore {
+ public:
+  CountingStore(SlabStore& inner, RunProgress* progress, int slabs) : inner_(inner), progress_(progress), slabs_(slabs) {}
+  Status append(int slab, Axis family, std::vector<LineRecord>& records) override {
+    return inner_.append(slab, family, records);
+  }
+  Status take(int slab, Axis family, std::vector<LineRecord>& out) override {
+    if (progress_ && progress_->stage.load() != RunProgress::kReconstruct) {
+      progress_->total = uint64_t(slabs_);
+      progress_->done = 0;
+      progress_->stage = RunProgress::kReconstruct;
+    }
+    MI_RETURN_IF_ERROR(inner_.take(slab, family, out));
+    if (progress_ && family == Axis::kZ) ++progress_->done;
+    return Status::ok();
+  }
+
+ private:
+  SlabStore& inner_;
+  RunProgress* progress_;
+  int slabs_;
+};
+
+void setStage(RunProgress* p, int stage, uint64_t total) {
+  if (!p) return;
+  p->done = 0;
+  p->total = total;
+  p->stage = stage;
+}
+
+Status tooSmall(uint64_t budget, uint64_t needed, const std::string& what) {
+  const uint64_t suggestion = (needed + kMiB - 1) / kMiB * kMiB;
+  return {StatusCode::kBudgetExceeded, "--max-ram " + formatByteSize(budget) + " is too small for this run (" + what +
+                                           "); the smallest budget that would work is about " +
+                                           formatByteSize(suggestion)};
+}
+
+}  // namespace
+
+const char* runStageName(int stage) {
+  switch (stage) {
+    case RunProgress::kRead: return "read";
+    case RunProgress::kScan: return "scan";
+    case RunProgress::kPlan: return "plan";
+    case RunProgress::kDiscretize: return "discretize";
+    case RunProgress::kReconstruct: return "reconstruct";
+    default: return "done";
+  }
+}
+
+Status resampleFileWithinBudget(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
+                                MeshSink& sink, BudgetStats& stats) {
+  stats = BudgetStats();
+  const uint64_t limit = options.max_ram_bytes ? options.max_ram_bytes : defaultRamBudgetBytes();
+  stats.budget_bytes = limit;
+  RamBudget budget(limit);
+  const int threads = tbb::this_task_arena::max_concurrency();
+  RunProgress* progress = options.progress;
+  // Measured before the input is mapped: its pages are charged separately.
+  const uint64_t process_bytes = estimateProcessBytes(threads);
+
+  // Input: mapped when the format allows, else read into RAM and charged at its real size.
+  std::unique_ptr<MappedMesh> mapped;
+  IndexedMesh in_ram;
+  std::unique_ptr<IndexedMeshView> in_ram_view;
+  const MeshView* view = nullptr;
+  uint64_t input_bytes = 0;
+  std::string input_what;
+  Status status = MappedMesh::open(input, mapped);
+  if (status.isOk()) {
+    stats.mapped = true;
+    const uint64_t window = uint64_t(threads) * (kBatchFaces * mapped->faceStride() + 2 * 4096);
+    input_bytes = mapped->vertexBytes() + window;
+    input_what = "mapped input: vertex array " + formatByteSize(mapped->vertexBytes()) + " (read at random)";
+    view = mapped.get();
+  } else if (status.code() == StatusCode::kUnsupported) {
+    setStage(progress, RunProgress::kRead, 0);
+    const auto start = std::chrono::steady_clock::now();
+    MI_RETURN_IF_ERROR(readMesh(input, in_ram));
+    stats.read_seconds = secondsSince(start);
+    input_bytes = in_ram.positions.capacity() * sizeof(Vec3d) + in_ram.triangles.capacity() * sizeof(TriangleIndices);
+    input_what = "input read into RAM (not binary PLY/STL)";
+    in_ram_view = std::make_unique<IndexedMeshView>(in_ram);
+    view = in_ram_view.get();
+  } else {
+    return status;
+  }
+
+  // Scan: bounds and grid.
+  const CountingView counted(*view, progress);
+  setStage(progress, RunProgress::kScan, view->triangleCount());
+  auto start = std::chrono::steady_clock::now();
+  Aabb bounds;
+  status = scanBounds(counted, bounds);
+  if (mapped) MI_RETURN_IF_ERROR(mapped->status());
+  if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
+  GridSpec grid;
+  MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
+  const double scan_seconds = secondsSince(start);
+
+  // Plan. The fixed parts and the smallest slab give the smallest budget that works, checked
+  // before anything is discretized; then slabs and spill buffers share what is left.
+  setStage(progress, RunProgress::kPlan, 0);
+  LayerLoad load;
+  estimateLayerLoad(*view, grid, load);
+  stats.estimated_records = load.total;
+  const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads);
+  const uint64_t output_bytes = estimateOutputBytes(grid);
+  uint64_t one_layer_bytes = 0;
+  SlabPlan plan;
+  (void)planSlabs(grid, load, UINT64_MAX, options.safety, plan, one_layer_bytes);
+  const uint64_t fixed = process_bytes + input_bytes + discretize_bytes + output_bytes;
+  const uint64_t smallest = fixed + one_layer_bytes + kMinSpillBufferBytes;
+  if (smallest > limit)
+    return tooSmall(limit, smallest,
+                    "process " + formatByteSize(process_bytes) + ", " + input_what + ", discretizer " +
+                        formatByteSize(discretize_bytes) + ", output " + formatByteSize(output_bytes) +
+                        ", thinnest slab " + formatByteSize(one_layer_bytes));
+  Reservation process, input_pages, discretize_buffers, output_buffers;
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kProcess, process_bytes, process));
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kInputPages, input_bytes, input_pages));
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kDiscretize, discretize_bytes, discretize_buffers));
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kOutput, output_bytes, output_buffers));
+
+  const uint64_t left = budget.availableBytes();
+  const uint64_t all_records_bytes = uint64_t(load.total * options.safety) * sizeof(LineRecord);
+  uint64_t slab_bytes = 0;
+  if (options.slabs > 0) {
+    plan = SlabPlan(grid, options.slabs);
+  } else {
+    // Aim for the spill buffers to hold everything (no disk at all) when that fits.
+    const uint64_t keep_all = left > all_records_bytes ? left - all_records_bytes : 0;
+    const uint64_t slab_budget = std::max(keep_all, (left - kMinSpillBufferBytes) / 2);
+    uint64_t needed = 0;
+    MI_RETURN_IF_ERROR(planSlabs(grid, load, std::max(slab_budget, one_layer_bytes), options.safety, plan, needed));
+  }
+  for (int s = 0; s < plan.slabCount(); ++s)
+    slab_bytes = std::max(slab_bytes, estimateSlabBytes(grid, plan.end(s) - plan.begin(s),
+                                                        uint64_t(slabRecords(load, plan.begin(s), plan.end(s), options.safety))));
+  Reservation slab_tables, spill_buffers;
+  if (slab_bytes + kMinSpillBufferBytes > left)
+    return tooSmall(limit, fixed + slab_bytes + kMinSpillBufferBytes,
+                    "a slab of the requested --slabs " + std::to_string(options.slabs) + " needs " + formatByteSize(slab_bytes));
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kSlab, slab_bytes, slab_tables));
+  const uint64_t spill_buffer = budget.availableBytes();
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kSpillBuffers, spill_buffer, spill_buffers));
+  stats.spill_buffer_bytes = spill_buffer;
+  stats.reserved_peak_bytes = budget.peakReservedBytes();
+
+  std::string tmp_dir = options.tmp_dir;
+  if (tmp_dir.empty()) {
+    const char* env = std::getenv("TMPDIR");
+    tmp_dir = env && *env ? env : "/tmp";
+  }
+  std::unique_ptr<SpillManager> manager;
+  MI_RETURN_IF_ERROR(SpillManager::create(tmp_dir, options.spill_disk_cap_bytes, manager));
+  {
+    SpillSlabStore store(grid, plan, *manager, spill_buffer);
+    CountingStore counting_store(store, progress, plan.slabCount());
+    setStage(progress, RunProgress::kDiscretize, view->triangleCount());
+    status = resample(counted, grid, plan, counting_store, sink, stats.resample);
+    stats.resample.seconds.scan = scan_seconds;
+    stats.spill = store.stats();
+  }
+  stats.spill_files = manager->filesCreated();
+  stats.spill_peak_disk_bytes = manager->peakBytesOnDisk();
+  if (mapped) MI_RETURN_IF_ERROR(mapped->status());
+  if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
+  setStage(progress, RunProgress::kDone, 0);
+  return Status::ok();
+}
+
+}  // namespace mi::ooc

@@ -1,0 +1,192 @@
+#include "mi/ooc/ram_budget.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+namespace mi::ooc {
+
+namespace {
+
+constexpr uint64_t kMiB = uint64_t(1) << 20;
+
+// Per intercept while a slab is sealed and reconstructed: the records read back (16 B), the
+// sorted values of all three families (8 B), the reconstructor's vertex ids (4 B) and its
+// triangle corners (about two triangles per intercept, 24 B), and the compressed file (8 B).
+constexpr uint64_t kSlabBytesPerIntercept = 60;
+// Per line: offsets, the counting-sort cursor and the kept length.
+constexpr uint64_t kSlabBytesPerLine = 12;
+
+}  // namespace
+
+Status parseByteSize(std::string_view text, uint64_t& bytes) {
+  auto bad = [&] {
+    std::string message(1, '\'');
+    message.append(text);
+    message.append("' is not a byte size (examples: 256M, 4G, 1.5G, 65536)");
+    return invalidArgument(std::move(message));
+  };
+  size_t i = 0;
+  while (i < text.size() && (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.')) ++i;
+  if (i == 0) return bad();
+  const std::string number(text.substr(0, i));
+  char* end = nullptr;
+  const double value = std::strtod(number.c_str(), &end);
+  if (end != number.c_str() + number.size() || !std::isfinite(value)) return bad();
+  const std::string_view suffix = text.substr(i);
+  double scale = 1;
+  if (!suffix.empty()) {
+    const char unit = char(std::toupper(static_cast<unsigned char>(suffix[0])));
+    const std::string_view rest = suffix.substr(1);
+    const bool plain = rest.empty() || rest == "B" || rest == "b" || rest == "iB" || rest == "ib";
+    if (!plain) return bad();
+    switch (unit) {
+      case 'B': if (!rest.empty()) return bad(); break;
+      case 'K': scale = 1024.0; break;
+      case 'M': scale = 1024.0 * 1024; break;
+      case 'G': scale = 1024.0 * 1024 * 1024; break;
+      case 'T': scale = 1024.0 * 1024 * 1024 * 1024; break;
+      default: return bad();
+    }
+  }
+  const double b = std::floor(value * scale);
+  if (!(b >= 1) || b >= 9.2e18) return bad();
+  bytes = uint64_t(b);
+  return Status::ok();
+}
+
+std::string formatByteSize(uint64_t bytes) {
+  static const char* kUnits[] = {"", "K", "M", "G", "T"};
+  int u = 0;
+  while (u < 4 && bytes >= (uint64_t(1024) << (10 * u)) ) ++u;
+  const uint64_t unit = uint64_t(1) << (10 * u);
+  char buf[64];
+  if (bytes % unit == 0) std::snprintf(buf, sizeof buf, "%llu%s", (unsigned long long)(bytes / unit), kUnits[u]);
+  else std::snprintf(buf, sizeof buf, "%.1f%s", double(bytes) / double(unit), kUnits[u]);
+  return buf;
+}
+
+uint64_t defaultRamBudgetBytes() {
+  uint64_t available = 0;
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key;
+  uint64_t kib = 0;
+  std::string unit;
+  while (meminfo >> key >> kib >> unit)
+    if (key == "MemAvailable:") {
+      available = kib * 1024;
+      break;
+    }
+  if (available == 0) {
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    if (pages > 0 && page > 0) available = uint64_t(pages) * uint64_t(page);
+  }
+  return std::max<uint64_t>(available / 2, 64 * kMiB);
+}
+
+const char* memoryTagName(MemoryTag tag) {
+  switch (tag) {
+    case MemoryTag::kProcess: return "process";
+    case MemoryTag::kInputPages: return "input pages";
+    case MemoryTag::kDiscretize: return "discretizer buffers";
+    case MemoryTag::kSpillBuffers: return "spill buffers";
+    case MemoryTag::kSlab: return "slab tables";
+    case MemoryTag::kOutput: return "output";
+  }
+  return "?";
+}
+
+Reservation::Reservation(Reservation&& other) noexcept
+    : budget_(other.budget_), tag_(other.tag_), bytes_(other.bytes_) {
+  other.budget_ = nullptr;
+  other.bytes_ = 0;
+}
+
+Reservation& Reservation::operator=(Reservation&& other) noexcept {
+  if (this != &other) {
+    release();
+    budget_ = other.budget_;
+    tag_ = other.tag_;
+    bytes_ = other.bytes_;
+    other.budget_ = nullptr;
+    other.bytes_ = 0;
+  }
+  return *this;
+}
+
+void Reservation::release() {
+  if (budget_) budget_->give(bytes_);
+  budget_ = nullptr;
+  bytes_ = 0;
+}
+
+uint64_t RamBudget::reservedBytes() const {
+  std::lock_guard lock(mutex_);
+  return reserved_;
+}
+
+uint64_t RamBudget::peakReservedBytes() const {
+  std::lock_guard lock(mutex_);
+  return peak_;
+}
+
+uint64_t RamBudget::availableBytes() const {
+  std::lock_guard lock(mutex_);
+  return limit_ - std::min(limit_, reserved_);
+}
+
+Status RamBudget::reserve(MemoryTag tag, uint64_t bytes, Reservation& out) {
+  MI_ASSERT(out.budget_ == nullptr);
+  std::lock_guard lock(mutex_);
+  if (bytes > limit_ - std::min(limit_, reserved_))
+    return {StatusCode::kBudgetExceeded, std::string(memoryTagName(tag)) + " need " + formatByteSize(bytes) +
+                                             " but only " + formatByteSize(limit_ - std::min(limit_, reserved_)) +
+                                             " of the " + formatByteSize(limit_) + " RAM budget are left"};
+  reserved_ += bytes;
+  peak_ = std::max(peak_, reserved_);
+  out.budget_ = this;
+  out.tag_ = tag;
+  out.bytes_ = bytes;
+  return Status::ok();
+}
+
+void RamBudget::give(uint64_t bytes) {
+  std::lock_guard lock(mutex_);
+  reserved_ -= std::min(reserved_, bytes);
+}
+
+uint64_t estimateProcessBytes(int threads) {
+  uint64_t resident = 0;
+  std::ifstream statm("/proc/self/statm");
+  uint64_t size_pages = 0, resident_pages = 0;
+  if (statm >> size_pages >> resident_pages) resident = resident_pages * uint64_t(sysconf(_SC_PAGESIZE));
+  // Allocator arenas and stacks grow with the workers (under 1/2 MiB each measured here), plus
+  // 2 MiB for the libraries' lazily touched pages.
+  return std::max<uint64_t>(resident, 4 * kMiB) + 2 * kMiB + uint64_t(std::max(threads, 1)) * kMiB / 2;
+}
+
+uint64_t estimateDiscretizeBytes(const GridSpec& grid, int threads) {
+  // Per thread: a batch of 8192 triangles (72 B each as doubles), about 2^17 buffered records
+  // (16 B, the flush limit of mesh_slab_source.cpp plus one batch's hits) and a Z-line sum.
+  const uint64_t z_lines = uint64_t(grid.nodes[0]) * uint64_t(grid.nodes[1]);
+  return uint64_t(std::max(threads, 1)) * (8192 * 72 + (uint64_t(1) << 17) * 16 * 5 / 4 + z_lines * 4);
+}
+
+uint64_t estimateSlabBytes(const GridSpec& grid, int32_t layers, uint64_t intercepts) {
+  const uint64_t nx = uint64_t(grid.nodes[0]), ny = uint64_t(grid.nodes[1]);
+  const uint64_t planes = uint64_t(layers) + 1;
+  const uint64_t lines = planes * (nx + ny) + nx * ny;
+  return intercepts * kSlabBytesPerIntercept + lines * kSlabBytesPerLine;
+}
+
+uint64_t estimateOutputBytes(const GridSpec& grid) {
+  // Shared-plane vertex ids stay below one id per plane line pair; the writer buffers 2 x 1 MiB.
+  const uint64_t nx = uint64_t(grid.nodes[0]), ny = uint64_t(grid.nodes[1]);
+  return (nx + ny) * 4 * 4 + 2 * kMiB;
+}
+
+}  // namespace mi::ooc

@@ -1,0 +1,245 @@
+#include "mi/ooc/spill_file.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <xxhash.h>
+#include <zstd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+
+namespace mi::ooc {
+
+namespace {
+
+void putU16(char* p, uint16_t v) { std::memcpy(p, &v, 2); }
+void putU32(char* p, uint32_t v) { std::memcpy(p, &v, 4); }
+void putU64(char* p, uint64_t v) { std::memcpy(p, &v, 8); }
+uint16_t getU16(const char* p) { uint16_t v; std::memcpy(&v, p, 2); return v; }
+uint32_t getU32(const char* p) { uint32_t v; std::memcpy(&v, p, 4); return v; }
+uint64_t getU64(const char* p) { uint64_t v; std::memcpy(&v, p, 8); return v; }
+
+void putVarint(std::string& out, uint64_t v) {
+  char buf[10];
+  int n = 0;
+  while (v >= 0x80) {
+    buf[n++] = char(uint8_t(v) | 0x80);
+    v >>= 7;
+  }
+  buf[n++] = char(v);
+  out.append(buf, size_t(n));
+}
+
+bool getVarint(const char*& p, const char* end, uint64_t& v) {
+  v = 0;
+  for (int shift = 0; shift < 64 && p != end; shift += 7) {
+    const uint8_t b = uint8_t(*p++);
+    v |= uint64_t(b & 0x7f) << shift;
+    if (!(b & 0x80)) return true;
+  }
+  return false;
+}
+
+// Header layout (little-endian): magic u32, version u16, family u8, flags u8, slab u32,
+// reserved u32, record count u64, payload bytes u64, compressed bytes u64, checksum u64.
+constexpr size_t kChecksumOffset = 40;
+
+uint64_t frameChecksum(const char* header, const char* compressed, size_t compressed_bytes) {
+  XXH64_state_t* state = XXH64_createState();
+  XXH64_reset(state, 0);
+  XXH64_update(state, header, kChecksumOffset);
+  XXH64_update(state, compressed, compressed_bytes);
+  const uint64_t h = XXH64_digest(state);
+  XXH64_freeState(state);
+  return h;
+}
+
+Status corrupt(std::string_view name, uint64_t offset, const std::string& what) {
+  return {StatusCode::kCorruption,
+          "spill file " + std::string(name) + ": byte " + std::to_string(offset) + ": " + what};
+}
+
+Status osError(const std::string& path, const char* what, int err) {
+  const std::string message = "spill file " + path + ": " + what + ": " + std::strerror(err);
+  if (err == ENOSPC || err == EDQUOT) return {StatusCode::kNoSpace, message};
+  return ioError(message);
+}
+
+// Decodes one payload: a varint with the structure stream's size, the structure stream, then
+// four bytes of position per record.
+bool decodePayload(std::string_view payload, uint64_t count, uint32_t line_count, std::vector<LineRecord>& out) {
+  const char* p = payload.data();
+  const char* end = p + payload.size();
+  uint64_t structure_bytes = 0;
+  if (!getVarint(p, end, structure_bytes) || structure_bytes > uint64_t(end - p)) return false;
+  const char* s_end = p + structure_bytes;
+  const char* frac = s_end;
+  if (uint64_t(end - frac) != count * 4) return false;
+  uint64_t next_line = 0, decoded = 0;
+  while (p != s_end) {
+    uint64_t line_delta = 0, run = 0;
+    if (!getVarint(p, s_end, line_delta) || !getVarint(p, s_end, run)) return false;
+    const uint64_t line = next_line + line_delta;
+    ++run;
+    if (line >= line_count || run > count - decoded) return false;
+    uint64_t edge = 0;
+    for (uint64_t i = 0; i < run; ++i) {
+      uint64_t code = 0;
+      if (!getVarint(p, s_end, code)) return false;
+      edge += code >> 1;
+      const uint32_t f = getU32(frac);
+      frac += 4;
+      if (edge > 0x7fffffffu || f > kInterceptFracOne) return false;
+      out.push_back({uint32_t(line), makeIntercept(uint32_t(edge), f, (code & 1) != 0)});
+    }
+    decoded += run;
+    next_line = line + 1;
+  }
+  return decoded == count;
+}
+
+}  // namespace
+
+SpillFrameEncoder::SpillFrameEncoder(int zstd_level) : cctx_(ZSTD_createCCtx()), level_(zstd_level) {}
+
+SpillFrameEncoder::~SpillFrameEncoder() { ZSTD_freeCCtx(static_cast<ZSTD_CCtx*>(cctx_)); }
+
+Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> records, std::string& frame) {
+  MI_ASSERT(!records.empty());
+  std::sort(records.begin(), records.end(), [](const LineRecord& a, const LineRecord& b) {
+    return a.line != b.line ? a.line < b.line : a.intercept < b.intercept;
+  });
+  // Structure stream first (it compresses well), positions after (they barely do).
+  std::string& structure = payload_;
+  structure.clear();
+  fracs_.resize(records.size() * 4);
+  uint64_t next_line = 0;
+  for (size_t i = 0; i < records.size();) {
+    const uint32_t line = records[i].line;
+    size_t j = i;
+    while (j < records.size() && records[j].line == line) ++j;
+    putVarint(structure, line - next_line);
+    putVarint(structure, j - i - 1);
+    uint32_t edge = 0;
+    for (size_t k = i; k < j; ++k) {
+      const Intercept v = records[k].intercept;
+      putVarint(structure, (uint64_t(interceptEdge(v) - edge) << 1) | uint64_t(isEntering(v)));
+      edge = interceptEdge(v);
+      putU32(fracs_.data() + 4 * k, interceptFrac(v));
+    }
+    next_line = uint64_t(line) + 1;
+    i = j;
+  }
+  std::string payload;
+  payload.reserve(10 + structure.size() + fracs_.size());
+  putVarint(payload, structure.size());
+  payload += structure;
+  payload += fracs_;
+
+  frame.resize(kSpillHeaderBytes + ZSTD_compressBound(payload.size()));
+  const size_t compressed = ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(cctx_), frame.data() + kSpillHeaderBytes,
+                                              frame.size() - kSpillHeaderBytes, payload.data(), payload.size(), level_);
+  if (ZSTD_isError(compressed)) return ioError(std::string("zstd compression failed: ") + ZSTD_getErrorName(compressed));
+  frame.resize(kSpillHeaderBytes + compressed);
+  char* h = frame.data();
+  putU32(h + 0, kSpillMagic);
+  putU16(h + 4, kSpillVersion);
+  h[6] = char(key.family);
+  h[7] = 0;
+  putU32(h + 8, key.slab);
+  putU32(h + 12, 0);
+  putU64(h + 16, records.size());
+  putU64(h + 24, payload.size());
+  putU64(h + 32, compressed);
+  putU64(h + kChecksumOffset, frameChecksum(h, h + kSpillHeaderBytes, compressed));
+  return Status::ok();
+}
+
+Status decodeSpillFile(std::string_view name, std::string_view bytes, const SpillKey& key, uint64_t expected_records,
+                       std::vector<LineRecord>& out) {
+  uint64_t total = 0;
+  std::string payload;
+  size_t at = 0;
+  while (at < bytes.size()) {
+    const char* h = bytes.data() + at;
+    if (bytes.size() - at < kSpillHeaderBytes)
+      return corrupt(name, at, "truncated frame header (" + std::to_string(bytes.size() - at) + " bytes left)");
+    if (getU32(h) != kSpillMagic) return corrupt(name, at, "bad frame magic (trailing or overwritten bytes)");
+    if (getU16(h + 4) != kSpillVersion)
+      return corrupt(name, at, "unsupported format version " + std::to_string(getU16(h + 4)));
+    const uint64_t count = getU64(h + 16), payload_bytes = getU64(h + 24), compressed = getU64(h + 32);
+    if (compressed > bytes.size() - at - kSpillHeaderBytes)
+      return corrupt(name, at, "truncated frame (" + std::to_string(compressed) + " compressed bytes announced, " +
+                                   std::to_string(bytes.size() - at - kSpillHeaderBytes) + " present)");
+    if (getU64(h + kChecksumOffset) != frameChecksum(h, h + kSpillHeaderBytes, compressed))
+      return corrupt(name, at, "checksum mismatch");
+    if (uint8_t(h[6]) != uint8_t(key.family) || getU32(h + 8) != key.slab)
+      return corrupt(name, at, "frame belongs to another slab or family");
+    // Checked before allocating: a record takes at least five payload bytes.
+    if (count == 0 || payload_bytes < count * 5 || payload_bytes > count * 20 + 16)
+      return corrupt(name, at, "implausible record count or payload size");
+    payload.resize(payload_bytes);
+    const size_t got = ZSTD_decompress(payload.data(), payload.size(), h + kSpillHeaderBytes, compressed);
+    if (ZSTD_isError(got) || got != payload_bytes) return corrupt(name, at, "zstd frame does not decode");
+    const size_t before = out.size();
+    if (!decodePayload(payload, count, key.line_count, out)) {
+      out.resize(before);
+      return corrupt(name, at, "records do not decode");
+    }
+    total += count;
+    at += kSpillHeaderBytes + compressed;
+  }
+  if (total != expected_records)
+    return corrupt(name, at, "holds " + std::to_string(total) + " records, " + std::to_string(expected_records) +
+                                 " were written (truncated file?)");
+  return Status::ok();
+}
+
+Status appendToFile(const std::string& path, std::string_view frame) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0600);
+  if (fd < 0) return osError(path, "cannot open for writing", errno);
+  size_t done = 0;
+  while (done < frame.size()) {
+    const ssize_t n = ::write(fd, frame.data() + done, frame.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : ENOSPC;
+      ::close(fd);
+      return osError(path, "write failed", err);
+    }
+    done += size_t(n);
+  }
+  if (::close(fd) != 0) return osError(path, "close failed", errno);
+  return Status::ok();
+}
+
+Status readWholeFile(const std::string& path, std::string& bytes) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return osError(path, "cannot open for reading", errno);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int err = errno;
+    ::close(fd);
+    return osError(path, "cannot stat", err);
+  }
+  bytes.resize(size_t(st.st_size));
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      return osError(path, "read failed", err);
+    }
+    if (n == 0) break;
+    done += size_t(n);
+  }
+  ::close(fd);
+  bytes.resize(done);
+  return Status::ok();
+}
+
+}  // namespace mi::ooc

@@ -1,0 +1,255 @@
+#include "mi/ooc/spill_slab_store.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <climits>
+#include <csignal>
+#include <cstring>
+
+namespace mi::ooc {
+
+namespace {
+
+constexpr char kFamilyLetter[kAxisCount] = {'x', 'y', 'z'};
+
+// What the signal handler needs of each live manager, in plain memory it can read without
+// locks: the directory and how many slab files may exist.
+struct SignalSlot {
+  std::atomic<bool> used{false};
+  char dir[PATH_MAX] = {};
+  std::atomic<uint32_t> slab_bound{0};
+};
+constexpr int kSignalSlots = 16;
+std::array<SignalSlot, kSignalSlots> g_slots;
+std::atomic<bool> g_cancel{false};
+std::atomic<bool> g_handlers_installed{false};
+std::atomic<uint64_t> g_dir_counter{0};
+
+// Async-signal-safe decimal formatting.
+char* appendNumber(char* p, char* end, uint32_t v) {
+  char digits[12];
+  int n = 0;
+  do {
+    digits[n++] = char('0' + v % 10);
+    v /= 10;
+  } while (v);
+  while (n && p < end) *p++ = digits[--n];
+  return p;
+}
+
+size_t buildPath(char* out, size_t size, const char* dir, uint32_t slab, int family) {
+  char* p = out;
+  char* end = out + size - 1;
+  for (const char* d = dir; *d && p < end; ++d) *p++ = *d;
+  for (const char* s = "/s"; *s && p < end; ++s) *p++ = *s;
+  p = appendNumber(p, end, slab);
+  if (p < end) *p++ = '-';
+  if (p < end) *p++ = kFamilyLetter[family];
+  for (const char* s = ".spill"; *s && p < end; ++s) *p++ = *s;
+  *p = '\0';
+  return size_t(p - out);
+}
+
+void onSignal(int signo) {
+  if (!g_cancel.exchange(true)) return;  // first signal: let the run unwind and clean up
+  char path[PATH_MAX + 64];
+  for (SignalSlot& slot : g_slots) {
+    if (!slot.used.load()) continue;
+    const uint32_t bound = slot.slab_bound.load();
+    for (uint32_t s = 0; s < bound; ++s)
+      for (int f = 0; f < kAxisCount; ++f) {
+        buildPath(path, sizeof path, slot.dir, s, f);
+        ::unlink(path);
+      }
+    ::rmdir(slot.dir);
+  }
+  ::_exit(128 + signo);
+}
+
+}  // namespace
+
+SpillManager::SpillManager(std::string dir, uint64_t cap) : dir_(std::move(dir)), cap_(cap) {}
+
+Status SpillManager::create(const std::string& tmp_dir, uint64_t disk_cap_bytes, std::unique_ptr<SpillManager>& out) {
+  struct stat st {};
+  if (::stat(tmp_dir.c_str(), &st) != 0)
+    return ioError("temporary directory " + tmp_dir + ": " + std::strerror(errno));
+  if (!S_ISDIR(st.st_mode)) return ioError("temporary directory " + tmp_dir + ": not a directory");
+  const std::string dir = tmp_dir + "/mimesh-" + std::to_string(::getpid()) + "-" +
+                          std::to_string(g_dir_counter.fetch_add(1));
+  if (dir.size() + 32 >= PATH_MAX) return ioError("temporary directory " + tmp_dir + ": path too long");
+  if (::mkdir(dir.c_str(), 0700) != 0)
+    return ioError("cannot create spill directory " + dir + ": " + std::strerror(errno));
+  out.reset(new SpillManager(dir, disk_cap_bytes));
+  for (SignalSlot& slot : g_slots) {
+    bool expected = false;
+    if (slot.used.load() || !slot.used.compare_exchange_strong(expected, true)) continue;
+    std::strncpy(slot.dir, dir.c_str(), sizeof slot.dir - 1);
+    break;
+  }
+  return Status::ok();
+}
+
+SpillManager::~SpillManager() { removeAll(); }
+
+std::string SpillManager::filePath(uint32_t slab, Axis family) const {
+  char path[PATH_MAX + 64];
+  buildPath(path, sizeof path, dir_.c_str(), slab, int(family));
+  return path;
+}
+
+Status SpillManager::append(uint32_t slab, Axis family, std::string_view frame) {
+  const size_t index = size_t(slab) * kAxisCount + size_t(family);
+  {
+    std::lock_guard lock(mutex_);
+    if (exists_.size() <= index) exists_.resize(index + 1, 0);
+    if (!exists_[index]) ++files_;
+    exists_[index] = 1;
+    for (SignalSlot& slot : g_slots)
+      if (slot.used.load() && dir_ == slot.dir)
+        slot.slab_bound.store(std::max(slot.slab_bound.load(), slab + 1));
+  }
+  const uint64_t after = on_disk_.fetch_add(frame.size()) + frame.size();
+  if (cap_ != 0 && after > cap_)
+    return {StatusCode::kNoSpace, "spill directory " + dir_ + " is full: " + formatByteSize(after) +
+                                      " would pass the cap of " + formatByteSize(cap_)};
+  uint64_t peak = peak_on_disk_.load();
+  while (after > peak && !peak_on_disk_.compare_exchange_weak(peak, after)) {
+  }
+  written_ += frame.size();
+  return appendToFile(filePath(slab, family), frame);
+}
+
+Status SpillManager::takeFile(uint32_t slab, Axis family, std::string& bytes) {
+  bytes.clear();
+  const size_t index = size_t(slab) * kAxisCount + size_t(family);
+  {
+    std::lock_guard lock(mutex_);
+    if (index >= exists_.size() || !exists_[index]) return Status::ok();
+  }
+  const std::string path = filePath(slab, family);
+  MI_RETURN_IF_ERROR(readWholeFile(path, bytes));
+  ::unlink(path.c_str());
+  std::lock_guard lock(mutex_);
+  exists_[index] = 0;
+  on_disk_ -= std::min<uint64_t>(on_disk_.load(), bytes.size());
+  return Status::ok();
+}
+
+void SpillManager::removeAll() {
+  std::lock_guard lock(mutex_);
+  for (size_t i = 0; i < exists_.size(); ++i)
+    if (exists_[i]) ::unlink(filePath(uint32_t(i / kAxisCount), Axis(i % kAxisCount)).c_str());
+  exists_.clear();
+  ::rmdir(dir_.c_str());
+  for (SignalSlot& slot : g_slots)
+    if (slot.used.load() && dir_ == slot.dir) {
+      slot.slab_bound.store(0);
+      slot.dir[0] = '\0';
+      slot.used.store(false);
+    }
+}
+
+void SpillManager::installSignalCleanup() {
+  if (g_handlers_installed.exchange(true)) return;
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool SpillManager::cancelRequested() { return g_cancel.load(std::memory_order_relaxed); }
+
+struct SpillSlabStore::Bucket {
+  std::vector<LineRecord> records;
+  std::mutex file_mutex;  // one writer per file at a time
+  uint64_t spilled = 0;
+};
+
+SpillSlabStore::SpillSlabStore(const GridSpec& grid, const SlabPlan& plan, SpillManager& manager,
+                               uint64_t buffer_bytes)
+    : grid_(grid), plan_(plan), manager_(manager),
+      buffer_records_(std::max<uint64_t>(buffer_bytes / sizeof(LineRecord), 1)) {
+  buckets_.resize(size_t(plan.slabCount()) * kAxisCount);
+  for (auto& b : buckets_) b = std::make_unique<Bucket>();
+}
+
+SpillSlabStore::~SpillSlabStore() = default;
+
+SpillKey SpillSlabStore::key(int slab, Axis family) const {
+  const LineLayout layout(grid_, plan_.begin(slab), plan_.end(slab));
+  return {uint32_t(slab), family, layout.lineCount(family)};
+}
+
+Status SpillSlabStore::append(int slab, Axis family, std::vector<LineRecord>& records) {
+  if (SpillManager::cancelRequested()) return {StatusCode::kCancelled, "interrupted"};
+  std::unique_lock lock(mutex_);
+  Bucket& b = *buckets_[size_t(slab) * kAxisCount + size_t(family)];
+  buffered_records_ += records.size();
+  b.records.insert(b.records.end(), records.begin(), records.end());
+  records.clear();
+  while (buffered_records_ > buffer_records_) MI_RETURN_IF_ERROR(flushLargest(lock));
+  return Status::ok();
+}
+
+Status SpillSlabStore::flushLargest(std::unique_lock<std::mutex>& lock) {
+  size_t largest = 0;
+  for (size_t i = 1; i < buckets_.size(); ++i)
+    if (buckets_[i]->records.size() > buckets_[largest]->records.size()) largest = i;
+  Bucket& b = *buckets_[largest];
+  std::vector<LineRecord> records;
+  records.swap(b.records);
+  buffered_records_ -= records.size();
+  const int slab = int(largest / kAxisCount);
+  const Axis family = Axis(largest % kAxisCount);
+  const SpillKey spill_key = key(slab, family);
+  lock.unlock();
+  // Encoding and writing run outside the store's lock so that threads flush in parallel.
+  thread_local SpillFrameEncoder encoder;
+  thread_local std::string frame;
+  Status status = encoder.encode(spill_key, records, frame);
+  if (status.isOk()) {
+    std::lock_guard file_lock(b.file_mutex);
+    status = manager_.append(uint32_t(slab), family, frame);
+  }
+  const uint64_t frame_bytes = frame.size();
+  frame.clear();
+  frame.shrink_to_fit();
+  lock.lock();
+  MI_RETURN_IF_ERROR(status);
+  b.spilled += records.size();
+  stats_.records_spilled += records.size();
+  stats_.frames += 1;
+  stats_.encoded_bytes += frame_bytes;
+  return Status::ok();
+}
+
+Status SpillSlabStore::take(int slab, Axis family, std::vector<LineRecord>& out) {
+  if (SpillManager::cancelRequested()) return {StatusCode::kCancelled, "interrupted"};
+  Bucket& b = *buckets_[size_t(slab) * kAxisCount + size_t(family)];
+  {
+    std::lock_guard lock(mutex_);
+    buffered_records_ -= b.records.size();
+    stats_.records_in_ram += b.records.size();
+    out = std::move(b.records);
+    b.records = {};
+  }
+  if (b.spilled == 0) return Status::ok();
+  std::string bytes;
+  MI_RETURN_IF_ERROR(manager_.takeFile(uint32_t(slab), family, bytes));
+  out.reserve(out.size() + b.spilled);
+  return decodeSpillFile(manager_.filePath(uint32_t(slab), family), bytes, key(slab, family), b.spilled, out);
+}
+
+SpillStoreStats SpillSlabStore::stats() const {
+  std::lock_guard lock(mutex_);
+  return stats_;
+}
+
+}  // namespace mi::ooc
