@@ -1,10 +1,16 @@
+#include <unistd.h>
+
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "commands.h"
+#include "mi/ooc/budget_resample.h"
 #include "mi/ooc/mesh_reader.h"
+#include "mi/ooc/ram_budget.h"
 #include "mi/ooc/mesh_writer.h"
 #include "mi/parallel.h"
 #include "mi/pipeline.h"
@@ -22,7 +28,8 @@ struct ResampleArgs {
   std::vector<double> shift;
   std::vector<double> anchor;
   int threads = 0;
-  int slabs = 1;
+  int slabs = 0;
+  std::string max_ram, tmp_dir;
   bool quiet = false;
 };
 
@@ -58,6 +65,51 @@ Status outputFormat(const ResampleArgs& a, ooc::OutputFormat& f) {
   return Status::ok();
 }
 
+// Redraws "stage percent throughput ETA" on stderr four times a second while a run goes.
+class ProgressLine {
+ public:
+  ProgressLine(const ooc::RunProgress& progress, bool enabled) : progress_(progress) {
+    if (enabled) thread_ = std::thread([this] { loop(); });
+  }
+  ~ProgressLine() {
+    stop_ = true;
+    if (thread_.joinable()) {
+      thread_.join();
+      std::fputs("\r\033[K", stderr);
+    }
+  }
+
+ private:
+  void loop() {
+    int stage = -1;
+    auto stage_start = std::chrono::steady_clock::now();
+    while (!stop_) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+      const int now_stage = progress_.stage.load();
+      if (now_stage != stage) {
+        stage = now_stage;
+        stage_start = std::chrono::steady_clock::now();
+      }
+      const double done = double(progress_.done.load()), total = double(progress_.total.load());
+      const double seconds = secondsSince(stage_start);
+      const bool faces = stage != ooc::RunProgress::kReconstruct;
+      if (total <= 0) {
+        std::fprintf(stderr, "\r\033[K%s", ooc::runStageName(stage));
+      } else {
+        const double rate = seconds > 0 ? done / seconds : 0;
+        const double eta = rate > 0 ? (total - done) / rate : 0;
+        std::fprintf(stderr, "\r\033[K%s %3.0f%% %.3g %s/s ETA %.0fs", ooc::runStageName(stage),
+                     100 * std::min(1.0, done / total), faces ? rate / 1e6 : rate, faces ? "Mfaces" : "slabs", eta);
+      }
+      std::fflush(stderr);
+    }
+  }
+
+  const ooc::RunProgress& progress_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
 Status runResample(const ResampleArgs& a) {
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(gridOptions(a, grid_options));
@@ -65,21 +117,27 @@ Status runResample(const ResampleArgs& a) {
   MI_RETURN_IF_ERROR(outputFormat(a, format));
   const ThreadLimit threads(a.threads);
 
-  auto start = std::chrono::steady_clock::now();
-  IndexedMesh mesh;
-  ooc::ReadReport read_report;
-  MI_RETURN_IF_ERROR(ooc::readMesh(a.input, mesh, &read_report));
-  const double read_seconds = secondsSince(start);
-  if (!a.quiet)
-    for (const std::string& w : read_report.warnings) std::fprintf(stderr, "mimesh: warning: %s\n", w.c_str());
+  ooc::BudgetOptions budget;
+  if (!a.max_ram.empty()) MI_RETURN_IF_ERROR(ooc::parseByteSize(a.max_ram, budget.max_ram_bytes));
+  budget.tmp_dir = a.tmp_dir;
+  budget.threads = a.threads;
+  budget.slabs = a.slabs;
+  ooc::RunProgress progress;
+  budget.progress = &progress;
+  ooc::SpillManager::installSignalCleanup();
 
   std::unique_ptr<ooc::MeshFileWriter> writer;
   MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(a.output, format, writer));
-  ResampleStats stats;
-  const IndexedMeshView view(mesh);
-  Status status = resampleInMemory(view, grid_options, a.slabs, *writer, stats);
-  if (!status.isOk()) return Status(status.code(), a.input + ": " + status.message());
-  start = std::chrono::steady_clock::now();
+  ooc::BudgetStats budget_stats;
+  Status status;
+  {
+    ProgressLine line(progress, !a.quiet && ::isatty(2));
+    status = ooc::resampleFileWithinBudget(a.input, grid_options, budget, *writer, budget_stats);
+  }
+  MI_RETURN_IF_ERROR(status);
+  const ResampleStats& stats = budget_stats.resample;
+  const double read_seconds = budget_stats.read_seconds;
+  const auto start = std::chrono::steady_clock::now();
   MI_RETURN_IF_ERROR(writer->finish());
   const double write_seconds = secondsSince(start);
 
@@ -116,7 +174,10 @@ void addResampleCommand(CLI::App& app) {
       ->delimiter(',');
   cmd->add_option("--format", args->format, "Output format: ply (binary), ply-ascii, obj, stl (default: from extension)");
   cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--slabs", args->slabs, "Slabs the grid is cut into along Z (default 1)")->check(CLI::PositiveNumber);
+  cmd->add_option("--slabs", args->slabs, "Slabs the grid is cut into along Z (default: planned from --max-ram)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-ram", args->max_ram, "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory)");
+  cmd->add_option("--tmp-dir", args->tmp_dir, "Directory for spill files (default: $TMPDIR or /tmp)");
   cmd->add_option("--json", args->json, "Also write the run's figures to this JSON file");
   cmd->add_flag("-q,--quiet", args->quiet, "No summary on stderr");
   cmd->callback([args] {
