@@ -14,6 +14,13 @@ add_library(mi_core
   src/mesh_topology.cpp
   src/surface_distance.cpp
   src/lod.cpp
+  src/surface_sampling.cpp
+  src/mesh_compare.cpp
+  src/self_intersection.cpp
+  src/simplify.cpp
 )
 target_include_directories(mi_core PUBLIC include)
+# The in-core simplifier after MI (simplify.cpp).
+find_package(meshoptimizer REQUIRED)
 target_link_libraries(mi_core PUBLIC TBB::tbb PRIVATE mi_warnings)
+target_link_libraries(mi_core PRIVATE meshoptimizer::meshoptimizer)

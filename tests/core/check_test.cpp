@@ -1,0 +1,84 @@
+// Self-intersection detection: exact on lattice configurations, none on clean closed meshes.
+#include <gtest/gtest.h>
+
+#include <array>
+
+#include "mi/self_intersection.h"
+#include "support/test_meshes.h"
+
+namespace mi {
+namespace {
+
+TEST(TrianglesIntersect, DecidesPiercingTouchingAndSeparatedPairs) {
+  const Triangle floor = {Vec3d{0, 0, 0}, Vec3d{4, 0, 0}, Vec3d{0, 4, 0}};
+  // Through the interior.
+  EXPECT_TRUE(trianglesIntersect(floor, {Vec3d{1, 1, -1}, Vec3d{1, 1, 1}, Vec3d{2, 1, 1}}));
+  // Above, parallel.
+  EXPECT_FALSE(trianglesIntersect(floor, {Vec3d{0, 0, 1}, Vec3d{4, 0, 1}, Vec3d{0, 4, 1}}));
+  // Crossing the plane outside the triangle (beyond the hypotenuse x + y = 4).
+  EXPECT_FALSE(trianglesIntersect(floor, {Vec3d{3, 3, -1}, Vec3d{3, 3, 1}, Vec3d{4, 3, 1}}));
+  // Standing on the floor with one edge lying in its plane, inside it.
+  EXPECT_TRUE(trianglesIntersect(floor, {Vec3d{1, 1, 0}, Vec3d{2, 1, 0}, Vec3d{1, 1, 3}}));
+  // A vertex touching the interior from above.
+  EXPECT_TRUE(trianglesIntersect(floor, {Vec3d{1, 1, 0}, Vec3d{1, 2, 2}, Vec3d{2, 1, 2}}));
+  // Coplanar: overlapping, touching at an edge point, and apart.
+  EXPECT_TRUE(trianglesIntersect(floor, {Vec3d{1, 1, 0}, Vec3d{5, 1, 0}, Vec3d{1, 5, 0}}));
+  EXPECT_TRUE(trianglesIntersect(floor, {Vec3d{2, 2, 0}, Vec3d{5, 5, 0}, Vec3d{2, 5, 0}}));
+  EXPECT_FALSE(trianglesIntersect(floor, {Vec3d{3, 3, 0}, Vec3d{6, 3, 0}, Vec3d{3, 6, 0}}));
+  // Coplanar, one inside the other.
+  EXPECT_TRUE(trianglesIntersect(floor, {Vec3d{1, 1, 0}, Vec3d{1.5, 1, 0}, Vec3d{1, 1.5, 0}}));
+}
+
+TEST(SelfIntersections, CleanClosedMeshesHaveNone) {
+  for (const IndexedMesh& mesh : {test::icosphere({0, 0, 0}, 1, 4), test::torus({0, 0, 0}, 2, 0.3, 64, 16),
+                                  test::subdividedBox({0, 0, 0}, {1, 2, 3}, 5)}) {
+    const SelfIntersectionReport r = findSelfIntersections(mesh);
+    EXPECT_EQ(r.pairs, 0u);
+    EXPECT_TRUE(r.listed.empty());
+  }
+  // Two cubes meeting along an edge share the welded edge: touching there is not an intersection.
+  const std::array<std::array<int, 3>, 2> cells = {{{0, 0, 0}, {1, 1, 0}}};
+  EXPECT_EQ(findSelfIntersections(test::polycube(cells)).pairs, 0u);
+}
+
+TEST(SelfIntersections, OverlappingBoxesIntersectOnlyAcrossBoxes) {
+  const IndexedMesh a = test::box({0, 0, 0}, {2, 2, 2});
+  const IndexedMesh b = test::box({1, 1, 1}, {3, 3, 3});
+  const IndexedMesh both = test::merge(a, b);
+  const SelfIntersectionReport r = findSelfIntersections(both);
+  EXPECT_GT(r.pairs, 0u);
+  ASSERT_EQ(r.listed.size(), r.pairs);
+  const uint32_t first_of_b = uint32_t(a.triangles.size());
+  for (const auto& [i, j] : r.listed) {
+    EXPECT_LT(i, j);
+    EXPECT_LT(i, first_of_b);
+    EXPECT_GE(j, first_of_b);
+  }
+  // Each box has three faces cut by the other (the faces through the shared corner region): the
+  // triangles involved come from those six faces only.
+  EXPECT_LE(r.triangles, 12u);
+  // Apart, nothing.
+  EXPECT_EQ(findSelfIntersections(test::merge(a, test::translate(b, {2.5, 0, 0}))).pairs, 0u);
+}
+
+TEST(SelfIntersections, CountsEachPairOnceAndListsAtMostTheLimit) {
+  // A fan of thin triangles all pierced by one long needle triangle.
+  IndexedMesh mesh;
+  for (int k = 0; k < 20; ++k) {
+    const double z = 0.1 * k;
+    const uint32_t base = uint32_t(mesh.positions.size());
+    mesh.positions.insert(mesh.positions.end(), {Vec3d{-1, -1, z}, Vec3d{1, -1, z}, Vec3d{0, 1, z}});
+    mesh.triangles.push_back({base, base + 1, base + 2});
+  }
+  const uint32_t n = uint32_t(mesh.positions.size());
+  mesh.positions.insert(mesh.positions.end(), {Vec3d{0, 0, -1}, Vec3d{0.01, 0, 3}, Vec3d{-0.01, 0, 3}});
+  mesh.triangles.push_back({n, n + 1, n + 2});
+  const SelfIntersectionReport r = findSelfIntersections(mesh, 5);
+  EXPECT_EQ(r.pairs, 20u);
+  EXPECT_EQ(r.triangles, 21u);
+  EXPECT_EQ(r.listed.size(), 5u);
+  EXPECT_EQ(r.listed.front(), std::make_pair(0u, 20u));
+}
+
+}  // namespace
+}  // namespace mi
