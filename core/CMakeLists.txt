@@ -13,6 +13,12 @@ add_library(mi_core
   src/pipeline.cpp
   src/mesh_topology.cpp
   src/surface_distance.cpp
+  src/sources/affine.cpp
+  src/sources/node_field_source.cpp
+  src/sources/primitive_source.cpp
+  src/sources/implicit_source.cpp
+  src/sources/expression.cpp
+  src/sources/boolean_source.cpp
   src/lod.cpp
   src/surface_sampling.cpp
   src/mesh_compare.cpp
