@@ -1,5 +1,6 @@
 // readMesh: opening, decompression, format detection and the helpers shared by the readers.
 #include "mi/ooc/mesh_reader.h"
+#include "reader_detail.h"
 
 #include <fcntl.h>
 #include <sys/mman.h>

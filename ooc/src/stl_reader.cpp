@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mi/ooc/mesh_reader.h"
+#include "reader_detail.h"
 
 namespace mi::ooc::detail {
 namespace {

@@ -1,0 +1,109 @@
+// Internals shared by the per-format mesh readers (not installed, not part of the API).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "mi/ooc/mesh_reader.h"
+
+namespace mi::ooc {
+
+/// Internals shared by the per-format readers; not part of the stable API.
+namespace detail {
+
+/// Parses one format from the whole (already decompressed) file content. `name` is the path
+/// used in messages. `out` is empty on entry; the caller checks for "no triangles".
+Status parsePly(std::string_view name, std::string_view bytes, IndexedMesh& out, ReadReport& report);
+Status parseObj(std::string_view name, std::string_view bytes, IndexedMesh& out, ReadReport& report);
+Status parseOff(std::string_view name, std::string_view bytes, IndexedMesh& out, ReadReport& report);
+Status parseStlAscii(std::string_view name, std::string_view bytes, IndexedMesh& out,
+                     ReadReport& report);
+Status parseStlBinary(std::string_view name, std::string_view bytes, IndexedMesh& out,
+                      ReadReport& report);
+
+/// True when `bytes` is exactly as long as a binary STL with the count stored at byte 80.
+bool hasBinaryStlSize(std::string_view bytes);
+/// Content sniffing on the first token of a text file (after '#' comment lines).
+bool isOffKeyword(std::string_view token);
+bool isObjKeyword(std::string_view token);
+
+/// `token` shortened and with control bytes replaced, for quoting untrusted input in messages.
+std::string quoted(std::string_view token);
+
+Status lineError(std::string_view name, uint64_t line, std::string_view what);
+Status byteError(std::string_view name, uint64_t offset, std::string_view what);
+
+/// Fan-triangulates `polygon` (at least 3 indices, already range-checked) into `out`.
+void addPolygon(std::span<const uint32_t> polygon, IndexedMesh& out, ReadReport& report);
+
+bool equalsNoCase(std::string_view a, std::string_view b);
+
+/// Whole-token number parsing; a leading '+' is accepted, trailing characters are not.
+bool parseDouble(std::string_view token, double& value);
+bool parseInt64(std::string_view token, int64_t& value);
+
+/// The largest vertex count an IndexedMesh can address with uint32 indices.
+inline constexpr uint64_t kMaxVertices = 0xffffffffull;
+
+/// Splits text into whitespace-separated tokens while counting lines, for error messages.
+/// Inline because the text readers call it once per number.
+class TextCursor {
+ public:
+  /// With `hash_comments`, a token starting with '#' comments out the rest of its line.
+  TextCursor(std::string_view text, bool hash_comments)
+      : begin_(text.data()), p_(text.data()), end_(text.data() + text.size()),
+        hash_comments_(hash_comments) {}
+
+  uint64_t line() const { return line_; }
+  size_t offset() const { return static_cast<size_t>(p_ - begin_); }
+  size_t remaining() const { return static_cast<size_t>(end_ - p_); }
+
+  /// Next token on the current line; false at the end of the line or file, leaving the
+  /// cursor before the newline.
+  bool lineToken(std::string_view& token) {
+    while (p_ != end_ && isBlank(*p_)) ++p_;
+    if (p_ == end_ || *p_ == '\n') return false;
+    if (hash_comments_ && *p_ == '#') {
+      while (p_ != end_ && *p_ != '\n') ++p_;
+      return false;
+    }
+    const char* start = p_;
+    while (p_ != end_ && !isBlank(*p_) && *p_ != '\n') ++p_;
+    token = std::string_view(start, static_cast<size_t>(p_ - start));
+    return true;
+  }
+
+  /// Next token anywhere after the cursor, crossing newlines and comments; false at the end.
+  bool nextToken(std::string_view& token) {
+    while (!lineToken(token)) {
+      if (p_ == end_) return false;
+      ++p_;
+      ++line_;
+    }
+    return true;
+  }
+
+  /// Moves past the next newline (or to the end).
+  void skipLine() {
+    while (p_ != end_ && *p_ != '\n') ++p_;
+    if (p_ != end_) {
+      ++p_;
+      ++line_;
+    }
+  }
+
+ private:
+  static bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+  const char* begin_;
+  const char* p_;
+  const char* end_;
+  uint64_t line_ = 1;
+  bool hash_comments_;
+};
+
+}  // namespace detail
+
+}  // namespace mi::ooc
