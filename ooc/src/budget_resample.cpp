@@ -73,7 +73,8 @@ void setStage(RunProgress* p, int stage, uint64_t total) {
 }
 
 Status tooSmall(uint64_t budget, uint64_t needed, const std::string& what) {
-  const uint64_t suggestion = (needed + kMiB - 1) / kMiB * kMiB;
+  // A tenth more than the sum: the process itself grows a little between runs.
+  const uint64_t suggestion = (needed + needed / 10 + kMiB - 1) / kMiB * kMiB;
   return {StatusCode::kBudgetExceeded, "--max-ram " + formatByteSize(budget) + " is too small for this run (" + what +
                                            "); the smallest budget that would work is about " +
                                            formatByteSize(suggestion)};

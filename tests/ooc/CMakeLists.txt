@@ -1,0 +1,1 @@
+mi_add_test(ooc_spill_test spill_test.cpp)
