@@ -2,6 +2,7 @@
 
 #include <meshoptimizer.h>
 
+#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -11,9 +12,8 @@ namespace mi {
 
 namespace {
 
-// Attempt k (0-based) aims at target + (faces - target) * k^2 / kBackOffSteps^2: small steps
-// first, because a rejected result usually comes from one unlucky collapse that a slightly
-// different target avoids; the last step is the input itself.
+// Attempt k (0-based) aims at target * (1 + k^2 / 64): small steps first, because a rejected
+// result usually comes from one unlucky collapse that a slightly different target avoids.
 constexpr int kBackOffSteps = 8;
 // No error bound: the face count is the only target (relative to the mesh extent, 1 = 100%).
 constexpr float kUnboundedError = 1.0f;
@@ -69,9 +69,9 @@ Status simplifyMesh(const IndexedMesh& in, uint64_t target_triangles, IndexedMes
   std::vector<unsigned int> result(indices.size());
   for (int attempt = 1; attempt <= kBackOffSteps; ++attempt) {
     const uint64_t step = uint64_t(attempt - 1) * uint64_t(attempt - 1);
-    const uint64_t target =
-        target_triangles + ((faces - target_triangles) * step + kBackOffSteps * kBackOffSteps - 1) /
-                               (kBackOffSteps * kBackOffSteps);
+    const uint64_t target = std::min<uint64_t>(
+        faces, target_triangles + (target_triangles * step + kBackOffSteps * kBackOffSteps - 1) /
+                                      (kBackOffSteps * kBackOffSteps));
     float error = 0;
     const size_t count = meshopt_simplify(result.data(), indices.data(), indices.size(), positions.data(),
                                           in.positions.size(), sizeof(float) * 3, size_t(target) * 3,

@@ -41,7 +41,7 @@ TEST(Simplify, MiOutputStaysClosedManifoldNearTheTarget) {
     EXPECT_EQ(after.euler, before.euler);
     EXPECT_EQ(after.components, before.components);
     EXPECT_EQ(report.output_triangles, out.triangles.size());
-    EXPECT_LE(double(out.triangles.size()), 1.05 * double(target));
+    EXPECT_LE(double(out.triangles.size()), 1.1 * double(target));
     EXPECT_GE(double(out.triangles.size()), 0.9 * double(target));
     // Kept vertices stay on MI's output, and the surface stays close to the input.
     EXPECT_LE(test::maxDistanceToSurface(out, mi), 1e-12);

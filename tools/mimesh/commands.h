@@ -8,10 +8,14 @@
 namespace mi::cli {
 
 void addResampleCommand(CLI::App& app);
+void addCompareCommand(CLI::App& app);
+void addCheckCommand(CLI::App& app);
 
 /// Prints a failed Status as "mimesh: <message>" and remembers the exit code.
 void reportFailure(const Status& status);
 /// 0 after success, 1 after a failure, 2 after a usage error found by a command.
 int exitCode();
+/// Records an exit code without a message (`check` on a defective mesh: 1).
+void setExitCode(int code);
 
 }  // namespace mi::cli

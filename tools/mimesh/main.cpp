@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "mimesh 0.1.0");
   mi::cli::addResampleCommand(app);
+  mi::cli::addCompareCommand(app);
+  mi::cli::addCheckCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

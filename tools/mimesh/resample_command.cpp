@@ -14,6 +14,8 @@
 #include "mi/ooc/mesh_writer.h"
 #include "mi/parallel.h"
 #include "mi/pipeline.h"
+#include "mi/simplify.h"
+#include "pyramid_run.h"
 #include "run_report.h"
 
 namespace mi::cli {
@@ -31,6 +33,8 @@ struct ResampleArgs {
   int slabs = 0;
   std::string max_ram, tmp_dir;
   bool quiet = false;
+  int lods = 1, lod_level = -1;  // pyramid_run.h
+  uint64_t target_faces = 0;     // simplify.h; 0 = no second stage
 };
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
@@ -116,6 +120,10 @@ Status runResample(const ResampleArgs& a) {
   ooc::OutputFormat format;
   MI_RETURN_IF_ERROR(outputFormat(a, format));
   const ThreadLimit threads(a.threads);
+  if (a.lods > 1 || a.lod_level >= 0) {
+    if (a.target_faces > 0) return invalidArgument("--target-faces cannot be combined with --lods or --lod-level");
+    return runPyramid({a.input, a.output, a.json, grid_options, format, a.slabs, a.lods, a.lod_level, a.quiet});
+  }
 
   ooc::BudgetOptions budget;
   if (!a.max_ram.empty()) MI_RETURN_IF_ERROR(ooc::parseByteSize(a.max_ram, budget.max_ram_bytes));
@@ -128,22 +136,47 @@ Status runResample(const ResampleArgs& a) {
 
   std::unique_ptr<ooc::MeshFileWriter> writer;
   MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(a.output, format, writer));
+  // With --target-faces the output stays in RAM for the simplifier, then goes to the writer.
+  MemoryMeshSink in_ram;
+  MeshSink& sink = a.target_faces > 0 ? static_cast<MeshSink&>(in_ram) : *writer;
   ooc::BudgetStats budget_stats;
   Status status;
   {
     ProgressLine line(progress, !a.quiet && ::isatty(2));
-    status = ooc::resampleFileWithinBudget(a.input, grid_options, budget, *writer, budget_stats);
+    status = ooc::resampleFileWithinBudget(a.input, grid_options, budget, sink, budget_stats);
   }
   MI_RETURN_IF_ERROR(status);
   const ResampleStats& stats = budget_stats.resample;
   const double read_seconds = budget_stats.read_seconds;
+  SimplifyReport simplified;
+  double simplify_seconds = 0;
+  if (a.target_faces > 0) {
+    const auto simplify_start = std::chrono::steady_clock::now();
+    IndexedMesh out;
+    MI_RETURN_IF_ERROR(simplifyMesh(in_ram.mesh, a.target_faces, out, simplified));
+    simplify_seconds = secondsSince(simplify_start);
+    for (const Vec3d& p : out.positions) MI_RETURN_IF_ERROR(writer->addVertex(p));
+    for (const TriangleIndices& t : out.triangles) MI_RETURN_IF_ERROR(writer->addTriangle(t[0], t[1], t[2]));
+  }
   const auto start = std::chrono::steady_clock::now();
   MI_RETURN_IF_ERROR(writer->finish());
   const double write_seconds = secondsSince(start);
 
-  const nlohmann::json report = resampleJson(a.input, a.output, read_seconds, write_seconds, stats);
+  nlohmann::json report = resampleJson(a.input, a.output, read_seconds, write_seconds, stats);
+  if (a.target_faces > 0)
+    report["simplify"] = {{"target_triangles", a.target_faces},
+                          {"output_triangles", simplified.output_triangles},
+                          {"attempts", simplified.attempts},
+                          {"accepted_target", simplified.target_triangles},
+                          {"kept_input", simplified.kept_input},
+                          {"relative_error", simplified.relative_error},
+                          {"seconds", simplify_seconds}};
   if (!a.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(a.json, report));
   if (!a.quiet) std::fputs(resampleSummary(report).c_str(), stderr);
+  if (!a.quiet && a.target_faces > 0)
+    std::fprintf(stderr, "  simplified           %llu triangles (target %llu, %d attempt(s)%s)\n",
+                 (unsigned long long)simplified.output_triangles, (unsigned long long)a.target_faces,
+                 simplified.attempts, simplified.kept_input ? ", kept MI's output" : "");
   return Status::ok();
 }
 
@@ -155,6 +188,8 @@ void reportFailure(const Status& status) {
 }
 
 int exitCode() { return g_exit_code; }
+
+void setExitCode(int code) { g_exit_code = code; }
 
 void addResampleCommand(CLI::App& app) {
   auto args = std::make_shared<ResampleArgs>();
@@ -180,6 +215,16 @@ void addResampleCommand(CLI::App& app) {
   cmd->add_option("--tmp-dir", args->tmp_dir, "Directory for spill files (default: $TMPDIR or /tmp)");
   cmd->add_option("--json", args->json, "Also write the run's figures to this JSON file");
   cmd->add_flag("-q,--quiet", args->quiet, "No summary on stderr");
+  cmd->add_option("--lods", args->lods,
+                  "Write K levels from one discretization: OUT, then OUT_lod1, OUT_lod2, ... (suffix before the "
+                  "extension), level L on a grid 2^L times coarser per axis (in RAM)")
+      ->check(CLI::Range(1, 8));
+  cmd->add_option("--lod-level", args->lod_level,
+                  "Write only level L of that pyramid, from its own discretization (to check a --lods run)")
+      ->check(CLI::Range(0, 7));
+  cmd->add_option("--target-faces", args->target_faces,
+                  "Simplify the output to about T triangles, keeping it closed and manifold (output held in RAM)")
+      ->check(CLI::PositiveNumber);
   cmd->callback([args] {
     const Status status = runResample(*args);
     if (!status.isOk()) reportFailure(status);

@@ -26,9 +26,9 @@ struct SimplifyReport {
 /// with the same Euler characteristic and component count, so a closed, manifold, oriented
 /// input of genus g stays closed, manifold, oriented and of genus g. A rejected attempt is
 /// retried with a less aggressive target: attempt k = 0, 1, ..., 7 aims at
-/// T + ceil((F - T) * k^2 / 64) for target T and input count F (small steps first, since a
-/// rejected result usually comes from one unlucky collapse); when all 8 fail the input is
-/// returned unchanged. An input with boundary edges is simplified
+/// min(F, T + ceil(T * k^2 / 64)) for target T and input count F, i.e. +1.6%, +6%, +14% ...
+/// +77% (small steps first, since a rejected result usually comes from one unlucky collapse);
+/// when all 8 fail the input is returned unchanged. An input with boundary edges is simplified
 /// with its border locked (meshopt_SimplifyLockBorder), so holes keep their outline.
 /// The simplifier may stop above the target when no collapse preserves the topology.
 /// Vertices of `out` are those of `in` still used, in their input order, at their input

@@ -1,0 +1,106 @@
+// `mimesh check MESH`: topology report with an exit status for scripts: 0 when the mesh is
+// closed, manifold and oriented (and, with --self-intersections, free of them), 1 otherwise,
+// 2 on bad usage or an unreadable file.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "mi/mesh_topology.h"
+#include "mi/ooc/mesh_reader.h"
+#include "mi/parallel.h"
+#include "mi/self_intersection.h"
+#include "run_report.h"
+
+namespace mi::cli {
+
+namespace {
+
+struct CheckArgs {
+  std::string input, json;
+  bool self_intersections = false;
+  int threads = 0;
+  bool quiet = false;
+};
+
+// Returns a failure only for unreadable input or an unwritable report; a defective mesh is a
+// successful check that sets the exit status to 1.
+Status runCheck(const CheckArgs& args, bool& sound) {
+  const ThreadLimit threads(args.threads);
+  IndexedMesh mesh;
+  MI_RETURN_IF_ERROR(ooc::readMesh(args.input, mesh));
+  const TopologyReport t = analyzeTopology(mesh);
+  nlohmann::json report = {{"input", args.input},
+                           {"vertices", t.vertices},
+                           {"triangles", t.triangles},
+                           {"degenerate_triangles", t.degenerate_triangles},
+                           {"edges", t.edges},
+                           {"boundary_edges", t.boundary_edges},
+                           {"boundary_loops", t.boundary_loops},
+                           {"nonmanifold_edges", t.nonmanifold_edges},
+                           {"nonmanifold_vertices", t.nonmanifold_vertices},
+                           {"misoriented_edges", t.misoriented_edges},
+                           {"components", t.components},
+                           {"euler", t.euler},
+                           {"genus", t.genus},
+                           {"closed", t.closed},
+                           {"manifold", t.manifold},
+                           {"oriented", t.oriented}};
+  sound = t.closed && t.manifold && t.oriented;
+  if (t.closed && t.oriented) report["volume"] = enclosedVolume(mesh);
+  SelfIntersectionReport si;
+  if (args.self_intersections) {
+    si = findSelfIntersections(mesh);
+    nlohmann::json pairs = nlohmann::json::array();
+    for (const auto& [i, j] : si.listed) pairs.push_back({i, j});
+    report["self_intersections"] = {{"pairs", si.pairs}, {"triangles", si.triangles}, {"first_pairs", pairs}};
+    sound = sound && si.pairs == 0;
+  }
+  report["sound"] = sound;
+  if (!args.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(args.json, report));
+  if (!args.quiet) {
+    std::printf("mimesh check %s: %s\n", args.input.c_str(), sound ? "closed, manifold, oriented" : "DEFECTIVE");
+    std::printf("  %llu vertices, %llu triangles (%llu degenerate), %llu edges, %llu component(s)\n",
+                (unsigned long long)t.vertices, (unsigned long long)t.triangles,
+                (unsigned long long)t.degenerate_triangles, (unsigned long long)t.edges,
+                (unsigned long long)t.components);
+    std::printf("  boundary edges %llu in %llu loop(s), non-manifold edges %llu, non-manifold vertices %llu, "
+                "misoriented edges %llu\n",
+                (unsigned long long)t.boundary_edges, (unsigned long long)t.boundary_loops,
+                (unsigned long long)t.nonmanifold_edges, (unsigned long long)t.nonmanifold_vertices,
+                (unsigned long long)t.misoriented_edges);
+    std::printf("  Euler characteristic %lld, genus %s\n", (long long)t.euler,
+                t.genus >= 0 ? std::to_string(t.genus).c_str() : "undefined (not closed, manifold and oriented)");
+    if (args.self_intersections)
+      std::printf("  self-intersections: %llu pair(s) over %llu triangle(s)\n", (unsigned long long)si.pairs,
+                  (unsigned long long)si.triangles);
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
+void addCheckCommand(CLI::App& app) {
+  auto args = std::make_shared<CheckArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "check", "Topology of a mesh; exit 0 when closed, manifold and oriented, 1 when not, 2 on error");
+  cmd->add_option("mesh", args->input, "Mesh to check (any readable format)")->required();
+  cmd->add_option("--json", args->json, "Also write the report to this JSON file");
+  cmd->add_flag("--self-intersections", args->self_intersections,
+                "Also look for triangles that cross without sharing a vertex (a defect too)");
+  cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on stdout");
+  cmd->callback([args] {
+    bool sound = false;
+    const Status status = runCheck(*args, sound);
+    if (!status.isOk()) {
+      // An unreadable file is a usage error for scripts (2), like a bad option: 1 means defective.
+      reportFailure(status);
+      setExitCode(2);
+    } else if (!sound) {
+      setExitCode(1);
+    }
+  });
+}
+
+}  // namespace mi::cli
