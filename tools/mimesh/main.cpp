@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   mi::cli::addResampleCommand(app);
   mi::cli::addCompareCommand(app);
   mi::cli::addCheckCommand(app);
+  mi::cli::addBooleanCommand(app);
+  mi::cli::addCsgCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

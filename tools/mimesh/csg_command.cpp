@@ -1,0 +1,55 @@
+// mimesh csg SCENE.json: a CSG scene of primitives, implicit surfaces and meshes (format in
+// docs/csg.md) converted into one closed, manifold mesh, slab by slab.
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "csg_scene.h"
+#include "mi/parallel.h"
+#include "solid_run.h"
+
+namespace mi::cli {
+
+namespace {
+
+struct CsgArgs {
+  std::string scene;
+  SolidArgs solid;
+};
+
+Status runCsg(const CsgArgs& args) {
+  const ThreadLimit threads(args.solid.threads);
+  CsgScene scene;
+  MI_RETURN_IF_ERROR(CsgScene::load(args.scene, scene));
+  GridOptions grid_options;
+  MI_RETURN_IF_ERROR(solidGridOptions(args.solid, scene.gridOptions(), grid_options));
+  Aabb bounds;
+  MI_RETURN_IF_ERROR(scene.bounds(bounds));
+  GridSpec grid;
+  MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
+  const SlabPlan plan(grid, args.solid.slabs);
+
+  ResampleStats stats;
+  stats.input_triangles = scene.meshTriangles();
+  const auto start = std::chrono::steady_clock::now();
+  SlabSource* root = nullptr;
+  MI_RETURN_IF_ERROR(scene.build(grid, plan, root));
+  stats.seconds.discretize = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return writeSolid(*root, grid, plan, args.solid, "mimesh csg " + args.scene, stats);
+}
+
+}  // namespace
+
+void addCsgCommand(CLI::App& app) {
+  auto args = std::make_shared<CsgArgs>();
+  CLI::App* cmd = app.add_subcommand("csg", "Convert a CSG scene (JSON: primitives, implicit surfaces, meshes) into a mesh");
+  cmd->add_option("scene", args->scene, "Scene file (see docs/csg.md)")->required();
+  addSolidOptions(*cmd, args->solid);
+  cmd->callback([args] {
+    const Status status = runCsg(*args);
+    if (!status.isOk()) reportFailure(status);
+  });
+}
+
+}  // namespace mi::cli

@@ -1,0 +1,326 @@
+#include "csg_scene.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "mi/ooc/mesh_reader.h"
+#include "mi/sources/implicit_source.h"
+
+namespace mi::cli {
+
+namespace {
+
+using nlohmann::json;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Parsing context: the scene file for messages and its folder for mesh paths.
+struct Reader {
+  std::string file;
+  std::filesystem::path folder;
+
+  Status fail(const std::string& where, const std::string& what) const {
+    return parseError(file + ": " + (where.empty() ? "/" : where) + ": " + what);
+  }
+
+  Status number(const json& j, const std::string& where, double& out) const {
+    if (!j.is_number()) return fail(where, "expected a number");
+    out = j.get<double>();
+    if (!std::isfinite(out)) return fail(where, "expected a finite number");
+    return Status::ok();
+  }
+  Status vec3(const json& j, const std::string& where, Vec3d& out) const {
+    if (!j.is_array() || j.size() != 3) return fail(where, "expected an array of 3 numbers");
+    for (int a = 0; a < 3; ++a) MI_RETURN_IF_ERROR(number(j[size_t(a)], where + "/" + std::to_string(a), out[a]));
+    return Status::ok();
+  }
+  // A number s means (s, s, s).
+  Status vec3OrScalar(const json& j, const std::string& where, Vec3d& out) const {
+    if (j.is_number()) {
+      double s = 0;
+      MI_RETURN_IF_ERROR(number(j, where, s));
+      out = {s, s, s};
+      return Status::ok();
+    }
+    return vec3(j, where, out);
+  }
+  Status field(const json& node, const char* key, const std::string& where, double& out) const {
+    if (!node.contains(key)) return fail(where, std::string("missing \"") + key + "\"");
+    return number(node[key], where + "/" + key, out);
+  }
+
+  // "transform": [step, ...], each step one of {"translate": v}, {"scale": s | v},
+  // {"rotate": {"axis": v, "degrees": d}}; steps apply in list order.
+  Status transform(const json& node, const std::string& where, Affine& out) const {
+    out = Affine();
+    if (!node.contains("transform")) return Status::ok();
+    const json& steps = node["transform"];
+    const std::string at = where + "/transform";
+    if (!steps.is_array()) return fail(at, "expected an array of steps");
+    for (size_t i = 0; i < steps.size(); ++i) {
+      const json& step = steps[i];
+      const std::string w = at + "/" + std::to_string(i);
+      if (!step.is_object() || step.size() != 1) return fail(w, "expected one of {\"translate\"}, {\"rotate\"}, {\"scale\"}");
+      Affine m;
+      if (step.contains("translate")) {
+        Vec3d t;
+        MI_RETURN_IF_ERROR(vec3(step["translate"], w + "/translate", t));
+        m = Affine::translation(t);
+      } else if (step.contains("scale")) {
+        Vec3d s;
+        MI_RETURN_IF_ERROR(vec3OrScalar(step["scale"], w + "/scale", s));
+        if (s.x == 0 || s.y == 0 || s.z == 0) return fail(w + "/scale", "scale factors must be non-zero");
+        m = Affine::scaling(s);
+      } else if (step.contains("rotate")) {
+        const json& r = step["rotate"];
+        if (!r.is_object()) return fail(w + "/rotate", "expected {\"axis\": [x, y, z], \"degrees\": d}");
+        Vec3d axis;
+        double degrees = 0;
+        if (!r.contains("axis")) return fail(w + "/rotate", "missing \"axis\"");
+        MI_RETURN_IF_ERROR(vec3(r["axis"], w + "/rotate/axis", axis));
+        if (length(axis) == 0) return fail(w + "/rotate/axis", "the axis must be non-zero");
+        MI_RETURN_IF_ERROR(field(r, "degrees", w + "/rotate", degrees));
+        m = Affine::rotation(axis, degrees);
+      } else {
+        return fail(w, "unknown step \"" + step.begin().key() + "\" (translate, rotate, scale)");
+      }
+      out = compose(m, out);
+    }
+    return Status::ok();
+  }
+
+  Status primitive(const json& node, const std::string& where, const Affine& to_world, Primitive& out) const {
+    if (!node["primitive"].is_string()) return fail(where + "/primitive", "expected a primitive name");
+    const std::string kind = node["primitive"].get<std::string>();
+    double a = 0, b = 0;
+    if (kind == "sphere") {
+      MI_RETURN_IF_ERROR(field(node, "radius", where, a));
+      out = Primitive::sphere({0, 0, 0}, a);
+    } else if (kind == "box") {
+      Vec3d size;
+      if (!node.contains("size")) return fail(where, "missing \"size\"");
+      MI_RETURN_IF_ERROR(vec3OrScalar(node["size"], where + "/size", size));
+      out = Primitive::box(size * -0.5, size * 0.5);
+    } else if (kind == "cylinder" || kind == "cone") {
+      MI_RETURN_IF_ERROR(field(node, "radius", where, a));
+      MI_RETURN_IF_ERROR(field(node, "height", where, b));
+      out = kind == "cylinder" ? Primitive::cylinder(a, b) : Primitive::cone(a, b);
+    } else if (kind == "torus") {
+      MI_RETURN_IF_ERROR(field(node, "major", where, a));
+      MI_RETURN_IF_ERROR(field(node, "minor", where, b));
+      out = Primitive::torus(a, b);
+    } else if (kind == "ellipsoid") {
+      Vec3d radii;
+      if (!node.contains("radii")) return fail(where, "missing \"radii\"");
+      MI_RETURN_IF_ERROR(vec3(node["radii"], where + "/radii", radii));
+      out = Primitive::ellipsoid(radii);
+    } else {
+      return fail(where + "/primitive", "unknown primitive \"" + kind + "\" (sphere, box, cylinder, cone, torus, ellipsoid)");
+    }
+    out.to_world = compose(to_world, out.to_world);
+    const Status valid = out.validate();
+    if (!valid.isOk()) return fail(where, valid.message());
+    return Status::ok();
+  }
+
+  Status node(const json& j, const std::string& where, const Affine& parent, CsgNode& out) const {
+    if (!j.is_object()) return fail(where, "expected an object");
+    out.where = where;
+    Affine local;
+    MI_RETURN_IF_ERROR(transform(j, where, local));
+    out.to_world = compose(parent, local);
+    if (std::abs(out.to_world.determinant()) == 0) return fail(where, "the transform is singular");
+    const int kinds = int(j.contains("primitive")) + int(j.contains("implicit")) + int(j.contains("mesh")) +
+                      int(j.contains("op"));
+    if (kinds != 1) return fail(where, "a node has exactly one of \"primitive\", \"implicit\", \"mesh\", \"op\"");
+
+    if (j.contains("primitive")) {
+      out.kind = CsgNode::Kind::kPrimitive;
+      return primitive(j, where, out.to_world, out.primitive);
+    }
+    if (j.contains("implicit")) {
+      if (!j["implicit"].is_string()) return fail(where + "/implicit", "expected an expression string");
+      const Status parsed = Expression::parse(j["implicit"].get<std::string>(), out.expression);
+      if (!parsed.isOk()) return fail(where + "/implicit", parsed.message());
+      out.kind = CsgNode::Kind::kImplicit;
+      if (!j.contains("bounds")) return Status::ok();
+      // "bounds": [[min], [max]] in the node's frame clips the surface by that box, exactly.
+      const json& b = j["bounds"];
+      Vec3d lo, hi;
+      if (!b.is_array() || b.size() != 2) return fail(where + "/bounds", "expected [[x, y, z], [x, y, z]]");
+      MI_RETURN_IF_ERROR(vec3(b[0], where + "/bounds/0", lo));
+      MI_RETURN_IF_ERROR(vec3(b[1], where + "/bounds/1", hi));
+      if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z)) return fail(where + "/bounds", "min must be below max");
+      CsgNode surface = std::move(out);
+      CsgNode clip;
+      clip.where = where + "/bounds";
+      clip.primitive = Primitive::box(lo, hi);
+      clip.primitive.to_world = compose(surface.to_world, clip.primitive.to_world);
+      out = CsgNode();
+      out.where = where;
+      out.kind = CsgNode::Kind::kOperator;
+      out.op = BoolOp::kIntersection;
+      out.children.push_back(std::move(surface));
+      out.children.push_back(std::move(clip));
+      return Status::ok();
+    }
+    if (j.contains("mesh")) {
+      if (!j["mesh"].is_string()) return fail(where + "/mesh", "expected a file name");
+      const std::filesystem::path p = folder / j["mesh"].get<std::string>();
+      const Status read = ooc::readMesh(p.string(), out.mesh);
+      if (!read.isOk()) return Status(read.code(), file + ": " + where + "/mesh: " + read.message());
+      if (out.mesh.triangles.empty()) return fail(where + "/mesh", p.string() + " has no triangles");
+      for (Vec3d& v : out.mesh.positions) v = out.to_world.applyPoint(v);
+      // A mirroring transform turns the surface inside out: restore outward orientation.
+      if (out.to_world.determinant() < 0)
+        for (TriangleIndices& t : out.mesh.triangles) std::swap(t[1], t[2]);
+      out.kind = CsgNode::Kind::kMesh;
+      return Status::ok();
+    }
+    const std::string op = j["op"].is_string() ? j["op"].get<std::string>() : "";
+    if (op == "union") out.op = BoolOp::kUnion;
+    else if (op == "intersection") out.op = BoolOp::kIntersection;
+    else if (op == "difference") out.op = BoolOp::kDifference;
+    else if (op == "xor") out.op = BoolOp::kSymmetricDifference;
+    else return fail(where + "/op", "expected \"union\", \"intersection\", \"difference\" or \"xor\"");
+    out.kind = CsgNode::Kind::kOperator;
+    if (!j.contains("children") || !j["children"].is_array() || j["children"].empty())
+      return fail(where, "an operator needs a non-empty \"children\" array");
+    const json& children = j["children"];
+    out.children.resize(children.size());
+    for (size_t i = 0; i < children.size(); ++i)
+      MI_RETURN_IF_ERROR(node(children[i], where + "/children/" + std::to_string(i), out.to_world, out.children[i]));
+    return Status::ok();
+  }
+
+  Status grid(const json& j, std::optional<GridOptions>& out) const {
+    if (!j.contains("grid")) return Status::ok();
+    const json& g = j["grid"];
+    if (!g.is_object() || g.size() != 1) return fail("/grid", "expected one of {\"cells\"}, {\"cell_size\"}, {\"resolution\"}");
+    GridOptions o;
+    const std::string key = g.begin().key();
+    if (key == "cells") o.sizing = GridOptions::Sizing::kCells;
+    else if (key == "cell_size") o.sizing = GridOptions::Sizing::kCellSize;
+    else if (key == "resolution") o.sizing = GridOptions::Sizing::kResolution;
+    else return fail("/grid", "unknown key \"" + key + "\" (cells, cell_size, resolution)");
+    MI_RETURN_IF_ERROR(number(g[key], "/grid/" + key, o.value));
+    if (!(o.value > 0)) return fail("/grid/" + key, "must be positive");
+    out = o;
+    return Status::ok();
+  }
+};
+
+Aabb infiniteBox() {
+  Aabb b;
+  b.min = {-kInf, -kInf, -kInf};
+  b.max = {kInf, kInf, kInf};
+  return b;
+}
+
+Aabb nodeBounds(const CsgNode& n) {
+  switch (n.kind) {
+    case CsgNode::Kind::kPrimitive: return n.primitive.bounds();
+    case CsgNode::Kind::kImplicit: return infiniteBox();
+    case CsgNode::Kind::kMesh: return n.mesh.bounds();
+    case CsgNode::Kind::kOperator: break;
+  }
+  Aabb out = nodeBounds(n.children[0]);
+  for (size_t i = 1; i < n.children.size() && n.op != BoolOp::kDifference; ++i) {
+    const Aabb c = nodeBounds(n.children[i]);
+    if (n.op == BoolOp::kIntersection) {
+      for (int a = 0; a < 3; ++a) {
+        out.min[a] = std::max(out.min[a], c.min[a]);
+        out.max[a] = std::min(out.max[a], c.max[a]);
+      }
+    } else {
+      out.add(c);
+    }
+  }
+  return out;
+}
+
+void countTriangles(const CsgNode& n, size_t& total) {
+  if (n.kind == CsgNode::Kind::kMesh) total += n.mesh.triangles.size();
+  for (const CsgNode& c : n.children) countTriangles(c, total);
+}
+
+}  // namespace
+
+Status CsgScene::load(const std::string& path, CsgScene& out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return ioError(path + ": cannot open the scene file");
+  std::stringstream text;
+  text << in.rdbuf();
+  json j;
+  try {
+    j = json::parse(text.str());
+  } catch (const json::parse_error& e) {
+    return parseError(path + ": byte " + std::to_string(e.byte) + ": malformed JSON");
+  }
+  Reader reader{path, std::filesystem::path(path).parent_path()};
+  if (!j.is_object() || !j.contains("root")) return reader.fail("", "expected an object with a \"root\" node");
+  CsgScene scene;
+  scene.path_ = path;
+  MI_RETURN_IF_ERROR(reader.grid(j, scene.grid_options_));
+  MI_RETURN_IF_ERROR(reader.node(j["root"], "/root", Affine(), scene.root_));
+  out = std::move(scene);
+  return Status::ok();
+}
+
+Status CsgScene::bounds(Aabb& out) const {
+  out = nodeBounds(root_);
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(out.min[a]) || !std::isfinite(out.max[a]))
+      return invalidArgument(path_ +
+                             ": the scene is unbounded: intersect implicit surfaces with a bounded node or give "
+                             "them \"bounds\"");
+  if (out.empty()) return invalidArgument(path_ + ": the scene is empty (an intersection of disjoint boxes)");
+  return Status::ok();
+}
+
+size_t CsgScene::meshTriangles() const {
+  size_t total = 0;
+  countTriangles(root_, total);
+  return total;
+}
+
+Status CsgScene::build(const GridSpec& grid, const SlabPlan& plan, SlabSource*& root) {
+  sources_.clear();
+  stores_.clear();
+  views_.clear();
+  return buildNode(root_, grid, plan, root);
+}
+
+Status CsgScene::buildNode(const CsgNode& node, const GridSpec& grid, const SlabPlan& plan, SlabSource*& out) {
+  switch (node.kind) {
+    case CsgNode::Kind::kPrimitive:
+      sources_.push_back(std::make_unique<PrimitiveSource>(node.primitive, grid, plan));
+      break;
+    case CsgNode::Kind::kImplicit:
+      sources_.push_back(std::make_unique<ImplicitSource>(node.expression, node.to_world, grid, plan));
+      break;
+    case CsgNode::Kind::kMesh: {
+      views_.push_back(std::make_unique<IndexedMeshView>(node.mesh));
+      stores_.push_back(std::make_unique<MemorySlabStore>(plan.slabCount()));
+      auto mesh = std::make_unique<MeshSlabSource>(*views_.back(), grid, plan, *stores_.back());
+      const Status status = mesh->discretize();
+      if (!status.isOk()) return Status(status.code(), path_ + ": " + node.where + ": " + status.message());
+      sources_.push_back(std::move(mesh));
+      break;
+    }
+    case CsgNode::Kind::kOperator: {
+      std::vector<SlabSource*> children(node.children.size());
+      for (size_t i = 0; i < children.size(); ++i) MI_RETURN_IF_ERROR(buildNode(node.children[i], grid, plan, children[i]));
+      sources_.push_back(std::make_unique<BooleanSource>(node.op, std::move(children)));
+      break;
+    }
+  }
+  out = sources_.back().get();
+  return Status::ok();
+}
+
+}  // namespace mi::cli

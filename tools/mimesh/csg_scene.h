@@ -1,0 +1,64 @@
+// CSG scenes for `mimesh csg`: a JSON tree of primitives, implicit expressions and mesh files,
+// each with its own transform, combined by boolean operator nodes. The format is documented
+// in docs/csg.md; the example docs/examples/csg_bracket.json uses every node kind.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mi/grid.h"
+#include "mi/mesh_slab_source.h"
+#include "mi/slab.h"
+#include "mi/slab_source.h"
+#include "mi/slab_store.h"
+#include "mi/sources/boolean_source.h"
+#include "mi/sources/expression.h"
+#include "mi/sources/primitive_source.h"
+
+namespace mi::cli {
+
+/// One node of a scene, with its transform already composed with its parents'.
+struct CsgNode {
+  enum class Kind { kPrimitive, kImplicit, kMesh, kOperator };
+  Kind kind = Kind::kPrimitive;
+  std::string where;  ///< JSON pointer of the node in the scene file, for messages
+  Primitive primitive;
+  Expression expression;
+  Affine to_world;
+  IndexedMesh mesh;  ///< in world coordinates, oriented outward
+  BoolOp op = BoolOp::kUnion;
+  std::vector<CsgNode> children;
+};
+
+class CsgScene {
+ public:
+  /// Parses the scene file and reads every mesh it names (paths relative to the scene's
+  /// folder). Fails with kParseError naming the file and the JSON pointer of the bad node
+  /// (or the byte offset of a JSON syntax error), kIoError/kParseError from the mesh readers.
+  static Status load(const std::string& path, CsgScene& out);
+
+  /// World bounds of the root. kInvalidArgument when the root is unbounded (an implicit
+  /// surface that no intersection or difference bounds).
+  Status bounds(Aabb& out) const;
+  /// Grid sizing given in the file ("grid" object), if any.
+  const std::optional<GridOptions>& gridOptions() const { return grid_options_; }
+  size_t meshTriangles() const;
+
+  /// Builds the source tree on `grid` and `plan` (which must outlive the scene) and
+  /// discretizes the mesh nodes. The scene owns every source; `root` points into it.
+  Status build(const GridSpec& grid, const SlabPlan& plan, SlabSource*& root);
+
+ private:
+  Status buildNode(const CsgNode& node, const GridSpec& grid, const SlabPlan& plan, SlabSource*& out);
+
+  std::string path_;
+  CsgNode root_;
+  std::optional<GridOptions> grid_options_;
+  std::vector<std::unique_ptr<SlabSource>> sources_;
+  std::vector<std::unique_ptr<MemorySlabStore>> stores_;
+  std::vector<std::unique_ptr<IndexedMeshView>> views_;
+};
+
+}  // namespace mi::cli

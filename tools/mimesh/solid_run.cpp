@@ -1,0 +1,95 @@
+#include "solid_run.h"
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include "mi/ooc/mesh_writer.h"
+#include "run_report.h"
+
+namespace mi::cli {
+
+void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
+  cmd.add_option("-o,--output", args.output, "Output mesh (.ply binary, .obj, .stl)")->required();
+  auto* cells = cmd.add_option("--cells", args.cells, "About N virtual cells over the bounding box (default 100000)");
+  auto* size = cmd.add_option("--cell-size", args.cell_size, "Cell edge length in input units");
+  auto* res = cmd.add_option("--resolution", args.resolution, "Cells along the longest bounding-box axis");
+  cells->excludes(size)->excludes(res);
+  size->excludes(res);
+  cmd.add_option("--format", args.format, "Output format: ply (binary), ply-ascii, obj, stl (default: from extension)");
+  cmd.add_option("--threads", args.threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  cmd.add_option("--slabs", args.slabs, "Slabs the grid is cut into along Z; each source holds one slab at a time")
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--json", args.json, "Also write the run's figures to this JSON file");
+  cmd.add_flag("-q,--quiet", args.quiet, "No summary on stderr");
+}
+
+Status solidGridOptions(const SolidArgs& a, const std::optional<GridOptions>& fallback, GridOptions& o) {
+  const int given = (a.cells > 0) + (a.cell_size > 0) + (a.resolution > 0);
+  if (given > 1) return invalidArgument("give only one of --cells, --cell-size, --resolution");
+  if (given == 0) {
+    o = fallback.value_or(GridOptions());
+    return Status::ok();
+  }
+  o = GridOptions();
+  if (a.cell_size > 0) {
+    o.sizing = GridOptions::Sizing::kCellSize;
+    o.value = a.cell_size;
+  } else if (a.resolution > 0) {
+    o.sizing = GridOptions::Sizing::kResolution;
+    o.value = a.resolution;
+  } else {
+    o.sizing = GridOptions::Sizing::kCells;
+    o.value = a.cells;
+  }
+  return Status::ok();
+}
+
+namespace {
+
+Status formatOf(const SolidArgs& a, ooc::OutputFormat& f) {
+  if (a.format.empty()) return ooc::outputFormatFromPath(a.output, f);
+  if (a.format == "ply") f = ooc::OutputFormat::kPlyBinary;
+  else if (a.format == "ply-ascii") f = ooc::OutputFormat::kPlyAscii;
+  else if (a.format == "obj") f = ooc::OutputFormat::kObj;
+  else if (a.format == "stl") f = ooc::OutputFormat::kStl;
+  else return invalidArgument("unknown --format '" + a.format + "' (ply, ply-ascii, obj, stl)");
+  return Status::ok();
+}
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+Status writeSolid(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, const SolidArgs& args,
+                  const std::string& title, ResampleStats& stats) {
+  ooc::OutputFormat format;
+  MI_RETURN_IF_ERROR(formatOf(args, format));
+  std::unique_ptr<ooc::MeshFileWriter> writer;
+  MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(args.output, format, writer));
+  stats.grid = grid;
+  stats.slabs = plan.slabCount();
+  MI_RETURN_IF_ERROR(reconstructSlabs(source, grid, plan, *writer, stats.reconstruct, stats.seconds));
+  const auto start = std::chrono::steady_clock::now();
+  MI_RETURN_IF_ERROR(writer->finish());
+  const double write_seconds = secondsSince(start);
+
+  nlohmann::json report = resampleJson(title, args.output, 0, write_seconds, stats);
+  if (!args.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(args.json, report));
+  if (!args.quiet) {
+    const ReconstructStats& r = stats.reconstruct;
+    std::fprintf(stderr,
+                 "%s -> %s\n  grid                 %d x %d x %d cells, cell size %.6g, %d slab(s)\n"
+                 "  output               %llu vertices, %llu triangles, %llu non-canonical cells\n"
+                 "  seconds              discretize %.3f, combine %.3f, reconstruct %.3f, write %.3f\n",
+                 title.c_str(), args.output.c_str(), grid.cells(0), grid.cells(1), grid.cells(2), grid.cell_size,
+                 plan.slabCount(), (unsigned long long)r.vertices, (unsigned long long)r.triangles,
+                 (unsigned long long)r.noncanonical_cells, stats.seconds.discretize, stats.seconds.seal,
+                 stats.seconds.reconstruct, write_seconds);
+  }
+  return Status::ok();
+}
+
+}  // namespace mi::cli
