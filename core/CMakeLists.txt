@@ -9,6 +9,9 @@ add_library(mi_core
   src/parallel.cpp
   src/mc_table.cpp
   src/reconstruct.cpp
+  src/hole_closer.cpp
+  src/loop_triangulation.cpp
+  src/line_rule.cpp
   src/mesh_slab_source.cpp
   src/pipeline.cpp
   src/mesh_topology.cpp

@@ -9,6 +9,7 @@ add_library(mi_test_support
   support/test_env.cpp
   support/test_meshes.cpp
   support/mesh_checks.cpp
+  support/defect_meshes.cpp
 )
 target_include_directories(mi_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(mi_test_support PUBLIC

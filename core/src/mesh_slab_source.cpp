@@ -21,6 +21,7 @@ struct DiscretizeScratch {
   std::vector<Triangle> batch;
   std::vector<LineHit> hits;
   std::vector<std::array<std::vector<LineRecord>, kAxisCount>> records;
+  std::vector<int32_t> z_winding;  // signs summed per Z line
   uint64_t found = 0;
   Status status;
 };
@@ -63,6 +64,7 @@ Status MeshSlabSource::discretize() {
   PerThread<DiscretizeScratch> scratch([&] {
     DiscretizeScratch s;
     s.records.resize(slabs);
+    s.z_winding.assign(size_t(grid_.nodes[0]) * size_t(grid_.nodes[1]), 0);
     return s;
   });
   const size_t flush_records = std::max(kMinFlushRecords, kThreadRecords / (slabs * kAxisCount));
@@ -82,6 +84,8 @@ Status MeshSlabSource::discretize() {
       discretizeTriangle(grid_, tri, s.hits);
       for (const LineHit& hit : s.hits) {
         ++s.found;
+        if (hit.axis == Axis::kZ)
+          s.z_winding[size_t(hit.b) * size_t(grid_.nodes[0]) + size_t(hit.a)] += isEntering(hit.intercept) ? 1 : -1;
         router.route(hit, [&](int slab, uint32_t line) {
           s.records[size_t(slab)][size_t(hit.axis)].push_back({line, hit.intercept});
         });
@@ -91,10 +95,13 @@ Status MeshSlabSource::discretize() {
   });
 
   found_ = 0;
+  z_total_.assign(size_t(grid_.nodes[0]) * size_t(grid_.nodes[1]), 0);
+  z_winding_.assign(z_total_.size(), 0);
   for (DiscretizeScratch& s : scratch) {
     if (s.status.isOk()) flush(s, 0);
     MI_RETURN_IF_ERROR(s.status);
     found_ += s.found;
+    for (size_t l = 0; l < z_total_.size(); ++l) z_total_[l] += s.z_winding[l];
   }
   return Status::ok();
 }
@@ -108,6 +115,8 @@ Status MeshSlabSource::slab(int slab, SlabTables& out) {
     MI_RETURN_IF_ERROR(store_.take(slab, Axis(f), records));
     const uint32_t lines = layout.lineCount(Axis(f));
     buildFamilyTable(lines, std::move(records), out.family[f]);
+    if (f == int(Axis::kZ)) applyInsideRule(rule_, z_winding_, z_total_, out.family[f]);
+    else applyInsideRule(rule_, {}, {}, out.family[f]);
     // The top plane's X/Y intercepts are also the next slab's bottom plane: count them there.
     const FamilyTable& t = out.family[f];
     const bool shares_top = f != int(Axis::kZ) && slab + 1 < plan_.slabCount();

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <limits>
+#include <unordered_set>
+#include <utility>
 
 #include "mi/mc_table.h"
 #include "mi/parallel.h"
@@ -12,6 +14,45 @@ namespace {
 
 constexpr uint32_t kNoVertex = std::numeric_limits<uint32_t>::max();
 
+// Cell edge e runs along axis e >> 2 and sits at offset (e & 1) along the first of the two
+// other axes and ((e >> 1) & 1) along the second (mc_table.h); it lies on those two faces.
+constexpr int otherAxis(int axis, int k) { return axis == 0 ? 1 + k : k == 0 ? 0 : (axis == 1 ? 2 : 1); }
+constexpr int edgeOffset(int e, int axis) {
+  const int a = e >> 2;
+  return otherAxis(a, 0) == axis ? (e & 1) : ((e >> 1) & 1);
+}
+
+// Face around edge e (0..3: +b, +c, -b, -c, with (a, b, c) right-handed) of the cell face
+// perpendicular to axis `normal` that contains e.
+constexpr uint8_t faceAround(int e, int normal) {
+  const int a = e >> 2;
+  const int along = 3 - a - normal;  // the face extends from e along this axis, into the cell
+  const bool towards_minus = edgeOffset(e, along) == 1;
+  return uint8_t((along == (a + 1) % 3 ? 0 : 1) + (towards_minus ? 2 : 0));
+}
+
+// Whether the cell lies after (face + 1) the face of e perpendicular to `normal`: the cell
+// spans, around e, the quarter between that face and e's other face.
+constexpr bool cellAfter(int e, int normal) {
+  const int along = 3 - (e >> 2) - normal;
+  return ((faceAround(e, along) - faceAround(e, normal)) & 3) == 1;
+}
+
+// A triangle edge joining cell edges e0 and e1 lies on a cell face when both lie on it. Its
+// code: bit 6 set; the face around e0 (bits 0-1) and around e1 (bits 2-3); cellAfter for e0
+// (bit 4) and e1 (bit 5). Zero for edges inside the cell, paired within the cell's triangles.
+constexpr uint8_t kOnFace = 0x40;
+constexpr uint8_t faceSide(int e0, int e1) {
+  if (e0 == e1) return 0;
+  for (int normal = 0; normal < 3; ++normal) {
+    if (normal == (e0 >> 2) || normal == (e1 >> 2)) continue;
+    if (edgeOffset(e0, normal) == edgeOffset(e1, normal))
+      return uint8_t(kOnFace | faceAround(e0, normal) | faceAround(e1, normal) << 2 | cellAfter(e0, normal) << 4 |
+                     cellAfter(e1, normal) << 5);
+  }
+  return 0;
+}
+
 // Intercepts of one cell edge: `count` consecutive values starting at ordinal `first` of the
 // slab (families concatenated X, Y, Z).
 struct EdgeSpan {
@@ -20,6 +61,7 @@ struct EdgeSpan {
 
 struct LayerOutput {
   std::vector<uint32_t> corners;  // three slab ordinals per triangle
+  std::vector<uint8_t> sides;     // per triangle corner: the FaceSide code of the edge leaving it
   std::vector<CellCoord> noncanonical;
   uint64_t active = 0;
 };
@@ -55,14 +97,6 @@ class LayerBuilder {
 
   uint32_t base(int family) const { return base_[family]; }
 
- private:
-  template <class F>
-  static void forEachRun(const FamilyTable& t, uint32_t line, F&& f) {
-    const auto values = t.line(line);
-    for (size_t i = 0; i < values.size(); ++i)
-      if (i == 0 || interceptEdge(values[i]) != interceptEdge(values[i - 1])) f(interceptEdge(values[i]));
-  }
-
   EdgeSpan span(int family, uint32_t line, uint32_t edge) const {
     const FamilyTable& t = slab_.family[family];
     const Intercept* b = t.values.data() + t.offsets[line];
@@ -87,6 +121,14 @@ class LayerBuilder {
     return slab_.family[f].values[ordinal - base_[f]];
   }
 
+ private:
+  template <class F>
+  static void forEachRun(const FamilyTable& t, uint32_t line, F&& f) {
+    const auto values = t.line(line);
+    for (size_t i = 0; i < values.size(); ++i)
+      if (i == 0 || interceptEdge(values[i]) != interceptEdge(values[i - 1])) f(interceptEdge(values[i]));
+  }
+
   void propose(int32_t x, int32_t y, int32_t z, int edge_id, LayerOutput& out) const {
     if (x < 0 || y < 0 || x >= grid_.cells(0) || y >= grid_.cells(1)) return;
     EdgeSpan edges[12];
@@ -102,7 +144,10 @@ class LayerBuilder {
     }
     const McCase& mc = mcCase(inside_mask);
     for (int t = 0; t < mc.triangle_count; ++t)
-      for (int c = 0; c < 3; ++c) out.corners.push_back(edges[mc.triangles[t][c]].first);
+      for (int c = 0; c < 3; ++c) {
+        out.corners.push_back(edges[mc.triangles[t][c]].first);
+        out.sides.push_back(faceSide(mc.triangles[t][c], mc.triangles[t][(c + 1) % 3]));
+      }
   }
 
   // MC classification of the corners from the edge intercepts (paper, section 2.2): a single
@@ -148,7 +193,8 @@ class LayerBuilder {
 
 }  // namespace
 
-SlabReconstructor::SlabReconstructor(const GridSpec& grid, MeshSink& sink) : grid_(grid), sink_(sink) {}
+SlabReconstructor::SlabReconstructor(const GridSpec& grid, MeshSink& sink, ReconstructOptions options)
+    : grid_(grid), sink_(sink), options_(options) {}
 
 Status SlabReconstructor::addSlab(const SlabTables& slab) {
   const LayerBuilder builder(grid_, slab);
@@ -194,6 +240,39 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
     }
   };
 
+  const uint32_t x_top = xt.offsets[uint32_t(layers) * uint32_t(ny)];
+  const uint32_t y_top = yt.offsets[uint32_t(layers) * uint32_t(nx)];
+  auto onTopPlane = [&](uint32_t ordinal) {
+    return (ordinal >= x_top && ordinal < builder.base(1)) ||
+           (ordinal >= builder.base(1) + y_top && ordinal < builder.base(2));
+  };
+  // Intercepts on an edge of a non-canonical cell may end on a hole boundary. Every emitted
+  // edge joining two of them goes to the hole closer, so that no closing triangle doubles it;
+  // an edge with an end on the top plane waits for the next slab's non-canonical cells.
+  std::vector<uint8_t> near_hole;
+  if (options_.close_holes) {
+    near_hole.assign(vertex.size(), 0);
+    auto mark = [&](const CellCoord& c, int id) {
+      const EdgeSpan e = builder.cellEdge(c.x, c.y, c.z, id);
+      std::fill_n(near_hole.begin() + e.first, e.count, uint8_t(1));
+    };
+    // The previous slab's top layer: its top face edges (2, 3, 6, 7) are on our bottom plane.
+    for (auto it = noncanonical_.rbegin(); it != noncanonical_.rend() && it->z == slab.begin - 1; ++it)
+      for (int id : {2, 3, 6, 7}) mark(*it, id);
+    for (const LayerOutput& out : outputs)
+      for (const CellCoord& c : out.noncanonical)
+        for (int id = 0; id < 12; ++id) mark(c, id);
+    std::unordered_set<uint32_t> bottom_near_hole;
+    for (uint32_t o = 0; o < carry_x_.size(); ++o)
+      if (near_hole[o]) bottom_near_hole.insert(vertex[o]);
+    for (uint32_t o = builder.base(1); o < builder.base(1) + carry_y_.size(); ++o)
+      if (near_hole[o]) bottom_near_hole.insert(vertex[o]);
+    for (const DeferredEdge& d : deferred_)
+      if ((d.a_near || bottom_near_hole.count(d.a)) && (d.b_near || bottom_near_hole.count(d.b)))
+        holes_.addSurfaceEdge(d.a, d.b);
+    deferred_.clear();
+  }
+
   for (LayerOutput& out : outputs) {
     stats_.active_cells += out.active;
     stats_.noncanonical_cells += out.noncanonical.size();
@@ -210,14 +289,32 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
       }
       MI_RETURN_IF_ERROR(sink_.addTriangle(ids[0], ids[1], ids[2]));
       ++stats_.triangles;
+      if (!options_.close_holes) continue;
+      for (int c = 0; c < 3; ++c) {
+        const uint32_t from = out.corners[t + c], to = out.corners[t + (c + 1) % 3];
+        const uint32_t a = ids[c], b = ids[(c + 1) % 3];
+        const bool a_near = near_hole[from], b_near = near_hole[to];
+        if (a_near && b_near) holes_.addSurfaceEdge(a, b);
+        else if ((a_near || onTopPlane(from)) && (b_near || onTopPlane(to))) deferred_.push_back({a, b, a_near, b_near});
+        const uint8_t side = out.sides[t + c];
+        if (!(side & kOnFace)) continue;
+        holes_.addFaceEdge(a, b, [&] {
+          return std::pair(BoundaryEnd{position(from), uint8_t(side & 3), bool(side & 0x10)},
+                           BoundaryEnd{position(to), uint8_t((side >> 2) & 3), bool(side & 0x20)});
+        });
+      }
     }
     out = LayerOutput();
   }
 
-  const uint32_t x_top = xt.offsets[uint32_t(layers) * uint32_t(ny)];
-  const uint32_t y_top = yt.offsets[uint32_t(layers) * uint32_t(nx)];
   carry_x_.assign(vertex.begin() + x_top, vertex.begin() + builder.base(1));
   carry_y_.assign(vertex.begin() + builder.base(1) + y_top, vertex.begin() + builder.base(2));
+
+  if (options_.close_holes && slab.end == grid_.cells(2)) {
+    const uint64_t before = stats_.holes.triangles;
+    MI_RETURN_IF_ERROR(holes_.close(sink_, stats_.holes));
+    stats_.triangles += stats_.holes.triangles - before;
+  }
   return Status::ok();
 }
 

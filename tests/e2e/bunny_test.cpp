@@ -28,9 +28,9 @@ Resampled resampleCells(const IndexedMesh& input, double cells) {
 }
 
 // The zippered scan has holes in its base: lines through them cross the surface an odd number
-// of times, and the cells they cut are non-canonical (left open until hole closing). The rest
-// must be crack-free: no non-manifold or misoriented edge, and an open boundary only where
-// non-canonical cells are.
+// of times, and the cells they cut are non-canonical; hole closing patches them, so the
+// output is closed. The patches span the holes, away from the input: distance is measured
+// from the input to the output.
 TEST(Bunny, ZipperedScanAtThePapersGrids) {
   MI_REQUIRE_SHARED_MESH(path, "stanford_bunny_zipper.ply");
   IndexedMesh input;
@@ -42,10 +42,10 @@ TEST(Bunny, ZipperedScanAtThePapersGrids) {
     const TopologyReport topo = analyzeTopology(r.mesh);
     EXPECT_EQ(topo.nonmanifold_edges, 0u) << test::describeTopology(topo);
     EXPECT_EQ(topo.misoriented_edges, 0u);
-    EXPECT_EQ(topo.boundary_edges == 0, r.stats.reconstruct.noncanonical_cells == 0);
+    EXPECT_EQ(topo.boundary_edges, 0u);
     EXPECT_GT(enclosedVolume(r.mesh), 0);
-    EXPECT_LE(test::maxDistanceToSurface(r.mesh, input), 1e-6 * diag);
-    EXPECT_LE(test::oneSidedHausdorff(r.mesh, input, 2), r.stats.grid.cellDiagonal());
+    EXPECT_LE(test::maxDistanceToSurface(r.mesh, input), 1e-6 * diag);  // closing adds no vertex
+    EXPECT_LE(test::oneSidedHausdorff(input, r.mesh, 0), r.stats.grid.cellDiagonal());
     // Output size follows the grid: the paper reports 3,201 / 16,187 / 48,746 triangles.
     const double paper = cells == 1e4 ? 3201 : cells == 1e5 ? 16187 : 48746;
     EXPECT_GT(double(r.stats.reconstruct.triangles), 0.5 * paper);

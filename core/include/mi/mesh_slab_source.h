@@ -1,11 +1,13 @@
 // The slab source of a triangle mesh: one pass of the discretizer over every triangle routes
 // the intercepts to their slabs in a SlabStore; each slab is then sealed on request (sorted
-// along each line, discordant pairs removed).
+// along each line, discordant pairs removed, then the inside rule of line_rule.h).
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "mi/grid.h"
+#include "mi/line_rule.h"
 #include "mi/mesh_view.h"
 #include "mi/slab.h"
 #include "mi/slab_source.h"
@@ -16,14 +18,18 @@ namespace mi {
 class MeshSlabSource final : public SlabSource {
  public:
   /// All references must outlive the source.
-  MeshSlabSource(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store)
-      : mesh_(mesh), grid_(grid), plan_(plan), store_(store) {}
+  MeshSlabSource(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
+                 InsideRule rule = InsideRule::kNonZero)
+      : mesh_(mesh), grid_(grid), plan_(plan), store_(store), rule_(rule) {}
 
-  /// The discretization pass (parallel over triangles). Call once, before slab().
+  /// The discretization pass (parallel over triangles). Call once, before slab(). Also sums
+  /// the signs of each Z line, whose intercepts are spread over every slab, so that sealing
+  /// knows whether the line is balanced (line_rule.h); that takes 4 bytes per Z line and thread.
   Status discretize();
   Status slab(int slab, SlabTables& out) override;
 
   uint64_t interceptsFound() const { return found_; }
+  /// Slabs must be requested in order (the Z lines' winding is carried from one to the next).
   /// Intercepts left after removal in the slabs sealed so far (shared planes counted once).
   uint64_t interceptsKept() const { return kept_; }
 
@@ -32,6 +38,8 @@ class MeshSlabSource final : public SlabSource {
   const GridSpec& grid_;
   const SlabPlan& plan_;
   SlabStore& store_;
+  const InsideRule rule_;
+  std::vector<int32_t> z_total_, z_winding_;  ///< per Z line: whole-line and carried winding
   uint64_t found_ = 0, kept_ = 0;
 };
 

@@ -9,12 +9,16 @@
 //
 // Vertices. Output vertices are the intercepts themselves: one per intercept, numbered in
 // order of first use, so the output is a pure function of the intercept lists.
+//
+// Holes. Non-canonical cells emit nothing; the open edges their neighbours leave are closed
+// after the last slab (hole_closer.h), so the output of a closed input stays closed.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
 #include "mi/grid.h"
+#include "mi/hole_closer.h"
 #include "mi/intercept_table.h"
 #include "mi/mesh_sink.h"
 
@@ -28,17 +32,24 @@ struct ReconstructStats {
   uint64_t active_cells = 0;
   uint64_t noncanonical_cells = 0;  ///< active cells whose intercepts fit no MC configuration
   uint64_t vertices = 0;
-  uint64_t triangles = 0;
+  uint64_t triangles = 0;  ///< all triangles emitted, closing ones included
+  HoleStats holes;
+};
+
+struct ReconstructOptions {
+  /// Close the holes left by non-canonical cells when the last slab is added.
+  bool close_holes = true;
 };
 
 /// Walks slabs in order and streams their triangles into a sink. Holds, between slabs, only
 /// the vertex numbers of the intercepts on the plane shared with the next slab.
 class SlabReconstructor {
  public:
-  SlabReconstructor(const GridSpec& grid, MeshSink& sink);
+  SlabReconstructor(const GridSpec& grid, MeshSink& sink, ReconstructOptions options = {});
 
   /// Triangulates the cells of one slab. Slabs must be given in order, each once; the first
-  /// failing sink call is returned and ends the run.
+  /// failing sink call is returned and ends the run. The slab that ends at the grid's last
+  /// layer also emits the closing triangles of every hole.
   Status addSlab(const SlabTables& slab);
 
   const ReconstructStats& stats() const { return stats_; }
@@ -48,7 +59,16 @@ class SlabReconstructor {
  private:
   const GridSpec grid_;
   MeshSink& sink_;
+  const ReconstructOptions options_;
   ReconstructStats stats_;
+  HoleCloser holes_;
+  /// Edges with an end on the shared plane, kept until the next slab tells whether both ends
+  /// are near a hole (vertex ids, and whether each end already is).
+  struct DeferredEdge {
+    uint32_t a, b;
+    bool a_near, b_near;
+  };
+  std::vector<DeferredEdge> deferred_;
   std::vector<CellCoord> noncanonical_;
   std::vector<uint32_t> carry_x_, carry_y_;  ///< vertex ids of the shared plane's X/Y intercepts
 };

@@ -1,0 +1,72 @@
+#include "mi/line_rule.h"
+
+#include <algorithm>
+#include <vector>
+
+#include "mi/parallel.h"
+
+namespace mi {
+
+namespace {
+
+constexpr size_t kLineGrain = 4096;
+
+bool isInside(InsideRule rule, int64_t w) { return rule == InsideRule::kNonZero ? w != 0 : (w & 1) != 0; }
+
+// Keeps the intercepts where the inside state changes, signed by the state they lead into.
+Intercept* rewriteLine(InsideRule rule, int64_t w, Intercept* begin, Intercept* end) {
+  Intercept* out = begin;
+  for (Intercept* it = begin; it != end; ++it) {
+    const bool was_inside = isInside(rule, w);
+    w += isEntering(*it) ? 1 : -1;
+    const bool inside = isInside(rule, w);
+    if (inside != was_inside) *out++ = (*it & ~Intercept(1)) | Intercept(inside);
+  }
+  // Dropping intercepts can make a discordant pair on one edge adjacent: remove it as well.
+  return removeDiscordantPairs(begin, out);
+}
+
+}  // namespace
+
+bool parseInsideRule(std::string_view name, InsideRule& rule) {
+  if (name == "nonzero") rule = InsideRule::kNonZero;
+  else if (name == "evenodd") rule = InsideRule::kEvenOdd;
+  else return false;
+  return true;
+}
+
+const char* insideRuleName(InsideRule rule) { return rule == InsideRule::kNonZero ? "nonzero" : "evenodd"; }
+
+int32_t windingChange(std::span<const Intercept> line) {
+  int32_t w = 0;
+  for (Intercept i : line) w += isEntering(i) ? 1 : -1;
+  return w;
+}
+
+void applyInsideRule(InsideRule rule, std::span<int32_t> winding, std::span<const int32_t> total,
+                     FamilyTable& table) {
+  const uint32_t lines = table.lineCount();
+  std::vector<uint32_t> kept(lines, 0);
+  forEachRange(0, lines, kLineGrain, [&](size_t lo, size_t hi) {
+    for (size_t l = lo; l < hi; ++l) {
+      Intercept* b = table.values.data() + table.offsets[l];
+      Intercept* e = table.values.data() + table.offsets[l + 1];
+      const int32_t start = winding.empty() ? 0 : winding[l];
+      const int32_t change = windingChange({b, e});
+      if (!winding.empty()) winding[l] = start + change;
+      const bool balanced = isBalanced(rule, total.empty() ? change : total[l]);
+      kept[l] = uint32_t((balanced ? rewriteLine(rule, start, b, e) : e) - b);
+    }
+  });
+  uint32_t write = 0;
+  for (uint32_t l = 0; l < lines; ++l) {
+    const uint32_t read = table.offsets[l];
+    table.offsets[l] = write;
+    if (kept[l] && read != write) std::copy_n(table.values.begin() + read, kept[l], table.values.begin() + write);
+    write += kept[l];
+  }
+  table.offsets[lines] = write;
+  table.values.resize(write);
+}
+
+}  // namespace mi

@@ -1,0 +1,127 @@
+#include "mi/loop_triangulation.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace mi {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+double triangleArea(const Vec3d& a, const Vec3d& b, const Vec3d& c) { return 0.5 * length(cross(b - a, c - a)); }
+
+// Which corner pairs may be joined by a new edge: distinct ids, not already a loop edge or an
+// edge of the surface around (joining them again would give that edge three triangles), and
+// no corner whose id repeats. The last rule makes each passage of the loop through a repeated
+// vertex an ear tip between its own loop neighbours: two passages can then never share an
+// edge, and the wedge each passage fills stays between the fans the loop chaining paired.
+class DiagonalRule {
+ public:
+  DiagonalRule(std::span<const uint32_t> ids, const std::unordered_set<uint64_t>* existing, bool tips_at_repeats)
+      : ids_(ids), existing_(existing) {
+    std::unordered_set<uint32_t> seen;
+    for (size_t k = 0; k < ids.size(); ++k) {
+      loop_edges_.insert(undirectedEdgeKey(ids[k], ids[(k + 1) % ids.size()]));
+      if (!seen.insert(ids[k]).second && tips_at_repeats) repeated_.insert(ids[k]);
+    }
+  }
+  bool allowed(size_t i, size_t j) const {
+    const size_t n = ids_.size();
+    if ((i + 1) % n == j || (j + 1) % n == i) return true;  // a loop edge itself
+    const uint64_t k = undirectedEdgeKey(ids_[i], ids_[j]);
+    return ids_[i] != ids_[j] && !repeated_.count(ids_[i]) && !repeated_.count(ids_[j]) && !loop_edges_.count(k) &&
+           !(existing_ && existing_->count(k));
+  }
+
+ private:
+  std::span<const uint32_t> ids_;
+  const std::unordered_set<uint64_t>* existing_;
+  std::unordered_set<uint64_t> loop_edges_;
+  std::unordered_set<uint32_t> repeated_;
+};
+
+bool exactTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
+                        std::vector<std::array<uint32_t, 3>>& out) {
+  const size_t n = ids.size();
+  // cost[i * n + j]: least area of a triangulation of the sub-polygon i..j closed by chord (i, j).
+  std::vector<double> cost(n * n, kInfinity);
+  std::vector<uint32_t> split(n * n, 0);
+  for (size_t i = 0; i + 1 < n; ++i) cost[i * n + i + 1] = 0;
+  for (size_t len = 2; len < n; ++len)
+    for (size_t i = 0; i + len < n; ++i) {
+      const size_t j = i + len;
+      if (!rule.allowed(i, j)) continue;
+      for (size_t k = i + 1; k < j; ++k) {
+        const double c = cost[i * n + k] + cost[k * n + j];
+        if (c == kInfinity) continue;
+        const double total = c + triangleArea(p[i], p[k], p[j]);
+        if (total < cost[i * n + j]) {
+          cost[i * n + j] = total;
+          split[i * n + j] = uint32_t(k);
+        }
+      }
+    }
+  if (cost[n - 1] == kInfinity) return false;
+  std::vector<std::pair<uint32_t, uint32_t>> stack{{0, uint32_t(n - 1)}};
+  while (!stack.empty()) {
+    const auto [i, j] = stack.back();
+    stack.pop_back();
+    if (j - i < 2) continue;
+    const uint32_t k = split[i * n + j];
+    out.push_back({i, k, j});
+    stack.push_back({i, k});
+    stack.push_back({k, j});
+  }
+  return true;
+}
+
+bool greedyTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
+                         std::vector<std::array<uint32_t, 3>>& out) {
+  std::vector<uint32_t> left(ids.size());
+  for (size_t k = 0; k < left.size(); ++k) left[k] = uint32_t(k);
+  const size_t start = out.size();
+  while (left.size() > 3) {
+    const size_t m = left.size();
+    size_t best = m;
+    double best_area = kInfinity;
+    for (size_t k = 0; k < m; ++k) {
+      const uint32_t a = left[(k + m - 1) % m], b = left[k], c = left[(k + 1) % m];
+      if (!rule.allowed(a, c) || ids[a] == ids[c]) continue;
+      const double area = triangleArea(p[a], p[b], p[c]);
+      if (area < best_area) best_area = area, best = k;
+    }
+    if (best == m) {
+      out.resize(start);
+      return false;
+    }
+    out.push_back({left[(best + m - 1) % m], left[best], left[(best + 1) % m]});
+    left.erase(left.begin() + std::ptrdiff_t(best));
+  }
+  if (ids[left[0]] == ids[left[1]] || ids[left[1]] == ids[left[2]] || ids[left[0]] == ids[left[2]]) {
+    out.resize(start);
+    return false;
+  }
+  out.push_back({left[0], left[1], left[2]});
+  return true;
+}
+
+}  // namespace
+
+bool triangulateLoop(std::span<const uint32_t> ids, std::span<const Vec3d> positions,
+                     const std::unordered_set<uint64_t>* existing, std::vector<std::array<uint32_t, 3>>& out) {
+  if (ids.size() < 3 || ids.size() != positions.size()) return false;
+  for (size_t k = 0; k < ids.size(); ++k)
+    if (ids[k] == ids[(k + 1) % ids.size()]) return false;  // a loop edge of zero length
+  // Ear tips at repeated corners keep the surface manifold there; when the loop admits no such
+  // triangulation, a pinched vertex is still better than an open hole.
+  for (bool tips_at_repeats : {true, false}) {
+    const DiagonalRule rule(ids, existing, tips_at_repeats);
+    const bool done = ids.size() <= kExactTriangulationCorners ? exactTriangulation(ids, positions, rule, out)
+                                                               : greedyTriangulation(ids, positions, rule, out);
+    if (done) return true;
+  }
+  return false;
+}
+
+}  // namespace mi

@@ -1,0 +1,129 @@
+// Hole closing (paper section 2.3): the output of a surface with holes is closed, manifold and
+// oriented, close to the output of the same surface without holes, and deterministic.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "mi/loop_triangulation.h"
+#include "mi/mesh_topology.h"
+#include "mi/parallel.h"
+#include "mi/pipeline.h"
+#include "support/defect_meshes.h"
+#include "support/mesh_checks.h"
+#include "support/test_meshes.h"
+
+namespace mi {
+namespace {
+
+struct Resampled {
+  IndexedMesh mesh;
+  ResampleStats stats;
+};
+
+Resampled resampleCells(const IndexedMesh& input, double cells, int slabs = 1) {
+  GridOptions options;
+  options.value = cells;
+  MemoryMeshSink sink;
+  Resampled run;
+  const IndexedMeshView view(input);
+  const Status status = resampleInMemory(view, options, slabs, sink, run.stats);
+  EXPECT_TRUE(status.isOk()) << status.toString();
+  run.mesh = std::move(sink.mesh);
+  return run;
+}
+
+TEST(LoopTriangulation, SquareGivesTwoTrianglesAlongTheLoop) {
+  const std::vector<uint32_t> ids{10, 11, 12, 13};
+  const std::vector<Vec3d> p{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  std::vector<std::array<uint32_t, 3>> tris;
+  ASSERT_TRUE(triangulateLoop(ids, p, nullptr, tris));
+  ASSERT_EQ(tris.size(), 2u);
+  for (const auto& t : tris) {
+    const Vec3d n = cross(p[t[1]] - p[t[0]], p[t[2]] - p[t[0]]);
+    EXPECT_GT(n.z, 0) << "triangles must follow the loop's direction";
+  }
+}
+
+TEST(LoopTriangulation, LoopTouchingItselfNeverJoinsTheRepeatedVertex) {
+  // A figure eight through vertex 0: two squares sharing one corner.
+  const std::vector<uint32_t> ids{0, 1, 2, 3, 0, 4, 5, 6};
+  const std::vector<Vec3d> p{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 0}, {-1, 0, 0}, {-1, -1, 0}, {0, -1, 0}};
+  std::vector<std::array<uint32_t, 3>> tris;
+  ASSERT_TRUE(triangulateLoop(ids, p, nullptr, tris));
+  EXPECT_EQ(tris.size(), 6u);
+  for (const auto& t : tris)
+    EXPECT_TRUE(ids[t[0]] != ids[t[1]] && ids[t[1]] != ids[t[2]] && ids[t[0]] != ids[t[2]]);
+}
+
+TEST(LoopTriangulation, LongLoopUsesTheGreedyFallback) {
+  const size_t n = kExactTriangulationCorners * 3;
+  std::vector<uint32_t> ids(n);
+  std::vector<Vec3d> p(n);
+  for (size_t k = 0; k < n; ++k) {
+    const double a = 6.283185307179586 * double(k) / double(n);
+    ids[k] = uint32_t(k);
+    p[k] = {std::cos(a), std::sin(a), 0.1 * std::sin(5 * a)};
+  }
+  std::vector<std::array<uint32_t, 3>> tris;
+  ASSERT_TRUE(triangulateLoop(ids, p, nullptr, tris));
+  EXPECT_EQ(tris.size(), n - 2);
+}
+
+TEST(LoopTriangulation, RejectsLoopsWithoutAValidTriangulation) {
+  const std::vector<uint32_t> ids{1, 2, 1};
+  const std::vector<Vec3d> p{{0, 0, 0}, {1, 0, 0}, {0, 0, 0}};
+  std::vector<std::array<uint32_t, 3>> tris;
+  EXPECT_FALSE(triangulateLoop(ids, p, nullptr, tris));
+  EXPECT_TRUE(tris.empty());
+}
+
+TEST(HoleClosing, CleanInputHasNoHoles) {
+  const Resampled run = resampleCells(test::icosphere({0, 0, 0}, 1, 5), 2e4);
+  EXPECT_EQ(run.stats.reconstruct.holes.loops, 0u);
+  EXPECT_EQ(run.stats.reconstruct.holes.triangles, 0u);
+}
+
+class HoleSizes : public ::testing::TestWithParam<double> {};
+
+TEST_P(HoleSizes, SphereWithHolesComesOutClosedNearTheCleanResult) {
+  const double cells = 3e4;
+  const IndexedMesh clean = test::icosphere({0.05, -0.1, 0.02}, 1, 5);
+  const Resampled reference = resampleCells(clean, cells);
+  const double h = reference.stats.grid.cell_size;
+  const IndexedMesh holed = test::punchHoles(clean, 6, GetParam() * h);
+  ASSERT_LT(holed.triangles.size(), clean.triangles.size());
+  const Resampled run = resampleCells(holed, cells);
+  EXPECT_GT(run.stats.reconstruct.holes.loops, 0u);
+  EXPECT_EQ(run.stats.reconstruct.holes.open_edges, 0u);
+  EXPECT_TRUE(test::isWatertightManifoldOriented(run.mesh));
+  const TopologyReport topo = analyzeTopology(run.mesh);
+  EXPECT_EQ(topo.euler, 2) << test::describeTopology(topo);
+  EXPECT_EQ(topo.components, 1u);
+  const double diag = reference.stats.grid.cellDiagonal();
+  EXPECT_LE(test::oneSidedHausdorff(run.mesh, reference.mesh, 3), diag);
+  EXPECT_LE(test::oneSidedHausdorff(reference.mesh, run.mesh, 3), diag);
+}
+
+INSTANTIATE_TEST_SUITE_P(RadiusInCells, HoleSizes, ::testing::Values(0.7, 1.5, 3.0));
+
+TEST(HoleClosing, HolesAcrossSlabsGiveTheSameBytesForAnySlabAndThreadCount) {
+  const IndexedMesh clean = test::torus({0, 0, 0}, 1.0, 0.4, 64, 32);
+  const IndexedMesh holed = test::punchHoles(clean, 9, 0.12);
+  const Resampled one = [&] {
+    const ThreadLimit limit(1);
+    return resampleCells(holed, 4e4, 1);
+  }();
+  EXPECT_GT(one.stats.reconstruct.holes.loops, 0u);
+  EXPECT_TRUE(test::isWatertightManifoldOriented(one.mesh));
+  EXPECT_EQ(analyzeTopology(one.mesh).genus, 1);
+  for (int slabs : {2, 5, 13}) {
+    SCOPED_TRACE(slabs);
+    const Resampled many = resampleCells(holed, 4e4, slabs);
+    EXPECT_TRUE(test::areIdenticalMeshes(many.mesh, one.mesh));
+  }
+}
+
+}  // namespace
+}  // namespace mi

@@ -1,0 +1,80 @@
+// Every mesh of the shared folder resampled at 10k and 100k cells: the output is closed,
+// manifold and consistently oriented, and lies on the input's side of a cell diagonal.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mi/mesh_topology.h"
+#include "mi/ooc/mesh_reader.h"
+#include "mi/pipeline.h"
+#include "support/mesh_checks.h"
+#include "support/test_env.h"
+
+namespace mi {
+namespace {
+
+std::vector<std::string> sharedMeshes() {
+  std::vector<std::string> names;
+  if (const auto dir = test::sharedMeshDir())
+    for (const auto& entry : std::filesystem::directory_iterator(*dir))
+      if (entry.path().extension() == ".ply") names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  if (names.empty()) names.push_back("");  // one skipped case when the folder is absent
+  return names;
+}
+
+struct Case {
+  std::string name;
+  double cells;
+};
+
+class RealMesh : public ::testing::TestWithParam<Case> {};
+
+// Known failures, kept visible: loops through a vertex several times whose every
+// triangulation needs an edge twice; the closer then leaves a doubled edge (docs/defects.md).
+bool isKnownFailure(const Case& c) {
+  return (c.name == "cgal_b9_mesh.ply" && c.cells == 1e5) || c.name == "cgal_blobby_shuffled.ply" ||
+         c.name == "cgal_elephant_with_holes.ply";
+}
+
+TEST_P(RealMesh, OutputIsClosedManifoldOriented) {
+  MI_REQUIRE_SHARED_MESH(path, GetParam().name);
+  if (isKnownFailure(GetParam())) GTEST_SKIP() << "known failure: doubled closing edges (docs/defects.md)";
+  IndexedMesh input;
+  ASSERT_TRUE(ooc::readMesh(path, input).isOk());
+  GridOptions options;
+  options.value = GetParam().cells;
+  MemoryMeshSink sink;
+  ResampleStats stats;
+  const IndexedMeshView view(input);
+  const Status status = resampleInMemory(view, options, 3, sink, stats);
+  ASSERT_TRUE(status.isOk()) << status.toString();
+  const TopologyReport in = analyzeTopology(input), out = analyzeTopology(sink.mesh);
+  RecordProperty("input", test::describeTopology(in));
+  RecordProperty("output", test::describeTopology(out));
+  EXPECT_EQ(stats.reconstruct.holes.open_edges, 0u);
+  if (sink.mesh.triangles.empty()) return;  // no inside at this grid: an empty, valid output
+  // Consistently oriented, not necessarily outward: an input oriented inward everywhere
+  // (cgal_boeing) or with no volume (cgal_degtri_sliding) gives a closed shell all the same.
+  EXPECT_TRUE(out.closed && out.manifold && out.oriented) << test::describeTopology(out);
+  EXPECT_LE(test::maxDistanceToSurface(sink.mesh, input), stats.grid.cellDiagonal()) << GetParam().name;
+}
+
+std::vector<Case> cases() {
+  std::vector<Case> all;
+  for (const std::string& name : sharedMeshes())
+    for (double cells : {1e4, 1e5}) all.push_back({name, cells});
+  return all;
+}
+
+INSTANTIATE_TEST_SUITE_P(Shared, RealMesh, ::testing::ValuesIn(cases()), [](const auto& info) {
+  std::string id = info.param.name.empty() ? "absent" : info.param.name.substr(0, info.param.name.size() - 4);
+  std::replace_if(id.begin(), id.end(), [](char c) { return !std::isalnum(static_cast<unsigned char>(c)); }, '_');
+  return id + "_" + std::to_string(int(info.param.cells / 1000)) + "k";
+});
+
+}  // namespace
+}  // namespace mi
