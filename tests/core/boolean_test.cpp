@@ -12,6 +12,7 @@
 #include "support/mesh_checks.h"
 #include "mi/mesh_topology.h"
 #include "mi/ooc/mesh_reader.h"
+#include "mi/parallel.h"
 #include "mi/sources/primitive_source.h"
 #include "mi/surface_distance.h"
 #include "source_run.h"
@@ -66,6 +67,22 @@ TEST(CombineLine, TouchingSolidsFuseAndNestedShellsRegularize) {
   const std::vector<Intercept> c = {at(2.25, true), at(8.75, false)};
   const std::vector<Intercept> d = {at(2.5, true), at(8.5, false)};
   EXPECT_TRUE(combine(BoolOp::kDifference, {c, d}).empty());
+}
+
+TEST(CombineLine, WindingCarriesAcrossPiecesOfALine) {
+  // A Z-line cut by a slab boundary at 5: A spans [2.25, 8.75], B spans [4.5, 6.5].
+  std::vector<int> winding = {0, 0};
+  std::vector<size_t> cursor;
+  std::vector<Intercept> low, high;
+  const std::vector<Intercept> a_low = {at(2.25, true)}, b_low = {at(4.5, true)};
+  const std::vector<Intercept> a_high = {at(8.75, false)}, b_high = {at(6.5, false)};
+  std::vector<std::span<const Intercept>> first = {a_low, b_low}, second = {a_high, b_high};
+  combineLine(BoolOp::kDifference, first, winding, cursor, low);
+  EXPECT_EQ(winding, (std::vector<int>{1, 1}));
+  combineLine(BoolOp::kDifference, second, winding, cursor, high);
+  EXPECT_EQ(low, (std::vector<Intercept>{at(2.25, true), at(4.5, false)}));
+  EXPECT_EQ(high, (std::vector<Intercept>{at(6.5, true), at(8.75, false)}));
+  EXPECT_EQ(winding, (std::vector<int>{0, 0}));
 }
 
 // The paper's Figure 5: sphere A and cube B. With the cube's half side a and the sphere's
@@ -129,6 +146,25 @@ TEST(BooleanSource, Figure5SphereAndCube) {
       EXPECT_LT(worst, 1e-9);
     }
   }
+}
+
+// Slabs cut the Z-lines of every child; the carried windings make the result independent of
+// the cut, and of the thread count.
+TEST(BooleanSource, OutputDoesNotDependOnSlabsOrThreads) {
+  const Figure5 fig;
+  auto run = [&](int slabs) {
+    const GridSpec grid = gridWithCellSize(fig.bounds(), 0.05);
+    const SlabPlan plan(grid, slabs);
+    MeshChild ball(test::icosphere(fig.center, fig.r, 3), grid, plan);
+    PrimitiveSource cube(fig.cube(), grid, plan);
+    BooleanSource result(BoolOp::kDifference, {&cube, &ball.source()});
+    return runSource(result, grid, plan);
+  };
+  const IndexedMesh one = run(1);
+  EXPECT_TRUE(test::isWatertightManifoldOriented(one));
+  EXPECT_TRUE(test::areIdenticalMeshes(run(5), one));
+  const ThreadLimit serial(1);
+  EXPECT_TRUE(test::areIdenticalMeshes(run(3), one));
 }
 
 // Tessellated inputs give the same booleans as the analytic primitives they approximate.
