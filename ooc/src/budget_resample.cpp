@@ -114,7 +114,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   Status status = MappedMesh::open(input, mapped);
   if (status.isOk()) {
     stats.mapped = true;
-    const uint64_t window = uint64_t(threads) * (kBatchFaces * mapped->faceStride() + 2 * 4096);
+    const uint64_t window = uint64_t(threads) * mapped->residentWindowBytes(kBatchFaces);
     input_bytes = mapped->vertexBytes() + window;
     input_what = "mapped input: vertex array " + formatByteSize(mapped->vertexBytes()) + " (read at random)";
     view = mapped.get();

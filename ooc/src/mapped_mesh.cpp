@@ -15,6 +15,11 @@ namespace mi::ooc {
 
 namespace {
 
+// The most one read fault on a file mapping maps at once: a whole large folio of the page
+// cache (ext4 and xfs use them since Linux 6.x), at most a PMD of 2 MiB; the older fault-around
+// window is 64 KiB. Measured here: with 64 KiB windows a 10M-face STL left 35 MiB mapped.
+constexpr size_t kFaultAroundBytes = size_t(2) << 20;
+
 size_t pageSize() {
   static const size_t page = size_t(sysconf(_SC_PAGESIZE));
   return page;
@@ -226,17 +231,25 @@ void MappedMesh::triangles(size_t first, size_t count, Triangle* out) const {
       }
     }
   }
-  // Drop the pages of this batch: another worker may fault a shared boundary page back in,
-  // which costs a page-cache lookup, never a wrong read.
+  // Drop the pages of this batch. A read fault maps the whole fault-around window holding the
+  // page, so the faults of this batch may have mapped pages of its neighbours (which those may
+  // already have dropped): dropping the enclosing windows leaves none of them behind. A worker
+  // still reading a neighbour faults a page back in, which costs a page-cache lookup, never a
+  // wrong read.
+  const size_t lo = (face_offset_ + first * face_stride_) & ~(kFaultAroundBytes - 1);
+  const size_t hi =
+      std::min(size_, (face_offset_ + (first + count) * face_stride_ + kFaultAroundBytes - 1) & ~(kFaultAroundBytes - 1));
   const size_t page = pageSize();
-  const size_t lo = (face_offset_ + first * face_stride_) & ~(page - 1);
-  const size_t hi = std::min(size_, (face_offset_ + (first + count) * face_stride_ + page - 1) & ~(page - 1));
   const size_t vertex_end = vertex_offset_ + vertex_bytes_;
   // Keep the vertex array's pages when it shares a page with the faces.
   size_t from = lo, to = hi;
   if (vertex_bytes_ && vertex_offset_ < face_offset_ && from < vertex_end) from = (vertex_end + page - 1) & ~(page - 1);
   if (vertex_bytes_ && vertex_offset_ > face_offset_ && to > vertex_offset_) to = vertex_offset_ & ~(page - 1);
   if (to > from) ::madvise(const_cast<char*>(data_) + from, to - from, MADV_DONTNEED);
+}
+
+uint64_t MappedMesh::residentWindowBytes(uint64_t batch_faces) const {
+  return batch_faces * face_stride_ + 2 * kFaultAroundBytes;
 }
 
 void MappedMesh::releasePages() const { ::madvise(const_cast<char*>(data_), size_, MADV_DONTNEED); }

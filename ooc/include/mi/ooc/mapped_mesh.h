@@ -45,6 +45,9 @@ class MappedMesh final : public MeshView {
   uint64_t vertexBytes() const { return vertex_bytes_; }
   /// Bytes of one face record in the file.
   uint64_t faceStride() const { return face_stride_; }
+  /// Most face pages one worker holds resident while it decodes a batch of `batch_faces`:
+  /// the batch plus a fault-around window on either side.
+  uint64_t residentWindowBytes(uint64_t batch_faces) const;
   uint64_t fileBytes() const { return size_; }
   /// "ply" or "stl".
   const char* formatName() const { return vertex_bytes_ || is_ply_ ? "ply" : "stl"; }

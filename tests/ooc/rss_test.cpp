@@ -1,0 +1,78 @@
+// The whole mimesh process stays under --max-ram: peak RSS of a child run (getrusage through
+// wait4, mapped file pages included) on a generated mesh with a budget that forces slabs.
+#include <gtest/gtest.h>
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mi/ooc/mesh_reader.h"
+#include "mi/ooc/mesh_writer.h"
+#include "support/mesh_checks.h"
+#include "support/test_env.h"
+#include "support/test_meshes.h"
+
+namespace mi {
+namespace {
+
+struct Child {
+  int exit_code = -1;
+  uint64_t peak_rss_bytes = 0;
+};
+
+Child runMimesh(std::vector<std::string> args) {
+  args.insert(args.begin(), MI_MIMESH_PATH);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  Child c;
+  int status = 0;
+  rusage usage{};
+  wait4(pid, &status, 0, &usage);
+  c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  c.peak_rss_bytes = uint64_t(usage.ru_maxrss) * 1024;
+  return c;
+}
+
+// A binary STL three times the budget: the mapped face pages must be dropped behind the
+// reader (a leak of one large folio per batch used to double the peak), and the slabs planned
+// from a 40M budget must not grow past it either.
+TEST(MaxRam, PeakRssOfTheWholeProcessStaysUnderTheBudget) {
+  const std::string dir = test::tempDir();
+  const std::string input = dir + "/sphere.stl", output = dir + "/out.ply", json = dir + "/run.json";
+  ASSERT_TRUE(ooc::writeMesh(input, test::icosphere({0, 0, 0}, 1.0, 8), ooc::OutputFormat::kStl).isOk());
+  const uint64_t budget = uint64_t(40) << 20;
+  ASSERT_GT(std::filesystem::file_size(input), 3 * budget / 2);
+  const Child c = runMimesh({"resample", input, "-o", output, "--cells", "8000000", "--max-ram", "40M",
+                             "--tmp-dir", dir, "-q", "--threads", "2", "--json", json});
+  ASSERT_EQ(c.exit_code, 0);
+  EXPECT_LE(c.peak_rss_bytes, budget);
+  IndexedMesh out;
+  ASSERT_TRUE(ooc::readMesh(output, out).isOk());
+  EXPECT_TRUE(test::isWatertightManifoldOriented(out));
+}
+
+// The indexed PLY of the same sphere: its vertex array stays resident and is charged.
+TEST(MaxRam, IndexedPlyStaysUnderTheBudget) {
+  const std::string dir = test::tempDir();
+  const std::string input = dir + "/sphere.ply", output = dir + "/out.ply";
+  ASSERT_TRUE(ooc::writeMesh(input, test::icosphere({0, 0, 0}, 1.0, 8), ooc::OutputFormat::kPlyBinary).isOk());
+  const uint64_t budget = uint64_t(40) << 20;
+  const Child c = runMimesh({"resample", input, "-o", output, "--cells", "8000000", "--max-ram", "40M",
+                             "--tmp-dir", dir, "-q", "--threads", "2"});
+  ASSERT_EQ(c.exit_code, 0);
+  EXPECT_LE(c.peak_rss_bytes, budget);
+  EXPECT_TRUE(std::filesystem::exists(output));
+}
+
+}  // namespace
+}  // namespace mi
