@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libmeshoptimizer-dev
   libxxhash-dev time
+  python3-matplotlib
 )
 
 missing=()

@@ -28,4 +28,4 @@ for m in "${meshes[@]}"; do
     echo "$m r=$r done" >&2
   done
 done
-python3 "$(dirname "$0")/plot_quality.py" "$out" docs/quality.png
+"${PYTHON:-/usr/bin/python3}" "$(dirname "$0")/plot_quality.py" "$out" docs/quality.png  # Debian python3-matplotlib

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "mi/intercept_table.h"
+#include "mi/line_rule.h"
 #include "mi/mesh_slab_source.h"
 #include "mi/pipeline.h"
 
@@ -24,15 +25,28 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 // can add to it.
 class LevelBuilder {
  public:
-  LevelBuilder(const GridSpec& fine, int level, int slab_count, MeshSink& sink)
+  // `fine_windings`: the winding change of each whole fine Z line (MeshSlabSource).
+  LevelBuilder(const GridSpec& fine, int level, int slab_count, InsideRule rule,
+               std::span<const int32_t> fine_windings, MeshSink& sink)
       : fine_(fine),
         level_(level),
         grid_(coarsenGrid(fine, level)),
         plan_(grid_, slab_count),
+        rule_(rule),
         reconstructor_(grid_, sink),
         pending_(size_t(plan_.slabCount())) {
     stats_.grid = grid_;
     stats_.slabs = plan_.slabCount();
+    // A coarse Z line is a fine Z line: it has the same intercepts, hence the same total.
+    const size_t nx = size_t(grid_.nodes[0]), ny = size_t(grid_.nodes[1]);
+    z_total_.assign(nx * ny, 0);
+    z_winding_.assign(nx * ny, 0);
+    for (size_t y = 0; y < ny; ++y)
+      for (size_t x = 0; x < nx; ++x) {
+        const size_t fx = x << level, fy = y << level;
+        if (fx < size_t(fine.nodes[0]) && fy < size_t(fine.nodes[1]))
+          z_total_[y * nx + x] = fine_windings[fy * size_t(fine.nodes[0]) + fx];
+      }
   }
 
   // Adds the records of fine slab `slab` of `fine_plan`, family `family`. The bottom plane of a
@@ -82,6 +96,9 @@ class LevelBuilder {
       for (int f = 0; f < kAxisCount; ++f) {
         const uint32_t lines = l.lineCount(Axis(f));
         buildFamilyTable(lines, std::move(pending_[size_t(next_)][size_t(f)]), tables.family[f]);
+        // The same sealing as MeshSlabSource::slab(), on this level's lines.
+        if (f == int(Axis::kZ)) applyInsideRule(rule_, z_winding_, z_total_, tables.family[f]);
+        else applyInsideRule(rule_, {}, {}, tables.family[f]);
         const FamilyTable& t = tables.family[f];
         const bool shares_top = f != int(Axis::kZ) && next_ + 1 < plan_.slabCount();
         const uint32_t plane_lines = uint32_t(f == 0 ? grid_.nodes[1] : grid_.nodes[0]);
@@ -103,6 +120,8 @@ class LevelBuilder {
   const int level_;
   const GridSpec grid_;
   const SlabPlan plan_;
+  const InsideRule rule_;
+  std::vector<int32_t> z_total_, z_winding_;  // per coarse Z line: whole-line and carried winding
   SlabReconstructor reconstructor_;
   std::vector<std::array<std::vector<LineRecord>, kAxisCount>> pending_;
   int next_ = 0;
@@ -151,7 +170,8 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
 
   std::vector<std::unique_ptr<LevelBuilder>> levels;
   for (size_t l = 0; l < sinks.size(); ++l)
-    levels.push_back(std::make_unique<LevelBuilder>(fine, int(l), plan.slabCount(), *sinks[l]));
+    levels.push_back(std::make_unique<LevelBuilder>(fine, int(l), plan.slabCount(), InsideRule::kNonZero,
+                                                    source.zLineWindings(), *sinks[l]));
 
   for (int s = 0; s < plan.slabCount(); ++s) {
     for (int f = 0; f < kAxisCount; ++f) {

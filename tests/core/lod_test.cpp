@@ -111,6 +111,34 @@ TEST(Lod, EveryLevelEqualsASeparateRunOnItsGrid) {
   }
 }
 
+TEST(Lod, DefectiveInputLevelsEqualSeparateRunsToo) {
+  // Overlapping closed parts (winding 2 inside the overlap, handled by the inside rule) and a
+  // sphere with holes (unbalanced lines, left to hole closing): every level must still follow
+  // the separate run's sealing.
+  IndexedMesh holed = test::icosphere({0.1, 0.2, -2.3}, 0.9, 4);
+  for (size_t t = 0; t < holed.triangles.size(); t += 97) holed.triangles[t] = holed.triangles.back();
+  holed.triangles.resize(holed.triangles.size() - 3);
+  const IndexedMesh mesh =
+      test::merge(test::merge(torusAndSphere(), test::icosphere({2.0, 0.1, -0.1}, 0.9, 4)), holed);
+  const IndexedMeshView view(mesh);
+  constexpr int kLevels = 3;
+  for (int slabs : {1, 4}) {
+    SCOPED_TRACE(slabs);
+    GridOptions options;
+    options.value = 8e4;
+    options.shift = {0.21, 0.42, 0.63};
+    MemoryMeshSink sinks[kLevels];
+    MeshSink* sink_ptrs[kLevels] = {&sinks[0], &sinks[1], &sinks[2]};
+    PyramidStats stats;
+    ASSERT_TRUE(resamplePyramidInMemory(view, options, slabs, sink_ptrs, stats).isOk());
+    for (int level = 0; level < kLevels; ++level) {
+      SCOPED_TRACE(level);
+      EXPECT_TRUE(test::areIdenticalMeshes(sinks[level].mesh,
+                                           separateRun(mesh, coarsenGrid(stats.levels[0].grid, level), slabs)));
+    }
+  }
+}
+
 TEST(Lod, RejectsTooManyLevels) {
   const IndexedMesh mesh = test::icosphere({0, 0, 0}, 1, 2);
   const IndexedMeshView view(mesh);

@@ -8,7 +8,9 @@
 //
 // Removal of discordant pairs does not commute with coarsening (the stack of
 // removeDiscordantPairs keeps different survivors when fine pairs go first), so each level is
-// built from the fine records before removal and runs its own removal.
+// built from the fine records before removal and runs its own sealing: removal, then the
+// default inside rule (line_rule.h, kNonZero) with each coarse Z line's whole-line winding
+// taken from the fine line it coincides with.
 #pragma once
 
 #include <cstdint>

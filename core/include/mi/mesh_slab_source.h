@@ -32,6 +32,9 @@ class MeshSlabSource final : public SlabSource {
   /// Slabs must be requested in order (the Z lines' winding is carried from one to the next).
   /// Intercepts left after removal in the slabs sealed so far (shared planes counted once).
   uint64_t interceptsKept() const { return kept_; }
+  /// Winding change of each whole Z line (line y * nodes[0] + x), known after discretize();
+  /// for sources that seal the records themselves (lod.h).
+  std::span<const int32_t> zLineWindings() const { return z_total_; }
 
  private:
   const MeshView& mesh_;
