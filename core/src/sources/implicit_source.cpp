@@ -63,7 +63,7 @@ void ImplicitSource::locate(const GridLine& line, std::span<const EdgeFlip> flip
     for (int i = 0; i < 200; ++i) {
       double t = (a * fb - b * fa) / (fb - fa);
       if (!(t > a && t < b)) t = 0.5 * (a + b);
-      if (t <= a || t >= b) break;
+      if (t <= a || t >= b || b - a < kLocateTolerance) break;
       const double ft = valueAt(line, t);
       if (ft == 0) {
         a = b = t;

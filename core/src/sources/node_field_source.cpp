@@ -54,7 +54,7 @@ double NodeFieldSource::bisectFlip(const GridLine& line, const EdgeFlip& flip) c
   double lo = flip.edge, hi = flip.edge + 1.0;
   for (int i = 0; i < 64; ++i) {
     const double mid = 0.5 * (lo + hi);
-    if (mid <= lo || mid >= hi) break;
+    if (hi - lo < kLocateTolerance) break;
     (inside(line.at(mid)) == flip.entering ? hi : lo) = mid;
   }
   return 0.5 * (lo + hi);

@@ -56,7 +56,7 @@ Poly operator-(const Poly& a, double v) { return a - Poly::constant(v); }
 
 // Simple (sign-changing) roots of p in (lo, hi), sorted; at most the degree many. Roots are
 // isolated between consecutive roots of the derivative, where p is monotone, and bisected
-// until the bracket cannot shrink. Double roots (tangencies) never change sign and are dropped.
+// until the bracket is below kLocateTolerance (or cannot shrink). Double roots (tangencies) never change sign and are dropped.
 int simpleRoots(const Poly& p, double lo, double hi, double* roots) {
   const int n = p.degree();
   if (n == 0) return 0;
@@ -79,7 +79,7 @@ int simpleRoots(const Poly& p, double lo, double hi, double* roots) {
     const bool rising = fa < 0;
     for (int step = 0; step < 200; ++step) {
       const double mid = 0.5 * (a + b);
-      if (mid <= a || mid >= b) break;
+      if (mid <= a || mid >= b || b - a < kLocateTolerance) break;
       ((p(mid) < 0) == rising ? a : b) = mid;
     }
     roots[count++] = 0.5 * (a + b);

@@ -4,8 +4,8 @@
 // Along a line, the nodes are classified by the sign of f (see node_field_source.h); on each
 // edge whose two nodes differ, f is sampled at `substeps` equal sub-steps, the first
 // sub-interval whose signs change in the edge's direction brackets the crossing, and the
-// Illinois variant of regula falsi refines it until the bracket stops shrinking (full double
-// precision for a continuous f).
+// Illinois variant of regula falsi refines it until the bracket is below kLocateTolerance,
+// finer than the intercept's fixed-point step (for a continuous f).
 //
 // Limits. A part of the surface that changes no node's sign is lost: blobs, shells and tubes
 // thinner than one cell along every grid line through them vanish, and two crossings of the

@@ -35,6 +35,11 @@ struct GridLine {
   Vec3d at(double t) const;
 };
 
+/// Root finders stop once the crossing is bracketed this tightly (in cells): 8 times finer
+/// than an intercept's fixed-point step of 2^-31 cells, so refining further cannot change
+/// the stored position by more than one step.
+inline constexpr double kLocateTolerance = 1.0 / double(uint64_t(1) << 34);
+
 /// A change of classification along a line: the surface crosses cell edge [edge, edge + 1],
 /// entering the object when walking towards +axis.
 struct EdgeFlip {
