@@ -2,7 +2,7 @@
 // representation with a line intersection function converts to a mesh). Each primitive is
 // defined in its own local frame and placed by an affine map; along a grid line its
 // boundary constraints are univariate polynomials (degree <= 4), whose roots are isolated
-// between the roots of their derivatives and refined by bisection to full double precision.
+// between the roots of their derivatives and refined by bisection to kLocateTolerance.
 #pragma once
 
 #include <vector>
