@@ -87,7 +87,7 @@ Status runBoolean(const BooleanArgs& args) {
   BoolOp op = BoolOp::kUnion;
   MI_RETURN_IF_ERROR(opFromName(args.op, op));
   GridOptions grid_options;
-  MI_RETURN_IF_ERROR(solidGridOptions(args.solid, std::nullopt, grid_options));
+  MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, std::nullopt, grid_options));
   const ThreadLimit threads(args.solid.threads);
 
   IndexedMesh meshes[2];

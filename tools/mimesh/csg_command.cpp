@@ -23,7 +23,7 @@ Status runCsg(const CsgArgs& args) {
   CsgScene scene;
   MI_RETURN_IF_ERROR(CsgScene::load(args.scene, scene));
   GridOptions grid_options;
-  MI_RETURN_IF_ERROR(solidGridOptions(args.solid, scene.gridOptions(), grid_options));
+  MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, scene.gridOptions(), grid_options));
   Aabb bounds;
   MI_RETURN_IF_ERROR(scene.bounds(bounds));
   GridSpec grid;

@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "cli_options.h"
 #include "mi/lod.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/pipeline.h"
@@ -13,10 +14,6 @@
 namespace mi::cli {
 
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 nlohmann::json levelJson(int level, const std::string& output, const LodLevelStats& s) {
   return {{"level", level},

@@ -7,6 +7,7 @@
 #include <string>
 #include <thread>
 
+#include "cli_options.h"
 #include "commands.h"
 #include "mi/ooc/budget_resample.h"
 #include "mi/ooc/mesh_reader.h"
@@ -26,7 +27,7 @@ int g_exit_code = 0;
 
 struct ResampleArgs {
   std::string input, output, json, format;
-  double cells = 0, cell_size = 0, resolution = 0;
+  GridFlags grid;
   std::vector<double> shift;
   std::vector<double> anchor;
   int threads = 0;
@@ -37,35 +38,10 @@ struct ResampleArgs {
   uint64_t target_faces = 0;     // simplify.h; 0 = no second stage
 };
 
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 Status gridOptions(const ResampleArgs& a, GridOptions& o) {
-  const int given = (a.cells > 0) + (a.cell_size > 0) + (a.resolution > 0);
-  if (given > 1) return invalidArgument("give only one of --cells, --cell-size, --resolution");
-  if (a.cell_size > 0) {
-    o.sizing = GridOptions::Sizing::kCellSize;
-    o.value = a.cell_size;
-  } else if (a.resolution > 0) {
-    o.sizing = GridOptions::Sizing::kResolution;
-    o.value = a.resolution;
-  } else {
-    o.sizing = GridOptions::Sizing::kCells;
-    o.value = a.cells > 0 ? a.cells : 100000;
-  }
+  MI_RETURN_IF_ERROR(gridOptionsFromFlags(a.grid, std::nullopt, o));
   if (!a.shift.empty()) o.shift = {a.shift[0], a.shift[1], a.shift[2]};
   if (!a.anchor.empty()) o.anchor = Vec3d{a.anchor[0], a.anchor[1], a.anchor[2]};
-  return Status::ok();
-}
-
-Status outputFormat(const ResampleArgs& a, ooc::OutputFormat& f) {
-  if (a.format.empty()) return ooc::outputFormatFromPath(a.output, f);
-  if (a.format == "ply") f = ooc::OutputFormat::kPlyBinary;
-  else if (a.format == "ply-ascii") f = ooc::OutputFormat::kPlyAscii;
-  else if (a.format == "obj") f = ooc::OutputFormat::kObj;
-  else if (a.format == "stl") f = ooc::OutputFormat::kStl;
-  else return invalidArgument("unknown --format '" + a.format + "' (ply, ply-ascii, obj, stl)");
   return Status::ok();
 }
 
@@ -118,7 +94,7 @@ Status runResample(const ResampleArgs& a) {
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(gridOptions(a, grid_options));
   ooc::OutputFormat format;
-  MI_RETURN_IF_ERROR(outputFormat(a, format));
+  MI_RETURN_IF_ERROR(outputFormatFromFlag(a.format, a.output, format));
   const ThreadLimit threads(a.threads);
   if (a.lods > 1 || a.lod_level >= 0) {
     if (a.target_faces > 0) return invalidArgument("--target-faces cannot be combined with --lods or --lod-level");
@@ -196,18 +172,14 @@ void addResampleCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("resample", "Resample a triangle mesh into a watertight, manifold mesh");
   cmd->add_option("input", args->input, "Input mesh (PLY, OBJ, STL, OFF; .gz/.zst accepted)")->required();
   cmd->add_option("-o,--output", args->output, "Output mesh (.ply binary, .obj, .stl)")->required();
-  auto* cells = cmd->add_option("--cells", args->cells, "About N virtual cells over the bounding box (default 100000)");
-  auto* size = cmd->add_option("--cell-size", args->cell_size, "Cell edge length in input units");
-  auto* res = cmd->add_option("--resolution", args->resolution, "Cells along the longest bounding-box axis");
-  cells->excludes(size)->excludes(res);
-  size->excludes(res);
+  addGridFlags(*cmd, args->grid);
   cmd->add_option("--grid-shift", args->shift, "Move the grid origin by -SX,-SY,-SZ cells, each in [0,1)")
       ->expected(3)
       ->delimiter(',');
   cmd->add_option("--grid-anchor", args->anchor, "Make grid nodes pass through the world point X,Y,Z")
       ->expected(3)
       ->delimiter(',');
-  cmd->add_option("--format", args->format, "Output format: ply (binary), ply-ascii, obj, stl (default: from extension)");
+  addFormatFlag(*cmd, args->format);
   cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--slabs", args->slabs, "Slabs the grid is cut into along Z (default: planned from --max-ram)")
       ->check(CLI::PositiveNumber);

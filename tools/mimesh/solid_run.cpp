@@ -11,12 +11,8 @@ namespace mi::cli {
 
 void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
   cmd.add_option("-o,--output", args.output, "Output mesh (.ply binary, .obj, .stl)")->required();
-  auto* cells = cmd.add_option("--cells", args.cells, "About N virtual cells over the bounding box (default 100000)");
-  auto* size = cmd.add_option("--cell-size", args.cell_size, "Cell edge length in input units");
-  auto* res = cmd.add_option("--resolution", args.resolution, "Cells along the longest bounding-box axis");
-  cells->excludes(size)->excludes(res);
-  size->excludes(res);
-  cmd.add_option("--format", args.format, "Output format: ply (binary), ply-ascii, obj, stl (default: from extension)");
+  addGridFlags(cmd, args.grid);
+  addFormatFlag(cmd, args.format);
   cmd.add_option("--threads", args.threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd.add_option("--slabs", args.slabs, "Slabs the grid is cut into along Z; each source holds one slab at a time")
       ->check(CLI::PositiveNumber);
@@ -24,49 +20,10 @@ void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
   cmd.add_flag("-q,--quiet", args.quiet, "No summary on stderr");
 }
 
-Status solidGridOptions(const SolidArgs& a, const std::optional<GridOptions>& fallback, GridOptions& o) {
-  const int given = (a.cells > 0) + (a.cell_size > 0) + (a.resolution > 0);
-  if (given > 1) return invalidArgument("give only one of --cells, --cell-size, --resolution");
-  if (given == 0) {
-    o = fallback.value_or(GridOptions());
-    return Status::ok();
-  }
-  o = GridOptions();
-  if (a.cell_size > 0) {
-    o.sizing = GridOptions::Sizing::kCellSize;
-    o.value = a.cell_size;
-  } else if (a.resolution > 0) {
-    o.sizing = GridOptions::Sizing::kResolution;
-    o.value = a.resolution;
-  } else {
-    o.sizing = GridOptions::Sizing::kCells;
-    o.value = a.cells;
-  }
-  return Status::ok();
-}
-
-namespace {
-
-Status formatOf(const SolidArgs& a, ooc::OutputFormat& f) {
-  if (a.format.empty()) return ooc::outputFormatFromPath(a.output, f);
-  if (a.format == "ply") f = ooc::OutputFormat::kPlyBinary;
-  else if (a.format == "ply-ascii") f = ooc::OutputFormat::kPlyAscii;
-  else if (a.format == "obj") f = ooc::OutputFormat::kObj;
-  else if (a.format == "stl") f = ooc::OutputFormat::kStl;
-  else return invalidArgument("unknown --format '" + a.format + "' (ply, ply-ascii, obj, stl)");
-  return Status::ok();
-}
-
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-}  // namespace
-
 Status writeSolid(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, const SolidArgs& args,
                   const std::string& title, ResampleStats& stats) {
   ooc::OutputFormat format;
-  MI_RETURN_IF_ERROR(formatOf(args, format));
+  MI_RETURN_IF_ERROR(outputFormatFromFlag(args.format, args.output, format));
   std::unique_ptr<ooc::MeshFileWriter> writer;
   MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(args.output, format, writer));
   stats.grid = grid;

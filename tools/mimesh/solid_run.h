@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "cli_options.h"
 #include "mi/grid.h"
 #include "mi/pipeline.h"
 #include "mi/slab_source.h"
@@ -14,7 +15,7 @@ namespace mi::cli {
 
 struct SolidArgs {
   std::string output, json, format;
-  double cells = 0, cell_size = 0, resolution = 0;
+  GridFlags grid;
   int threads = 0;
   int slabs = 1;
   bool quiet = false;
@@ -22,10 +23,6 @@ struct SolidArgs {
 
 /// Adds -o, --cells | --cell-size | --resolution, --format, --threads, --slabs, --json, -q.
 void addSolidOptions(CLI::App& cmd, SolidArgs& args);
-
-/// The grid sizing from the flags; without a flag, `fallback` (e.g. from a scene file), else
-/// about 100000 cells. kInvalidArgument when more than one sizing flag is given.
-Status solidGridOptions(const SolidArgs& args, const std::optional<GridOptions>& fallback, GridOptions& out);
 
 /// Reconstructs `source` slab by slab into args.output (nothing is left there on failure),
 /// then writes the JSON report (with `stats` completed) and the summary. `title` heads the

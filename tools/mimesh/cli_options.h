@@ -1,0 +1,37 @@
+// Flags and helpers every mimesh subcommand that writes a mesh shares: grid sizing, output
+// format, timing.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <optional>
+#include <string>
+
+#include "mi/grid.h"
+#include "mi/ooc/mesh_writer.h"
+
+namespace mi::cli {
+
+/// The three mutually exclusive ways to size the grid.
+struct GridFlags {
+  double cells = 0, cell_size = 0, resolution = 0;
+};
+
+/// Adds --cells, --cell-size and --resolution (mutually exclusive) to `cmd`.
+void addGridFlags(CLI::App& cmd, GridFlags& flags);
+
+/// The grid sizing the flags ask for; without a flag, `fallback`, else about 100000 cells.
+/// kInvalidArgument when more than one sizing flag is given.
+Status gridOptionsFromFlags(const GridFlags& flags, const std::optional<GridOptions>& fallback, GridOptions& out);
+
+/// Adds --format.
+void addFormatFlag(CLI::App& cmd, std::string& format);
+
+/// The output format named by --format, or from the output path's extension when empty.
+Status outputFormatFromFlag(const std::string& format, const std::string& output, ooc::OutputFormat& out);
+
+inline double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace mi::cli
