@@ -91,5 +91,65 @@ TEST(Cli, BadUsageExitsWithTwo) {
   EXPECT_FALSE(test::fileExists(test::tempDir() + "/x.xyz"));
 }
 
+TEST(Cli, BooleanOfTwoMeshFilesIsClosedWithVerticesOnTheInputs) {
+  const IndexedMesh a = test::icosphere({0, 0, 0}, 1.0, 4);
+  const IndexedMesh b = test::icosphere({0.8, 0.3, 0.1}, 0.9, 4);
+  const std::string pa = writeInput("bool_a.ply", a), pb = writeInput("bool_b.ply", b);
+  const IndexedMesh both = test::merge(a, b);
+  for (const std::string op : {"union", "intersection", "difference"}) {
+    SCOPED_TRACE(op);
+    const std::string out = test::tempDir() + "/bool_" + op + ".ply";
+    const test::CliResult r = test::runMimesh({"boolean", op, pa, pb, "-o", out, "--cells", "30000", "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    IndexedMesh result;
+    ASSERT_TRUE(ooc::readMesh(out, result).isOk());
+    EXPECT_TRUE(test::isWatertightManifoldOriented(result));
+    EXPECT_LE(test::maxDistanceToSurface(result, both), 1e-6 * both.bounds().diagonal());
+  }
+  const test::CliResult bad = test::runMimesh({"boolean", "fuse", pa, pb, "-o", test::tempDir() + "/bool_bad.ply"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_FALSE(test::fileExists(test::tempDir() + "/bool_bad.ply"));
+}
+
+TEST(Cli, CsgSceneOfPrimitivesAndImplicitsIsClosed) {
+  const std::string scene = test::tempDir() + "/scene.json";
+  {
+    FILE* f = std::fopen(scene.c_str(), "wb");
+    std::fputs(R"({"grid": {"cells": 60000}, "root": {"op": "difference", "children": [
+      {"primitive": "box", "size": [2, 2, 2]},
+      {"primitive": "sphere", "radius": 1.25},
+      {"implicit": "x*x + y*y - 0.2", "bounds": [[-2, -2, -2], [2, 2, 2]]}]}})",
+               f);
+    std::fclose(f);
+  }
+  const std::string out = test::tempDir() + "/scene.ply";
+  const test::CliResult r = test::runMimesh({"csg", scene, "-o", out, "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  IndexedMesh result;
+  ASSERT_TRUE(ooc::readMesh(out, result).isOk());
+  EXPECT_TRUE(test::isWatertightManifoldOriented(result));
+  // A cube minus a sphere that bulges through its faces but not its edges leaves the cube's
+  // frame: one component of genus 5 (the paper's Figure 5, B - A). The thin vertical hole
+  // runs through the removed centre and changes nothing.
+  const TopologyReport topo = analyzeTopology(result);
+  EXPECT_EQ(topo.components, 1u);
+  EXPECT_EQ(topo.genus, 5);
+}
+
+TEST(Cli, CsgSceneErrorsNameTheFileAndTheNode) {
+  const std::string scene = test::tempDir() + "/bad_scene.json";
+  {
+    FILE* f = std::fopen(scene.c_str(), "wb");
+    std::fputs(R"({"root": {"op": "union", "children": [{"primitive": "sphere", "radius": -1}]}})", f);
+    std::fclose(f);
+  }
+  const std::string out = test::tempDir() + "/bad_scene.ply";
+  const test::CliResult r = test::runMimesh({"csg", scene, "-o", out});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find(scene), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/root/children/0"), std::string::npos) << r.err;
+  EXPECT_FALSE(test::fileExists(out));
+}
+
 }  // namespace
 }  // namespace mi
