@@ -20,8 +20,11 @@ void forEachRange(size_t begin, size_t end, size_t grain,
     body(begin, end);
     return;
   }
+  // simple_partitioner: subranges never exceed the grain, so a body's scratch (a batch of
+  // decoded faces, the mapped pages behind it) is bounded by the grain, not by the input size.
   tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, grain),
-                    [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
+                    [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); },
+                    tbb::simple_partitioner());
 }
 
 }  // namespace mi

@@ -23,7 +23,8 @@ class ThreadLimit {
 };
 
 /// Calls body(lo, hi) on disjoint subranges covering [begin, end), in parallel when the range
-/// is larger than one grain. The body must not throw and must not depend on which subranges
+/// is larger than one grain. No subrange holds more than `grain` elements (the out-of-core
+/// stages size their per-batch memory by it). The body must not throw and must not depend on which subranges
 /// run together: callers merge results by index, never by completion order.
 void forEachRange(size_t begin, size_t end, size_t grain,
                   const std::function<void(size_t, size_t)>& body);
