@@ -25,7 +25,8 @@ MIMESH=$WORK/mimesh
 echo "# date $(date -u +%F\ %T) UTC, $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)," \
      "$(awk '/MemTotal/ {printf "%.1f GiB", $2 / 1048576}' /proc/meminfo) RAM, kernel $(uname -r)," \
      "load $(cut -d' ' -f1-3 /proc/loadavg)"
-printf '# %s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' case faces file_MB budget wall_s peak_rss_MiB cat_s ratio_to_cat closed
+# cpu_s (user + system) is the fairer figure when the machine is shared (see the load above).
+printf '# %s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' case faces file_MB budget wall_s cpu_s peak_rss_MiB cat_s ratio_to_cat closed
 
 # cat_seconds FILE: the second of two reads, so the page cache is warm.
 cat_seconds() {
@@ -46,13 +47,14 @@ run() {
     printf '%s\t-\t%s\t%s\tFAILED: %s\n' "$name" "$(( $(stat -c %s "$in") / 1000000 ))" "$budget" "$(head -1 "$log")"
     return 0
   fi
-  local wall rss faces closed
+  local wall cpu rss faces closed
+  cpu=$(awk -F': ' '/User time|System time/ {s += $2} END {printf "%.2f", s}' "$log")
   wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {n = split($2, p, ":"); s = 0; for (i = 1; i <= n; ++i) s = s * 60 + p[i]; print s}' "$log")
   rss=$(awk -F': ' '/Maximum resident set size/ {printf "%.1f", $2 / 1024}' "$log")
   faces=$(grep -m1 '"input_triangles"' "$WORK/run.json" | tr -dc 0-9)
   if "$MIMESH" check -q "$out"; then closed=yes; else closed=NO; fi
-  printf '%s\t%s\t%s\t%s\t%s\t%s\t%.3f\t%.1f\t%s\n' "$name" "$faces" "$(( $(stat -c %s "$in") / 1000000 ))" "$budget" \
-    "$wall" "$rss" "$cat_s" "$(echo "$wall / $cat_s" | bc -l)" "$closed"
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%.3f\t%.1f\t%s\n' "$name" "$faces" "$(( $(stat -c %s "$in") / 1000000 ))" "$budget" \
+    "$wall" "$cpu" "$rss" "$cat_s" "$(echo "$wall / $cat_s" | bc -l)" "$closed"
   cp "$WORK/run.json" "$WORK/$name-$faces-$budget.json"
 }
 

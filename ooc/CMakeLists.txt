@@ -10,6 +10,7 @@ add_library(mi_ooc
   src/spill_file.cpp
   src/spill_slab_store.cpp
   src/mapped_mesh.cpp
+  src/external_dereference.cpp
   src/slab_planner.cpp
   src/budget_resample.cpp
 )

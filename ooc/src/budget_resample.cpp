@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <memory>
 
+#include "mi/ooc/external_dereference.h"
 #include "mi/ooc/mapped_mesh.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/ram_budget.h"
@@ -20,6 +21,12 @@ constexpr uint64_t kMiB = uint64_t(1) << 20;
 constexpr uint64_t kMinSpillBufferBytes = 4 * kMiB;
 // Faces a worker decodes per batch (mesh_slab_source.cpp and pipeline.cpp use 8192).
 constexpr uint64_t kBatchFaces = 8192;
+// An indexed input keeps its vertex array resident only while it takes at most this share of
+// the budget left beside the process (1/4); beyond it the faces are dereferenced into an STL
+// spill file first.
+constexpr uint64_t kMaxVertexArrayShare = 4;
+// Smaller vertex blocks would make the dereferencing passes too many to be worth it.
+constexpr uint64_t kMinVertexBlockBytes = 4 * kMiB;
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -85,6 +92,7 @@ Status tooSmall(uint64_t budget, uint64_t needed, const std::string& what) {
 const char* runStageName(int stage) {
   switch (stage) {
     case RunProgress::kRead: return "read";
+    case RunProgress::kDereference: return "dereference";
     case RunProgress::kScan: return "scan";
     case RunProgress::kPlan: return "plan";
     case RunProgress::kDiscretize: return "discretize";
@@ -104,6 +112,14 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   // Measured before the input is mapped: its pages are charged separately.
   const uint64_t process_bytes = estimateProcessBytes(threads);
 
+  std::string tmp_dir = options.tmp_dir;
+  if (tmp_dir.empty()) {
+    const char* env = std::getenv("TMPDIR");
+    tmp_dir = env && *env ? env : "/tmp";
+  }
+  std::unique_ptr<SpillManager> manager;
+  MI_RETURN_IF_ERROR(SpillManager::create(tmp_dir, options.spill_disk_cap_bytes, manager));
+
   // Input: mapped when the format allows, else read into RAM and charged at its real size.
   std::unique_ptr<MappedMesh> mapped;
   IndexedMesh in_ram;
@@ -112,6 +128,21 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   uint64_t input_bytes = 0;
   std::string input_what;
   Status status = MappedMesh::open(input, mapped);
+  if (status.isOk() && mapped->hasFloatVertices() &&
+      mapped->vertexBytes() > (limit - std::min(limit, process_bytes)) / kMaxVertexArrayShare) {
+    // The vertex array would crowd out the slabs (or not fit at all): stream coordinate
+    // triples instead (docs/memory_model.md).
+    const uint64_t buffers = process_bytes + estimateDereferenceBufferBytes(threads) +
+                             uint64_t(threads) * mapped->residentWindowBytes(kBatchFaces);
+    if (buffers + kMinVertexBlockBytes > limit)
+      return tooSmall(limit, buffers + kMinVertexBlockBytes, "dereferencing the indexed input");
+    setStage(progress, RunProgress::kDereference, 0);
+    const uint64_t vertex_array_bytes = mapped->vertexBytes();
+    MI_RETURN_IF_ERROR(dereferenceToStl(*mapped, (limit - buffers) / 2, manager->facesPath(), stats.dereference));
+    mapped.reset();
+    MI_RETURN_IF_ERROR(MappedMesh::open(manager->facesPath(), mapped));
+    stats.dereferenced_vertex_bytes = vertex_array_bytes;
+  }
   if (status.isOk()) {
     stats.mapped = true;
     const uint64_t window = uint64_t(threads) * mapped->residentWindowBytes(kBatchFaces);
@@ -192,13 +223,6 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   stats.spill_buffer_bytes = spill_buffer;
   stats.reserved_peak_bytes = budget.peakReservedBytes();
 
-  std::string tmp_dir = options.tmp_dir;
-  if (tmp_dir.empty()) {
-    const char* env = std::getenv("TMPDIR");
-    tmp_dir = env && *env ? env : "/tmp";
-  }
-  std::unique_ptr<SpillManager> manager;
-  MI_RETURN_IF_ERROR(SpillManager::create(tmp_dir, options.spill_disk_cap_bytes, manager));
   {
     SpillSlabStore store(grid, plan, *manager, spill_buffer);
     CountingStore counting_store(store, progress, plan.slabCount());

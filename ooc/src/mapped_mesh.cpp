@@ -196,6 +196,22 @@ Status MappedMesh::status() const {
                     std::to_string(bad_face_) + ": " + bad_what_);
 }
 
+bool MappedMesh::corners(size_t face, uint32_t (&v)[3]) const {
+  const char* f = data_ + face_offset_ + face * face_stride_;
+  if (uint8_t(f[0]) != 3) {
+    noteBadFace(face, "has " + std::to_string(uint8_t(f[0])) + " corners, the mapped reader needs triangles");
+    return false;
+  }
+  std::memcpy(v, f + 1, 12);
+  for (int c = 0; c < 3; ++c)
+    if (v[c] >= vertex_count_) {
+      noteBadFace(face, "vertex index " + std::to_string(v[c]) + " out of range (" + std::to_string(vertex_count_) +
+                            " vertices)");
+      return false;
+    }
+  return true;
+}
+
 void MappedMesh::triangles(size_t first, size_t count, Triangle* out) const {
   const char* faces = data_ + face_offset_;
   if (!is_ply_) {
@@ -207,22 +223,13 @@ void MappedMesh::triangles(size_t first, size_t count, Triangle* out) const {
   } else {
     const char* vertices = data_ + vertex_offset_;
     for (size_t i = 0; i < count; ++i) {
-      const char* f = faces + (first + i) * face_stride_;
-      if (uint8_t(f[0]) != 3) {
-        noteBadFace(first + i, "has " + std::to_string(uint8_t(f[0])) + " corners, the mapped reader needs triangles");
+      uint32_t v[3];
+      if (!corners(first + i, v)) {
         out[i] = {};
         continue;
       }
       for (int c = 0; c < 3; ++c) {
-        uint32_t v;
-        std::memcpy(&v, f + 1 + 4 * c, 4);
-        if (v >= vertex_count_) {
-          noteBadFace(first + i, "vertex index " + std::to_string(v) + " out of range (" +
-                                     std::to_string(vertex_count_) + " vertices)");
-          out[i] = {};
-          break;
-        }
-        const char* p = vertices + size_t(v) * vertex_stride_;
+        const char* p = vertices + size_t(v[c]) * vertex_stride_;
         if (coord_double_) {
           for (int a = 0; a < 3; ++a) std::memcpy(&out[i][c][a], p + coord_offset_[a], 8);
         } else {
@@ -231,6 +238,33 @@ void MappedMesh::triangles(size_t first, size_t count, Triangle* out) const {
       }
     }
   }
+  releaseFaces(first, count);
+}
+
+void MappedMesh::faceCorners(size_t first, size_t count, std::array<uint32_t, 3>* out) const {
+  for (size_t i = 0; i < count; ++i) {
+    uint32_t v[3];
+    if (corners(first + i, v)) out[i] = {v[0], v[1], v[2]};
+    else out[i] = {UINT32_MAX, UINT32_MAX, UINT32_MAX};
+  }
+  releaseFaces(first, count);
+}
+
+void MappedMesh::vertexBlock(size_t first, size_t count, std::array<float, 3>* out) const {
+  MI_ASSERT(is_ply_ && !coord_double_ && first + count <= vertex_count_);
+  const char* vertices = data_ + vertex_offset_;
+  for (size_t i = 0; i < count; ++i) {
+    const char* p = vertices + (first + i) * vertex_stride_;
+    out[i] = {loadFloat(p + coord_offset_[0]), loadFloat(p + coord_offset_[1]), loadFloat(p + coord_offset_[2])};
+  }
+  // The block now lives in the caller's buffer: drop its pages (the faces' neighbours too).
+  const size_t page = pageSize();
+  const size_t lo = (vertex_offset_ + first * vertex_stride_) & ~(page - 1);
+  const size_t hi = std::min(size_, (vertex_offset_ + (first + count) * vertex_stride_ + page - 1) & ~(page - 1));
+  ::madvise(const_cast<char*>(data_) + lo, hi - lo, MADV_DONTNEED);
+}
+
+void MappedMesh::releaseFaces(size_t first, size_t count) const {
   // Drop the pages of this batch. A read fault maps the whole fault-around window holding the
   // page, so the faults of this batch may have mapped pages of its neighbours (which those may
   // already have dropped): dropping the enclosing windows leaves none of them behind. A worker

@@ -54,6 +54,16 @@ size_t buildPath(char* out, size_t size, const char* dir, uint32_t slab, int fam
   return size_t(p - out);
 }
 
+// dir + "/" + name, async-signal-safe.
+void joinPath(char* out, size_t size, const char* dir, const char* name) {
+  char* p = out;
+  char* end = out + size - 1;
+  for (const char* d = dir; *d && p < end; ++d) *p++ = *d;
+  if (p < end) *p++ = '/';
+  for (const char* d = name; *d && p < end; ++d) *p++ = *d;
+  *p = '\0';
+}
+
 void onSignal(int signo) {
   if (!g_cancel.exchange(true)) return;  // first signal: let the run unwind and clean up
   char path[PATH_MAX + 64];
@@ -65,6 +75,8 @@ void onSignal(int signo) {
         buildPath(path, sizeof path, slot.dir, s, f);
         ::unlink(path);
       }
+    joinPath(path, sizeof path, slot.dir, SpillManager::kFacesFileName);
+    ::unlink(path);
     ::rmdir(slot.dir);
   }
   ::_exit(128 + signo);
@@ -145,6 +157,7 @@ void SpillManager::removeAll() {
   for (size_t i = 0; i < exists_.size(); ++i)
     if (exists_[i]) ::unlink(filePath(uint32_t(i / kAxisCount), Axis(i % kAxisCount)).c_str());
   exists_.clear();
+  ::unlink(facesPath().c_str());
   ::rmdir(dir_.c_str());
   for (SignalSlot& slot : g_slots)
     if (slot.used.load() && dir_ == slot.dir) {

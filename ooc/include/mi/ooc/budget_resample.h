@@ -1,5 +1,7 @@
 // The resampling run of a mesh file under a RAM budget: the one pipeline behind `mimesh
-// resample`. Binary PLY and STL are mapped (MappedMesh), other inputs are read into RAM; the
+// resample`. Binary PLY and STL are mapped (MappedMesh; an indexed PLY whose vertex array takes
+// more than a quarter of the budget is first dereferenced into an STL spill file, see
+// external_dereference.h), other inputs are read into RAM; the
 // slabs are planned from the budget; intercepts wait in a SpillSlabStore, which keeps them in
 // RAM when the budget allows (the in-memory run) and spills them otherwise. The output bytes
 // depend only on the input and the grid, never on the budget, the slab count or the threads.
@@ -11,6 +13,7 @@
 
 #include "mi/grid.h"
 #include "mi/mesh_sink.h"
+#include "mi/ooc/external_dereference.h"
 #include "mi/ooc/spill_slab_store.h"
 #include "mi/pipeline.h"
 #include "mi/status.h"
@@ -19,7 +22,7 @@ namespace mi::ooc {
 
 /// Counters another thread may read while a run is going (for a progress line).
 struct RunProgress {
-  enum Stage : int { kRead = 0, kScan, kPlan, kDiscretize, kReconstruct, kDone };
+  enum Stage : int { kRead = 0, kDereference, kScan, kPlan, kDiscretize, kReconstruct, kDone };
   std::atomic<int> stage{kRead};
   std::atomic<uint64_t> done{0}, total{0};  ///< faces (scan, discretize) or slabs (reconstruct)
 };
@@ -44,6 +47,8 @@ struct BudgetStats {
   uint64_t reserved_peak_bytes = 0;
   uint64_t spill_buffer_bytes = 0;
   double estimated_records = 0;
+  DereferenceStats dereference;   ///< passes == 0 when the input was not dereferenced
+  uint64_t dereferenced_vertex_bytes = 0;  ///< the vertex array that did not stay resident
   SpillStoreStats spill;
   uint64_t spill_files = 0;
   uint64_t spill_peak_disk_bytes = 0;

@@ -4,10 +4,12 @@
 // worker instead of growing to the file size.
 //
 // Indexed PLY: the vertex array is read at random and stays resident; its size is reported by
-// vertexBytes() so the caller can charge it to the RAM budget (and refuse, with the smallest
-// budget that would work, when it does not fit; see docs/memory_model.md).
+// vertexBytes() so the caller can charge it to the RAM budget. When it does not fit, the
+// caller dereferences the faces into a binary STL first (external_dereference.h) and maps
+// that instead; see docs/memory_model.md.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -54,11 +56,27 @@ class MappedMesh final : public MeshView {
   /// Drops every resident page of the mapping (after a pass that read the vertex array).
   void releasePages() const;
 
+  // Access for external dereferencing (external_dereference.h) of an indexed PLY.
+  size_t vertexCount() const { return vertex_count_; }
+  /// True for a PLY with float x, y, z (the precision a dereferenced STL keeps exactly).
+  bool hasFloatVertices() const { return is_ply_ && !coord_double_; }
+  /// Vertex indices of faces [first, first + count) into `out`, then releases their pages as
+  /// triangles() does. A bad face (as in triangles()) yields three UINT32_MAX and sets status().
+  /// Precondition: a PLY. Thread-safe.
+  void faceCorners(size_t first, size_t count, std::array<uint32_t, 3>* out) const;
+  /// Positions of vertices [first, first + count) into `out`, then releases their pages.
+  /// Precondition: hasFloatVertices() and first + count <= vertexCount(). Thread-safe.
+  void vertexBlock(size_t first, size_t count, std::array<float, 3>* out) const;
+
  private:
   MappedMesh() = default;
   Status parsePly(const std::string& path);
   Status parseStl(const std::string& path);
   void noteBadFace(size_t face, const std::string& what) const;
+  /// Indices of a PLY face; false (and status() set) when it is not a valid triangle.
+  bool corners(size_t face, uint32_t (&v)[3]) const;
+  /// Drops the face pages of a decoded batch (see the window rule in mapped_mesh.cpp).
+  void releaseFaces(size_t first, size_t count) const;
 
   std::string path_;
   const char* data_ = nullptr;

@@ -37,6 +37,10 @@ class SpillManager {
   /// Path of the spill file of (slab, family); names are fixed so the signal handler can
   /// rebuild them without allocating.
   std::string filePath(uint32_t slab, Axis family) const;
+  /// Path of the dereferenced faces of an indexed input (external_dereference.h), removed
+  /// with the directory like the spill files.
+  std::string facesPath() const { return dir_ + "/" + kFacesFileName; }
+  static constexpr const char* kFacesFileName = "faces.stl";
 
   /// Appends a frame to the file of (slab, family), charging it to the disk cap. Thread-safe
   /// across different files; a caller serializes appends to one file.
