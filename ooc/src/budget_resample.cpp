@@ -128,14 +128,17 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   uint64_t input_bytes = 0;
   std::string input_what;
   Status status = MappedMesh::open(input, mapped);
+  // The vertex array would crowd out the slabs (or not fit at all): stream coordinate triples
+  // instead (docs/memory_model.md). Below the smallest budget that could dereference, the
+  // check after planning names the size that runs with the array resident.
+  const uint64_t dereference_buffers =
+      status.isOk() ? process_bytes + estimateDereferenceBufferBytes(threads) +
+                          uint64_t(threads) * mapped->residentWindowBytes(kBatchFaces)
+                    : 0;
   if (status.isOk() && mapped->hasFloatVertices() &&
-      mapped->vertexBytes() > (limit - std::min(limit, process_bytes)) / kMaxVertexArrayShare) {
-    // The vertex array would crowd out the slabs (or not fit at all): stream coordinate
-    // triples instead (docs/memory_model.md).
-    const uint64_t buffers = process_bytes + estimateDereferenceBufferBytes(threads) +
-                             uint64_t(threads) * mapped->residentWindowBytes(kBatchFaces);
-    if (buffers + kMinVertexBlockBytes > limit)
-      return tooSmall(limit, buffers + kMinVertexBlockBytes, "dereferencing the indexed input");
+      mapped->vertexBytes() > (limit - std::min(limit, process_bytes)) / kMaxVertexArrayShare &&
+      dereference_buffers + kMinVertexBlockBytes <= limit) {
+    const uint64_t buffers = dereference_buffers;
     setStage(progress, RunProgress::kDereference, 0);
     const uint64_t vertex_array_bytes = mapped->vertexBytes();
     MI_RETURN_IF_ERROR(dereferenceToStl(*mapped, (limit - buffers) / 2, manager->facesPath(), stats.dereference));
@@ -205,7 +208,8 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     plan = SlabPlan(grid, options.slabs);
   } else {
     // Aim for the spill buffers to hold everything (no disk at all) when that fits.
-    const uint64_t keep_all = left > all_records_bytes ? left - all_records_bytes : 0;
+    const uint64_t spill_need = std::max(all_records_bytes, kMinSpillBufferBytes);
+    const uint64_t keep_all = left > spill_need ? left - spill_need : 0;
     const uint64_t slab_budget = std::max(keep_all, (left - kMinSpillBufferBytes) / 2);
     uint64_t needed = 0;
     MI_RETURN_IF_ERROR(planSlabs(grid, load, std::max(slab_budget, one_layer_bytes), options.safety, plan, needed));

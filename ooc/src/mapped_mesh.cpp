@@ -253,15 +253,21 @@ void MappedMesh::faceCorners(size_t first, size_t count, std::array<uint32_t, 3>
 void MappedMesh::vertexBlock(size_t first, size_t count, std::array<float, 3>* out) const {
   MI_ASSERT(is_ply_ && !coord_double_ && first + count <= vertex_count_);
   const char* vertices = data_ + vertex_offset_;
-  for (size_t i = 0; i < count; ++i) {
-    const char* p = vertices + (first + i) * vertex_stride_;
-    out[i] = {loadFloat(p + coord_offset_[0]), loadFloat(p + coord_offset_[1]), loadFloat(p + coord_offset_[2])};
-  }
-  // The block now lives in the caller's buffer: drop its pages (the faces' neighbours too).
   const size_t page = pageSize();
-  const size_t lo = (vertex_offset_ + first * vertex_stride_) & ~(page - 1);
-  const size_t hi = std::min(size_, (vertex_offset_ + (first + count) * vertex_stride_ + page - 1) & ~(page - 1));
-  ::madvise(const_cast<char*>(data_) + lo, hi - lo, MADV_DONTNEED);
+  // Copied in runs whose pages are dropped as soon as they are copied: the block in the
+  // caller's buffer and its mapped pages are never resident together.
+  constexpr size_t kRunVertices = size_t(1) << 16;
+  for (size_t run = 0; run < count; run += kRunVertices) {
+    const size_t n = std::min(kRunVertices, count - run);
+    for (size_t i = run; i < run + n; ++i) {
+      const char* p = vertices + (first + i) * vertex_stride_;
+      out[i] = {loadFloat(p + coord_offset_[0]), loadFloat(p + coord_offset_[1]), loadFloat(p + coord_offset_[2])};
+    }
+    const size_t lo = (vertex_offset_ + (first + run) * vertex_stride_) & ~(kFaultAroundBytes - 1);
+    const size_t hi =
+        std::min(size_, (vertex_offset_ + (first + run + n) * vertex_stride_ + page - 1) & ~(page - 1));
+    ::madvise(const_cast<char*>(data_) + lo, hi - lo, MADV_DONTNEED);
+  }
 }
 
 void MappedMesh::releaseFaces(size_t first, size_t count) const {
