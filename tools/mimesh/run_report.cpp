@@ -32,6 +32,7 @@ nlohmann::json resampleJson(const std::string& input, const std::string& output,
         {"slabs", stats.slabs}}},
       {"intercepts", {{"found", stats.intercepts_found}, {"kept", stats.intercepts_kept}}},
       {"cells", {{"active", r.active_cells}, {"noncanonical", r.noncanonical_cells}}},
+      {"holes", {{"loops", r.holes.loops}, {"triangles", r.holes.triangles}, {"open_edges", r.holes.open_edges}}},
       {"output_vertices", r.vertices},
       {"output_triangles", r.triangles},
       {"seconds",
@@ -64,6 +65,10 @@ std::string resampleSummary(const nlohmann::json& j) {
   s << line;
   std::snprintf(line, sizeof line, "  cells                %llu active, %llu non-canonical\n",
                 (unsigned long long)j["cells"]["active"], (unsigned long long)j["cells"]["noncanonical"]);
+  s << line;
+  std::snprintf(line, sizeof line, "  holes                %llu closed (%llu triangles), %llu boundary edges left open\n",
+                (unsigned long long)j["holes"]["loops"], (unsigned long long)j["holes"]["triangles"],
+                (unsigned long long)j["holes"]["open_edges"]);
   s << line;
   std::snprintf(line, sizeof line, "  output               %llu vertices, %llu triangles\n",
                 (unsigned long long)j["output_vertices"], (unsigned long long)j["output_triangles"]);
