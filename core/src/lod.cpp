@@ -190,10 +190,8 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
 Status resamplePyramidInMemory(const MeshView& mesh, const GridOptions& options, int slab_count,
                                std::span<MeshSink* const> sinks, PyramidStats& stats) {
   const auto start = std::chrono::steady_clock::now();
-  Aabb bounds;
-  MI_RETURN_IF_ERROR(scanBounds(mesh, bounds));
   GridSpec grid;
-  MI_RETURN_IF_ERROR(makeGrid(bounds, options, grid));
+  MI_RETURN_IF_ERROR(scanGrid(mesh, options, grid));
   const double scan_seconds = secondsSince(start);
   const SlabPlan plan(grid, slab_count);
   MemorySlabStore store(plan.slabCount());

@@ -52,6 +52,12 @@ Status scanBounds(const MeshView& mesh, Aabb& bounds) {
   return Status::ok();
 }
 
+Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid) {
+  Aabb bounds;
+  MI_RETURN_IF_ERROR(scanBounds(mesh, bounds));
+  return makeGrid(bounds, options, grid);
+}
+
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
                         ReconstructStats& stats, StageSeconds& seconds) {
   SlabReconstructor reconstructor(grid, sink);
@@ -86,10 +92,8 @@ Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan
 Status resampleInMemory(const MeshView& mesh, const GridOptions& options, int slab_count, MeshSink& sink,
                         ResampleStats& stats) {
   const auto start = std::chrono::steady_clock::now();
-  Aabb bounds;
-  MI_RETURN_IF_ERROR(scanBounds(mesh, bounds));
   GridSpec grid;
-  MI_RETURN_IF_ERROR(makeGrid(bounds, options, grid));
+  MI_RETURN_IF_ERROR(scanGrid(mesh, options, grid));
   const double scan_seconds = secondsSince(start);
   const SlabPlan plan(grid, slab_count);
   MemorySlabStore store(plan.slabCount());

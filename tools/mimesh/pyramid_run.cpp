@@ -42,10 +42,8 @@ Status runPyramid(const PyramidRequest& r) {
   const double read_seconds = secondsSince(start);
   const IndexedMeshView view(mesh);
   start = std::chrono::steady_clock::now();
-  Aabb bounds;
   GridSpec fine;
-  Status status = scanBounds(view, bounds);
-  if (status.isOk()) status = makeGrid(bounds, r.grid, fine);
+  const Status status = scanGrid(view, r.grid, fine);
   if (!status.isOk()) return Status(status.code(), r.input + ": " + status.message());
   const double scan_seconds = secondsSince(start);
 

@@ -34,6 +34,9 @@ struct ResampleStats {
 /// empty input or a non-finite coordinate, naming the triangle.
 Status scanBounds(const MeshView& mesh, Aabb& bounds);
 
+/// Scan stage with the grid: scanBounds, then makeGrid over the bounds.
+Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid);
+
 /// Seal and reconstruct stages for any source: slabs in order into `sink`. Adds the time
 /// spent in the source to `seal_seconds` and in the reconstructor to `reconstruct_seconds`.
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
