@@ -76,6 +76,8 @@ class MappedMesh final : public MeshView {
   /// Indices of a PLY face; false (and status() set) when it is not a valid triangle.
   bool corners(size_t face, uint32_t (&v)[3]) const;
   /// Drops the face pages of a decoded batch (see the window rule in mapped_mesh.cpp).
+  /// Maps the page-cache pages of a batch before it is decoded.
+  void populateFaces(size_t first, size_t count) const;
   void releaseFaces(size_t first, size_t count) const;
 
   std::string path_;
