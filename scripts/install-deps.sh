@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libmeshoptimizer-dev
   libxxhash-dev time
+  clang-14 libclang-rt-14-dev
   python3-matplotlib
 )
 
