@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages mimesh builds and tests with. Idempotent: installs only what is missing.
+#   scripts/install-deps.sh           what the build and the test suite need
+#   scripts/install-deps.sh --bench   also the optional baselines of bench/ (OpenVDB for vs_openvdb.sh)
 set -euo pipefail
 
 packages=(
@@ -11,6 +13,9 @@ packages=(
   clang-14 libclang-rt-14-dev
   python3-matplotlib
 )
+if [ "${1:-}" = "--bench" ]; then
+  packages+=(libopenvdb-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
