@@ -2,20 +2,24 @@
 
 #include <algorithm>
 #include <limits>
+#include <optional>
+#include <unordered_map>
+#include <utility>
 
 namespace mi {
 
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr int kExactPasses = 64;
 
 double triangleArea(const Vec3d& a, const Vec3d& b, const Vec3d& c) { return 0.5 * length(cross(b - a, c - a)); }
 
 // Which corner pairs may be joined by a new edge: distinct ids, not already a loop edge or an
 // edge of the surface around (joining them again would give that edge three triangles), and
-// no corner whose id repeats. The last rule makes each passage of the loop through a repeated
-// vertex an ear tip between its own loop neighbours: two passages can then never share an
-// edge, and the wedge each passage fills stays between the fans the loop chaining paired.
+// not banned. With `tips_at_repeats`, no corner whose id repeats either: each passage of the
+// loop through a repeated vertex is then an ear tip between its own loop neighbours, the
+// simplest way to keep the wedge each passage fills between the fans the chaining paired.
 class DiagonalRule {
  public:
   DiagonalRule(std::span<const uint32_t> ids, const std::unordered_set<uint64_t>* existing, bool tips_at_repeats)
@@ -31,17 +35,38 @@ class DiagonalRule {
     if ((i + 1) % n == j || (j + 1) % n == i) return true;  // a loop edge itself
     const uint64_t k = undirectedEdgeKey(ids_[i], ids_[j]);
     return ids_[i] != ids_[j] && !repeated_.count(ids_[i]) && !repeated_.count(ids_[j]) && !loop_edges_.count(k) &&
-           !(existing_ && existing_->count(k));
+           !(existing_ && existing_->count(k)) && !banned_.count(undirectedEdgeKey(uint32_t(i), uint32_t(j)));
   }
+  /// Forbids the diagonal between corners i and j (corner indices, not ids).
+  void ban(size_t i, size_t j) { banned_.insert(undirectedEdgeKey(uint32_t(i), uint32_t(j))); }
 
  private:
   std::span<const uint32_t> ids_;
   const std::unordered_set<uint64_t>* existing_;
   std::unordered_set<uint64_t> loop_edges_;
   std::unordered_set<uint32_t> repeated_;
+  std::unordered_set<uint64_t> banned_;
 };
 
-bool exactTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
+// A loop through a vertex several times can join two of its passages to the same corner id:
+// those two diagonals are one edge, which would get four triangles. Returns the corner pairs
+// of the first two diagonals that make the same edge, if any.
+using CornerPair = std::pair<uint32_t, uint32_t>;
+std::optional<std::pair<CornerPair, CornerPair>> repeatedDiagonals(std::span<const uint32_t> ids,
+                                                                   std::span<const std::array<uint32_t, 3>> triangles) {
+  const size_t n = ids.size();
+  std::unordered_map<uint64_t, CornerPair> made;  // edge key -> corners of its diagonal
+  for (const auto& t : triangles)
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t i = std::min(t[c], t[(c + 1) % 3]), j = std::max(t[c], t[(c + 1) % 3]);
+      if (j == i + 1 || (i == 0 && j == n - 1)) continue;
+      const auto [it, inserted] = made.try_emplace(undirectedEdgeKey(ids[i], ids[j]), CornerPair(i, j));
+      if (!inserted && it->second != CornerPair(i, j)) return std::pair(it->second, CornerPair(i, j));
+    }
+  return std::nullopt;
+}
+
+bool minimumAreaTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
                         std::vector<std::array<uint32_t, 3>>& out) {
   const size_t n = ids.size();
   // cost[i * n + j]: least area of a triangulation of the sub-polygon i..j closed by chord (i, j).
@@ -76,18 +101,39 @@ bool exactTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p,
   return true;
 }
 
+// Minimum area under the rule with no diagonal made twice: where two diagonals make one edge,
+// a depth-first search bans either (the later first), within `budget` O(n^3) passes in all.
+bool exactTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
+                        int& budget, std::vector<std::array<uint32_t, 3>>& out) {
+  if (budget-- <= 0) return false;
+  std::vector<std::array<uint32_t, 3>> triangles;
+  if (!minimumAreaTriangulation(ids, p, rule, triangles)) return false;
+  const auto repeated = repeatedDiagonals(ids, triangles);
+  if (!repeated) {
+    out.insert(out.end(), triangles.begin(), triangles.end());
+    return true;
+  }
+  for (const CornerPair& banned : {repeated->second, repeated->first}) {
+    DiagonalRule narrower = rule;
+    narrower.ban(banned.first, banned.second);
+    if (exactTriangulation(ids, p, narrower, budget, out)) return true;
+  }
+  return false;
+}
+
 bool greedyTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
                          std::vector<std::array<uint32_t, 3>>& out) {
   std::vector<uint32_t> left(ids.size());
   for (size_t k = 0; k < left.size(); ++k) left[k] = uint32_t(k);
   const size_t start = out.size();
+  std::unordered_set<uint64_t> made;  // edges of the diagonals cut so far
   while (left.size() > 3) {
     const size_t m = left.size();
     size_t best = m;
     double best_area = kInfinity;
     for (size_t k = 0; k < m; ++k) {
       const uint32_t a = left[(k + m - 1) % m], b = left[k], c = left[(k + 1) % m];
-      if (!rule.allowed(a, c) || ids[a] == ids[c]) continue;
+      if (!rule.allowed(a, c) || ids[a] == ids[c] || made.count(undirectedEdgeKey(ids[a], ids[c]))) continue;
       const double area = triangleArea(p[a], p[b], p[c]);
       if (area < best_area) best_area = area, best = k;
     }
@@ -96,6 +142,7 @@ bool greedyTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p
       return false;
     }
     out.push_back({left[(best + m - 1) % m], left[best], left[(best + 1) % m]});
+    made.insert(undirectedEdgeKey(ids[out.back()[0]], ids[out.back()[2]]));
     left.erase(left.begin() + std::ptrdiff_t(best));
   }
   if (ids[left[0]] == ids[left[1]] || ids[left[1]] == ids[left[2]] || ids[left[0]] == ids[left[2]]) {
@@ -113,11 +160,14 @@ bool triangulateLoop(std::span<const uint32_t> ids, std::span<const Vec3d> posit
   if (ids.size() < 3 || ids.size() != positions.size()) return false;
   for (size_t k = 0; k < ids.size(); ++k)
     if (ids[k] == ids[(k + 1) % ids.size()]) return false;  // a loop edge of zero length
-  // Ear tips at repeated corners keep the surface manifold there; when the loop admits no such
-  // triangulation, a pinched vertex is still better than an open hole.
+  // Ear tips at repeated corners are the first choice. When the loop admits none (their
+  // closing diagonals are edges already), the passages may take diagonals of their own: as
+  // long as no two passages join the same vertex, every edge keeps two triangles and each
+  // passage still fills its own gap between the fans around the vertex, so it stays manifold.
   for (bool tips_at_repeats : {true, false}) {
     const DiagonalRule rule(ids, existing, tips_at_repeats);
-    const bool done = ids.size() <= kExactTriangulationCorners ? exactTriangulation(ids, positions, rule, out)
+    int budget = kExactPasses;
+    const bool done = ids.size() <= kExactTriangulationCorners ? exactTriangulation(ids, positions, rule, budget, out)
                                                                : greedyTriangulation(ids, positions, rule, out);
     if (done) return true;
   }

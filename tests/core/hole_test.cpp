@@ -4,6 +4,8 @@
 
 #include <array>
 #include <cmath>
+#include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "mi/loop_triangulation.h"
@@ -55,6 +57,53 @@ TEST(LoopTriangulation, LoopTouchingItselfNeverJoinsTheRepeatedVertex) {
   EXPECT_EQ(tris.size(), 6u);
   for (const auto& t : tris)
     EXPECT_TRUE(ids[t[0]] != ids[t[1]] && ids[t[1]] != ids[t[2]] && ids[t[0]] != ids[t[2]]);
+}
+
+// The patch closes the loop without doubling anything: each loop edge gets one closing
+// triangle, each diagonal two, and no diagonal is an edge of `existing`.
+void expectEveryEdgeOnceOrTwice(const std::vector<uint32_t>& ids, const std::vector<std::array<uint32_t, 3>>& tris,
+                                const std::unordered_set<uint64_t>& existing) {
+  std::unordered_map<uint64_t, int> uses;
+  for (const auto& t : tris)
+    for (int c = 0; c < 3; ++c) ++uses[undirectedEdgeKey(ids[t[c]], ids[t[(c + 1) % 3]])];
+  std::unordered_set<uint64_t> loop;
+  for (size_t k = 0; k < ids.size(); ++k) loop.insert(undirectedEdgeKey(ids[k], ids[(k + 1) % ids.size()]));
+  for (const auto& [edge, count] : uses) {
+    EXPECT_EQ(count, loop.count(edge) ? 1 : 2) << "edge " << (edge >> 32) << "-" << uint32_t(edge);
+    EXPECT_FALSE(existing.count(edge)) << "edge " << (edge >> 32) << "-" << uint32_t(edge);
+  }
+}
+
+// A figure eight through vertex 0 whose ear tips at 0 would close with edges the surface
+// already has (6-1 and 3-4): both passages need diagonals, never to the same vertex.
+TEST(LoopTriangulation, RepeatedVertexWithoutEarTipsGetsDistinctDiagonals) {
+  const std::vector<uint32_t> ids{0, 1, 2, 3, 0, 4, 5, 6};
+  const std::vector<Vec3d> p{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 0}, {-1, 0, 0}, {-1, -1, 0}, {0, -1, 0}};
+  const std::unordered_set<uint64_t> existing{undirectedEdgeKey(6, 1), undirectedEdgeKey(3, 4)};
+  std::vector<std::array<uint32_t, 3>> tris;
+  ASSERT_TRUE(triangulateLoop(ids, p, &existing, tris));
+  EXPECT_EQ(tris.size(), ids.size() - 2);
+  expectEveryEdgeOnceOrTwice(ids, tris, existing);
+}
+
+// The same on a loop long enough for the greedy fallback: two circles touching at vertex 0.
+TEST(LoopTriangulation, LongLoopThroughAVertexTwiceKeepsEdgesSingle) {
+  const size_t half = kExactTriangulationCorners;
+  std::vector<uint32_t> ids;
+  std::vector<Vec3d> p;
+  for (int side : {1, -1})
+    for (size_t k = 0; k < half; ++k) {
+      const double a = 6.283185307179586 * double(k) / double(half);
+      ids.push_back(k == 0 ? 0 : uint32_t(ids.size() + 1));
+      p.push_back({side * (1 - std::cos(a)), std::sin(a), 0.1 * std::sin(3 * a)});
+    }
+  const size_t n = ids.size();
+  const std::unordered_set<uint64_t> existing{undirectedEdgeKey(ids[n - 1], ids[1]),
+                                              undirectedEdgeKey(ids[half - 1], ids[half + 1])};
+  std::vector<std::array<uint32_t, 3>> tris;
+  ASSERT_TRUE(triangulateLoop(ids, p, &existing, tris));
+  EXPECT_EQ(tris.size(), n - 2);
+  expectEveryEdgeOnceOrTwice(ids, tris, existing);
 }
 
 TEST(LoopTriangulation, LongLoopUsesTheGreedyFallback) {

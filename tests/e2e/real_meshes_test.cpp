@@ -33,16 +33,8 @@ struct Case {
 
 class RealMesh : public ::testing::TestWithParam<Case> {};
 
-// Known failures, kept visible: loops through a vertex several times whose every
-// triangulation needs an edge twice; the closer then leaves a doubled edge (docs/defects.md).
-bool isKnownFailure(const Case& c) {
-  return (c.name == "cgal_b9_mesh.ply" && c.cells == 1e5) || c.name == "cgal_blobby_shuffled.ply" ||
-         c.name == "cgal_elephant_with_holes.ply";
-}
-
 TEST_P(RealMesh, OutputIsClosedManifoldOriented) {
   MI_REQUIRE_SHARED_MESH(path, GetParam().name);
-  if (isKnownFailure(GetParam())) GTEST_SKIP() << "known failure: doubled closing edges (docs/defects.md)";
   IndexedMesh input;
   ASSERT_TRUE(ooc::readMesh(path, input).isOk());
   GridOptions options;

@@ -16,8 +16,10 @@
 // where the previous fan ends: a vertex where
 // several fans meet (a "pinched" vertex) is passed once per gap, and the closed surface is
 // manifold there, provided each passage keeps its own wedge: the triangulation makes every
-// repeated corner an ear tip between its own two neighbours. Loops are triangulated by triangulateLoop (loop_triangulation.h) and run
-// against the boundary, so closing triangles are oriented like their neighbours.
+// repeated corner an ear tip between its own two neighbours where it can, and otherwise never
+// joins two passages to the same vertex. Loops are triangulated by triangulateLoop
+// (loop_triangulation.h) and run against the boundary, so closing triangles are oriented
+// like their neighbours.
 #pragma once
 
 #include <array>

@@ -30,12 +30,12 @@ constexpr uint64_t undirectedEdgeKey(uint32_t a, uint32_t b) {
 /// Triangulates the loop whose corner k has vertex id ids[k] and position positions[k]
 /// (same length, at least 3). A corner id may repeat (a loop that touches itself at a
 /// vertex): each such corner becomes an ear tip between its own two neighbours when the loop
-/// allows it (else the repeated vertex may end pinched). Diagonals
-/// never repeat a loop edge nor an edge of `existing` (the surrounding surface; may be null),
-/// so the patch adds no degenerate or doubled edge. Appends triangles as triples of corner
-/// indices (into the loop), n - 2 of them, and returns true; returns false, leaving `out`
-/// unchanged, when two consecutive corners share an id or the constraints leave no
-/// triangulation.
+/// allows it; otherwise the passages get diagonals, but never two to the same vertex.
+/// Diagonals never repeat a loop edge, an edge of `existing` (the surrounding surface; may be
+/// null) nor one another, so the patch adds no degenerate or doubled edge. Appends triangles
+/// as triples of corner indices (into the loop), n - 2 of them, and returns true; returns
+/// false, leaving `out` unchanged, when two consecutive corners share an id or the
+/// constraints leave no triangulation (the exact search gives up after 64 passes).
 bool triangulateLoop(std::span<const uint32_t> ids, std::span<const Vec3d> positions,
                      const std::unordered_set<uint64_t>* existing, std::vector<std::array<uint32_t, 3>>& out);
 
