@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <memory>
+#include <utility>
 
 #include "mi/ooc/external_dereference.h"
 #include "mi/ooc/mapped_mesh.h"
@@ -155,8 +156,10 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   } else if (status.code() == StatusCode::kUnsupported) {
     setStage(progress, RunProgress::kRead, 0);
     const auto start = std::chrono::steady_clock::now();
-    MI_RETURN_IF_ERROR(readMesh(input, in_ram));
+    ReadReport read_report;
+    MI_RETURN_IF_ERROR(readMesh(input, in_ram, &read_report));
     stats.read_seconds = secondsSince(start);
+    stats.reader_warnings = std::move(read_report.warnings);
     input_bytes = in_ram.positions.capacity() * sizeof(Vec3d) + in_ram.triangles.capacity() * sizeof(TriangleIndices);
     input_what = "input read into RAM (not binary PLY/STL)";
     in_ram_view = std::make_unique<IndexedMeshView>(in_ram);

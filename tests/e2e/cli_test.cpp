@@ -3,6 +3,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
+#include <cstdlib>
+#include <tuple>
+
 #include "cli_run.h"
 #include "mi/mesh_topology.h"
 #include "mi/ooc/mesh_reader.h"
@@ -149,6 +153,107 @@ TEST(Cli, CsgSceneErrorsNameTheFileAndTheNode) {
   EXPECT_NE(r.err.find(scene), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("/root/children/0"), std::string::npos) << r.err;
   EXPECT_FALSE(test::fileExists(out));
+}
+
+// 64 separate spheres: four times the intercepts of one sphere on a grid of the same cell
+// count, so a few million cells overflow the smallest spill buffer (4 MiB, 16 B per record).
+IndexedMesh sphereLattice() {
+  IndexedMesh all;
+  for (int i = 0; i < 64; ++i) all = test::merge(all, test::icosphere({double(i % 4), double(i / 4 % 4), double(i / 16)}, 0.45, 3));
+  return all;
+}
+
+// The smallest --max-ram, in MiB, with which `resample args...` runs: the budget message's
+// suggestion, then bisection below it (the spill buffer gets what the budget leaves, so a
+// budget at the edge spills the most; the estimate of the process's own RSS varies with the
+// build, so no fixed figure would do).
+int smallestBudgetMiB(const std::vector<std::string>& args) {
+  auto runs = [&](int mib) {
+    std::vector<std::string> a = args;
+    a.insert(a.end(), {"--max-ram", std::to_string(mib) + "M"});
+    const test::CliResult r = test::runMimesh(a);
+    if (r.exit_code != 0) EXPECT_NE(r.err.find("too small"), std::string::npos) << r.err;
+    return std::pair<bool, std::string>(r.exit_code == 0, r.err);
+  };
+  int lo = 1, hi = 1;  // lo fails, hi runs
+  for (auto [ok, err] = runs(hi); !ok; std::tie(ok, err) = runs(hi)) {
+    const size_t at = err.find("would work is about ");
+    if (at == std::string::npos || lo >= 4096) return 0;
+    lo = hi;
+    hi = std::max(hi + 1, std::atoi(err.c_str() + at + 20));  // "33M"
+  }
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    (runs(mid).first ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+TEST(Cli, SpilledRunReportsTheSpillAndMatchesTheInMemoryRun) {
+  const std::string input = writeInput("lattice.ply", sphereLattice());
+  const std::string dir = test::tempDir();
+  const std::vector<std::string> common = {"resample", input, "--cells", "3000000", "--tmp-dir", dir, "-q"};
+  auto withOutput = [&](const std::string& name, std::vector<std::string> extra) {
+    std::vector<std::string> a = common;
+    a.insert(a.end(), {"-o", dir + "/" + name + ".ply", "--json", dir + "/" + name + ".json"});
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const int budget = smallestBudgetMiB(withOutput("spilled", {"--slabs", "8"}));
+  ASSERT_GT(budget, 0);
+  const test::CliResult spilled =
+      test::runMimesh(withOutput("spilled", {"--slabs", "8", "--max-ram", std::to_string(budget) + "M"}));
+  ASSERT_EQ(spilled.exit_code, 0) << spilled.err;
+  const test::CliResult memory = test::runMimesh(withOutput("memory", {}));
+  ASSERT_EQ(memory.exit_code, 0) << memory.err;
+
+  const nlohmann::json s = nlohmann::json::parse(test::readFileBytes(dir + "/spilled.json"));
+  EXPECT_EQ(s["grid"]["slabs"].get<int>(), 8);
+  EXPECT_EQ(s["budget"]["max_ram_bytes"].get<uint64_t>(), uint64_t(budget) << 20);
+  const nlohmann::json& spill = s["spill"];
+  EXPECT_GT(spill["bytes"].get<uint64_t>(), 0u) << s.dump(2);
+  EXPECT_GT(spill["files"].get<uint64_t>(), 0u);
+  EXPECT_GT(spill["intercepts_spilled"].get<uint64_t>(), 0u);
+  // Encoded frames are smaller than the 16-byte records they hold, and not implausibly so.
+  EXPECT_GT(spill["compression_ratio"].get<double>(), 1.0);
+  EXPECT_LT(spill["bytes_per_intercept"].get<double>(), 16.0);
+  EXPECT_GT(spill["bytes_per_intercept"].get<double>(), 1.0);
+  EXPECT_NEAR(spill["bytes_per_intercept"].get<double>() * spill["compression_ratio"].get<double>(), 16.0, 1e-9);
+  const nlohmann::json m = nlohmann::json::parse(test::readFileBytes(dir + "/memory.json"));
+  EXPECT_EQ(m["spill"]["files"].get<uint64_t>(), 0u);
+  EXPECT_EQ(m["spill"]["bytes"].get<uint64_t>(), 0u);
+
+  const std::string bytes = test::readFileBytes(dir + "/spilled.ply");
+  ASSERT_FALSE(bytes.empty());
+  EXPECT_TRUE(bytes == test::readFileBytes(dir + "/memory.ply")) << "spilled output differs from the in-memory run";
+  IndexedMesh result;
+  ASSERT_TRUE(ooc::readMesh(dir + "/spilled.ply", result).isOk());
+  EXPECT_TRUE(test::isWatertightManifoldOriented(result));
+  const TopologyReport topo = analyzeTopology(result);
+  EXPECT_EQ(topo.components, 64);
+  EXPECT_EQ(topo.euler, 2 * 64);
+}
+
+TEST(Cli, ReaderWarningsArePrintedAndReported) {
+  // Trailing bytes after the last element: the mapped reader declines the file, the general
+  // reader takes it with a warning.
+  const std::string input = writeInput("trailing.ply", test::icosphere({0, 0, 0}, 1, 3));
+  {
+    FILE* f = std::fopen(input.c_str(), "ab");
+    std::fputs("trailing junk", f);
+    std::fclose(f);
+  }
+  const std::string out = test::tempDir() + "/trailing_mi.ply", json = test::tempDir() + "/trailing.json";
+  const test::CliResult r = test::runMimesh({"resample", input, "-o", out, "--cells", "20000", "--json", json});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("mimesh: warning: " + input + ": 13 bytes after the last PLY element ignored"), std::string::npos)
+      << r.err;
+  const nlohmann::json report = nlohmann::json::parse(test::readFileBytes(json));
+  ASSERT_EQ(report["warnings"].size(), 1u);
+  EXPECT_FALSE(report["budget"]["mapped_input"].get<bool>());
+  const test::CliResult quiet = test::runMimesh({"resample", input, "-o", out, "--cells", "20000", "-q"});
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
+  EXPECT_EQ(quiet.err.find("warning"), std::string::npos) << quiet.err;
 }
 
 }  // namespace

@@ -122,6 +122,8 @@ Status runResample(const ResampleArgs& a) {
     status = ooc::resampleFileWithinBudget(a.input, grid_options, budget, sink, budget_stats);
   }
   MI_RETURN_IF_ERROR(status);
+  if (!a.quiet)
+    for (const std::string& w : budget_stats.reader_warnings) std::fprintf(stderr, "mimesh: warning: %s\n", w.c_str());
   const ResampleStats& stats = budget_stats.resample;
   const double read_seconds = budget_stats.read_seconds;
   SimplifyReport simplified;
@@ -139,6 +141,7 @@ Status runResample(const ResampleArgs& a) {
   const double write_seconds = secondsSince(start);
 
   nlohmann::json report = resampleJson(a.input, a.output, read_seconds, write_seconds, stats);
+  addBudgetFigures(budget_stats, report);
   if (a.target_faces > 0)
     report["simplify"] = {{"target_triangles", a.target_faces},
                           {"output_triangles", simplified.output_triangles},

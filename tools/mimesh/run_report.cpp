@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "mi/intercept.h"
+
 namespace mi::cli {
 
 uint64_t peakRssBytes() {
@@ -46,6 +48,31 @@ nlohmann::json resampleJson(const std::string& input, const std::string& output,
   };
 }
 
+void addBudgetFigures(const ooc::BudgetStats& stats, nlohmann::json& report) {
+  const ooc::SpillStoreStats& spill = stats.spill;
+  const double record_bytes = double(spill.records_spilled) * sizeof(LineRecord);
+  const bool spilled = spill.encoded_bytes > 0 && spill.records_spilled > 0;
+  report["budget"] = {{"max_ram_bytes", stats.budget_bytes},
+                      {"reserved_peak_bytes", stats.reserved_peak_bytes},
+                      {"spill_buffer_bytes", stats.spill_buffer_bytes},
+                      {"estimated_intercepts", stats.estimated_records},
+                      {"mapped_input", stats.mapped}};
+  report["spill"] = {{"intercepts_spilled", spill.records_spilled},
+                     {"intercepts_in_ram", spill.records_in_ram},
+                     {"files", stats.spill_files},
+                     {"frames", spill.frames},
+                     {"bytes", spill.encoded_bytes},
+                     {"peak_disk_bytes", stats.spill_peak_disk_bytes},
+                     {"compression_ratio", spilled ? record_bytes / double(spill.encoded_bytes) : 0.0},
+                     {"bytes_per_intercept", spilled ? double(spill.encoded_bytes) / double(spill.records_spilled) : 0.0}};
+  report["dereference"] = {{"passes", stats.dereference.passes},
+                           {"vertex_array_bytes", stats.dereferenced_vertex_bytes},
+                           {"block_vertices", stats.dereference.block_vertices},
+                           {"bytes", stats.dereference.bytes_written},
+                           {"seconds", stats.dereference.seconds}};
+  report["warnings"] = stats.reader_warnings;
+}
+
 std::string resampleSummary(const nlohmann::json& j) {
   std::ostringstream s;
   const auto& g = j["grid"];
@@ -78,8 +105,31 @@ std::string resampleSummary(const nlohmann::json& j) {
                 t["read"].get<double>(), t["scan"].get<double>(), t["discretize"].get<double>(),
                 t["seal"].get<double>(), t["reconstruct"].get<double>(), t["write"].get<double>());
   s << line;
+  constexpr double kMiB = 1024.0 * 1024.0;
+  if (j.contains("spill")) {
+    const auto& sp = j["spill"];
+    if (sp["files"].get<uint64_t>() > 0)
+      std::snprintf(line, sizeof line,
+                    "  spill                %llu intercepts in %llu file(s), %.1f MiB (%.2fx, %.2f bytes/intercept), "
+                    "%llu kept in RAM\n",
+                    (unsigned long long)sp["intercepts_spilled"], (unsigned long long)sp["files"],
+                    double(sp["bytes"].get<uint64_t>()) / kMiB, sp["compression_ratio"].get<double>(),
+                    sp["bytes_per_intercept"].get<double>(), (unsigned long long)sp["intercepts_in_ram"]);
+    else
+      std::snprintf(line, sizeof line, "  spill                none (%llu intercepts in RAM, %.1f MiB of buffer)\n",
+                    (unsigned long long)sp["intercepts_in_ram"],
+                    double(j["budget"]["spill_buffer_bytes"].get<uint64_t>()) / kMiB);
+    s << line;
+    const auto& d = j["dereference"];
+    if (d["passes"].get<int>() > 0) {
+      std::snprintf(line, sizeof line, "  dereference          %d pass(es), vertex array %.1f MiB, %.1f MiB written, %.3f s\n",
+                    d["passes"].get<int>(), double(d["vertex_array_bytes"].get<uint64_t>()) / kMiB,
+                    double(d["bytes"].get<uint64_t>()) / kMiB, d["seconds"].get<double>());
+      s << line;
+    }
+  }
   std::snprintf(line, sizeof line, "  peak memory          %.1f MiB\n",
-                double(j["peak_rss_bytes"].get<uint64_t>()) / (1024.0 * 1024.0));
+                double(j["peak_rss_bytes"].get<uint64_t>()) / kMiB);
   s << line;
   return s.str();
 }

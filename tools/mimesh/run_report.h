@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "mi/ooc/budget_resample.h"
 #include "mi/pipeline.h"
 #include "mi/status.h"
 
@@ -16,7 +17,15 @@ uint64_t peakRssBytes();
 nlohmann::json resampleJson(const std::string& input, const std::string& output, double read_seconds,
                             double write_seconds, const ResampleStats& stats);
 
-/// The human summary of the same figures.
+/// Adds the figures of a run under a RAM budget to `report` (from resampleJson): "budget"
+/// (limit, reservations, whether the input was mapped), "spill" (intercepts spilled, files,
+/// encoded bytes with frame headers, compression ratio against the 16-byte records, bytes per
+/// spilled intercept; ratio and bytes per intercept are 0 when nothing was spilled),
+/// "dereference" (vertex-block passes; 0 passes when the input was not dereferenced) and
+/// "warnings" (the reader's).
+void addBudgetFigures(const ooc::BudgetStats& stats, nlohmann::json& report);
+
+/// The human summary of the same figures (with those of addBudgetFigures when present).
 std::string resampleSummary(const nlohmann::json& report);
 
 /// Writes `report` to `path` (pretty-printed), through a temporary file renamed when complete.

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "mi/grid.h"
 #include "mi/mesh_sink.h"
@@ -52,6 +53,9 @@ struct BudgetStats {
   SpillStoreStats spill;
   uint64_t spill_files = 0;
   uint64_t spill_peak_disk_bytes = 0;
+  /// Non-fatal findings of the reader (ReadReport::warnings) for the caller to show; a mapped
+  /// input has none (the mapped reader only accepts files whose size matches the header).
+  std::vector<std::string> reader_warnings;
 };
 
 /// Resamples the mesh file `input` on the grid chosen by `grid_options` into `sink`.
