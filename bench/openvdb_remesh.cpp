@@ -9,9 +9,14 @@
 // one JSON object on stdout. H is meant to be mimesh's cell size for the same input and
 // --cells (the "grid.cell_size" of `mimesh resample --json`), and --origin its grid origin,
 // so that OpenVDB's voxel centres fall on mimesh's grid nodes and both sample the same lattice.
+// Besides the whole process's peak RSS ("peak_rss_bytes"; not /usr/bin/time's figure, see
+// resetHighWaterMark), the JSON gives the peak reached while reading (mimesh's
+// reader holds the file and a double-precision mesh) and the peak of the two OpenVDB stages
+// alone, with the float input resident as OpenVDB needs it.
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -36,6 +41,27 @@ uint64_t peakRssBytes() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return uint64_t(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
+}
+
+// The peak RSS of the OpenVDB stages alone: Linux resets the high-water mark when "5" is
+// written to clear_refs. That resets getrusage's ru_maxrss too (and what /usr/bin/time reports
+// for this process), so the whole-process peak is the larger of the figures before and after.
+bool resetHighWaterMark() {
+  std::FILE* f = std::fopen("/proc/self/clear_refs", "w");
+  if (!f) return false;
+  const bool ok = std::fputs("5", f) >= 0;
+  return std::fclose(f) == 0 && ok;
+}
+
+uint64_t highWaterMarkBytes() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (!f) return 0;
+  char line[256];
+  unsigned long long kib = 0;
+  while (std::fgets(line, sizeof line, f))
+    if (std::sscanf(line, "VmHWM: %llu kB", &kib) == 1) break;
+  std::fclose(f);
+  return uint64_t(kib) * 1024;
 }
 
 struct Args {
@@ -69,6 +95,8 @@ int run(const Args& a) {
   const size_t input_triangles = mesh.triangles.size();
   mesh = mi::IndexedMesh();
   const double read_seconds = secondsSince(start);
+  const uint64_t read_peak_rss = peakRssBytes();
+  const bool stages_peak_known = resetHighWaterMark();
 
   start = Clock::now();
   openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(a.voxel_size);
@@ -86,6 +114,7 @@ int run(const Args& a) {
   openvdb::tools::volumeToMesh(*grid, out_points, out_triangles, out_quads, /*isovalue=*/0.0, /*adaptivity=*/0.0);
   const double to_mesh_seconds = secondsSince(start);
   const uint64_t active_voxels = grid->activeVoxelCount();
+  const uint64_t stages_peak_rss = stages_peak_known ? highWaterMarkBytes() : 0;
   grid.reset();
 
   start = Clock::now();
@@ -122,7 +151,9 @@ int run(const Args& a) {
         {"mesh_to_level_set", level_set_seconds},
         {"volume_to_mesh", to_mesh_seconds},
         {"write", write_seconds}}},
-      {"peak_rss_bytes", peakRssBytes()},
+      {"peak_rss_bytes", std::max(read_peak_rss, peakRssBytes())},
+      {"peak_rss_after_read_bytes", read_peak_rss},
+      {"peak_rss_openvdb_stages_bytes", stages_peak_rss},
   };
   std::printf("%s\n", report.dump(2).c_str());
   return 0;
