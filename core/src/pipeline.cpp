@@ -75,11 +75,12 @@ Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan
 }
 
 Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
-                MeshSink& sink, ResampleStats& stats) {
+                MeshSink& sink, ResampleStats& stats, InsideRule inside) {
   stats.input_triangles = mesh.triangleCount();
   stats.grid = grid;
   stats.slabs = plan.slabCount();
-  MeshSlabSource source(mesh, grid, plan, store);
+  stats.inside = inside;
+  MeshSlabSource source(mesh, grid, plan, store, inside);
   const auto start = std::chrono::steady_clock::now();
   MI_RETURN_IF_ERROR(source.discretize());
   stats.seconds.discretize = secondsSince(start);

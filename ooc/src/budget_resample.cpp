@@ -234,7 +234,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     SpillSlabStore store(grid, plan, *manager, spill_buffer);
     CountingStore counting_store(store, progress, plan.slabCount());
     setStage(progress, RunProgress::kDiscretize, view->triangleCount());
-    status = resample(counted, grid, plan, counting_store, sink, stats.resample);
+    status = resample(counted, grid, plan, counting_store, sink, stats.resample, options.inside);
     stats.resample.seconds.scan = scan_seconds;
     stats.spill = store.stats();
   }

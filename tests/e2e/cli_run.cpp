@@ -8,6 +8,9 @@
 #include <fstream>
 #include <sstream>
 
+#include <gtest/gtest.h>
+
+#include "mi/ooc/mesh_writer.h"
 #include "support/test_env.h"
 
 namespace mi::test {
@@ -43,5 +46,11 @@ std::string readFileBytes(const std::string& path) {
 }
 
 bool fileExists(const std::string& path) { return std::filesystem::exists(path); }
+
+std::string writeTempMesh(const std::string& name, const IndexedMesh& mesh) {
+  const std::string path = tempDir() + "/" + name;
+  EXPECT_TRUE(ooc::writeMesh(path, mesh, ooc::OutputFormat::kPlyBinary).isOk()) << path;
+  return path;
+}
 
 }  // namespace mi::test

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "mi/types.h"
+
 namespace mi::test {
 
 struct CliResult {
@@ -17,5 +19,9 @@ CliResult runMimesh(const std::vector<std::string>& args);
 /// Whole content of a file ("" when absent).
 std::string readFileBytes(const std::string& path);
 bool fileExists(const std::string& path);
+
+/// Writes `mesh` as binary PLY to tempDir()/name for a command to read; returns the path
+/// (a failed write is a test failure).
+std::string writeTempMesh(const std::string& name, const IndexedMesh& mesh);
 
 }  // namespace mi::test

@@ -1,6 +1,7 @@
 #include "support/defect_meshes.h"
 
 #include <algorithm>
+#include <random>
 #include <unordered_map>
 
 namespace mi::test {
@@ -52,6 +53,13 @@ IndexedMesh overlapBand(const IndexedMesh& mesh, Vec3d center, double z_min, dou
 IndexedMesh flipPatch(IndexedMesh mesh, Vec3d point, double radius) {
   for (TriangleIndices& t : mesh.triangles)
     if (length(centroid(mesh, t) - point) < radius) std::swap(t[1], t[2]);
+  return mesh;
+}
+
+IndexedMesh flipRandomFaces(IndexedMesh mesh, uint32_t seed) {
+  std::mt19937 random(seed);
+  for (TriangleIndices& t : mesh.triangles)
+    if (random() & 1) std::swap(t[1], t[2]);
   return mesh;
 }
 

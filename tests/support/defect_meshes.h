@@ -22,4 +22,8 @@ IndexedMesh overlapBand(const IndexedMesh& mesh, Vec3d center, double z_min, dou
 /// reversed (a patch scanned with the wrong normal direction).
 IndexedMesh flipPatch(IndexedMesh mesh, Vec3d point, double radius);
 
+/// `mesh` with the winding of about half its triangles reversed, chosen by a fixed-seed
+/// generator (a soup whose orientation cannot be trusted, like cgal_blobby_shuffled).
+IndexedMesh flipRandomFaces(IndexedMesh mesh, uint32_t seed);
+
 }  // namespace mi::test

@@ -36,6 +36,7 @@ struct ResampleArgs {
   bool quiet = false;
   int lods = 1, lod_level = -1;  // pyramid_run.h
   uint64_t target_faces = 0;     // simplify.h; 0 = no second stage
+  std::string inside = "nonzero";  // line_rule.h
 };
 
 Status gridOptions(const ResampleArgs& a, GridOptions& o) {
@@ -96,8 +97,12 @@ Status runResample(const ResampleArgs& a) {
   ooc::OutputFormat format;
   MI_RETURN_IF_ERROR(outputFormatFromFlag(a.format, a.output, format));
   const ThreadLimit threads(a.threads);
+  InsideRule inside;
+  if (!parseInsideRule(a.inside, inside)) return invalidArgument("--inside must be nonzero or evenodd, not '" + a.inside + "'");
   if (a.lods > 1 || a.lod_level >= 0) {
     if (a.target_faces > 0) return invalidArgument("--target-faces cannot be combined with --lods or --lod-level");
+    // The pyramid seals its levels with the default rule only (lod.h).
+    if (inside != InsideRule::kNonZero) return invalidArgument("--inside evenodd cannot be combined with --lods or --lod-level");
     return runPyramid({a.input, a.output, a.json, grid_options, format, a.slabs, a.lods, a.lod_level, a.quiet});
   }
 
@@ -106,6 +111,7 @@ Status runResample(const ResampleArgs& a) {
   budget.tmp_dir = a.tmp_dir;
   budget.threads = a.threads;
   budget.slabs = a.slabs;
+  budget.inside = inside;
   ooc::RunProgress progress;
   budget.progress = &progress;
   ooc::SpillManager::installSignalCleanup();
@@ -190,6 +196,9 @@ void addResampleCommand(CLI::App& app) {
   cmd->add_option("--tmp-dir", args->tmp_dir, "Directory for spill files (default: $TMPDIR or /tmp)");
   cmd->add_option("--json", args->json, "Also write the run's figures to this JSON file");
   cmd->add_flag("-q,--quiet", args->quiet, "No summary on stderr");
+  cmd->add_option("--inside", args->inside,
+                  "Inside rule along grid lines: nonzero (default: overlapping sheets merge) or evenodd (ignores "
+                  "face orientation, for inputs whose orientation cannot be trusted)");
   cmd->add_option("--lods", args->lods,
                   "Write K levels from one discretization: OUT, then OUT_lod1, OUT_lod2, ... (suffix before the "
                   "extension), level L on a grid 2^L times coarser per axis (in RAM)")

@@ -26,6 +26,7 @@ nlohmann::json resampleJson(const std::string& input, const std::string& output,
       {"input", input},
       {"output", output},
       {"input_triangles", stats.input_triangles},
+      {"inside", insideRuleName(stats.inside)},
       {"grid",
        {{"cells", {g.cells(0), g.cells(1), g.cells(2)}},
         {"cell_count", g.cellCount()},
@@ -87,8 +88,9 @@ std::string resampleSummary(const nlohmann::json& j) {
                 g["cells"][0].get<int>(), g["cells"][1].get<int>(), g["cells"][2].get<int>(),
                 (unsigned long long)g["cell_count"], g["cell_size"].get<double>(), g["slabs"].get<int>());
   s << line;
-  std::snprintf(line, sizeof line, "  intercepts           %llu found, %llu after removal\n",
-                (unsigned long long)j["intercepts"]["found"], (unsigned long long)j["intercepts"]["kept"]);
+  std::snprintf(line, sizeof line, "  intercepts           %llu found, %llu after removal, inside rule %s\n",
+                (unsigned long long)j["intercepts"]["found"], (unsigned long long)j["intercepts"]["kept"],
+                j["inside"].get<std::string>().c_str());
   s << line;
   std::snprintf(line, sizeof line, "  cells                %llu active, %llu non-canonical\n",
                 (unsigned long long)j["cells"]["active"], (unsigned long long)j["cells"]["noncanonical"]);

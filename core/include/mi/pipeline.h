@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "mi/grid.h"
+#include "mi/line_rule.h"
 #include "mi/mesh_sink.h"
 #include "mi/mesh_view.h"
 #include "mi/reconstruct.h"
@@ -24,6 +25,7 @@ struct ResampleStats {
   uint64_t input_triangles = 0;
   GridSpec grid;
   int slabs = 0;
+  InsideRule inside = InsideRule::kNonZero;  ///< the rule the run sealed its lines with
   uint64_t intercepts_found = 0;  ///< found by the discretizer
   uint64_t intercepts_kept = 0;   ///< left after removal of discordant pairs
   ReconstructStats reconstruct;
@@ -42,9 +44,10 @@ Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
                         ReconstructStats& stats, StageSeconds& seconds);
 
-/// Resamples a mesh on `grid` through `store`: discretize, then seal and reconstruct.
+/// Resamples a mesh on `grid` through `store`: discretize, then seal (with the inside rule
+/// `inside`, line_rule.h) and reconstruct.
 Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
-                MeshSink& sink, ResampleStats& stats);
+                MeshSink& sink, ResampleStats& stats, InsideRule inside = InsideRule::kNonZero);
 
 /// The in-memory run: scan, then the same pipeline with every slab kept in a MemorySlabStore.
 Status resampleInMemory(const MeshView& mesh, const GridOptions& options, int slab_count, MeshSink& sink,

@@ -38,6 +38,7 @@ struct BudgetOptions {
   uint64_t spill_disk_cap_bytes = 0;  ///< 0: no cap (the disk's own size)
   double safety = 1.5;            ///< factor on the sampled intercept estimate of each slab
   RunProgress* progress = nullptr;
+  InsideRule inside = InsideRule::kNonZero;  ///< how lines are sealed (line_rule.h)
 };
 
 struct BudgetStats {
