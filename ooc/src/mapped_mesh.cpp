@@ -1,11 +1,15 @@
 #include "mi/ooc/mapped_mesh.h"
 
+#include "mi/parallel.h"
+
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 #include <string_view>
@@ -19,6 +23,8 @@ namespace {
 // cache (ext4 and xfs use them since Linux 6.x), at most a PMD of 2 MiB; the older fault-around
 // window is 64 KiB. Measured here: with 64 KiB windows a 10M-face STL left 35 MiB mapped.
 constexpr size_t kFaultAroundBytes = size_t(2) << 20;
+// Faces per range of the bounds pass: the same resident window as a discretizer batch.
+constexpr size_t kBoundsGrain = 8192;
 
 size_t pageSize() {
   static const size_t page = size_t(sysconf(_SC_PAGESIZE));
@@ -240,6 +246,37 @@ void MappedMesh::triangles(size_t first, size_t count, Triangle* out) const {
     }
   }
   releaseFaces(first, count);
+}
+
+std::optional<Aabb> MappedMesh::knownBounds() const {
+  if (is_ply_) return std::nullopt;
+  struct Partial {
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    bool finite = true;
+  };
+  PerThread<Partial> partial;
+  const char* faces = data_ + face_offset_;
+  forEachRange(0, face_count_, kBoundsGrain, [&](size_t lo, size_t hi) {
+    populateFaces(lo, hi - lo);
+    Partial& p = partial.local();
+    for (size_t i = lo; i < hi; ++i) {
+      const char* f = faces + i * 50 + 12;
+      for (int k = 0; k < 9; ++k) {
+        const float v = loadFloat(f + 4 * k);
+        p.finite &= std::isfinite(v);
+        p.lo[k % 3] = std::min(p.lo[k % 3], v);
+        p.hi[k % 3] = std::max(p.hi[k % 3], v);
+      }
+    }
+    releaseFaces(lo, hi - lo);
+  });
+  Aabb box;
+  for (const Partial& p : partial) {
+    if (!p.finite) return std::nullopt;
+    box.add(Vec3d{p.lo[0], p.lo[1], p.lo[2]});
+    box.add(Vec3d{p.hi[0], p.hi[1], p.hi[2]});
+  }
+  return box;
 }
 
 void MappedMesh::faceCorners(size_t first, size_t count, std::array<uint32_t, 3>* out) const {

@@ -15,7 +15,8 @@ class MeshView {
   virtual size_t triangleCount() const = 0;
   /// Writes triangles [first, first + count) to out[0 .. count). Safe to call concurrently.
   virtual void triangles(size_t first, size_t count, Triangle* out) const = 0;
-  /// Bounds of the triangles when the view knows them without a pass over the faces.
+  /// Bounds of the triangles when the view has a faster way to them than decoding every
+  /// triangle (equal to what decoding would give); nullopt otherwise.
   virtual std::optional<Aabb> knownBounds() const { return std::nullopt; }
 };
 

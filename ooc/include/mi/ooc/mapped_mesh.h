@@ -35,6 +35,10 @@ class MappedMesh final : public MeshView {
   MappedMesh& operator=(const MappedMesh&) = delete;
 
   size_t triangleCount() const override { return face_count_; }
+  /// STL: the bounds of the face records' float corners in one parallel pass over the file,
+  /// without decoding triangles (the same values the generic scan finds); nullopt for PLY and
+  /// when a corner is not finite, so the generic scan names the triangle.
+  std::optional<Aabb> knownBounds() const override;
   /// Decodes faces [first, first + count) and releases their pages. Thread-safe. A face that
   /// is not a triangle or references a missing vertex yields a degenerate triangle and sets
   /// status() (the first such face by index wins, so the message is deterministic).
