@@ -52,7 +52,8 @@ TEST(Cli, JsonReportCarriesTheSummaryFigures) {
   const std::string input = writeInput("sphere.ply", test::icosphere({0, 0, 0}, 1, 4));
   const std::string out = test::tempDir() + "/sphere_mi.obj";
   const std::string json = test::tempDir() + "/sphere.json";
-  const test::CliResult r = test::runMimesh({"resample", input, "-o", out, "--resolution", "30", "--json", json});
+  const test::CliResult r =
+      test::runMimesh({"resample", input, "-o", out, "--resolution", "30", "--json", json, "--topology"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("non-canonical"), std::string::npos);
   const nlohmann::json report = nlohmann::json::parse(test::readFileBytes(json));
@@ -65,6 +66,13 @@ TEST(Cli, JsonReportCarriesTheSummaryFigures) {
   EXPECT_GT(report["intercepts"]["found"].get<uint64_t>(), 0u);
   EXPECT_GT(report["peak_rss_bytes"].get<uint64_t>(), 0u);
   EXPECT_TRUE(test::isWatertightManifoldOriented(result));
+  for (const char* which : {"input", "output"}) {
+    EXPECT_EQ(report["topology"][which]["components"].get<uint64_t>(), 1u) << which;
+    EXPECT_EQ(report["topology"][which]["genus"].get<int64_t>(), 0) << which;
+    EXPECT_TRUE(report["topology"][which]["closed"].get<bool>()) << which;
+  }
+  EXPECT_EQ(report["topology"]["output"]["triangles"].get<uint64_t>(), result.triangles.size());
+  EXPECT_NE(r.err.find("genus 0"), std::string::npos) << r.err;
 }
 
 TEST(Cli, BadInputFailsCleanlyWithoutOutput) {

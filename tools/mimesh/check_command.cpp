@@ -30,22 +30,8 @@ Status runCheck(const CheckArgs& args, bool& sound) {
   IndexedMesh mesh;
   MI_RETURN_IF_ERROR(ooc::readMesh(args.input, mesh));
   const TopologyReport t = analyzeTopology(mesh);
-  nlohmann::json report = {{"input", args.input},
-                           {"vertices", t.vertices},
-                           {"triangles", t.triangles},
-                           {"degenerate_triangles", t.degenerate_triangles},
-                           {"edges", t.edges},
-                           {"boundary_edges", t.boundary_edges},
-                           {"boundary_loops", t.boundary_loops},
-                           {"nonmanifold_edges", t.nonmanifold_edges},
-                           {"nonmanifold_vertices", t.nonmanifold_vertices},
-                           {"misoriented_edges", t.misoriented_edges},
-                           {"components", t.components},
-                           {"euler", t.euler},
-                           {"genus", t.genus},
-                           {"closed", t.closed},
-                           {"manifold", t.manifold},
-                           {"oriented", t.oriented}};
+  nlohmann::json report = topologyJson(t);
+  report["input"] = args.input;
   sound = t.closed && t.manifold && t.oriented;
   if (t.closed && t.oriented) report["volume"] = enclosedVolume(mesh);
   SelfIntersectionReport si;

@@ -15,6 +15,7 @@
 #include "mi/ooc/mesh_writer.h"
 #include "mi/parallel.h"
 #include "mi/pipeline.h"
+#include "mi/mesh_topology.h"
 #include "mi/simplify.h"
 #include "pyramid_run.h"
 #include "run_report.h"
@@ -37,7 +38,15 @@ struct ResampleArgs {
   int lods = 1, lod_level = -1;  // pyramid_run.h
   uint64_t target_faces = 0;     // simplify.h; 0 = no second stage
   std::string inside = "nonzero";  // line_rule.h
+  bool topology = false;
 };
+
+Status readTopology(const std::string& path, TopologyReport& out) {
+  IndexedMesh mesh;
+  MI_RETURN_IF_ERROR(ooc::readMesh(path, mesh));
+  out = analyzeTopology(mesh);
+  return Status::ok();
+}
 
 Status gridOptions(const ResampleArgs& a, GridOptions& o) {
   MI_RETURN_IF_ERROR(gridOptionsFromFlags(a.grid, std::nullopt, o));
@@ -156,6 +165,13 @@ Status runResample(const ResampleArgs& a) {
                           {"kept_input", simplified.kept_input},
                           {"relative_error", simplified.relative_error},
                           {"seconds", simplify_seconds}};
+  if (a.topology) {
+    // Both meshes are read back whole: this is a report step after the run, outside --max-ram.
+    TopologyReport input_topology, output_topology;
+    MI_RETURN_IF_ERROR(readTopology(a.input, input_topology));
+    MI_RETURN_IF_ERROR(readTopology(a.output, output_topology));
+    report["topology"] = {{"input", topologyJson(input_topology)}, {"output", topologyJson(output_topology)}};
+  }
   if (!a.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(a.json, report));
   if (!a.quiet) std::fputs(resampleSummary(report).c_str(), stderr);
   if (!a.quiet && a.target_faces > 0)
@@ -199,6 +215,9 @@ void addResampleCommand(CLI::App& app) {
   cmd->add_option("--inside", args->inside,
                   "Inside rule along grid lines: nonzero (default: overlapping sheets merge) or evenodd (ignores "
                   "face orientation, for inputs whose orientation cannot be trusted)");
+  cmd->add_flag("--topology", args->topology,
+                "Also report components, genus and defects of the input and the output (reads both whole "
+                "into RAM after the run, outside --max-ram)");
   cmd->add_option("--lods", args->lods,
                   "Write K levels from one discretization: OUT, then OUT_lod1, OUT_lod2, ... (suffix before the "
                   "extension), level L on a grid 2^L times coarser per axis (in RAM)")

@@ -74,6 +74,24 @@ void addBudgetFigures(const ooc::BudgetStats& stats, nlohmann::json& report) {
   report["warnings"] = stats.reader_warnings;
 }
 
+nlohmann::json topologyJson(const TopologyReport& t) {
+  return {{"vertices", t.vertices},
+          {"triangles", t.triangles},
+          {"degenerate_triangles", t.degenerate_triangles},
+          {"edges", t.edges},
+          {"boundary_edges", t.boundary_edges},
+          {"boundary_loops", t.boundary_loops},
+          {"nonmanifold_edges", t.nonmanifold_edges},
+          {"nonmanifold_vertices", t.nonmanifold_vertices},
+          {"misoriented_edges", t.misoriented_edges},
+          {"components", t.components},
+          {"euler", t.euler},
+          {"genus", t.genus},
+          {"closed", t.closed},
+          {"manifold", t.manifold},
+          {"oriented", t.oriented}};
+}
+
 std::string resampleSummary(const nlohmann::json& j) {
   std::ostringstream s;
   const auto& g = j["grid"];
@@ -127,6 +145,19 @@ std::string resampleSummary(const nlohmann::json& j) {
       std::snprintf(line, sizeof line, "  dereference          %d pass(es), vertex array %.1f MiB, %.1f MiB written, %.3f s\n",
                     d["passes"].get<int>(), double(d["vertex_array_bytes"].get<uint64_t>()) / kMiB,
                     double(d["bytes"].get<uint64_t>()) / kMiB, d["seconds"].get<double>());
+      s << line;
+    }
+  }
+  if (j.contains("topology")) {
+    for (const char* which : {"input", "output"}) {
+      const auto& t = j["topology"][which];
+      const long long genus = t["genus"].get<long long>();
+      std::snprintf(line, sizeof line, "  %-20s %llu component(s), genus %s, %s\n", which,
+                    (unsigned long long)t["components"].get<uint64_t>(),
+                    genus >= 0 ? std::to_string(genus).c_str() : "undefined",
+                    t["closed"].get<bool>() && t["manifold"].get<bool>() && t["oriented"].get<bool>()
+                        ? "closed, manifold, oriented"
+                        : "defective");
       s << line;
     }
   }

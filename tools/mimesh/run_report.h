@@ -5,6 +5,7 @@
 #include <string>
 
 #include "mi/ooc/budget_resample.h"
+#include "mi/mesh_topology.h"
 #include "mi/pipeline.h"
 #include "mi/status.h"
 
@@ -24,6 +25,9 @@ nlohmann::json resampleJson(const std::string& input, const std::string& output,
 /// "dereference" (vertex-block passes; 0 passes when the input was not dereferenced) and
 /// "warnings" (the reader's).
 void addBudgetFigures(const ooc::BudgetStats& stats, nlohmann::json& report);
+
+/// JSON object with every count of a topology report.
+nlohmann::json topologyJson(const TopologyReport& t);
 
 /// The human summary of the same figures (with those of addBudgetFigures when present).
 std::string resampleSummary(const nlohmann::json& report);
