@@ -60,6 +60,7 @@ TEST(ExternalDereference, VertexBlocksGiveTheCornersOfTheIndexedFaces) {
 }
 
 TEST(ExternalDereference, SmallBudgetDereferencesAndGivesTheSameMesh) {
+  MI_SKIP_UNDER_SANITIZER();
   const std::string dir = test::tempDir();
   const std::string input = dir + "/sphere.ply", shuffled = dir + "/shuffled.ply";
   const IndexedMesh sphere = test::icosphere({0, 0, 0}, 1.0, 8);  // 655362 vertices: 7.5 MiB

@@ -47,6 +47,7 @@ Child runMimesh(std::vector<std::string> args) {
 // reader (a leak of one large folio per batch used to double the peak), and the slabs planned
 // from a 40M budget must not grow past it either.
 TEST(MaxRam, PeakRssOfTheWholeProcessStaysUnderTheBudget) {
+  MI_SKIP_UNDER_SANITIZER();
   const std::string dir = test::tempDir();
   const std::string input = dir + "/sphere.stl", output = dir + "/out.ply", json = dir + "/run.json";
   ASSERT_TRUE(ooc::writeMesh(input, test::icosphere({0, 0, 0}, 1.0, 8), ooc::OutputFormat::kStl).isOk());
@@ -63,6 +64,7 @@ TEST(MaxRam, PeakRssOfTheWholeProcessStaysUnderTheBudget) {
 
 // The indexed PLY of the same sphere: its vertex array stays resident and is charged.
 TEST(MaxRam, IndexedPlyStaysUnderTheBudget) {
+  MI_SKIP_UNDER_SANITIZER();
   const std::string dir = test::tempDir();
   const std::string input = dir + "/sphere.ply", output = dir + "/out.ply";
   ASSERT_TRUE(ooc::writeMesh(input, test::icosphere({0, 0, 0}, 1.0, 8), ooc::OutputFormat::kPlyBinary).isOk());

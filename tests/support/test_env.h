@@ -18,6 +18,14 @@ std::string tempDir();
 
 }  // namespace mi::test
 
+// Tests of absolute memory figures (peak RSS against --max-ram) cannot hold under
+// AddressSanitizer, whose shadow memory alone exceeds the small budgets they use.
+#if defined(__SANITIZE_ADDRESS__)
+#define MI_SKIP_UNDER_SANITIZER() GTEST_SKIP() << "peak RSS figures do not apply under AddressSanitizer"
+#else
+#define MI_SKIP_UNDER_SANITIZER() static_cast<void>(0)
+#endif
+
 #define MI_REQUIRE_SHARED_MESH(var, name)                                        \
   const auto var##_dir = ::mi::test::sharedMeshDir();                            \
   if (!var##_dir) GTEST_SKIP() << "shared meshes folder not found (MIMESH_MESHES)"; \
