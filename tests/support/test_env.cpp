@@ -23,6 +23,10 @@ std::string tempDir() {
                        std::to_string(::getpid());
     std::filesystem::remove_all(base);
     std::filesystem::create_directories(base);
+    std::atexit([] {
+      std::error_code ec;
+      std::filesystem::remove_all(tempDir(), ec);
+    });
     return base;
   }();
   return dir;

@@ -13,7 +13,7 @@ std::optional<std::string> sharedMeshDir();
 /// Path of a small fixture committed under tests/data.
 std::string fixturePath(const std::string& name);
 
-/// A fresh, empty temporary directory for this test process.
+/// A fresh, empty temporary directory for this test process, removed when it exits.
 std::string tempDir();
 
 }  // namespace mi::test
