@@ -23,9 +23,12 @@ std::string tempDir() {
                        std::to_string(::getpid());
     std::filesystem::remove_all(base);
     std::filesystem::create_directories(base);
+    // The handler runs after `dir` is destroyed (it is registered while `dir` is built), so
+    // it keeps its own copy of the path, alive until the process ends.
+    static const std::string* const doomed = new std::string(base);
     std::atexit([] {
       std::error_code ec;
-      std::filesystem::remove_all(tempDir(), ec);
+      std::filesystem::remove_all(*doomed, ec);
     });
     return base;
   }();
