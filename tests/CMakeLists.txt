@@ -7,6 +7,7 @@ set(MI_DEFAULT_MESH_DIR "${PROJECT_SOURCE_DIR}/../shared/data/meshes")
 
 add_library(mi_test_support
   support/test_env.cpp
+  support/resample_run.cpp
   support/test_meshes.cpp
   support/mesh_checks.cpp
   support/defect_meshes.cpp

@@ -13,28 +13,15 @@
 #include "mi/parallel.h"
 #include "mi/pipeline.h"
 #include "support/defect_meshes.h"
+#include "support/resample_run.h"
 #include "support/mesh_checks.h"
 #include "support/test_meshes.h"
 
 namespace mi {
 namespace {
 
-struct Resampled {
-  IndexedMesh mesh;
-  ResampleStats stats;
-};
-
-Resampled resampleCells(const IndexedMesh& input, double cells, int slabs = 1) {
-  GridOptions options;
-  options.value = cells;
-  MemoryMeshSink sink;
-  Resampled run;
-  const IndexedMeshView view(input);
-  const Status status = resampleInMemory(view, options, slabs, sink, run.stats);
-  EXPECT_TRUE(status.isOk()) << status.toString();
-  run.mesh = std::move(sink.mesh);
-  return run;
-}
+using test::Resampled;
+using test::resampleCells;
 
 TEST(LoopTriangulation, SquareGivesTwoTrianglesAlongTheLoop) {
   const std::vector<uint32_t> ids{10, 11, 12, 13};

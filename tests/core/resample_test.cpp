@@ -8,25 +8,14 @@
 #include "mi/parallel.h"
 #include "mi/pipeline.h"
 #include "support/mesh_checks.h"
+#include "support/resample_run.h"
 #include "support/test_meshes.h"
 
 namespace mi {
 namespace {
 
-struct Resampled {
-  IndexedMesh mesh;
-  ResampleStats stats;
-};
-
-Resampled resampleWith(const IndexedMesh& input, const GridOptions& options, int slabs = 1) {
-  MemoryMeshSink sink;
-  Resampled run;
-  const IndexedMeshView view(input);
-  const Status status = resampleInMemory(view, options, slabs, sink, run.stats);
-  EXPECT_TRUE(status.isOk()) << status.toString();
-  run.mesh = std::move(sink.mesh);
-  return run;
-}
+using test::Resampled;
+using test::resampleWith;
 
 GridOptions cells(double n) {
   GridOptions o;

@@ -5,27 +5,14 @@
 #include "mi/ooc/mesh_reader.h"
 #include "mi/pipeline.h"
 #include "support/mesh_checks.h"
+#include "support/resample_run.h"
 #include "support/test_env.h"
 
 namespace mi {
 namespace {
 
-struct Resampled {
-  IndexedMesh mesh;
-  ResampleStats stats;
-};
-
-Resampled resampleCells(const IndexedMesh& input, double cells) {
-  GridOptions options;
-  options.value = cells;
-  MemoryMeshSink sink;
-  Resampled r;
-  const IndexedMeshView view(input);
-  const Status status = resampleInMemory(view, options, 4, sink, r.stats);
-  EXPECT_TRUE(status.isOk()) << status.toString();
-  r.mesh = std::move(sink.mesh);
-  return r;
-}
+using test::Resampled;
+using test::resampleCells;
 
 // The zippered scan has holes in its base: lines through them cross the surface an odd number
 // of times, and the cells they cut are non-canonical; hole closing patches them, so the
@@ -38,7 +25,7 @@ TEST(Bunny, ZipperedScanAtThePapersGrids) {
   const double diag = input.bounds().diagonal();
   for (double cells : {1e4, 1e5, 5e5}) {
     SCOPED_TRACE(cells);
-    const Resampled r = resampleCells(input, cells);
+    const Resampled r = resampleCells(input, cells, 4);
     const TopologyReport topo = analyzeTopology(r.mesh);
     EXPECT_EQ(topo.nonmanifold_edges, 0u) << test::describeTopology(topo);
     EXPECT_EQ(topo.misoriented_edges, 0u);
@@ -58,7 +45,7 @@ TEST(Bunny, ClosedBunnyGivesClosedGenusZeroOutput) {
   IndexedMesh input;
   ASSERT_TRUE(ooc::readMesh(path, input).isOk());
   for (double cells : {1e4, 1e5}) {
-    const Resampled r = resampleCells(input, cells);
+    const Resampled r = resampleCells(input, cells, 4);
     EXPECT_TRUE(test::isWatertightManifoldOriented(r.mesh));
     EXPECT_EQ(analyzeTopology(r.mesh).genus, 0);
     EXPECT_EQ(r.stats.reconstruct.noncanonical_cells, 0u);

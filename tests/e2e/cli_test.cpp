@@ -18,18 +18,12 @@
 namespace mi {
 namespace {
 
-std::string writeInput(const std::string& name, const IndexedMesh& mesh) {
-  const std::string path = test::tempDir() + "/" + name;
-  EXPECT_TRUE(ooc::writeMesh(path, mesh, ooc::OutputFormat::kPlyBinary).isOk());
-  return path;
-}
-
 IndexedMesh twoTori() {
   return test::merge(test::torus({0, 0, 0}, 2.0, 0.6, 96, 48), test::torus({5.5, 0.4, 0.9}, 1.5, 0.4, 80, 40));
 }
 
 TEST(Cli, OutputBytesDoNotDependOnThreadsOrSlabs) {
-  const std::string input = writeInput("tori.ply", twoTori());
+  const std::string input = test::writeTempMesh("tori.ply", twoTori());
   std::string reference;
   for (const auto& extra : std::vector<std::vector<std::string>>{
            {"--threads", "1"}, {"--threads", "2"}, {"--threads", "2", "--slabs", "9"}, {"--threads", "1"}}) {
@@ -49,7 +43,7 @@ TEST(Cli, OutputBytesDoNotDependOnThreadsOrSlabs) {
 }
 
 TEST(Cli, JsonReportCarriesTheSummaryFigures) {
-  const std::string input = writeInput("sphere.ply", test::icosphere({0, 0, 0}, 1, 4));
+  const std::string input = test::writeTempMesh("sphere.ply", test::icosphere({0, 0, 0}, 1, 4));
   const std::string out = test::tempDir() + "/sphere_mi.obj";
   const std::string json = test::tempDir() + "/sphere.json";
   const test::CliResult r =
@@ -78,7 +72,7 @@ TEST(Cli, JsonReportCarriesTheSummaryFigures) {
 TEST(Cli, BadInputFailsCleanlyWithoutOutput) {
   const std::string input = test::tempDir() + "/truncated.ply";
   {
-    std::string bytes = test::readFileBytes(writeInput("whole.ply", test::icosphere({0, 0, 0}, 1, 2)));
+    std::string bytes = test::readFileBytes(test::writeTempMesh("whole.ply", test::icosphere({0, 0, 0}, 1, 2)));
     bytes.resize(bytes.size() / 2);
     FILE* f = std::fopen(input.c_str(), "wb");
     std::fwrite(bytes.data(), 1, bytes.size(), f);
@@ -93,7 +87,7 @@ TEST(Cli, BadInputFailsCleanlyWithoutOutput) {
 }
 
 TEST(Cli, BadUsageExitsWithTwo) {
-  const std::string input = writeInput("usage.ply", test::icosphere({0, 0, 0}, 1, 1));
+  const std::string input = test::writeTempMesh("usage.ply", test::icosphere({0, 0, 0}, 1, 1));
   EXPECT_EQ(test::runMimesh({"resample", input, "-o", test::tempDir() + "/x.ply", "--cells", "10", "--resolution", "5"})
                 .exit_code,
             2);
@@ -106,7 +100,7 @@ TEST(Cli, BadUsageExitsWithTwo) {
 TEST(Cli, BooleanOfTwoMeshFilesIsClosedWithVerticesOnTheInputs) {
   const IndexedMesh a = test::icosphere({0, 0, 0}, 1.0, 4);
   const IndexedMesh b = test::icosphere({0.8, 0.3, 0.1}, 0.9, 4);
-  const std::string pa = writeInput("bool_a.ply", a), pb = writeInput("bool_b.ply", b);
+  const std::string pa = test::writeTempMesh("bool_a.ply", a), pb = test::writeTempMesh("bool_b.ply", b);
   const IndexedMesh both = test::merge(a, b);
   for (const std::string op : {"union", "intersection", "difference"}) {
     SCOPED_TRACE(op);
@@ -198,7 +192,7 @@ int smallestBudgetMiB(const std::vector<std::string>& args) {
 }
 
 TEST(Cli, SpilledRunReportsTheSpillAndMatchesTheInMemoryRun) {
-  const std::string input = writeInput("lattice.ply", sphereLattice());
+  const std::string input = test::writeTempMesh("lattice.ply", sphereLattice());
   const std::string dir = test::tempDir();
   const std::vector<std::string> common = {"resample", input, "--cells", "3000000", "--tmp-dir", dir, "-q"};
   auto withOutput = [&](const std::string& name, std::vector<std::string> extra) {
@@ -245,7 +239,7 @@ TEST(Cli, SpilledRunReportsTheSpillAndMatchesTheInMemoryRun) {
 TEST(Cli, ReaderWarningsArePrintedAndReported) {
   // Trailing bytes after the last element: the mapped reader declines the file, the general
   // reader takes it with a warning.
-  const std::string input = writeInput("trailing.ply", test::icosphere({0, 0, 0}, 1, 3));
+  const std::string input = test::writeTempMesh("trailing.ply", test::icosphere({0, 0, 0}, 1, 3));
   {
     FILE* f = std::fopen(input.c_str(), "ab");
     std::fputs("trailing junk", f);
