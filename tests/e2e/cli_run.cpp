@@ -45,6 +45,12 @@ std::string readFileBytes(const std::string& path) {
   return s.str();
 }
 
+void writeFileBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << bytes;
+  EXPECT_TRUE(out.good()) << path;
+}
+
 bool fileExists(const std::string& path) { return std::filesystem::exists(path); }
 
 std::string writeTempMesh(const std::string& name, const IndexedMesh& mesh) {

@@ -19,6 +19,8 @@ CliResult runMimesh(const std::vector<std::string>& args);
 /// Whole content of a file ("" when absent).
 std::string readFileBytes(const std::string& path);
 bool fileExists(const std::string& path);
+/// Writes `bytes` to `path`, replacing it (a failed write is a test failure).
+void writeFileBytes(const std::string& path, const std::string& bytes);
 
 /// Writes `mesh` as binary PLY to tempDir()/name for a command to read; returns the path
 /// (a failed write is a test failure).

@@ -74,9 +74,7 @@ TEST(Cli, BadInputFailsCleanlyWithoutOutput) {
   {
     std::string bytes = test::readFileBytes(test::writeTempMesh("whole.ply", test::icosphere({0, 0, 0}, 1, 2)));
     bytes.resize(bytes.size() / 2);
-    FILE* f = std::fopen(input.c_str(), "wb");
-    std::fwrite(bytes.data(), 1, bytes.size(), f);
-    std::fclose(f);
+    test::writeFileBytes(input, bytes);
   }
   const std::string out = test::tempDir() + "/never.ply";
   const test::CliResult r = test::runMimesh({"resample", input, "-o", out});
@@ -119,15 +117,10 @@ TEST(Cli, BooleanOfTwoMeshFilesIsClosedWithVerticesOnTheInputs) {
 
 TEST(Cli, CsgSceneOfPrimitivesAndImplicitsIsClosed) {
   const std::string scene = test::tempDir() + "/scene.json";
-  {
-    FILE* f = std::fopen(scene.c_str(), "wb");
-    std::fputs(R"({"grid": {"cells": 60000}, "root": {"op": "difference", "children": [
-      {"primitive": "box", "size": [2, 2, 2]},
-      {"primitive": "sphere", "radius": 1.25},
-      {"implicit": "x*x + y*y - 0.2", "bounds": [[-2, -2, -2], [2, 2, 2]]}]}})",
-               f);
-    std::fclose(f);
-  }
+  test::writeFileBytes(scene, R"({"grid": {"cells": 60000}, "root": {"op": "difference", "children": [
+                                 {"primitive": "box", "size": [2, 2, 2]},
+                                 {"primitive": "sphere", "radius": 1.25},
+                                 {"implicit": "x*x + y*y - 0.2", "bounds": [[-2, -2, -2], [2, 2, 2]]}]}})");
   const std::string out = test::tempDir() + "/scene.ply";
   const test::CliResult r = test::runMimesh({"csg", scene, "-o", out, "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -144,11 +137,7 @@ TEST(Cli, CsgSceneOfPrimitivesAndImplicitsIsClosed) {
 
 TEST(Cli, CsgSceneErrorsNameTheFileAndTheNode) {
   const std::string scene = test::tempDir() + "/bad_scene.json";
-  {
-    FILE* f = std::fopen(scene.c_str(), "wb");
-    std::fputs(R"({"root": {"op": "union", "children": [{"primitive": "sphere", "radius": -1}]}})", f);
-    std::fclose(f);
-  }
+  test::writeFileBytes(scene, R"({"root": {"op": "union", "children": [{"primitive": "sphere", "radius": -1}]}})");
   const std::string out = test::tempDir() + "/bad_scene.ply";
   const test::CliResult r = test::runMimesh({"csg", scene, "-o", out});
   EXPECT_NE(r.exit_code, 0);
