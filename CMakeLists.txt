@@ -21,6 +21,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
 
 add_library(mi_warnings INTERFACE)
 target_compile_options(mi_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)

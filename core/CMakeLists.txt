@@ -3,6 +3,7 @@ add_library(mi_core
   src/status.cpp
   src/types.cpp
   src/grid.cpp
+  src/grid_sizing.cpp
   src/discretize.cpp
   src/slab.cpp
   src/intercept_table.cpp

@@ -30,6 +30,9 @@ double sizeFromOptions(const Vec3d& extent, const GridOptions& options) {
                             std::max(extent.z, floor_extent);
       return std::cbrt(volume / options.value);
     }
+    case GridOptions::Sizing::kOutputTriangles:
+    case GridOptions::Sizing::kFromInput:
+      return 0;  // resolved from the surface before (grid_sizing.h)
   }
   return 0;
 }
@@ -52,6 +55,8 @@ Status makeGrid(const Aabb& bounds, const GridOptions& options, GridSpec& out) {
       return invalidArgument("bounding box is not finite");
   if (!(options.value > 0) || !std::isfinite(options.value))
     return invalidArgument("grid size must be a positive number");
+  if (options.sizing == GridOptions::Sizing::kFromInput || options.sizing == GridOptions::Sizing::kOutputTriangles)
+    return invalidArgument("a grid sized from the input needs resolveGridSizing before makeGrid");
   if (options.padding < 1) return invalidArgument("grid padding must be at least one cell");
   for (int a = 0; a < 3; ++a)
     if (!(options.shift[a] >= 0 && options.shift[a] < 1))

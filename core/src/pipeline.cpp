@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "mi/grid_sizing.h"
 #include "mi/mesh_slab_source.h"
 #include "mi/parallel.h"
 
@@ -52,10 +53,13 @@ Status scanBounds(const MeshView& mesh, Aabb& bounds) {
   return Status::ok();
 }
 
-Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid) {
+Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid, GridOptions* resolved) {
   Aabb bounds;
   MI_RETURN_IF_ERROR(scanBounds(mesh, bounds));
-  return makeGrid(bounds, options, grid);
+  GridOptions sized;
+  MI_RETURN_IF_ERROR(resolveGridSizing(mesh, bounds, options, sized));
+  if (resolved) *resolved = sized;
+  return makeGrid(bounds, sized, grid);
 }
 
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
@@ -94,10 +98,12 @@ Status resampleInMemory(const MeshView& mesh, const GridOptions& options, int sl
                         ResampleStats& stats) {
   const auto start = std::chrono::steady_clock::now();
   GridSpec grid;
-  MI_RETURN_IF_ERROR(scanGrid(mesh, options, grid));
+  GridOptions sized;
+  MI_RETURN_IF_ERROR(scanGrid(mesh, options, grid, &sized));
   const double scan_seconds = secondsSince(start);
   const SlabPlan plan(grid, slab_count);
   MemorySlabStore store(plan.slabCount());
+  stats.aimed_output_triangles = sized.output_triangles;
   MI_RETURN_IF_ERROR(resample(mesh, grid, plan, store, sink, stats));
   stats.seconds.scan = scan_seconds;
   return Status::ok();

@@ -7,6 +7,7 @@
 #include <memory>
 #include <utility>
 
+#include "mi/grid_sizing.h"
 #include "mi/ooc/external_dereference.h"
 #include "mi/ooc/mapped_mesh.h"
 #include "mi/ooc/mesh_reader.h"
@@ -176,8 +177,13 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   status = scanBounds(counted, bounds);
   if (mapped) MI_RETURN_IF_ERROR(mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
+  GridOptions sized;
+  status = resolveGridSizing(*view, bounds, grid_options, sized);
+  if (mapped) MI_RETURN_IF_ERROR(mapped->status());
+  if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
+  stats.resample.aimed_output_triangles = sized.output_triangles;
   GridSpec grid;
-  MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
+  MI_RETURN_IF_ERROR(makeGrid(bounds, sized, grid));
   const double scan_seconds = secondsSince(start);
 
   // Plan. The fixed parts and the smallest slab give the smallest budget that works, checked

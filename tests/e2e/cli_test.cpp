@@ -1,6 +1,8 @@
 // The mimesh command line: determinism of the output bytes, reports, and clean failures.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -9,6 +11,7 @@
 
 #include "cli_run.h"
 #include "mi/mesh_topology.h"
+#include "mi/grid_sizing.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/mesh_writer.h"
 #include "support/mesh_checks.h"
@@ -237,14 +240,43 @@ TEST(Cli, ReaderWarningsArePrintedAndReported) {
   const std::string out = test::tempDir() + "/trailing_mi.ply", json = test::tempDir() + "/trailing.json";
   const test::CliResult r = test::runMimesh({"resample", input, "-o", out, "--cells", "20000", "--json", json});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("mimesh: warning: " + input + ": 13 bytes after the last PLY element ignored"), std::string::npos)
-      << r.err;
+  const std::string warning = input + ": 13 bytes after the last PLY element ignored";
+  EXPECT_NE(r.err.find("  warning     " + warning), std::string::npos) << r.err;
   const nlohmann::json report = nlohmann::json::parse(test::readFileBytes(json));
-  ASSERT_EQ(report["warnings"].size(), 1u);
+  EXPECT_NE(std::find(report["warnings"].begin(), report["warnings"].end(), warning), report["warnings"].end());
   EXPECT_FALSE(report["budget"]["mapped_input"].get<bool>());
   const test::CliResult quiet = test::runMimesh({"resample", input, "-o", out, "--cells", "20000", "-q"});
   ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
   EXPECT_EQ(quiet.err.find("warning"), std::string::npos) << quiet.err;
+}
+
+TEST(Cli, DefaultGridAimsAtAQuarterOfTheInput) {
+  // 20,480 triangles: the default grid aims at 5,120 output triangles.
+  const std::string input = test::writeTempMesh("default_grid.ply", test::icosphere({0, 0, 0}, 1, 5));
+  const std::string out = test::tempDir() + "/default_grid_mi.ply", json = test::tempDir() + "/default_grid.json";
+  const test::CliResult r = test::runMimesh({"resample", input, "-o", out, "--json", json});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json report = nlohmann::json::parse(test::readFileBytes(json));
+  EXPECT_EQ(report["grid"]["aimed_output_triangles"].get<uint64_t>(), defaultOutputTriangles(20480));
+  const double triangles = double(report["output_triangles"].get<uint64_t>());
+  EXPECT_GT(triangles, 0.75 * 5120);
+  EXPECT_LT(triangles, 1.25 * 5120);
+  EXPECT_TRUE(report["warnings"].empty()) << report["warnings"].dump();
+  IndexedMesh result;
+  ASSERT_TRUE(ooc::readMesh(out, result).isOk());
+  EXPECT_TRUE(test::isWatertightManifoldOriented(result));
+  EXPECT_NE(r.err.find("20,480 -> "), std::string::npos) << r.err;
+}
+
+TEST(Cli, OutputLargerThanTheInputIsWarned) {
+  const std::string input = test::writeTempMesh("grows.ply", test::icosphere({0, 0, 0}, 1, 1));
+  const std::string out = test::tempDir() + "/grows_mi.ply", json = test::tempDir() + "/grows.json";
+  const test::CliResult r = test::runMimesh({"resample", input, "-o", out, "--cells", "100000", "--json", json});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json report = nlohmann::json::parse(test::readFileBytes(json));
+  ASSERT_EQ(report["warnings"].size(), 1u);
+  EXPECT_NE(report["warnings"][0].get<std::string>().find("more triangles than the input"), std::string::npos);
+  EXPECT_NE(r.err.find("  warning     the output has more triangles than the input"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -3,7 +3,7 @@
 namespace mi::cli {
 
 void addGridFlags(CLI::App& cmd, GridFlags& flags) {
-  auto* cells = cmd.add_option("--cells", flags.cells, "About N virtual cells over the bounding box (default 100000)");
+  auto* cells = cmd.add_option("--cells", flags.cells, "About N virtual cells over the bounding box");
   auto* size = cmd.add_option("--cell-size", flags.cell_size, "Cell edge length in input units");
   auto* res = cmd.add_option("--resolution", flags.resolution, "Cells along the longest bounding-box axis");
   cells->excludes(size)->excludes(res);

@@ -20,7 +20,8 @@ struct GridFlags {
 /// Adds --cells, --cell-size and --resolution (mutually exclusive) to `cmd`.
 void addGridFlags(CLI::App& cmd, GridFlags& flags);
 
-/// The grid sizing the flags ask for; without a flag, `fallback`, else about 100000 cells.
+/// The grid sizing the flags ask for; without a flag, `fallback`, else about 100000 cells
+/// (boolean and csg; resample sizes its default grid from the input, grid_sizing.h).
 /// kInvalidArgument when more than one sizing flag is given.
 Status gridOptionsFromFlags(const GridFlags& flags, const std::optional<GridOptions>& fallback, GridOptions& out);
 

@@ -49,7 +49,9 @@ Status readTopology(const std::string& path, TopologyReport& out) {
 }
 
 Status gridOptions(const ResampleArgs& a, GridOptions& o) {
-  MI_RETURN_IF_ERROR(gridOptionsFromFlags(a.grid, std::nullopt, o));
+  GridOptions from_input;
+  from_input.sizing = GridOptions::Sizing::kFromInput;
+  MI_RETURN_IF_ERROR(gridOptionsFromFlags(a.grid, from_input, o));
   if (!a.shift.empty()) o.shift = {a.shift[0], a.shift[1], a.shift[2]};
   if (!a.anchor.empty()) o.anchor = Vec3d{a.anchor[0], a.anchor[1], a.anchor[2]};
   return Status::ok();
@@ -137,8 +139,6 @@ Status runResample(const ResampleArgs& a) {
     status = ooc::resampleFileWithinBudget(a.input, grid_options, budget, sink, budget_stats);
   }
   MI_RETURN_IF_ERROR(status);
-  if (!a.quiet)
-    for (const std::string& w : budget_stats.reader_warnings) std::fprintf(stderr, "mimesh: warning: %s\n", w.c_str());
   const ResampleStats& stats = budget_stats.resample;
   const double read_seconds = budget_stats.read_seconds;
   SimplifyReport simplified;
@@ -228,6 +228,16 @@ void addResampleCommand(CLI::App& app) {
   cmd->add_option("--target-faces", args->target_faces,
                   "Simplify the output to about T triangles, keeping it closed and manifold (output held in RAM)")
       ->check(CLI::PositiveNumber);
+  cmd->footer(
+      "Grid: without --cells, --resolution or --cell-size the grid is chosen from the input so that the\n"
+      "output has about a quarter of the input's triangles (at least 2,000, or the input's count when it\n"
+      "has fewer; at most 1,000,000), from the surface area of a fixed sample of its triangles.\n"
+      "\n"
+      "Examples:\n"
+      "  mimesh resample scan.ply -o scan_mi.ply --max-ram 256M\n"
+      "      shrink a scan to about a quarter of its triangles (at most 1M) within 256 MiB of RAM\n"
+      "  mimesh resample scan.ply -o scan_500k.ply --cells 500000 --target-faces 100000 --json run.json\n"
+      "      resample on a 500k-cell grid, simplify to 100k triangles, and keep the figures");
   cmd->callback([args] {
     const Status status = runResample(*args);
     if (!status.isOk()) reportFailure(status);

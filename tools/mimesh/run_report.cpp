@@ -3,6 +3,8 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -22,7 +24,7 @@ nlohmann::json resampleJson(const std::string& input, const std::string& output,
                             double write_seconds, const ResampleStats& stats) {
   const GridSpec& g = stats.grid;
   const ReconstructStats& r = stats.reconstruct;
-  return {
+  nlohmann::json report = {
       {"input", input},
       {"output", output},
       {"input_triangles", stats.input_triangles},
@@ -32,7 +34,8 @@ nlohmann::json resampleJson(const std::string& input, const std::string& output,
         {"cell_count", g.cellCount()},
         {"cell_size", g.cell_size},
         {"origin", {g.origin.x, g.origin.y, g.origin.z}},
-        {"slabs", stats.slabs}}},
+        {"slabs", stats.slabs},
+        {"aimed_output_triangles", stats.aimed_output_triangles}}},
       {"intercepts", {{"found", stats.intercepts_found}, {"kept", stats.intercepts_kept}}},
       {"cells", {{"active", r.active_cells}, {"noncanonical", r.noncanonical_cells}}},
       {"holes", {{"loops", r.holes.loops}, {"triangles", r.holes.triangles}, {"open_edges", r.holes.open_edges}}},
@@ -47,6 +50,15 @@ nlohmann::json resampleJson(const std::string& input, const std::string& output,
         {"write", write_seconds}}},
       {"peak_rss_bytes", peakRssBytes()},
   };
+  std::error_code ec;
+  for (const auto& [key, path] : {std::pair{"input_bytes", input}, std::pair{"output_bytes", output}})
+    if (std::filesystem::is_regular_file(path, ec)) report[key] = uint64_t(std::filesystem::file_size(path, ec));
+  report["warnings"] = nlohmann::json::array();
+  if (r.triangles > stats.input_triangles && stats.input_triangles > 0)
+    report["warnings"].push_back("the output has more triangles than the input (" + std::to_string(r.triangles) + " > " +
+                                 std::to_string(stats.input_triangles) +
+                                 "): a coarser grid (--cells, --resolution, --cell-size) shrinks it");
+  return report;
 }
 
 void addBudgetFigures(const ooc::BudgetStats& stats, nlohmann::json& report) {
@@ -71,7 +83,7 @@ void addBudgetFigures(const ooc::BudgetStats& stats, nlohmann::json& report) {
                            {"block_vertices", stats.dereference.block_vertices},
                            {"bytes", stats.dereference.bytes_written},
                            {"seconds", stats.dereference.seconds}};
-  report["warnings"] = stats.reader_warnings;
+  for (const std::string& w : stats.reader_warnings) report["warnings"].push_back(w);
 }
 
 nlohmann::json topologyJson(const TopologyReport& t) {
@@ -92,79 +104,93 @@ nlohmann::json topologyJson(const TopologyReport& t) {
           {"oriented", t.oriented}};
 }
 
-std::string resampleSummary(const nlohmann::json& j) {
-  std::ostringstream s;
-  const auto& g = j["grid"];
-  const auto& t = j["seconds"];
-  char line[512];
-  std::snprintf(line, sizeof line, "mimesh resample %s -> %s\n", j["input"].get<std::string>().c_str(),
-                j["output"].get<std::string>().c_str());
-  s << line;
-  std::snprintf(line, sizeof line, "  input triangles      %llu\n", (unsigned long long)j["input_triangles"]);
-  s << line;
-  std::snprintf(line, sizeof line, "  grid                 %d x %d x %d cells (%llu), cell size %.6g, %d slab(s)\n",
-                g["cells"][0].get<int>(), g["cells"][1].get<int>(), g["cells"][2].get<int>(),
-                (unsigned long long)g["cell_count"], g["cell_size"].get<double>(), g["slabs"].get<int>());
-  s << line;
-  std::snprintf(line, sizeof line, "  intercepts           %llu found, %llu after removal, inside rule %s\n",
-                (unsigned long long)j["intercepts"]["found"], (unsigned long long)j["intercepts"]["kept"],
-                j["inside"].get<std::string>().c_str());
-  s << line;
-  std::snprintf(line, sizeof line, "  cells                %llu active, %llu non-canonical\n",
-                (unsigned long long)j["cells"]["active"], (unsigned long long)j["cells"]["noncanonical"]);
-  s << line;
-  std::snprintf(line, sizeof line, "  holes                %llu closed (%llu triangles), %llu boundary edges left open\n",
-                (unsigned long long)j["holes"]["loops"], (unsigned long long)j["holes"]["triangles"],
-                (unsigned long long)j["holes"]["open_edges"]);
-  s << line;
-  std::snprintf(line, sizeof line, "  output               %llu vertices, %llu triangles\n",
-                (unsigned long long)j["output_vertices"], (unsigned long long)j["output_triangles"]);
-  s << line;
-  std::snprintf(line, sizeof line,
-                "  seconds              read %.3f, scan %.3f, discretize %.3f, seal %.3f, reconstruct %.3f, write %.3f\n",
-                t["read"].get<double>(), t["scan"].get<double>(), t["discretize"].get<double>(),
-                t["seal"].get<double>(), t["reconstruct"].get<double>(), t["write"].get<double>());
-  s << line;
-  constexpr double kMiB = 1024.0 * 1024.0;
-  if (j.contains("spill")) {
-    const auto& sp = j["spill"];
-    if (sp["files"].get<uint64_t>() > 0)
-      std::snprintf(line, sizeof line,
-                    "  spill                %llu intercepts in %llu file(s), %.1f MiB (%.2fx, %.2f bytes/intercept), "
-                    "%llu kept in RAM\n",
-                    (unsigned long long)sp["intercepts_spilled"], (unsigned long long)sp["files"],
-                    double(sp["bytes"].get<uint64_t>()) / kMiB, sp["compression_ratio"].get<double>(),
-                    sp["bytes_per_intercept"].get<double>(), (unsigned long long)sp["intercepts_in_ram"]);
-    else
-      std::snprintf(line, sizeof line, "  spill                none (%llu intercepts in RAM, %.1f MiB of buffer)\n",
-                    (unsigned long long)sp["intercepts_in_ram"],
-                    double(j["budget"]["spill_buffer_bytes"].get<uint64_t>()) / kMiB);
-    s << line;
-    const auto& d = j["dereference"];
-    if (d["passes"].get<int>() > 0) {
-      std::snprintf(line, sizeof line, "  dereference          %d pass(es), vertex array %.1f MiB, %.1f MiB written, %.3f s\n",
-                    d["passes"].get<int>(), double(d["vertex_array_bytes"].get<uint64_t>()) / kMiB,
-                    double(d["bytes"].get<uint64_t>()) / kMiB, d["seconds"].get<double>());
-      s << line;
-    }
+namespace {
+
+constexpr double kMiB = 1024.0 * 1024.0;
+
+// "12,345,678": counts a person compares at a glance (no locale: the C locale has no grouping).
+std::string count(uint64_t n) {
+  std::string digits = std::to_string(n), out;
+  for (size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+    out += digits[i];
   }
+  return out;
+}
+
+std::string bytes(uint64_t n) {
+  if (n >= (uint64_t(1) << 30)) return fmt::format("{:.2f} GiB", double(n) / (kMiB * 1024));
+  if (n >= (uint64_t(1) << 20)) return fmt::format("{:.1f} MiB", double(n) / kMiB);
+  if (n >= 1024) return fmt::format("{:.1f} KiB", double(n) / 1024);
+  return fmt::format("{} bytes", n);
+}
+
+uint64_t u64(const nlohmann::json& j, const char* key) { return j.contains(key) ? j[key].get<uint64_t>() : 0; }
+
+}  // namespace
+
+std::string resampleSummary(const nlohmann::json& j) {
+  std::string s = fmt::format("mimesh {} -> {}\n", j["input"].get<std::string>(), j["output"].get<std::string>());
+  const uint64_t in_tris = u64(j, "input_triangles"), out_tris = u64(j, "output_triangles");
+  s += fmt::format("  triangles   {} -> {}", count(in_tris), count(out_tris));
+  if (in_tris > 0) s += fmt::format(" ({:.1f}% of the input)", 100.0 * double(out_tris) / double(in_tris));
+  if (j.contains("input_bytes") && j.contains("output_bytes"))
+    s += fmt::format("; file {} -> {}", bytes(u64(j, "input_bytes")), bytes(u64(j, "output_bytes")));
+  s += "\n";
+
+  const auto& g = j["grid"];
+  s += fmt::format("  grid        {} x {} x {} cells ({}), cell size {:.6g}, {} slab(s)", g["cells"][0].get<int>(),
+                   g["cells"][1].get<int>(), g["cells"][2].get<int>(), count(g["cell_count"].get<uint64_t>()),
+                   g["cell_size"].get<double>(), g["slabs"].get<int>());
+  if (u64(g, "aimed_output_triangles") > 0)
+    s += fmt::format("; sized from the input for about {} triangles", count(u64(g, "aimed_output_triangles")));
+  s += "\n";
+  s += fmt::format("  intercepts  {} found, {} kept after removing discordant pairs (inside rule {})\n",
+                   count(u64(j["intercepts"], "found")), count(u64(j["intercepts"], "kept")),
+                   j["inside"].get<std::string>());
+  s += fmt::format("  repair      {} non-canonical cells, {} holes closed with {} triangles, {} boundary edges left open\n",
+                   count(u64(j["cells"], "noncanonical")), count(u64(j["holes"], "loops")),
+                   count(u64(j["holes"], "triangles")), count(u64(j["holes"], "open_edges")));
+
+  std::string memory = fmt::format("peak {}", bytes(u64(j, "peak_rss_bytes")));
+  if (j.contains("budget")) {
+    memory += fmt::format(" of a {} budget", bytes(u64(j["budget"], "max_ram_bytes")));
+    const auto& sp = j["spill"];
+    if (u64(sp, "files") > 0)
+      memory += fmt::format("; spilled {} intercepts to {} file(s), {} on disk at most", count(u64(sp, "intercepts_spilled")),
+                            count(u64(sp, "files")), bytes(u64(sp, "peak_disk_bytes")));
+    else
+      memory += "; every intercept stayed in RAM, nothing spilled";
+    const auto& d = j["dereference"];
+    if (d["passes"].get<int>() > 0)
+      memory += fmt::format("; faces dereferenced in {} pass(es), {} written", d["passes"].get<int>(), bytes(u64(d, "bytes")));
+  }
+  s += "  memory      " + memory + "\n";
+
+  const auto& t = j["seconds"];
+  double total = 0;
+  std::string stages;
+  for (const char* stage : {"read", "scan", "discretize", "seal", "reconstruct", "write"}) {
+    const double v = t.contains(stage) ? t[stage].get<double>() : 0.0;
+    total += v;
+    stages += fmt::format("{}{} {:.2f}", stages.empty() ? "" : ", ", stage, v);
+  }
+  s += fmt::format("  time        {:.2f} s: {}\n", total, stages);
+
   if (j.contains("topology")) {
     for (const char* which : {"input", "output"}) {
-      const auto& t = j["topology"][which];
-      const long long genus = t["genus"].get<long long>();
-      std::snprintf(line, sizeof line, "  %-20s %llu component(s), genus %s, %s\n", which,
-                    (unsigned long long)t["components"].get<uint64_t>(),
-                    genus >= 0 ? std::to_string(genus).c_str() : "undefined",
-                    t["closed"].get<bool>() && t["manifold"].get<bool>() && t["oriented"].get<bool>()
-                        ? "closed, manifold, oriented"
-                        : "defective");
-      s << line;
+      const auto& tp = j["topology"][which];
+      const long long genus = tp["genus"].get<long long>();
+      s += fmt::format("  {:<11} {} component(s), genus {}, {}\n", which, count(tp["components"].get<uint64_t>()),
+                       genus >= 0 ? std::to_string(genus) : "undefined",
+                       tp["closed"].get<bool>() && tp["manifold"].get<bool>() && tp["oriented"].get<bool>()
+                           ? "closed, manifold, oriented"
+                           : "defective");
     }
   }
-  std::snprintf(line, sizeof line, "  peak memory          %.1f MiB\n",
-                double(j["peak_rss_bytes"].get<uint64_t>()) / kMiB);
-  s << line;
-  return s.str();
+  if (j.contains("warnings"))
+    for (const auto& w : j["warnings"]) s += "  warning     " + w.get<std::string>() + "\n";
+  return s;
 }
 
 Status writeJsonFile(const std::string& path, const nlohmann::json& report) {

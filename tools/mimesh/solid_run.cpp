@@ -12,6 +12,8 @@ namespace mi::cli {
 void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
   cmd.add_option("-o,--output", args.output, "Output mesh (.ply binary, .obj, .stl)")->required();
   addGridFlags(cmd, args.grid);
+  cmd.footer("Grid: about 100,000 cells over the bounding box of the inputs unless --cells, --resolution or "
+             "--cell-size is given (csg: or the scene's \"grid\").");
   addFormatFlag(cmd, args.format);
   cmd.add_option("--threads", args.threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd.add_option("--slabs", args.slabs, "Slabs the grid is cut into along Z; each source holds one slab at a time")

@@ -39,10 +39,17 @@ struct GridSpec {
 };
 
 /// How the user chose the grid. Exactly one way to size it; placement by shift or anchor.
+/// kFromInput and kOutputTriangles depend on the input's surface: resolveGridSizing
+/// (grid_sizing.h) turns them into a cell size before makeGrid.
 struct GridOptions {
-  enum class Sizing { kCells, kCellSize, kResolution };
+  enum class Sizing { kCells, kCellSize, kResolution, kOutputTriangles, kFromInput };
   Sizing sizing = Sizing::kCells;
-  double value = 100000;  ///< cell count, cell size (world units) or cells along the longest axis
+  /// Cell count, cell size (world units), cells along the longest axis or output triangles;
+  /// unused by kFromInput.
+  double value = 100000;
+  /// The output triangles a kFromInput or kOutputTriangles sizing aimed at (set by
+  /// resolveGridSizing, for the report); 0 otherwise.
+  uint64_t output_triangles = 0;
   /// Grid placement in cells, each component in [0, 1): moves the grid origin by -shift cells.
   Vec3d shift{0, 0, 0};
   /// When set, grid nodes pass through this world point (overrides shift); used to align the

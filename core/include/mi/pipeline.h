@@ -24,6 +24,8 @@ struct StageSeconds {
 struct ResampleStats {
   uint64_t input_triangles = 0;
   GridSpec grid;
+  /// Output triangles the grid was sized for when it was chosen from the input (0 otherwise).
+  uint64_t aimed_output_triangles = 0;
   int slabs = 0;
   InsideRule inside = InsideRule::kNonZero;  ///< the rule the run sealed its lines with
   uint64_t intercepts_found = 0;  ///< found by the discretizer
@@ -36,8 +38,9 @@ struct ResampleStats {
 /// empty input or a non-finite coordinate, naming the triangle.
 Status scanBounds(const MeshView& mesh, Aabb& bounds);
 
-/// Scan stage with the grid: scanBounds, then makeGrid over the bounds.
-Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid);
+/// Scan stage with the grid: scanBounds, the sizing resolved from the input when it depends on
+/// it (grid_sizing.h; the options used are stored in `resolved` when given), then makeGrid.
+Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid, GridOptions* resolved = nullptr);
 
 /// Seal and reconstruct stages for any source: slabs in order into `sink`. Adds the time
 /// spent in the source to `seal_seconds` and in the reconstructor to `reconstruct_seconds`.
