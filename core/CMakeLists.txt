@@ -4,6 +4,7 @@ add_library(mi_core
   src/types.cpp
   src/grid.cpp
   src/grid_sizing.cpp
+  src/progress.cpp
   src/discretize.cpp
   src/slab.cpp
   src/intercept_table.cpp

@@ -41,7 +41,7 @@ Status HoleCloser::closeLoop(std::span<const uint32_t> ids, std::span<const Vec3
   return Status::ok();
 }
 
-Status HoleCloser::close(MeshSink& sink, HoleStats& stats) {
+Status HoleCloser::close(MeshSink& sink, HoleStats& stats, Progress* progress) {
   stats.doubled_edges += doubled_;
   doubled_ = 0;
   std::vector<BoundaryEdge> edges;
@@ -52,6 +52,7 @@ Status HoleCloser::close(MeshSink& sink, HoleStats& stats) {
     surface_edges_.clear();
     return Status::ok();
   }
+  beginStage(progress, RunStage::kCloseHoles, edges.size());
 
   // The closing loop walks boundary edges backwards: from a vertex v it continues along an
   // edge whose `to` is v. Sorted by `to`, the candidates at v are one contiguous range.
@@ -100,6 +101,7 @@ Status HoleCloser::close(MeshSink& sink, HoleStats& stats) {
     }
     if (!closed || loop_edges.size() < 3) {
       stats.open_edges += loop_edges.size();
+      advanceStage(progress, loop_edges.size());
       continue;
     }
     // Corners in loop order: each edge is walked from its `to` to its `from`.
@@ -110,6 +112,7 @@ Status HoleCloser::close(MeshSink& sink, HoleStats& stats) {
       corner_positions.push_back(edges[e].to_end.position);
     }
     MI_RETURN_IF_ERROR(closeLoop(corner_ids, corner_positions, sink, stats));
+    advanceStage(progress, loop_edges.size());
   }
   surface_edges_.clear();
   return Status::ok();

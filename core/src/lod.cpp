@@ -11,6 +11,7 @@
 #include "mi/line_rule.h"
 #include "mi/mesh_slab_source.h"
 #include "mi/pipeline.h"
+#include "mi/progress_view.h"
 
 namespace mi {
 
@@ -154,7 +155,7 @@ std::string lodOutputPath(const std::string& path, int level) {
 }
 
 Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPlan& plan, SlabStore& store,
-                       std::span<MeshSink* const> sinks, PyramidStats& stats) {
+                       std::span<MeshSink* const> sinks, PyramidStats& stats, Progress* progress) {
   if (sinks.empty() || sinks.size() > size_t(kMaxLodLevels))
     return invalidArgument("a pyramid has 1 to " + std::to_string(kMaxLodLevels) + " levels, not " +
                            std::to_string(sinks.size()));
@@ -162,8 +163,10 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
 
   // The discretization pass of the fine grid; its records are then taken from the store
   // directly, before removal, instead of through MeshSlabSource::slab().
-  MeshSlabSource source(mesh, fine, plan, store);
+  const ProgressMeshView counted(mesh, progress);
+  MeshSlabSource source(counted, fine, plan, store);
   auto start = std::chrono::steady_clock::now();
+  beginStage(progress, RunStage::kDiscretize, mesh.triangleCount());
   MI_RETURN_IF_ERROR(source.discretize());
   stats.discretize_seconds = secondsSince(start);
   stats.intercepts_found = source.interceptsFound();
@@ -173,6 +176,8 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
     levels.push_back(std::make_unique<LevelBuilder>(fine, int(l), plan.slabCount(), InsideRule::kNonZero,
                                                     source.zLineWindings(), *sinks[l]));
 
+  // Every level reconstructs as the slabs arrive: the stage's work is the slabs.
+  beginStage(progress, RunStage::kReconstruct, uint64_t(plan.slabCount()));
   for (int s = 0; s < plan.slabCount(); ++s) {
     for (int f = 0; f < kAxisCount; ++f) {
       std::vector<LineRecord> records;
@@ -181,6 +186,7 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
     }
     const bool last = s + 1 == plan.slabCount();
     for (auto& level : levels) MI_RETURN_IF_ERROR(level->emitComplete(plan.end(s), last));
+    advanceStage(progress, 1);
   }
   stats.levels.clear();
   for (const auto& level : levels) stats.levels.push_back(level->stats());

@@ -8,6 +8,7 @@
 #include "mi/grid_sizing.h"
 #include "mi/mesh_slab_source.h"
 #include "mi/parallel.h"
+#include "mi/progress_view.h"
 
 namespace mi {
 
@@ -63,8 +64,11 @@ Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid
 }
 
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
-                        ReconstructStats& stats, StageSeconds& seconds) {
-  SlabReconstructor reconstructor(grid, sink);
+                        ReconstructStats& stats, StageSeconds& seconds, Progress* progress) {
+  ReconstructOptions options;
+  options.progress = progress;
+  beginStage(progress, RunStage::kReconstruct, SlabReconstructor::progressUnits(grid));
+  SlabReconstructor reconstructor(grid, sink, options);
   for (int s = 0; s < plan.slabCount(); ++s) {
     auto start = std::chrono::steady_clock::now();
     SlabTables tables;
@@ -79,32 +83,36 @@ Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan
 }
 
 Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
-                MeshSink& sink, ResampleStats& stats, InsideRule inside) {
+                MeshSink& sink, ResampleStats& stats, InsideRule inside, Progress* progress) {
   stats.input_triangles = mesh.triangleCount();
   stats.grid = grid;
   stats.slabs = plan.slabCount();
   stats.inside = inside;
-  MeshSlabSource source(mesh, grid, plan, store, inside);
+  const ProgressMeshView counted(mesh, progress);
+  MeshSlabSource source(counted, grid, plan, store, inside);
   const auto start = std::chrono::steady_clock::now();
+  beginStage(progress, RunStage::kDiscretize, mesh.triangleCount());
   MI_RETURN_IF_ERROR(source.discretize());
   stats.seconds.discretize = secondsSince(start);
-  MI_RETURN_IF_ERROR(reconstructSlabs(source, grid, plan, sink, stats.reconstruct, stats.seconds));
+  MI_RETURN_IF_ERROR(reconstructSlabs(source, grid, plan, sink, stats.reconstruct, stats.seconds, progress));
   stats.intercepts_found = source.interceptsFound();
   stats.intercepts_kept = source.interceptsKept();
   return Status::ok();
 }
 
 Status resampleInMemory(const MeshView& mesh, const GridOptions& options, int slab_count, MeshSink& sink,
-                        ResampleStats& stats) {
+                        ResampleStats& stats, Progress* progress) {
+  if (progress) progress->plan({RunStage::kScan, RunStage::kDiscretize, RunStage::kReconstruct, RunStage::kCloseHoles});
   const auto start = std::chrono::steady_clock::now();
   GridSpec grid;
   GridOptions sized;
-  MI_RETURN_IF_ERROR(scanGrid(mesh, options, grid, &sized));
+  beginStage(progress, RunStage::kScan, mesh.triangleCount());
+  MI_RETURN_IF_ERROR(scanGrid(ProgressMeshView(mesh, progress), options, grid, &sized));
   const double scan_seconds = secondsSince(start);
   const SlabPlan plan(grid, slab_count);
   MemorySlabStore store(plan.slabCount());
   stats.aimed_output_triangles = sized.output_triangles;
-  MI_RETURN_IF_ERROR(resample(mesh, grid, plan, store, sink, stats));
+  MI_RETURN_IF_ERROR(resample(mesh, grid, plan, store, sink, stats, InsideRule::kNonZero, progress));
   stats.seconds.scan = scan_seconds;
   return Status::ok();
 }

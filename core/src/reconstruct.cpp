@@ -216,6 +216,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
   std::vector<LayerOutput> outputs(z_lines.size());
   forEachRange(0, outputs.size(), 1, [&](size_t lo, size_t hi) {
     for (size_t l = lo; l < hi; ++l) builder.build(slab.begin + int32_t(l), z_lines[l], outputs[l]);
+    advanceStage(options_.progress, hi - lo);
   });
 
   // Sequential emission in layer order: vertex numbers are given at first use.
@@ -305,6 +306,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
       }
     }
     out = LayerOutput();
+    advanceStage(options_.progress, 1);
   }
 
   carry_x_.assign(vertex.begin() + x_top, vertex.begin() + builder.base(1));
@@ -312,7 +314,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
 
   if (options_.close_holes && slab.end == grid_.cells(2)) {
     const uint64_t before = stats_.holes.triangles;
-    MI_RETURN_IF_ERROR(holes_.close(sink_, stats_.holes));
+    MI_RETURN_IF_ERROR(holes_.close(sink_, stats_.holes, options_.progress));
     stats_.triangles += stats_.holes.triangles - before;
   }
   return Status::ok();

@@ -13,6 +13,7 @@
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/ram_budget.h"
 #include "mi/ooc/slab_planner.h"
+#include "mi/progress_view.h"
 
 namespace mi::ooc {
 
@@ -34,53 +35,6 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// Counts the faces handed out, for the progress line.
-class CountingView final : public MeshView {
- public:
-  CountingView(const MeshView& inner, RunProgress* progress) : inner_(inner), progress_(progress) {}
-  size_t triangleCount() const override { return inner_.triangleCount(); }
-  void triangles(size_t first, size_t count, Triangle* out) const override {
-    inner_.triangles(first, count, out);
-    if (progress_) progress_->done += count;
-  }
-  std::optional<Aabb> knownBounds() const override { return inner_.knownBounds(); }
-
- private:
-  const MeshView& inner_;
-  RunProgress* progress_;
-};
-
-// Moves the progress to the reconstruct stage on the first take and counts sealed slabs.
-class CountingStore final : public SlabStore {
- public:
-  CountingStore(SlabStore& inner, RunProgress* progress, int slabs) : inner_(inner), progress_(progress), slabs_(slabs) {}
-  Status append(int slab, Axis family, std::vector<LineRecord>& records) override {
-    return inner_.append(slab, family, records);
-  }
-  Status take(int slab, Axis family, std::vector<LineRecord>& out) override {
-    if (progress_ && progress_->stage.load() != RunProgress::kReconstruct) {
-      progress_->total = uint64_t(slabs_);
-      progress_->done = 0;
-      progress_->stage = RunProgress::kReconstruct;
-    }
-    MI_RETURN_IF_ERROR(inner_.take(slab, family, out));
-    if (progress_ && family == Axis::kZ) ++progress_->done;
-    return Status::ok();
-  }
-
- private:
-  SlabStore& inner_;
-  RunProgress* progress_;
-  int slabs_;
-};
-
-void setStage(RunProgress* p, int stage, uint64_t total) {
-  if (!p) return;
-  p->done = 0;
-  p->total = total;
-  p->stage = stage;
-}
-
 Status tooSmall(uint64_t budget, uint64_t needed, const std::string& what) {
   // A tenth more than the sum: the process itself grows a little between runs.
   const uint64_t suggestion = (needed + needed / 10 + kMiB - 1) / kMiB * kMiB;
@@ -91,18 +45,6 @@ Status tooSmall(uint64_t budget, uint64_t needed, const std::string& what) {
 
 }  // namespace
 
-const char* runStageName(int stage) {
-  switch (stage) {
-    case RunProgress::kRead: return "read";
-    case RunProgress::kDereference: return "dereference";
-    case RunProgress::kScan: return "scan";
-    case RunProgress::kPlan: return "plan";
-    case RunProgress::kDiscretize: return "discretize";
-    case RunProgress::kReconstruct: return "reconstruct";
-    default: return "done";
-  }
-}
-
 Status resampleFileWithinBudget(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
                                 MeshSink& sink, BudgetStats& stats) {
   stats = BudgetStats();
@@ -110,7 +52,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   stats.budget_bytes = limit;
   RamBudget budget(limit);
   const int threads = tbb::this_task_arena::max_concurrency();
-  RunProgress* progress = options.progress;
+  Progress* progress = options.progress;
   // Measured before the input is mapped: its pages are charged separately.
   const uint64_t process_bytes = estimateProcessBytes(threads);
 
@@ -141,7 +83,8 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
       mapped->vertexBytes() > (limit - std::min(limit, process_bytes)) / kMaxVertexArrayShare &&
       dereference_buffers + kMinVertexBlockBytes <= limit) {
     const uint64_t buffers = dereference_buffers;
-    setStage(progress, RunProgress::kDereference, 0);
+    if (progress) progress->plan({RunStage::kDereference});
+    beginStage(progress, RunStage::kDereference, 0);
     const uint64_t vertex_array_bytes = mapped->vertexBytes();
     MI_RETURN_IF_ERROR(dereferenceToStl(*mapped, (limit - buffers) / 2, manager->facesPath(), stats.dereference));
     mapped.reset();
@@ -155,7 +98,8 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     input_what = "mapped input: vertex array " + formatByteSize(mapped->vertexBytes()) + " (read at random)";
     view = mapped.get();
   } else if (status.code() == StatusCode::kUnsupported) {
-    setStage(progress, RunProgress::kRead, 0);
+    if (progress) progress->plan({RunStage::kRead});
+    beginStage(progress, RunStage::kRead, 0);
     const auto start = std::chrono::steady_clock::now();
     ReadReport read_report;
     MI_RETURN_IF_ERROR(readMesh(input, in_ram, &read_report));
@@ -170,8 +114,10 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   }
 
   // Scan: bounds and grid.
-  const CountingView counted(*view, progress);
-  setStage(progress, RunProgress::kScan, view->triangleCount());
+  if (progress) progress->plan({RunStage::kScan, RunStage::kPlan, RunStage::kDiscretize, RunStage::kReconstruct,
+                                RunStage::kCloseHoles});
+  const ProgressMeshView counted(*view, progress);
+  beginStage(progress, RunStage::kScan, view->triangleCount());
   auto start = std::chrono::steady_clock::now();
   Aabb bounds;
   status = scanBounds(counted, bounds);
@@ -188,7 +134,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
 
   // Plan. The fixed parts and the smallest slab give the smallest budget that works, checked
   // before anything is discretized; then slabs and spill buffers share what is left.
-  setStage(progress, RunProgress::kPlan, 0);
+  beginStage(progress, RunStage::kPlan, 0);
   LayerLoad load;
   estimateLayerLoad(*view, grid, load);
   stats.estimated_records = load.total;
@@ -238,9 +184,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
 
   {
     SpillSlabStore store(grid, plan, *manager, spill_buffer);
-    CountingStore counting_store(store, progress, plan.slabCount());
-    setStage(progress, RunProgress::kDiscretize, view->triangleCount());
-    status = resample(counted, grid, plan, counting_store, sink, stats.resample, options.inside);
+    status = resample(*view, grid, plan, store, sink, stats.resample, options.inside, progress);
     stats.resample.seconds.scan = scan_seconds;
     stats.spill = store.stats();
   }
@@ -248,7 +192,6 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   stats.spill_peak_disk_bytes = manager->peakBytesOnDisk();
   if (mapped) MI_RETURN_IF_ERROR(mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
-  setStage(progress, RunProgress::kDone, 0);
   return Status::ok();
 }
 

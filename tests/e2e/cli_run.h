@@ -16,6 +16,10 @@ struct CliResult {
 /// Runs `mimesh args...` with stdout discarded and stderr captured.
 CliResult runMimesh(const std::vector<std::string>& args);
 
+/// Runs `mimesh args...` on a pseudo-terminal (its stdin, stdout and stderr) and returns all
+/// the terminal received, as a user would see it, in `err`.
+CliResult runMimeshInTerminal(const std::vector<std::string>& args);
+
 /// Whole content of a file ("" when absent).
 std::string readFileBytes(const std::string& path);
 bool fileExists(const std::string& path);

@@ -15,6 +15,7 @@
 #include "mi/ooc/spill_slab_store.h"
 #include "mi/parallel.h"
 #include "mi/sources/boolean_source.h"
+#include "mi/progress_view.h"
 #include "solid_run.h"
 
 namespace mi::cli {
@@ -90,6 +91,10 @@ Status runBoolean(const BooleanArgs& args) {
   MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, std::nullopt, grid_options));
   const ThreadLimit threads(args.solid.threads);
 
+  ProgressLine line(ProgressLine::modeFor(args.solid.quiet, args.solid.progress));
+  Progress& progress = line.progress();
+  progress.plan({RunStage::kRead, RunStage::kDiscretize, RunStage::kReconstruct, RunStage::kCloseHoles, RunStage::kWrite});
+  progress.begin(RunStage::kRead, 0);
   IndexedMesh meshes[2];
   Aabb bounds;
   const std::string* paths[2] = {&args.a, &args.b};
@@ -106,14 +111,17 @@ Status runBoolean(const BooleanArgs& args) {
 
   ResampleStats stats;
   const auto start = std::chrono::steady_clock::now();
-  std::unique_ptr<IndexedMeshView> views[2];
+  progress.begin(RunStage::kDiscretize, meshes[0].triangles.size() + meshes[1].triangles.size());
+  std::unique_ptr<IndexedMeshView> in_ram[2];
+  std::unique_ptr<ProgressMeshView> views[2];
   // Spill file names are per slab and family, so each input has its own manager (directory).
   std::unique_ptr<ooc::SpillManager> managers[2];
   std::unique_ptr<SlabStore> stores[2];
   std::unique_ptr<MeshSlabSource> sources[2];
   if (!args.max_ram.empty()) ooc::SpillManager::installSignalCleanup();
   for (int i = 0; i < 2; ++i) {
-    views[i] = std::make_unique<IndexedMeshView>(meshes[i]);
+    in_ram[i] = std::make_unique<IndexedMeshView>(meshes[i]);
+    views[i] = std::make_unique<ProgressMeshView>(*in_ram[i], &progress);
     if (args.max_ram.empty()) {
       stores[i] = std::make_unique<MemorySlabStore>(plan.slabCount());
     } else {
@@ -131,7 +139,7 @@ Status runBoolean(const BooleanArgs& args) {
   stats.seconds.discretize = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   BooleanSource result(op, {sources[0].get(), sources[1].get()});
   MI_RETURN_IF_ERROR(writeSolid(result, grid, plan, args.solid,
-                                "mimesh boolean " + args.op + " " + args.a + " " + args.b, stats));
+                                "mimesh boolean " + args.op + " " + args.a + " " + args.b, stats, line));
   if (!args.solid.quiet && managers[0])
     std::fprintf(stderr, "  spill                %s written, %s peak on disk\n",
                  ooc::formatByteSize(managers[0]->bytesWritten() + managers[1]->bytesWritten()).c_str(),

@@ -30,13 +30,16 @@ Status runCsg(const CsgArgs& args) {
   MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
   const SlabPlan plan(grid, args.solid.slabs);
 
+  ProgressLine line(ProgressLine::modeFor(args.solid.quiet, args.solid.progress));
+  line.progress().plan({RunStage::kDiscretize, RunStage::kReconstruct, RunStage::kCloseHoles, RunStage::kWrite});
   ResampleStats stats;
   stats.input_triangles = scene.meshTriangles();
   const auto start = std::chrono::steady_clock::now();
   SlabSource* root = nullptr;
+  line.progress().begin(RunStage::kDiscretize, 0);
   MI_RETURN_IF_ERROR(scene.build(grid, plan, root));
   stats.seconds.discretize = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return writeSolid(*root, grid, plan, args.solid, "mimesh csg " + args.scene, stats);
+  return writeSolid(*root, grid, plan, args.solid, "mimesh csg " + args.scene, stats, line);
 }
 
 }  // namespace

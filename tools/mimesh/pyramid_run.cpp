@@ -9,6 +9,7 @@
 #include "mi/lod.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/pipeline.h"
+#include "progress_line.h"
 #include "run_report.h"
 
 namespace mi::cli {
@@ -36,13 +37,18 @@ Status runPyramid(const PyramidRequest& r) {
     return invalidArgument("--lods must be 1 to " + std::to_string(kMaxLodLevels));
   if (r.lod_level >= kMaxLodLevels)
     return invalidArgument("--lod-level must be 0 to " + std::to_string(kMaxLodLevels - 1));
+  ProgressLine line(ProgressLine::modeFor(r.quiet, r.progress));
+  Progress& progress = line.progress();
+  progress.plan({RunStage::kRead, RunStage::kScan, RunStage::kDiscretize, RunStage::kReconstruct, RunStage::kWrite});
   auto start = std::chrono::steady_clock::now();
   IndexedMesh mesh;
+  progress.begin(RunStage::kRead, 0);
   MI_RETURN_IF_ERROR(ooc::readMesh(r.input, mesh));
   const double read_seconds = secondsSince(start);
   const IndexedMeshView view(mesh);
   start = std::chrono::steady_clock::now();
   GridSpec fine;
+  progress.begin(RunStage::kScan, 0);
   const Status status = scanGrid(view, r.grid, fine);
   if (!status.isOk()) return Status(status.code(), r.input + ": " + status.message());
   const double scan_seconds = secondsSince(start);
@@ -65,11 +71,11 @@ Status runPyramid(const PyramidRequest& r) {
     const GridSpec grid = coarsenGrid(fine, r.lod_level);
     const SlabPlan plan(grid, slabs);
     MemorySlabStore store(plan.slabCount());
-    MI_RETURN_IF_ERROR(resample(view, grid, plan, store, *sinks[0], level0));
+    MI_RETURN_IF_ERROR(resample(view, grid, plan, store, *sinks[0], level0, InsideRule::kNonZero, &progress));
   } else {
     const SlabPlan plan(fine, slabs);
     MemorySlabStore store(plan.slabCount());
-    MI_RETURN_IF_ERROR(resamplePyramid(view, fine, plan, store, sinks, pyramid));
+    MI_RETURN_IF_ERROR(resamplePyramid(view, fine, plan, store, sinks, pyramid, &progress));
     const LodLevelStats& l0 = pyramid.levels[0];
     level0.input_triangles = pyramid.input_triangles;
     level0.grid = l0.grid;
@@ -82,8 +88,10 @@ Status runPyramid(const PyramidRequest& r) {
   }
   level0.seconds.scan = scan_seconds;
   start = std::chrono::steady_clock::now();
+  progress.begin(RunStage::kWrite, 0);
   for (auto& w : writers) MI_RETURN_IF_ERROR(w->finish());
   const double write_seconds = secondsSince(start);
+  line.finish();
 
   nlohmann::json report = resampleJson(r.input, r.output, read_seconds, write_seconds, level0);
   if (r.lod_level >= 0) {

@@ -17,6 +17,7 @@
 #include "mi/pipeline.h"
 #include "mi/mesh_topology.h"
 #include "mi/simplify.h"
+#include "progress_line.h"
 #include "pyramid_run.h"
 #include "run_report.h"
 
@@ -34,7 +35,7 @@ struct ResampleArgs {
   int threads = 0;
   int slabs = 0;
   std::string max_ram, tmp_dir;
-  bool quiet = false;
+  bool quiet = false, progress = false;
   int lods = 1, lod_level = -1;  // pyramid_run.h
   uint64_t target_faces = 0;     // simplify.h; 0 = no second stage
   std::string inside = "nonzero";  // line_rule.h
@@ -57,51 +58,6 @@ Status gridOptions(const ResampleArgs& a, GridOptions& o) {
   return Status::ok();
 }
 
-// Redraws "stage percent throughput ETA" on stderr four times a second while a run goes.
-class ProgressLine {
- public:
-  ProgressLine(const ooc::RunProgress& progress, bool enabled) : progress_(progress) {
-    if (enabled) thread_ = std::thread([this] { loop(); });
-  }
-  ~ProgressLine() {
-    stop_ = true;
-    if (thread_.joinable()) {
-      thread_.join();
-      std::fputs("\r\033[K", stderr);
-    }
-  }
-
- private:
-  void loop() {
-    int stage = -1;
-    auto stage_start = std::chrono::steady_clock::now();
-    while (!stop_) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(250));
-      const int now_stage = progress_.stage.load();
-      if (now_stage != stage) {
-        stage = now_stage;
-        stage_start = std::chrono::steady_clock::now();
-      }
-      const double done = double(progress_.done.load()), total = double(progress_.total.load());
-      const double seconds = secondsSince(stage_start);
-      const bool faces = stage != ooc::RunProgress::kReconstruct;
-      if (total <= 0) {
-        std::fprintf(stderr, "\r\033[K%s", ooc::runStageName(stage));
-      } else {
-        const double rate = seconds > 0 ? done / seconds : 0;
-        const double eta = rate > 0 ? (total - done) / rate : 0;
-        std::fprintf(stderr, "\r\033[K%s %3.0f%% %.3g %s/s ETA %.0fs", ooc::runStageName(stage),
-                     100 * std::min(1.0, done / total), faces ? rate / 1e6 : rate, faces ? "Mfaces" : "slabs", eta);
-      }
-      std::fflush(stderr);
-    }
-  }
-
-  const ooc::RunProgress& progress_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
-
 Status runResample(const ResampleArgs& a) {
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(gridOptions(a, grid_options));
@@ -114,7 +70,8 @@ Status runResample(const ResampleArgs& a) {
     if (a.target_faces > 0) return invalidArgument("--target-faces cannot be combined with --lods or --lod-level");
     // The pyramid seals its levels with the default rule only (lod.h).
     if (inside != InsideRule::kNonZero) return invalidArgument("--inside evenodd cannot be combined with --lods or --lod-level");
-    return runPyramid({a.input, a.output, a.json, grid_options, format, a.slabs, a.lods, a.lod_level, a.quiet});
+    return runPyramid(
+        {a.input, a.output, a.json, grid_options, format, a.slabs, a.lods, a.lod_level, a.quiet, a.progress});
   }
 
   ooc::BudgetOptions budget;
@@ -123,7 +80,10 @@ Status runResample(const ResampleArgs& a) {
   budget.threads = a.threads;
   budget.slabs = a.slabs;
   budget.inside = inside;
-  ooc::RunProgress progress;
+  ProgressLine line(ProgressLine::modeFor(a.quiet, a.progress));
+  Progress& progress = line.progress();
+  if (a.target_faces > 0) progress.planLast({RunStage::kSimplify});
+  progress.planLast({RunStage::kWrite});
   budget.progress = &progress;
   ooc::SpillManager::installSignalCleanup();
 
@@ -133,17 +93,13 @@ Status runResample(const ResampleArgs& a) {
   MemoryMeshSink in_ram;
   MeshSink& sink = a.target_faces > 0 ? static_cast<MeshSink&>(in_ram) : *writer;
   ooc::BudgetStats budget_stats;
-  Status status;
-  {
-    ProgressLine line(progress, !a.quiet && ::isatty(2));
-    status = ooc::resampleFileWithinBudget(a.input, grid_options, budget, sink, budget_stats);
-  }
-  MI_RETURN_IF_ERROR(status);
+  MI_RETURN_IF_ERROR(ooc::resampleFileWithinBudget(a.input, grid_options, budget, sink, budget_stats));
   const ResampleStats& stats = budget_stats.resample;
   const double read_seconds = budget_stats.read_seconds;
   SimplifyReport simplified;
   double simplify_seconds = 0;
   if (a.target_faces > 0) {
+    progress.begin(RunStage::kSimplify, 0);
     const auto simplify_start = std::chrono::steady_clock::now();
     IndexedMesh out;
     MI_RETURN_IF_ERROR(simplifyMesh(in_ram.mesh, a.target_faces, out, simplified));
@@ -152,8 +108,10 @@ Status runResample(const ResampleArgs& a) {
     for (const TriangleIndices& t : out.triangles) MI_RETURN_IF_ERROR(writer->addTriangle(t[0], t[1], t[2]));
   }
   const auto start = std::chrono::steady_clock::now();
+  progress.begin(RunStage::kWrite, 0);
   MI_RETURN_IF_ERROR(writer->finish());
   const double write_seconds = secondsSince(start);
+  line.finish();
 
   nlohmann::json report = resampleJson(a.input, a.output, read_seconds, write_seconds, stats);
   addBudgetFigures(budget_stats, report);
@@ -211,7 +169,10 @@ void addResampleCommand(CLI::App& app) {
   cmd->add_option("--max-ram", args->max_ram, "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory)");
   cmd->add_option("--tmp-dir", args->tmp_dir, "Directory for spill files (default: $TMPDIR or /tmp)");
   cmd->add_option("--json", args->json, "Also write the run's figures to this JSON file");
-  cmd->add_flag("-q,--quiet", args->quiet, "No summary on stderr");
+  cmd->add_flag("-q,--quiet", args->quiet, "No summary and no progress line on stderr");
+  cmd->add_flag("--progress", args->progress,
+                "Progress on stderr even when it is not a terminal (a line per second; on a terminal the line "
+                "is always drawn unless -q)");
   cmd->add_option("--inside", args->inside,
                   "Inside rule along grid lines: nonzero (default: overlapping sheets merge) or evenodd (ignores "
                   "face orientation, for inputs whose orientation cannot be trusted)");

@@ -19,21 +19,24 @@ void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
   cmd.add_option("--slabs", args.slabs, "Slabs the grid is cut into along Z; each source holds one slab at a time")
       ->check(CLI::PositiveNumber);
   cmd.add_option("--json", args.json, "Also write the run's figures to this JSON file");
-  cmd.add_flag("-q,--quiet", args.quiet, "No summary on stderr");
+  cmd.add_flag("-q,--quiet", args.quiet, "No summary and no progress line on stderr");
+  cmd.add_flag("--progress", args.progress, "Progress on stderr even when it is not a terminal (a line per second)");
 }
 
 Status writeSolid(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, const SolidArgs& args,
-                  const std::string& title, ResampleStats& stats) {
+                  const std::string& title, ResampleStats& stats, ProgressLine& line) {
   ooc::OutputFormat format;
   MI_RETURN_IF_ERROR(outputFormatFromFlag(args.format, args.output, format));
   std::unique_ptr<ooc::MeshFileWriter> writer;
   MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(args.output, format, writer));
   stats.grid = grid;
   stats.slabs = plan.slabCount();
-  MI_RETURN_IF_ERROR(reconstructSlabs(source, grid, plan, *writer, stats.reconstruct, stats.seconds));
+  MI_RETURN_IF_ERROR(reconstructSlabs(source, grid, plan, *writer, stats.reconstruct, stats.seconds, &line.progress()));
   const auto start = std::chrono::steady_clock::now();
+  line.progress().begin(RunStage::kWrite, 0);
   MI_RETURN_IF_ERROR(writer->finish());
   const double write_seconds = secondsSince(start);
+  line.finish();
 
   nlohmann::json report = resampleJson(title, args.output, 0, write_seconds, stats);
   if (!args.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(args.json, report));

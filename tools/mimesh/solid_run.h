@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli_options.h"
+#include "progress_line.h"
 #include "mi/grid.h"
 #include "mi/pipeline.h"
 #include "mi/slab_source.h"
@@ -18,16 +19,18 @@ struct SolidArgs {
   GridFlags grid;
   int threads = 0;
   int slabs = 1;
-  bool quiet = false;
+  bool quiet = false, progress = false;
 };
 
-/// Adds -o, --cells | --cell-size | --resolution, --format, --threads, --slabs, --json, -q.
+/// Adds -o, --cells | --cell-size | --resolution, --format, --threads, --slabs, --json, -q,
+/// --progress.
 void addSolidOptions(CLI::App& cmd, SolidArgs& args);
 
 /// Reconstructs `source` slab by slab into args.output (nothing is left there on failure),
 /// then writes the JSON report (with `stats` completed) and the summary. `title` heads the
-/// summary, e.g. "mimesh boolean union a.ply b.ply".
+/// summary, e.g. "mimesh boolean union a.ply b.ply". Publishes the reconstruct, close-holes
+/// and write stages to `line`, and finishes it before the summary.
 Status writeSolid(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, const SolidArgs& args,
-                  const std::string& title, ResampleStats& stats);
+                  const std::string& title, ResampleStats& stats, ProgressLine& line);
 
 }  // namespace mi::cli

@@ -31,6 +31,7 @@
 
 #include "mi/loop_triangulation.h"
 #include "mi/mesh_sink.h"
+#include "mi/progress.h"
 #include "mi/status.h"
 #include "mi/types.h"
 
@@ -82,8 +83,9 @@ class HoleCloser {
   /// Chains the pending edges into loops, triangulates them and emits the triangles into
   /// `sink` (vertex ids as given to addFaceEdge, all already in the sink). Deterministic: loops
   /// are taken in order of their smallest edge key. Clears the pending set; returns the first
-  /// failing sink call.
-  Status close(MeshSink& sink, HoleStats& stats);
+  /// failing sink call. Publishes a kCloseHoles stage to `progress` (boundary edges walked)
+  /// when there is any hole.
+  Status close(MeshSink& sink, HoleStats& stats, Progress* progress = nullptr);
 
  private:
   struct Pending {

@@ -78,9 +78,10 @@ struct PyramidStats {
 /// pending coarse slabs per level. Every level equals a separate resample() on its grid.
 /// Preconditions: `plan` was made for `fine`; `store` is empty and has plan.slabCount() slabs;
 /// no sink is null. Fails with kInvalidArgument when sinks.size() is 0 or above kMaxLodLevels;
-/// else returns the first failure of the store or of a sink.
+/// else returns the first failure of the store or of a sink. Publishes its discretize and
+/// reconstruct stages to `progress` when given.
 Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPlan& plan, SlabStore& store,
-                       std::span<MeshSink* const> sinks, PyramidStats& stats);
+                       std::span<MeshSink* const> sinks, PyramidStats& stats, Progress* progress = nullptr);
 
 /// The in-memory pyramid: scan, makeGrid(options) for level 0, then resamplePyramid with a
 /// MemorySlabStore. Fails as scanBounds, makeGrid and resamplePyramid do.

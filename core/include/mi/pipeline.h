@@ -10,6 +10,7 @@
 #include "mi/line_rule.h"
 #include "mi/mesh_sink.h"
 #include "mi/mesh_view.h"
+#include "mi/progress.h"
 #include "mi/reconstruct.h"
 #include "mi/slab.h"
 #include "mi/slab_source.h"
@@ -45,15 +46,16 @@ Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid
 /// Seal and reconstruct stages for any source: slabs in order into `sink`. Adds the time
 /// spent in the source to `seal_seconds` and in the reconstructor to `reconstruct_seconds`.
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
-                        ReconstructStats& stats, StageSeconds& seconds);
+                        ReconstructStats& stats, StageSeconds& seconds, Progress* progress = nullptr);
 
 /// Resamples a mesh on `grid` through `store`: discretize, then seal (with the inside rule
-/// `inside`, line_rule.h) and reconstruct.
+/// `inside`, line_rule.h) and reconstruct; the stages are published to `progress` when given.
 Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
-                MeshSink& sink, ResampleStats& stats, InsideRule inside = InsideRule::kNonZero);
+                MeshSink& sink, ResampleStats& stats, InsideRule inside = InsideRule::kNonZero,
+                Progress* progress = nullptr);
 
 /// The in-memory run: scan, then the same pipeline with every slab kept in a MemorySlabStore.
 Status resampleInMemory(const MeshView& mesh, const GridOptions& options, int slab_count, MeshSink& sink,
-                        ResampleStats& stats);
+                        ResampleStats& stats, Progress* progress = nullptr);
 
 }  // namespace mi

@@ -21,6 +21,7 @@
 #include "mi/hole_closer.h"
 #include "mi/intercept_table.h"
 #include "mi/mesh_sink.h"
+#include "mi/progress.h"
 
 namespace mi {
 
@@ -39,6 +40,9 @@ struct ReconstructStats {
 struct ReconstructOptions {
   /// Close the holes left by non-canonical cells when the last slab is added.
   bool close_holes = true;
+  /// Advanced as cell layers are triangulated (progressUnits in all) and, in its own stage,
+  /// as hole boundary edges are walked; may be null.
+  Progress* progress = nullptr;
 };
 
 /// Walks slabs in order and streams their triangles into a sink. Holds, between slabs, only
@@ -46,6 +50,10 @@ struct ReconstructOptions {
 class SlabReconstructor {
  public:
   SlabReconstructor(const GridSpec& grid, MeshSink& sink, ReconstructOptions options = {});
+
+  /// Work units of a whole run on `grid` for the reconstruct stage of a Progress: each cell
+  /// layer counts once when it is triangulated and once when it is emitted.
+  static uint64_t progressUnits(const GridSpec& grid) { return 2 * uint64_t(grid.cells(2)); }
 
   /// Triangulates the cells of one slab. Slabs must be given in order, each once; the first
   /// failing sink call is returned and ends the run. The slab that ends at the grid's last

@@ -7,7 +7,6 @@
 // depend only on the input and the grid, never on the budget, the slab count or the threads.
 #pragma once
 
-#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -17,18 +16,10 @@
 #include "mi/ooc/external_dereference.h"
 #include "mi/ooc/spill_slab_store.h"
 #include "mi/pipeline.h"
+#include "mi/progress.h"
 #include "mi/status.h"
 
 namespace mi::ooc {
-
-/// Counters another thread may read while a run is going (for a progress line).
-struct RunProgress {
-  enum Stage : int { kRead = 0, kDereference, kScan, kPlan, kDiscretize, kReconstruct, kDone };
-  std::atomic<int> stage{kRead};
-  std::atomic<uint64_t> done{0}, total{0};  ///< faces (scan, discretize) or slabs (reconstruct)
-};
-
-const char* runStageName(int stage);
 
 struct BudgetOptions {
   uint64_t max_ram_bytes = 0;     ///< 0: defaultRamBudgetBytes()
@@ -37,7 +28,7 @@ struct BudgetOptions {
   int slabs = 0;                  ///< 0: planned from the budget; else this many slabs
   uint64_t spill_disk_cap_bytes = 0;  ///< 0: no cap (the disk's own size)
   double safety = 1.5;            ///< factor on the sampled intercept estimate of each slab
-  RunProgress* progress = nullptr;
+  Progress* progress = nullptr;  ///< the run's stages are planned and published here
   InsideRule inside = InsideRule::kNonZero;  ///< how lines are sealed (line_rule.h)
 };
 

@@ -1,0 +1,25 @@
+// A MeshView that counts the triangles it hands out as work done of the current stage: the
+// scan and the discretizer read every face once, so their progress is the faces read.
+#pragma once
+
+#include "mi/mesh_view.h"
+#include "mi/progress.h"
+
+namespace mi {
+
+class ProgressMeshView final : public MeshView {
+ public:
+  ProgressMeshView(const MeshView& inner, Progress* progress) : inner_(inner), progress_(progress) {}
+  size_t triangleCount() const override { return inner_.triangleCount(); }
+  void triangles(size_t first, size_t count, Triangle* out) const override {
+    inner_.triangles(first, count, out);
+    advanceStage(progress_, count);
+  }
+  std::optional<Aabb> knownBounds() const override { return inner_.knownBounds(); }
+
+ private:
+  const MeshView& inner_;
+  Progress* progress_;
+};
+
+}  // namespace mi
