@@ -1,6 +1,7 @@
 #include "mi/mesh_slab_source.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "mi/discretize.h"
 #include "mi/parallel.h"
@@ -11,20 +12,51 @@ namespace {
 
 constexpr size_t kTriangleGrain = 8192;
 // Per-thread records buffered before they go to the store: large enough to amortize the
-// store's lock, small enough to stay bounded per thread whatever the slab count (the
-// out-of-core run plans hundreds of slabs and budgets about 2^17 records per thread).
-constexpr size_t kThreadRecords = size_t(1) << 17;
-constexpr size_t kMinFlushRecords = 1024;
+// store's lock, and one buffer for all slabs, so that a thread holds the same 1.5 MiB whatever
+// the slab count (the out-of-core run plans up to thousands of slabs; a buffer per slab used to
+// grow with the count). The buffer, its copy grouped by route and one group stay under the
+// 2^17 records of 16 B per thread that ram_budget.cpp charges.
+constexpr size_t kThreadRecords = size_t(1) << 15;
 
-// Per-thread discretization scratch: the current batch, its hits, and records per slab.
+// A record with the slab and family it goes to (route = slab * 3 + family).
+struct RoutedRecord {
+  uint32_t route;
+  uint32_t line;
+  Intercept intercept;
+};
+
+// Per-thread discretization scratch: the current batch, its hits, and the routed records.
 struct DiscretizeScratch {
   std::vector<Triangle> batch;
   std::vector<LineHit> hits;
-  std::vector<std::array<std::vector<LineRecord>, kAxisCount>> records;
+  std::vector<RoutedRecord> records;
+  std::vector<uint32_t> route_counts;
+  std::vector<LineRecord> sorted;  // records grouped by route, handed to the store
+  std::vector<LineRecord> group;
   std::vector<int32_t> z_winding;  // signs summed per Z line
   uint64_t found = 0;
   Status status;
 };
+
+// Hands a thread's records to the store, one append per route, after a counting sort by route.
+Status flushRecords(SlabStore& store, DiscretizeScratch& s) {
+  std::fill(s.route_counts.begin(), s.route_counts.end(), 0);
+  for (const RoutedRecord& r : s.records) ++s.route_counts[r.route];
+  uint32_t sum = 0;
+  for (uint32_t& c : s.route_counts) sum += std::exchange(c, sum);  // counts become starts
+  s.sorted.resize(s.records.size());
+  for (const RoutedRecord& r : s.records) s.sorted[s.route_counts[r.route]++] = {r.line, r.intercept};
+  s.records.clear();
+  uint32_t begin = 0;
+  for (size_t route = 0; route < s.route_counts.size(); ++route) {
+    const uint32_t end = s.route_counts[route];
+    if (end == begin) continue;
+    s.group.assign(s.sorted.begin() + begin, s.sorted.begin() + end);
+    MI_RETURN_IF_ERROR(store.append(int(route / kAxisCount), Axis(route % kAxisCount), s.group));
+    begin = end;
+  }
+  return Status::ok();
+}
 
 class Router {
  public:
@@ -63,16 +95,11 @@ Status MeshSlabSource::discretize() {
   const size_t slabs = size_t(plan_.slabCount());
   PerThread<DiscretizeScratch> scratch([&] {
     DiscretizeScratch s;
-    s.records.resize(slabs);
+    s.records.reserve(kThreadRecords);
+    s.route_counts.assign(slabs * kAxisCount, 0);
     s.z_winding.assign(size_t(grid_.nodes[0]) * size_t(grid_.nodes[1]), 0);
     return s;
   });
-  const size_t flush_records = std::max(kMinFlushRecords, kThreadRecords / (slabs * kAxisCount));
-  auto flush = [&](DiscretizeScratch& s, size_t limit) {
-    for (size_t slab = 0; slab < slabs && s.status.isOk(); ++slab)
-      for (int f = 0; f < kAxisCount && s.status.isOk(); ++f)
-        if (s.records[slab][f].size() > limit) s.status = store_.append(int(slab), Axis(f), s.records[slab][f]);
-  };
 
   forEachRange(0, mesh_.triangleCount(), kTriangleGrain, [&](size_t lo, size_t hi) {
     DiscretizeScratch& s = scratch.local();
@@ -87,18 +114,21 @@ Status MeshSlabSource::discretize() {
         if (hit.axis == Axis::kZ)
           s.z_winding[size_t(hit.b) * size_t(grid_.nodes[0]) + size_t(hit.a)] += isEntering(hit.intercept) ? 1 : -1;
         router.route(hit, [&](int slab, uint32_t line) {
-          s.records[size_t(slab)][size_t(hit.axis)].push_back({line, hit.intercept});
+          s.records.push_back({uint32_t(slab) * kAxisCount + uint32_t(hit.axis), line, hit.intercept});
         });
       }
+      if (s.records.size() >= kThreadRecords) {
+        s.status = flushRecords(store_, s);
+        if (!s.status.isOk()) return;
+      }
     }
-    flush(s, flush_records);
   });
 
   found_ = 0;
   z_total_.assign(size_t(grid_.nodes[0]) * size_t(grid_.nodes[1]), 0);
   z_winding_.assign(z_total_.size(), 0);
   for (DiscretizeScratch& s : scratch) {
-    if (s.status.isOk()) flush(s, 0);
+    if (s.status.isOk() && !s.records.empty()) s.status = flushRecords(store_, s);
     MI_RETURN_IF_ERROR(s.status);
     found_ += s.found;
     for (size_t l = 0; l < z_total_.size(); ++l) z_total_[l] += s.z_winding[l];
