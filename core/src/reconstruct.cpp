@@ -13,6 +13,10 @@ namespace mi {
 namespace {
 
 constexpr uint32_t kNoVertex = std::numeric_limits<uint32_t>::max();
+// Lines longer than this are searched rather than scanned for a cell edge's intercepts.
+constexpr ptrdiff_t kScanBelow = 16;
+// Layers built and numbered together (in parallel) before they are emitted in order.
+constexpr int32_t kChunkLayers = 8;
 
 // Cell edge e runs along axis e >> 2 and sits at offset (e & 1) along the first of the two
 // other axes and ((e >> 1) & 1) along the second (mc_table.h); it lies on those two faces.
@@ -53,6 +57,49 @@ constexpr uint8_t faceSide(int e0, int e1) {
   return 0;
 }
 
+// The cell face both cell edges e0 and e1 lie on: bits 0-1 its normal axis, bit 2 its offset
+// along the normal (0: the face at the cell's lower coordinate); kNoFace when there is none.
+constexpr uint8_t kNoFace = 0xff;
+constexpr uint8_t sharedFace(int e0, int e1) {
+  if (e0 == e1) return kNoFace;
+  for (int normal = 0; normal < 3; ++normal) {
+    if (normal == (e0 >> 2) || normal == (e1 >> 2)) continue;
+    if (edgeOffset(e0, normal) == edgeOffset(e1, normal)) return uint8_t(normal | edgeOffset(e0, normal) << 2);
+  }
+  return kNoFace;
+}
+
+// The four cell edges on face `face` (sharedFace code), as a mask of edge ids.
+constexpr uint16_t faceEdgeMask(uint8_t face) {
+  const int normal = face & 3, offset = face >> 2;
+  uint16_t mask = 0;
+  for (int e = 0; e < 12; ++e)
+    if ((e >> 2) != normal && edgeOffset(e, normal) == offset) mask = uint16_t(mask | 1u << e);
+  return mask;
+}
+
+// Where a face edge's twin (the same edge, walked the other way by the cell across the face)
+// comes from, so that only edges which may stay unpaired go to the hole closer. Bits 0-1: the
+// face is lateral (normal X or Y: the twin is in the same layer), the bottom or the top face
+// of the layer; bit 2: always sent (an ambiguous face, whose two cells may join its four
+// intercepts differently, or a face on a slab or grid boundary).
+constexpr uint8_t kLateralFace = 1, kBottomFace = 2, kTopFace = 3, kAlwaysSend = 4;
+
+// The plane of the layer an intercept of a cell edge lies on (the Z edges own theirs).
+constexpr uint8_t kOwnEdge = 0, kBottomPlane = 1, kTopPlane = 2;
+constexpr uint8_t edgePlane(int e) { return (e >> 2) == 2 ? kOwnEdge : ((e >> 1) & 1) ? kTopPlane : kBottomPlane; }
+
+// One triangle corner as the layer builder emits it: the intercept (slab ordinal) and its line,
+// so that its position needs no search; the faceSide code of the triangle edge leaving it and
+// the twin code above of that edge; the plane of the intercept.
+struct Corner {
+  uint32_t ordinal;
+  uint32_t line;
+  uint8_t side;
+  uint8_t twin;
+  uint8_t plane;
+};
+
 // Intercepts of one cell edge: `count` consecutive values starting at ordinal `first` of the
 // slab (families concatenated X, Y, Z).
 struct EdgeSpan {
@@ -60,10 +107,10 @@ struct EdgeSpan {
 };
 
 struct LayerOutput {
-  std::vector<uint32_t> corners;  // three slab ordinals per triangle
-  std::vector<uint8_t> sides;     // per triangle corner: the FaceSide code of the edge leaving it
+  std::vector<Corner> corners;  // three per triangle
   std::vector<CellCoord> noncanonical;
   uint64_t active = 0;
+  std::vector<uint32_t> fresh;  // corners whose intercept this layer numbers, in first-use order
 };
 
 class LayerBuilder {
@@ -76,23 +123,29 @@ class LayerBuilder {
   }
 
   // Cells of layer z proposed by the occupied edges of this layer, in a fixed order.
-  void build(int32_t z, const std::vector<uint32_t>& z_ordinals, LayerOutput& out) const {
+  // `z_occupied` is scratch of one bit per Z line, all clear, left clear.
+  void build(int32_t z, const std::vector<uint32_t>& z_ordinals, std::vector<uint64_t>& z_occupied,
+             LayerOutput& out) const {
     const int32_t nx = grid_.nodes[0], ny = grid_.nodes[1];
+    z_occupied.resize((size_t(nx) * size_t(ny) + 63) / 64);
+    for (uint32_t line : z_ordinals) z_occupied[line >> 6] |= uint64_t(1) << (line & 63);
+    const uint64_t* occupied = z_occupied.data();
     for (int dz = 0; dz < 2; ++dz) {
       for (int32_t y = 0; y < ny; ++y)
         forEachRun(slab_.x(), layout_.xLine(y, z + dz), [&](uint32_t edge) {
-          for (int dy = 0; dy < 2; ++dy) propose(int32_t(edge), y - dy, z, dy + 2 * dz, out);
+          for (int dy = 0; dy < 2; ++dy) propose(int32_t(edge), y - dy, z, dy + 2 * dz, occupied, out);
         });
       for (int32_t x = 0; x < nx; ++x)
         forEachRun(slab_.y(), layout_.yLine(x, z + dz), [&](uint32_t edge) {
-          for (int dx = 0; dx < 2; ++dx) propose(x - dx, int32_t(edge), z, 4 + dx + 2 * dz, out);
+          for (int dx = 0; dx < 2; ++dx) propose(x - dx, int32_t(edge), z, 4 + dx + 2 * dz, occupied, out);
         });
     }
     for (size_t n = 0; n < z_ordinals.size(); ++n) {
       const uint32_t line = z_ordinals[n];
       const int32_t x = int32_t(line % uint32_t(nx)), y = int32_t(line / uint32_t(nx));
-      for (int d = 0; d < 4; ++d) propose(x - (d & 1), y - (d >> 1), z, 8 + d, out);
+      for (int d = 0; d < 4; ++d) propose(x - (d & 1), y - (d >> 1), z, 8 + d, occupied, out);
     }
+    for (uint32_t line : z_ordinals) z_occupied[line >> 6] = 0;
   }
 
   uint32_t base(int family) const { return base_[family]; }
@@ -101,17 +154,39 @@ class LayerBuilder {
     const FamilyTable& t = slab_.family[family];
     const Intercept* b = t.values.data() + t.offsets[line];
     const Intercept* e = t.values.data() + t.offsets[line + 1];
-    const Intercept* first = std::lower_bound(b, e, edgeBegin(edge));
-    const Intercept* last = std::lower_bound(first, e, edgeBegin(edge + 1));
+    // Lines hold a few intercepts each: a scan beats a search, which stays for long lines.
+    const Intercept* first = b;
+    if (e - b > kScanBelow) first = std::lower_bound(b, e, edgeBegin(edge));
+    else
+      while (first != e && *first < edgeBegin(edge)) ++first;
+    const Intercept* last = first;
+    while (last != e && interceptEdge(*last) == edge) ++last;
     return {base_[family] + uint32_t(first - t.values.data()), uint32_t(last - first)};
   }
 
-  EdgeSpan cellEdge(int32_t x, int32_t y, int32_t z, int id) const {
+  uint32_t cellEdgeLine(int32_t x, int32_t y, int32_t z, int id) const {
     const int d0 = id & 1, d1 = (id >> 1) & 1;
     switch (id >> 2) {
-      case 0: return span(0, layout_.xLine(y + d0, z + d1), uint32_t(x));
-      case 1: return span(1, layout_.yLine(x + d0, z + d1), uint32_t(y));
-      default: return span(2, layout_.zLine(x + d0, y + d1), uint32_t(z));
+      case 0: return layout_.xLine(y + d0, z + d1);
+      case 1: return layout_.yLine(x + d0, z + d1);
+      default: return layout_.zLine(x + d0, y + d1);
+    }
+  }
+
+  EdgeSpan cellEdge(int32_t x, int32_t y, int32_t z, int id) const {
+    const uint32_t along = (id >> 2) == 0 ? uint32_t(x) : (id >> 2) == 1 ? uint32_t(y) : uint32_t(z);
+    return span(id >> 2, cellEdgeLine(x, y, z, id), along);
+  }
+
+  /// World position of the intercept at `ordinal`, on line `line` of its family.
+  Vec3d position(uint32_t ordinal, uint32_t line) const {
+    const int f = ordinal >= base_[2] ? 2 : ordinal >= base_[1] ? 1 : 0;
+    const double w = interceptPosition(slab_.family[f].values[ordinal - base_[f]]);
+    const uint32_t nx = uint32_t(grid_.nodes[0]), ny = uint32_t(grid_.nodes[1]);
+    switch (f) {
+      case 0: return grid_.toWorld(w, double(line % ny), double(slab_.begin + int32_t(line / ny)));
+      case 1: return grid_.toWorld(double(line % nx), w, double(slab_.begin + int32_t(line / nx)));
+      default: return grid_.toWorld(double(line % nx), double(line / nx), w);
     }
   }
 
@@ -129,12 +204,20 @@ class LayerBuilder {
       if (i == 0 || interceptEdge(values[i]) != interceptEdge(values[i - 1])) f(interceptEdge(values[i]));
   }
 
-  void propose(int32_t x, int32_t y, int32_t z, int edge_id, LayerOutput& out) const {
+  void propose(int32_t x, int32_t y, int32_t z, int edge_id, const uint64_t* z_occupied, LayerOutput& out) const {
     if (x < 0 || y < 0 || x >= grid_.cells(0) || y >= grid_.cells(1)) return;
     EdgeSpan edges[12];
+    uint32_t lines[12];
+    uint16_t occupied = 0;
     for (int id = 0; id < 12; ++id) {
-      edges[id] = cellEdge(x, y, z, id);
-      if (id < edge_id && edges[id].count) return;  // taken from a lower occupied edge
+      lines[id] = cellEdgeLine(x, y, z, id);
+      const uint32_t along = (id >> 2) == 0 ? uint32_t(x) : (id >> 2) == 1 ? uint32_t(y) : uint32_t(z);
+      // Most Z edges are empty: the layer's bit per Z line spares their (scattered) lookups.
+      const bool empty = (id >> 2) == 2 && !(z_occupied[lines[id] >> 6] >> (lines[id] & 63) & 1);
+      edges[id] = empty ? EdgeSpan{} : span(id >> 2, lines[id], along);
+      if (!edges[id].count) continue;
+      if (id < edge_id) return;  // taken from a lower occupied edge
+      occupied = uint16_t(occupied | 1u << id);
     }
     ++out.active;
     uint8_t inside_mask = 0;
@@ -145,9 +228,24 @@ class LayerBuilder {
     const McCase& mc = mcCase(inside_mask);
     for (int t = 0; t < mc.triangle_count; ++t)
       for (int c = 0; c < 3; ++c) {
-        out.corners.push_back(edges[mc.triangles[t][c]].first);
-        out.sides.push_back(faceSide(mc.triangles[t][c], mc.triangles[t][(c + 1) % 3]));
+        const int e0 = mc.triangles[t][c], e1 = mc.triangles[t][(c + 1) % 3];
+        out.corners.push_back({edges[e0].first, lines[e0], faceSide(e0, e1), twinCode(x, y, z, occupied, e0, e1),
+                               edgePlane(e0)});
       }
+  }
+
+  // The twin code of the triangle edge e0 -> e1 of cell (x, y, z), zero inside the cell.
+  uint8_t twinCode(int32_t x, int32_t y, int32_t z, uint16_t occupied, int e0, int e1) const {
+    const uint8_t face = sharedFace(e0, e1);
+    if (face == kNoFace) return 0;
+    const int normal = face & 3, offset = face >> 2;
+    const int32_t at = normal == 0 ? x : normal == 1 ? y : z;
+    const int32_t first = normal == 2 ? slab_.begin : 0;
+    const int32_t last = normal == 2 ? slab_.end - 1 : grid_.cells(normal) - 1;
+    const bool boundary = offset == 0 ? at == first : at == last;
+    const bool ambiguous = (occupied & faceEdgeMask(face)) == faceEdgeMask(face);  // all four edges cut
+    const uint8_t kind = normal < 2 ? kLateralFace : offset == 0 ? kBottomFace : kTopFace;
+    return uint8_t(kind | (boundary || ambiguous ? kAlwaysSend : 0));
   }
 
   // MC classification of the corners from the edge intercepts (paper, section 2.2): a single
@@ -198,11 +296,11 @@ SlabReconstructor::SlabReconstructor(const GridSpec& grid, MeshSink& sink, Recon
 
 Status SlabReconstructor::addSlab(const SlabTables& slab) {
   const LayerBuilder builder(grid_, slab);
-  const int32_t layers = slab.end - slab.begin;
+  const int32_t layers = std::max(slab.end - slab.begin, 0);
   const int32_t nx = grid_.nodes[0], ny = grid_.nodes[1];
 
   // Z-line runs bucketed by layer, so a layer visits only its occupied Z edges.
-  std::vector<std::vector<uint32_t>> z_lines(size_t(std::max(layers, 0)));
+  std::vector<std::vector<uint32_t>> z_lines(static_cast<size_t>(layers));
   const FamilyTable& zt = slab.z();
   for (uint32_t line = 0; line < zt.lineCount(); ++line) {
     const auto values = zt.line(line);
@@ -213,32 +311,14 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
     }
   }
 
-  std::vector<LayerOutput> outputs(z_lines.size());
-  forEachRange(0, outputs.size(), 1, [&](size_t lo, size_t hi) {
-    for (size_t l = lo; l < hi; ++l) builder.build(slab.begin + int32_t(l), z_lines[l], outputs[l]);
-  });
-
-  // Sequential emission in layer order: vertex numbers are given at first use.
   const FamilyTable& xt = slab.x();
   const FamilyTable& yt = slab.y();
-  std::vector<uint32_t> vertex(xt.values.size() + yt.values.size() + zt.values.size(), kNoVertex);
+  const size_t intercepts = xt.values.size() + yt.values.size() + zt.values.size();
+  std::vector<uint32_t> vertex(intercepts, kNoVertex);
   // The bottom plane's intercepts were numbered by the previous slab (its top plane).
   MI_ASSERT(carry_x_.size() <= xt.offsets[uint32_t(ny)] && carry_y_.size() <= yt.offsets[uint32_t(nx)]);
   std::copy(carry_x_.begin(), carry_x_.end(), vertex.begin());
   std::copy(carry_y_.begin(), carry_y_.end(), vertex.begin() + builder.base(1));
-
-  auto position = [&](uint32_t ordinal) {
-    int f = ordinal >= builder.base(2) ? 2 : ordinal >= builder.base(1) ? 1 : 0;
-    const FamilyTable& t = slab.family[f];
-    const uint32_t local = ordinal - builder.base(f);
-    const uint32_t line = uint32_t(std::upper_bound(t.offsets.begin(), t.offsets.end(), local) - t.offsets.begin()) - 1;
-    const double w = interceptPosition(t.values[local]);
-    switch (f) {
-      case 0: return grid_.toWorld(w, double(line % uint32_t(ny)), double(slab.begin + int32_t(line / uint32_t(ny))));
-      case 1: return grid_.toWorld(double(line % uint32_t(nx)), w, double(slab.begin + int32_t(line / uint32_t(nx))));
-      default: return grid_.toWorld(double(line % uint32_t(nx)), double(line / uint32_t(nx)), w);
-    }
-  };
 
   const uint32_t x_top = xt.offsets[uint32_t(layers) * uint32_t(ny)];
   const uint32_t y_top = yt.offsets[uint32_t(layers) * uint32_t(nx)];
@@ -250,61 +330,141 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
   // edge joining two of them goes to the hole closer, so that no closing triangle doubles it;
   // an edge with an end on the top plane waits for the next slab's non-canonical cells.
   std::vector<uint8_t> near_hole;
+  auto mark = [&](const CellCoord& c, int id) {
+    const EdgeSpan e = builder.cellEdge(c.x, c.y, c.z, id);
+    std::fill_n(near_hole.begin() + e.first, e.count, uint8_t(1));
+  };
   if (options_.close_holes) {
-    near_hole.assign(vertex.size(), 0);
-    auto mark = [&](const CellCoord& c, int id) {
-      const EdgeSpan e = builder.cellEdge(c.x, c.y, c.z, id);
-      std::fill_n(near_hole.begin() + e.first, e.count, uint8_t(1));
-    };
+    near_hole.assign(intercepts, 0);
     // The previous slab's top layer: its top face edges (2, 3, 6, 7) are on our bottom plane.
     for (auto it = noncanonical_.rbegin(); it != noncanonical_.rend() && it->z == slab.begin - 1; ++it)
       for (int id : {2, 3, 6, 7}) mark(*it, id);
-    for (const LayerOutput& out : outputs)
-      for (const CellCoord& c : out.noncanonical)
-        for (int id = 0; id < 12; ++id) mark(c, id);
-    std::unordered_set<uint32_t> bottom_near_hole;
-    for (uint32_t o = 0; o < carry_x_.size(); ++o)
-      if (near_hole[o]) bottom_near_hole.insert(vertex[o]);
-    for (uint32_t o = builder.base(1); o < builder.base(1) + carry_y_.size(); ++o)
-      if (near_hole[o]) bottom_near_hole.insert(vertex[o]);
-    for (const DeferredEdge& d : deferred_)
-      if ((d.a_near || bottom_near_hole.count(d.a)) && (d.b_near || bottom_near_hole.count(d.b)))
-        holes_.addSurfaceEdge(d.a, d.b);
-    deferred_.clear();
   }
 
-  for (LayerOutput& out : outputs) {
-    stats_.active_cells += out.active;
-    stats_.noncanonical_cells += out.noncanonical.size();
-    noncanonical_.insert(noncanonical_.end(), out.noncanonical.begin(), out.noncanonical.end());
-    for (size_t t = 0; t + 2 < out.corners.size(); t += 3) {
-      uint32_t ids[3];
-      for (int c = 0; c < 3; ++c) {
-        uint32_t& id = vertex[out.corners[t + c]];
-        if (id == kNoVertex) {
-          id = uint32_t(stats_.vertices++);
-          MI_RETURN_IF_ERROR(sink_.addVertex(position(out.corners[t + c])));
+  // Layers are built, numbered and emitted a chunk at a time, so that only a few layers'
+  // triangles are held whatever the slab's thickness. A layer is emitted once the next one is
+  // built: the non-canonical cells of both layers around a plane decide which of its edges
+  // may border a hole.
+  std::vector<LayerOutput> outputs(static_cast<size_t>(layers));
+  std::vector<uint8_t> has_noncanonical(static_cast<size_t>(layers), 0);
+  int32_t built = 0;
+  PerThread<std::vector<uint64_t>> z_occupied;
+  auto buildUpTo = [&](int32_t end) {
+    forEachRange(size_t(built), size_t(end), 1, [&](size_t lo, size_t hi) {
+      for (size_t l = lo; l < hi; ++l) builder.build(slab.begin + int32_t(l), z_lines[l], z_occupied.local(), outputs[l]);
+    });
+    for (int32_t l = built; l < end; ++l) {
+      LayerOutput& out = outputs[size_t(l)];
+      z_lines[size_t(l)] = {};
+      stats_.active_cells += out.active;
+      stats_.noncanonical_cells += out.noncanonical.size();
+      has_noncanonical[size_t(l)] = !out.noncanonical.empty();
+      noncanonical_.insert(noncanonical_.end(), out.noncanonical.begin(), out.noncanonical.end());
+      if (options_.close_holes)
+        for (const CellCoord& c : out.noncanonical)
+          for (int id = 0; id < 12; ++id) mark(c, id);
+    }
+    built = end;
+  };
+
+  // Vertex numbers in order of first use, layer after layer, found in parallel: a layer owns
+  // the intercepts of its Z edges and of its top plane (claimed before numbering), and those
+  // of its bottom plane that the layer below did not use.
+  constexpr uint32_t kClaimed = kNoVertex - 1;
+  std::vector<uint32_t> local(intercepts, kNoVertex);  // rank of first use within the owning layer
+  auto number = [&](int32_t first, int32_t last) {
+    forEachRange(size_t(first), size_t(last), 1, [&](size_t lo, size_t hi) {
+      for (size_t l = lo; l < hi; ++l)
+        for (const Corner& c : outputs[l].corners)
+          if (c.plane != kBottomPlane) vertex[c.ordinal] = kClaimed;
+    });
+    forEachRange(size_t(first), size_t(last), 1, [&](size_t lo, size_t hi) {
+      for (size_t l = lo; l < hi; ++l) {
+        LayerOutput& out = outputs[l];
+        for (uint32_t i = 0; i < out.corners.size(); ++i) {
+          const Corner& c = out.corners[i];
+          if (c.plane == kBottomPlane && vertex[c.ordinal] != kNoVertex) continue;
+          if (local[c.ordinal] != kNoVertex) continue;
+          local[c.ordinal] = uint32_t(out.fresh.size());
+          out.fresh.push_back(i);
         }
-        ids[c] = id;
       }
+    });
+    uint64_t next = stats_.vertices;
+    for (int32_t l = first; l < last; ++l) {
+      const LayerOutput& out = outputs[size_t(l)];
+      MI_ASSERT(next + out.fresh.size() < kClaimed);
+      for (uint32_t i : out.fresh) vertex[out.corners[i].ordinal] = uint32_t(next + local[out.corners[i].ordinal]);
+      next += out.fresh.size();
+    }
+  };
+
+  // Whether the face edge leaving corner c of layer l may stay unpaired: its twin comes from
+  // a non-canonical cell, or may be joined differently (twin codes above).
+  auto mayBorderHole = [&](const Corner& c, int32_t l) {
+    if (c.twin & kAlwaysSend) return true;
+    const bool here = has_noncanonical[size_t(l)];
+    switch (c.twin & 3) {
+      case kLateralFace: return here;
+      case kBottomFace: return here || has_noncanonical[size_t(l - 1)];
+      case kTopFace: return here || has_noncanonical[size_t(l + 1)];
+      default: return false;
+    }
+  };
+
+  auto emit = [&](int32_t l) -> Status {
+    LayerOutput& out = outputs[size_t(l)];
+    for (uint32_t i : out.fresh) {
+      const Corner& c = out.corners[i];
+      MI_RETURN_IF_ERROR(sink_.addVertex(builder.position(c.ordinal, c.line)));
+    }
+    stats_.vertices += out.fresh.size();
+    for (size_t t = 0; t + 2 < out.corners.size(); t += 3) {
+      const Corner* corner = &out.corners[t];
+      const uint32_t ids[3] = {vertex[corner[0].ordinal], vertex[corner[1].ordinal], vertex[corner[2].ordinal]};
       MI_RETURN_IF_ERROR(sink_.addTriangle(ids[0], ids[1], ids[2]));
       ++stats_.triangles;
       if (!options_.close_holes) continue;
       for (int c = 0; c < 3; ++c) {
-        const uint32_t from = out.corners[t + c], to = out.corners[t + (c + 1) % 3];
+        const Corner& from = corner[c];
+        const Corner& to = corner[(c + 1) % 3];
         const uint32_t a = ids[c], b = ids[(c + 1) % 3];
-        const bool a_near = near_hole[from], b_near = near_hole[to];
+        const bool a_near = near_hole[from.ordinal], b_near = near_hole[to.ordinal];
         if (a_near && b_near) holes_.addSurfaceEdge(a, b);
-        else if ((a_near || onTopPlane(from)) && (b_near || onTopPlane(to))) deferred_.push_back({a, b, a_near, b_near});
-        const uint8_t side = out.sides[t + c];
-        if (!(side & kOnFace)) continue;
+        else if ((a_near || onTopPlane(from.ordinal)) && (b_near || onTopPlane(to.ordinal)))
+          deferred_.push_back({a, b, a_near, b_near});
+        const uint8_t side = from.side;
+        if (!(side & kOnFace) || !mayBorderHole(from, l)) continue;
         holes_.addFaceEdge(a, b, [&] {
-          return std::pair(BoundaryEnd{position(from), uint8_t(side & 3), bool(side & 0x10)},
-                           BoundaryEnd{position(to), uint8_t((side >> 2) & 3), bool(side & 0x20)});
+          return std::pair(
+              BoundaryEnd{builder.position(from.ordinal, from.line), uint8_t(side & 3), bool(side & 0x10)},
+              BoundaryEnd{builder.position(to.ordinal, to.line), uint8_t((side >> 2) & 3), bool(side & 0x20)});
         });
       }
     }
     out = LayerOutput();
+    return Status::ok();
+  };
+
+  for (int32_t first = 0; first < layers;) {
+    const int32_t last = std::min(layers, first + kChunkLayers);
+    buildUpTo(std::min(layers, last + 1));
+    if (first == 0 && options_.close_holes) {
+      // Edges of the previous slab's top plane, kept until the non-canonical cells of this
+      // slab's first layer were known.
+      std::unordered_set<uint32_t> bottom_near_hole;
+      for (uint32_t o = 0; o < carry_x_.size(); ++o)
+        if (near_hole[o]) bottom_near_hole.insert(vertex[o]);
+      for (uint32_t o = builder.base(1); o < builder.base(1) + carry_y_.size(); ++o)
+        if (near_hole[o]) bottom_near_hole.insert(vertex[o]);
+      for (const DeferredEdge& d : deferred_)
+        if ((d.a_near || bottom_near_hole.count(d.a)) && (d.b_near || bottom_near_hole.count(d.b)))
+          holes_.addSurfaceEdge(d.a, d.b);
+      deferred_.clear();
+    }
+    number(first, last);
+    for (int32_t l = first; l < last; ++l) MI_RETURN_IF_ERROR(emit(l));
+    first = last;
   }
 
   carry_x_.assign(vertex.begin() + x_top, vertex.begin() + builder.base(1));
