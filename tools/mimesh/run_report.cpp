@@ -131,9 +131,12 @@ uint64_t u64(const nlohmann::json& j, const char* key) { return j.contains(key) 
 
 std::string resampleSummary(const nlohmann::json& j) {
   std::string s = fmt::format("mimesh {} -> {}\n", j["input"].get<std::string>(), j["output"].get<std::string>());
-  const uint64_t in_tris = u64(j, "input_triangles"), out_tris = u64(j, "output_triangles");
+  const uint64_t in_tris = u64(j, "input_triangles"), mi_tris = u64(j, "output_triangles");
+  const bool simplified = j.contains("simplify");
+  const uint64_t out_tris = simplified ? u64(j["simplify"], "output_triangles") : mi_tris;
   s += fmt::format("  triangles   {} -> {}", count(in_tris), count(out_tris));
   if (in_tris > 0) s += fmt::format(" ({:.1f}% of the input)", 100.0 * double(out_tris) / double(in_tris));
+  if (simplified) s += fmt::format(", simplified from MI's {}", count(mi_tris));
   if (j.contains("input_bytes") && j.contains("output_bytes"))
     s += fmt::format("; file {} -> {}", bytes(u64(j, "input_bytes")), bytes(u64(j, "output_bytes")));
   s += "\n";

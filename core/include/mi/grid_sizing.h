@@ -20,10 +20,10 @@ uint64_t defaultOutputTriangles(uint64_t input_triangles);
 double estimateSurfaceArea(const MeshView& mesh);
 
 /// Cell size for about `triangles` output triangles on a surface of area `area`: MI makes
-/// about kOutputTrianglesPerCellArea triangles per cell-face of surface (3.2: the median over
+/// about kOutputTrianglesPerCellArea triangles per cell-face of surface (2.8: measured over
 /// the closed shared meshes, docs/default_grid.md).
 double cellSizeForOutput(double area, uint64_t triangles);
-inline constexpr double kOutputTrianglesPerCellArea = 3.2;
+inline constexpr double kOutputTrianglesPerCellArea = 2.8;
 /// A grid chosen from the input has at least this many cells along the longest side of
 /// `bounds`, so that tiny inputs still give a surface.
 inline constexpr int kMinResolutionFromInput = 16;
