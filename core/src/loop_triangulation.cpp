@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <optional>
+#include <queue>
 #include <unordered_map>
 #include <utility>
 
@@ -121,35 +122,60 @@ bool exactTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p,
   return false;
 }
 
+// Repeatedly cuts the ear of least area whose closing diagonal the rule allows and no earlier
+// ear made (ties: the lowest corner). The corners left form a linked ring; a heap holds each
+// corner's ear as computed when its neighbours last changed, so a loop of n corners takes
+// O(n log n), not the O(n^2) of rescanning the ring for every cut. An entry is stale when its
+// corner's neighbours changed since (its stamp moved on); an ear whose diagonal was made in the
+// meantime stays invalid until a neighbour changes, which recomputes it.
 bool greedyTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
                          std::vector<std::array<uint32_t, 3>>& out) {
-  std::vector<uint32_t> left(ids.size());
-  for (size_t k = 0; k < left.size(); ++k) left[k] = uint32_t(k);
-  const size_t start = out.size();
+  const uint32_t n = uint32_t(ids.size());
+  std::vector<uint32_t> prev(n), next(n), stamp(n, 0);
+  for (uint32_t k = 0; k < n; ++k) prev[k] = (k + n - 1) % n, next[k] = (k + 1) % n;
   std::unordered_set<uint64_t> made;  // edges of the diagonals cut so far
-  while (left.size() > 3) {
-    const size_t m = left.size();
-    size_t best = m;
-    double best_area = kInfinity;
-    for (size_t k = 0; k < m; ++k) {
-      const uint32_t a = left[(k + m - 1) % m], b = left[k], c = left[(k + 1) % m];
-      if (!rule.allowed(a, c) || ids[a] == ids[c] || made.count(undirectedEdgeKey(ids[a], ids[c]))) continue;
-      const double area = triangleArea(p[a], p[b], p[c]);
-      if (area < best_area) best_area = area, best = k;
-    }
-    if (best == m) {
+  auto allowed = [&](uint32_t a, uint32_t c) {
+    return rule.allowed(a, c) && ids[a] != ids[c] && !made.count(undirectedEdgeKey(ids[a], ids[c]));
+  };
+  struct Ear {
+    double area;
+    uint32_t corner, stamp;
+    bool operator>(const Ear& o) const { return area != o.area ? area > o.area : corner > o.corner; }
+  };
+  std::priority_queue<Ear, std::vector<Ear>, std::greater<Ear>> heap;
+  auto push = [&](uint32_t b) {
+    if (allowed(prev[b], next[b])) heap.push({triangleArea(p[prev[b]], p[b], p[next[b]]), b, stamp[b]});
+  };
+  for (uint32_t k = 0; k < n; ++k) push(k);
+  const size_t start = out.size();
+  uint32_t left = n, any = 0;
+  while (left > 3) {
+    if (heap.empty()) {
       out.resize(start);
       return false;
     }
-    out.push_back({left[(best + m - 1) % m], left[best], left[(best + 1) % m]});
-    made.insert(undirectedEdgeKey(ids[out.back()[0]], ids[out.back()[2]]));
-    left.erase(left.begin() + std::ptrdiff_t(best));
+    const Ear ear = heap.top();
+    heap.pop();
+    const uint32_t b = ear.corner, a = prev[b], c = next[b];
+    if (ear.stamp != stamp[b] || !allowed(a, c)) continue;
+    out.push_back({a, b, c});
+    made.insert(undirectedEdgeKey(ids[a], ids[c]));
+    next[a] = c, prev[c] = a;
+    stamp[b] = UINT32_MAX;  // removed: no entry of it is current any more
+    ++stamp[a], ++stamp[c];
+    push(a);
+    push(c);
+    any = a;
+    --left;
   }
-  if (ids[left[0]] == ids[left[1]] || ids[left[1]] == ids[left[2]] || ids[left[0]] == ids[left[2]]) {
+  // The last three corners, in loop order (the ring keeps it; the lowest first, as cut).
+  std::array<uint32_t, 3> last = {any, next[any], next[next[any]]};
+  std::sort(last.begin(), last.end());
+  if (ids[last[0]] == ids[last[1]] || ids[last[1]] == ids[last[2]] || ids[last[0]] == ids[last[2]]) {
     out.resize(start);
     return false;
   }
-  out.push_back({left[0], left[1], left[2]});
+  out.push_back(last);
   return true;
 }
 

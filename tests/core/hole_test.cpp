@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <ctime>
 #include <cmath>
 #include <unordered_map>
 #include <unordered_set>
@@ -105,6 +106,36 @@ TEST(LoopTriangulation, LongLoopUsesTheGreedyFallback) {
   std::vector<std::array<uint32_t, 3>> tris;
   ASSERT_TRUE(triangulateLoop(ids, p, nullptr, tris));
   EXPECT_EQ(tris.size(), n - 2);
+}
+
+TEST(LoopTriangulation, GreedyFallbackIsNearLinearAndClosesTheLoopExactly) {
+  // 100,000 corners: the old rescanning greedy took O(n^2), about half a minute of CPU;
+  // O(n log n) takes a fraction of a second. Every loop edge must end in one triangle, every
+  // diagonal in two.
+  const size_t n = 100000;
+  std::vector<uint32_t> ids(n);
+  std::vector<Vec3d> p(n);
+  for (size_t k = 0; k < n; ++k) {
+    const double a = 6.283185307179586 * double(k) / double(n);
+    ids[k] = uint32_t(k);
+    p[k] = {std::cos(a) * (1 + 0.05 * std::sin(37 * a)), std::sin(a), 0.1 * std::sin(5 * a)};
+  }
+  std::vector<std::array<uint32_t, 3>> tris;
+  // CPU time of this (single) thread: wall time on a shared machine measures its load.
+  const std::clock_t start = std::clock();
+  ASSERT_TRUE(triangulateLoop(ids, p, nullptr, tris));
+  EXPECT_LT(double(std::clock() - start) / CLOCKS_PER_SEC, 3.0);
+  ASSERT_EQ(tris.size(), n - 2);
+  std::unordered_map<uint64_t, int> directed;
+  for (const auto& t : tris)
+    for (int c = 0; c < 3; ++c) ++directed[uint64_t(t[c]) << 32 | t[(c + 1) % 3]];
+  for (const auto& [key, count] : directed) {
+    const uint32_t a = uint32_t(key >> 32), b = uint32_t(key);
+    EXPECT_EQ(count, 1) << "edge " << a << "-" << b << " doubled";
+    const bool loop_edge = b == (a + 1) % n;
+    if (!loop_edge) EXPECT_EQ(directed.count(uint64_t(b) << 32 | a), 1u) << "diagonal " << a << "-" << b << " open";
+  }
+  for (size_t k = 0; k < n; ++k) EXPECT_EQ(directed.count(uint64_t(k) << 32 | (k + 1) % n), 1u) << "loop edge " << k;
 }
 
 TEST(LoopTriangulation, RejectsLoopsWithoutAValidTriangulation) {

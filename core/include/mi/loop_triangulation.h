@@ -19,7 +19,7 @@
 namespace mi {
 
 /// Loops up to this many corners get the exact minimum-area triangulation (O(n^3) time,
-/// O(n^2) memory); longer ones get the greedy ear removal (O(n^2) time).
+/// O(n^2) memory); longer ones get the greedy ear removal (O(n log n) time).
 inline constexpr size_t kExactTriangulationCorners = 96;
 
 /// Key of the undirected edge {a, b}, as found in the `existing` sets below.
