@@ -9,6 +9,7 @@ add_library(mi_ooc
   src/ram_budget.cpp
   src/spill_file.cpp
   src/spill_slab_store.cpp
+  src/stale_temporaries.cpp
   src/mapped_mesh.cpp
   src/external_dereference.cpp
   src/slab_planner.cpp

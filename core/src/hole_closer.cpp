@@ -41,7 +41,7 @@ Status HoleCloser::closeLoop(std::span<const uint32_t> ids, std::span<const Vec3
   return Status::ok();
 }
 
-Status HoleCloser::close(MeshSink& sink, HoleStats& stats) {
+Status HoleCloser::close(MeshSink& sink, HoleStats& stats, const CancelToken* cancel) {
   stats.doubled_edges += doubled_;
   doubled_ = 0;
   std::vector<BoundaryEdge> edges;
@@ -75,6 +75,7 @@ Status HoleCloser::close(MeshSink& sink, HoleStats& stats) {
   std::vector<Vec3d> corner_positions;
   for (uint32_t seed : seeds) {
     if (used[seed]) continue;
+    MI_RETURN_IF_ERROR(checkCancel(cancel));
     loop_edges.assign(1, seed);
     used[seed] = true;
     bool closed = false;

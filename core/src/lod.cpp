@@ -27,13 +27,13 @@ class LevelBuilder {
  public:
   // `fine_windings`: the winding change of each whole fine Z line (MeshSlabSource).
   LevelBuilder(const GridSpec& fine, int level, int slab_count, InsideRule rule,
-               std::span<const int32_t> fine_windings, MeshSink& sink)
+               std::span<const int32_t> fine_windings, MeshSink& sink, const CancelToken* cancel)
       : fine_(fine),
         level_(level),
         grid_(coarsenGrid(fine, level)),
         plan_(grid_, slab_count),
         rule_(rule),
-        reconstructor_(grid_, sink),
+        reconstructor_(grid_, sink, ReconstructOptions{.close_holes = true, .cancel = cancel}),
         pending_(size_t(plan_.slabCount())) {
     stats_.grid = grid_;
     stats_.slabs = plan_.slabCount();
@@ -154,7 +154,7 @@ std::string lodOutputPath(const std::string& path, int level) {
 }
 
 Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPlan& plan, SlabStore& store,
-                       std::span<MeshSink* const> sinks, PyramidStats& stats) {
+                       std::span<MeshSink* const> sinks, PyramidStats& stats, const CancelToken* cancel) {
   if (sinks.empty() || sinks.size() > size_t(kMaxLodLevels))
     return invalidArgument("a pyramid has 1 to " + std::to_string(kMaxLodLevels) + " levels, not " +
                            std::to_string(sinks.size()));
@@ -162,7 +162,7 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
 
   // The discretization pass of the fine grid; its records are then taken from the store
   // directly, before removal, instead of through MeshSlabSource::slab().
-  MeshSlabSource source(mesh, fine, plan, store);
+  MeshSlabSource source(mesh, fine, plan, store, InsideRule::kNonZero, cancel);
   auto start = std::chrono::steady_clock::now();
   MI_RETURN_IF_ERROR(source.discretize());
   stats.discretize_seconds = secondsSince(start);
@@ -171,10 +171,11 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
   std::vector<std::unique_ptr<LevelBuilder>> levels;
   for (size_t l = 0; l < sinks.size(); ++l)
     levels.push_back(std::make_unique<LevelBuilder>(fine, int(l), plan.slabCount(), InsideRule::kNonZero,
-                                                    source.zLineWindings(), *sinks[l]));
+                                                    source.zLineWindings(), *sinks[l], cancel));
 
   for (int s = 0; s < plan.slabCount(); ++s) {
     for (int f = 0; f < kAxisCount; ++f) {
+      MI_RETURN_IF_ERROR(checkCancel(cancel));
       std::vector<LineRecord> records;
       MI_RETURN_IF_ERROR(store.take(s, Axis(f), records));
       for (auto& level : levels) level->add(plan, s, Axis(f), records);
@@ -188,14 +189,16 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
 }
 
 Status resamplePyramidInMemory(const MeshView& mesh, const GridOptions& options, int slab_count,
-                               std::span<MeshSink* const> sinks, PyramidStats& stats) {
+                               std::span<MeshSink* const> sinks, PyramidStats& stats, const CancelToken* cancel) {
   const auto start = std::chrono::steady_clock::now();
   GridSpec grid;
-  MI_RETURN_IF_ERROR(scanGrid(mesh, options, grid));
+  Aabb bounds;
+  MI_RETURN_IF_ERROR(scanBounds(mesh, bounds, cancel));
+  MI_RETURN_IF_ERROR(makeGrid(bounds, options, grid));
   const double scan_seconds = secondsSince(start);
   const SlabPlan plan(grid, slab_count);
   MemorySlabStore store(plan.slabCount());
-  MI_RETURN_IF_ERROR(resamplePyramid(mesh, grid, plan, store, sinks, stats));
+  MI_RETURN_IF_ERROR(resamplePyramid(mesh, grid, plan, store, sinks, stats, cancel));
   stats.scan_seconds = scan_seconds;
   return Status::ok();
 }

@@ -74,7 +74,7 @@ Status MeshSlabSource::discretize() {
         if (s.records[slab][f].size() > limit) s.status = store_.append(int(slab), Axis(f), s.records[slab][f]);
   };
 
-  forEachRange(0, mesh_.triangleCount(), kTriangleGrain, [&](size_t lo, size_t hi) {
+  const Status run = forEachRange(0, mesh_.triangleCount(), kTriangleGrain, cancel_, [&](size_t lo, size_t hi) {
     DiscretizeScratch& s = scratch.local();
     if (!s.status.isOk()) return;
     s.batch.resize(hi - lo);
@@ -93,6 +93,7 @@ Status MeshSlabSource::discretize() {
     }
     flush(s, flush_records);
   });
+  MI_RETURN_IF_ERROR(run);
 
   found_ = 0;
   z_total_.assign(size_t(grid_.nodes[0]) * size_t(grid_.nodes[1]), 0);
@@ -111,6 +112,7 @@ Status MeshSlabSource::slab(int slab, SlabTables& out) {
   out.begin = plan_.begin(slab);
   out.end = plan_.end(slab);
   for (int f = 0; f < kAxisCount; ++f) {
+    MI_RETURN_IF_ERROR(checkCancel(cancel_));
     std::vector<LineRecord> records;
     MI_RETURN_IF_ERROR(store_.take(slab, Axis(f), records));
     const uint32_t lines = layout.lineCount(Axis(f));

@@ -27,4 +27,16 @@ void forEachRange(size_t begin, size_t end, size_t grain,
                     tbb::simple_partitioner());
 }
 
+Status forEachRange(size_t begin, size_t end, size_t grain, const CancelToken* cancel,
+                    const std::function<void(size_t, size_t)>& body) {
+  if (!cancel) {
+    forEachRange(begin, end, grain, body);
+    return Status::ok();
+  }
+  forEachRange(begin, end, grain, [&](size_t lo, size_t hi) {
+    if (!cancel->requested()) body(lo, hi);
+  });
+  return checkCancel(cancel);
+}
+
 }  // namespace mi

@@ -20,7 +20,7 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-Status scanBounds(const MeshView& mesh, Aabb& bounds) {
+Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel) {
   if (mesh.triangleCount() == 0) return invalidArgument("the input has no triangles");
   if (auto known = mesh.knownBounds()) {
     bounds = *known;
@@ -32,7 +32,7 @@ Status scanBounds(const MeshView& mesh, Aabb& bounds) {
     size_t bad = SIZE_MAX;
   };
   PerThread<Partial> partial;
-  forEachRange(0, mesh.triangleCount(), kTriangleGrain, [&](size_t lo, size_t hi) {
+  MI_RETURN_IF_ERROR(forEachRange(0, mesh.triangleCount(), kTriangleGrain, cancel, [&](size_t lo, size_t hi) {
     Partial& p = partial.local();
     p.batch.resize(hi - lo);
     mesh.triangles(lo, hi - lo, p.batch.data());
@@ -41,7 +41,7 @@ Status scanBounds(const MeshView& mesh, Aabb& bounds) {
         if (std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)) p.box.add(v);
         else p.bad = std::min(p.bad, lo + i);
       }
-  });
+  }));
   size_t bad = SIZE_MAX;
   bounds = Aabb();
   for (const Partial& p : partial) {
@@ -59,9 +59,12 @@ Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid
 }
 
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
-                        ReconstructStats& stats, StageSeconds& seconds) {
-  SlabReconstructor reconstructor(grid, sink);
+                        ReconstructStats& stats, StageSeconds& seconds, const CancelToken* cancel) {
+  ReconstructOptions options;
+  options.cancel = cancel;
+  SlabReconstructor reconstructor(grid, sink, options);
   for (int s = 0; s < plan.slabCount(); ++s) {
+    MI_RETURN_IF_ERROR(checkCancel(cancel));
     auto start = std::chrono::steady_clock::now();
     SlabTables tables;
     MI_RETURN_IF_ERROR(source.slab(s, tables));
@@ -75,16 +78,16 @@ Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan
 }
 
 Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
-                MeshSink& sink, ResampleStats& stats, InsideRule inside) {
+                MeshSink& sink, ResampleStats& stats, InsideRule inside, const CancelToken* cancel) {
   stats.input_triangles = mesh.triangleCount();
   stats.grid = grid;
   stats.slabs = plan.slabCount();
   stats.inside = inside;
-  MeshSlabSource source(mesh, grid, plan, store, inside);
+  MeshSlabSource source(mesh, grid, plan, store, inside, cancel);
   const auto start = std::chrono::steady_clock::now();
   MI_RETURN_IF_ERROR(source.discretize());
   stats.seconds.discretize = secondsSince(start);
-  MI_RETURN_IF_ERROR(reconstructSlabs(source, grid, plan, sink, stats.reconstruct, stats.seconds));
+  MI_RETURN_IF_ERROR(reconstructSlabs(source, grid, plan, sink, stats.reconstruct, stats.seconds, cancel));
   stats.intercepts_found = source.interceptsFound();
   stats.intercepts_kept = source.interceptsKept();
   return Status::ok();

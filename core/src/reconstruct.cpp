@@ -214,9 +214,9 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
   }
 
   std::vector<LayerOutput> outputs(z_lines.size());
-  forEachRange(0, outputs.size(), 1, [&](size_t lo, size_t hi) {
+  MI_RETURN_IF_ERROR(forEachRange(0, outputs.size(), 1, options_.cancel, [&](size_t lo, size_t hi) {
     for (size_t l = lo; l < hi; ++l) builder.build(slab.begin + int32_t(l), z_lines[l], outputs[l]);
-  });
+  }));
 
   // Sequential emission in layer order: vertex numbers are given at first use.
   const FamilyTable& xt = slab.x();
@@ -274,6 +274,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
   }
 
   for (LayerOutput& out : outputs) {
+    MI_RETURN_IF_ERROR(checkCancel(options_.cancel));
     stats_.active_cells += out.active;
     stats_.noncanonical_cells += out.noncanonical.size();
     noncanonical_.insert(noncanonical_.end(), out.noncanonical.begin(), out.noncanonical.end());
@@ -312,7 +313,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
 
   if (options_.close_holes && slab.end == grid_.cells(2)) {
     const uint64_t before = stats_.holes.triangles;
-    MI_RETURN_IF_ERROR(holes_.close(sink_, stats_.holes));
+    MI_RETURN_IF_ERROR(holes_.close(sink_, stats_.holes, options_.cancel));
     stats_.triangles += stats_.holes.triangles - before;
   }
   return Status::ok();

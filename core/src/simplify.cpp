@@ -43,7 +43,8 @@ IndexedMesh compacted(const IndexedMesh& in, const std::vector<unsigned int>& in
 
 }  // namespace
 
-Status simplifyMesh(const IndexedMesh& in, uint64_t target_triangles, IndexedMesh& out, SimplifyReport& report) {
+Status simplifyMesh(const IndexedMesh& in, uint64_t target_triangles, IndexedMesh& out, SimplifyReport& report,
+                    const CancelToken* cancel) {
   if (target_triangles == 0) return invalidArgument("the target face count must be positive");
   const uint64_t faces = in.triangles.size();
   if (faces * 3 > std::numeric_limits<uint32_t>::max() || in.positions.size() > std::numeric_limits<uint32_t>::max())
@@ -68,6 +69,7 @@ Status simplifyMesh(const IndexedMesh& in, uint64_t target_triangles, IndexedMes
 
   std::vector<unsigned int> result(indices.size());
   for (int attempt = 1; attempt <= kBackOffSteps; ++attempt) {
+    MI_RETURN_IF_ERROR(checkCancel(cancel));
     const uint64_t step = uint64_t(attempt - 1) * uint64_t(attempt - 1);
     const uint64_t target = std::min<uint64_t>(
         faces, target_triangles + (target_triangles * step + kBackOffSteps * kBackOffSteps - 1) /

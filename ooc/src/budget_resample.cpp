@@ -142,7 +142,8 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     const uint64_t buffers = dereference_buffers;
     setStage(progress, RunProgress::kDereference, 0);
     const uint64_t vertex_array_bytes = mapped->vertexBytes();
-    MI_RETURN_IF_ERROR(dereferenceToStl(*mapped, (limit - buffers) / 2, manager->facesPath(), stats.dereference));
+    MI_RETURN_IF_ERROR(dereferenceToStl(*mapped, (limit - buffers) / 2, manager->facesPath(), stats.dereference,
+                                        options.cancel));
     mapped.reset();
     MI_RETURN_IF_ERROR(MappedMesh::open(manager->facesPath(), mapped));
     stats.dereferenced_vertex_bytes = vertex_array_bytes;
@@ -173,7 +174,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   setStage(progress, RunProgress::kScan, view->triangleCount());
   auto start = std::chrono::steady_clock::now();
   Aabb bounds;
-  status = scanBounds(counted, bounds);
+  status = scanBounds(counted, bounds, options.cancel);
   if (mapped) MI_RETURN_IF_ERROR(mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
   GridSpec grid;
@@ -184,7 +185,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   // before anything is discretized; then slabs and spill buffers share what is left.
   setStage(progress, RunProgress::kPlan, 0);
   LayerLoad load;
-  estimateLayerLoad(*view, grid, load);
+  MI_RETURN_IF_ERROR(estimateLayerLoad(*view, grid, load, options.cancel));
   stats.estimated_records = load.total;
   const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads);
   const uint64_t output_bytes = estimateOutputBytes(grid);
@@ -234,7 +235,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     SpillSlabStore store(grid, plan, *manager, spill_buffer);
     CountingStore counting_store(store, progress, plan.slabCount());
     setStage(progress, RunProgress::kDiscretize, view->triangleCount());
-    status = resample(counted, grid, plan, counting_store, sink, stats.resample, options.inside);
+    status = resample(counted, grid, plan, counting_store, sink, stats.resample, options.inside, options.cancel);
     stats.resample.seconds.scan = scan_seconds;
     stats.spill = store.stats();
   }

@@ -83,7 +83,7 @@ uint64_t estimateDereferenceBufferBytes(int threads) {
 }
 
 Status dereferenceToStl(const MappedMesh& mesh, uint64_t block_bytes, const std::string& path,
-                        DereferenceStats& stats) {
+                        DereferenceStats& stats, const CancelToken* cancel) {
   stats = DereferenceStats();
   const auto start = std::chrono::steady_clock::now();
   if (!mesh.hasFloatVertices())
@@ -111,7 +111,7 @@ Status dereferenceToStl(const MappedMesh& mesh, uint64_t block_bytes, const std:
     // A failed batch records the lowest-numbered failure so the message does not depend on
     // the schedule; the remaining batches still run (a write error does not stop the others).
     size_t failed_batch = SIZE_MAX;
-    forEachRange(0, faces, kBatchFaces, [&](size_t lo, size_t hi) {
+    const Status run = forEachRange(0, faces, kBatchFaces, cancel, [&](size_t lo, size_t hi) {
       for (size_t first = lo; first < hi; first += kBatchFaces) {
         const size_t n = std::min(kBatchFaces, hi - first);
         Status s = fillBatch(mesh, fd, path, first_pass, first, n, block_first, block, scratch.local());
@@ -124,7 +124,7 @@ Status dereferenceToStl(const MappedMesh& mesh, uint64_t block_bytes, const std:
         }
       }
     });
-    status = pass_status;
+    status = run.isOk() ? pass_status : run;
     ++stats.passes;
     stats.bytes_written += uint64_t(faces) * kStlRecordBytes;
   }

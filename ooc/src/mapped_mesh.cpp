@@ -1,5 +1,6 @@
 #include "mi/ooc/mapped_mesh.h"
 
+#include "mi/ooc/mesh_reader.h"
 #include "mi/parallel.h"
 
 #include <fcntl.h>
@@ -50,12 +51,12 @@ float loadFloat(const char* p) {
 Status MappedMesh::open(const std::string& path, std::unique_ptr<MappedMesh>& out) {
   std::unique_ptr<MappedMesh> m(new MappedMesh());
   m->path_ = path;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return ioError(path + ": cannot open: " + std::strerror(errno));
+  int fd = -1;
+  MI_RETURN_IF_ERROR(openRegularInput(path, fd));
   struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+  if (::fstat(fd, &st) != 0) {
     ::close(fd);
-    return {StatusCode::kUnsupported, path + ": not a regular file"};
+    return ioError(path + ": cannot stat: " + std::strerror(errno));
   }
   m->size_ = size_t(st.st_size);
   if (m->size_ < 84) {

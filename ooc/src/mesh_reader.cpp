@@ -37,11 +37,9 @@ class MappedFile {
   }
 
   Status open(const std::string& path) {
-    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd_ < 0) return ioError(path + ": cannot open: " + errnoText(errno));
+    MI_RETURN_IF_ERROR(openRegularInput(path, fd_));
     struct stat st {};
     if (::fstat(fd_, &st) != 0) return ioError(path + ": cannot stat: " + errnoText(errno));
-    if (!S_ISREG(st.st_mode)) return ioError(path + ": not a regular file");
     size_ = static_cast<size_t>(st.st_size);
     if (size_ == 0) return Status::ok();
     void* map = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
@@ -162,6 +160,33 @@ const char* meshFormatName(MeshFormat format) {
     case MeshFormat::kOff: return "OFF";
   }
   return "?";
+}
+
+Status openRegularInput(const std::string& path, int& fd) {
+  // Non-blocking, so that opening a FIFO returns at once instead of waiting for a writer.
+  fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return ioError(path + ": cannot open: " + errnoText(errno));
+  struct stat st {};
+  const char* kind = nullptr;
+  if (::fstat(fd, &st) != 0) return ioError(path + ": cannot stat: " + errnoText(errno));
+  if (S_ISFIFO(st.st_mode)) kind = "a FIFO";
+  else if (S_ISDIR(st.st_mode)) kind = "a directory";
+  else if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) kind = "a device";
+  else if (S_ISSOCK(st.st_mode)) kind = "a socket";
+  if (kind) {
+    ::close(fd);
+    fd = -1;
+    return ioError(path + ": not a regular file (" + kind + "): inputs are read at random, give a file");
+  }
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  return Status::ok();
+}
+
+Status checkRegularInput(const std::string& path) {
+  int fd = -1;
+  const Status status = openRegularInput(path, fd);
+  if (fd >= 0) ::close(fd);
+  return status;
 }
 
 Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report) {

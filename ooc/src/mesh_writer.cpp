@@ -14,6 +14,8 @@
 #include <limits>
 #include <vector>
 
+#include "mi/ooc/stale_temporaries.h"
+
 namespace mi::ooc {
 namespace {
 
@@ -180,15 +182,20 @@ Status outputFormatFromPath(const std::string& path, OutputFormat& out) {
   return Status::ok();
 }
 
-MeshFileWriter::MeshFileWriter(std::string path, OutputFormat format)
-    : path_(std::move(path)), format_(format), tmp_path_(path_ + ".tmp-" + std::to_string(::getpid())) {}
+MeshFileWriter::MeshFileWriter(std::string path, OutputFormat format, const CancelToken* cancel)
+    : path_(std::move(path)),
+      format_(format),
+      cancel_(cancel),
+      tmp_path_(outputTemporaryPath(path_, ::getpid())) {}
 
 MeshFileWriter::~MeshFileWriter() = default;
 
-Status MeshFileWriter::open(const std::string& path, OutputFormat format, std::unique_ptr<MeshFileWriter>& out) {
-  std::unique_ptr<MeshFileWriter> writer(new MeshFileWriter(path, format));
-  MI_RETURN_IF_ERROR(PartFile::create(writer->tmp_path_ + ".vertices", writer->vertices_));
-  MI_RETURN_IF_ERROR(PartFile::create(writer->tmp_path_ + ".triangles", writer->triangles_));
+Status MeshFileWriter::open(const std::string& path, OutputFormat format, std::unique_ptr<MeshFileWriter>& out,
+                            const CancelToken* cancel) {
+  removeStaleOutputTemporaries(path);
+  std::unique_ptr<MeshFileWriter> writer(new MeshFileWriter(path, format, cancel));
+  MI_RETURN_IF_ERROR(PartFile::create(writer->tmp_path_ + kVertexPartSuffix, writer->vertices_));
+  MI_RETURN_IF_ERROR(PartFile::create(writer->tmp_path_ + kTrianglePartSuffix, writer->triangles_));
   out = std::move(writer);
   return Status::ok();
 }
@@ -349,7 +356,10 @@ Status MeshFileWriter::assemble() {
   std::unique_ptr<PartFile> out;
   MI_RETURN_IF_ERROR(PartFile::create(tmp_path_, out));
   std::string& buf = out->buffer();
-  auto flush = [&] { return out->maybeFlush(); };
+  auto flush = [&] {
+    MI_RETURN_IF_ERROR(checkCancel(cancel_));
+    return out->maybeFlush();
+  };
   switch (format_) {
     case OutputFormat::kPlyBinary: {
       const bool use_double = max_float_rounding_ > 1e-7 * bounds_.diagonal();

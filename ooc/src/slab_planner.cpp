@@ -26,7 +26,7 @@ uint64_t maxSlabBytes(const GridSpec& grid, const LayerLoad& load, const SlabPla
 
 }  // namespace
 
-void estimateLayerLoad(const MeshView& mesh, const GridSpec& grid, LayerLoad& out) {
+Status estimateLayerLoad(const MeshView& mesh, const GridSpec& grid, LayerLoad& out, const CancelToken* cancel) {
   const int32_t nz = grid.cells(2);
   const size_t n = mesh.triangleCount();
   const size_t runs = (n + kSampleRun - 1) / kSampleRun;
@@ -44,7 +44,7 @@ void estimateLayerLoad(const MeshView& mesh, const GridSpec& grid, LayerLoad& ou
     c.xy.assign(size_t(nz) + 1, 0);
     return c;
   });
-  forEachRange(0, sampled_runs, 1, [&](size_t lo, size_t hi) {
+  MI_RETURN_IF_ERROR(forEachRange(0, sampled_runs, 1, cancel, [&](size_t lo, size_t hi) {
     Counts& c = counts.local();
     for (size_t r = lo; r < hi; ++r) {
       const size_t run = exact ? r : r * runs / sampled_runs;
@@ -61,7 +61,7 @@ void estimateLayerLoad(const MeshView& mesh, const GridSpec& grid, LayerLoad& ou
         }
       }
     }
-  });
+  }));
   out = LayerLoad();
   out.z_edges.assign(size_t(nz), 0);
   out.xy_plane.assign(size_t(nz) + 1, 0);
@@ -73,6 +73,7 @@ void estimateLayerLoad(const MeshView& mesh, const GridSpec& grid, LayerLoad& ou
   const double scale = out.sampled_faces ? double(n) / double(out.sampled_faces) : 0;
   for (double& v : out.z_edges) out.total += (v *= scale);
   for (double& v : out.xy_plane) out.total += (v *= scale);
+  return Status::ok();
 }
 
 double slabRecords(const LayerLoad& load, int32_t begin, int32_t end, double safety) {

@@ -4,11 +4,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <cerrno>
 #include <climits>
-#include <csignal>
 #include <cstring>
+
+#include "mi/ooc/stale_temporaries.h"
 
 namespace mi::ooc {
 
@@ -16,71 +16,7 @@ namespace {
 
 constexpr char kFamilyLetter[kAxisCount] = {'x', 'y', 'z'};
 
-// What the signal handler needs of each live manager, in plain memory it can read without
-// locks: the directory and how many slab files may exist.
-struct SignalSlot {
-  std::atomic<bool> used{false};
-  char dir[PATH_MAX] = {};
-  std::atomic<uint32_t> slab_bound{0};
-};
-constexpr int kSignalSlots = 16;
-std::array<SignalSlot, kSignalSlots> g_slots;
-std::atomic<bool> g_cancel{false};
-std::atomic<bool> g_handlers_installed{false};
 std::atomic<uint64_t> g_dir_counter{0};
-
-// Async-signal-safe decimal formatting.
-char* appendNumber(char* p, char* end, uint32_t v) {
-  char digits[12];
-  int n = 0;
-  do {
-    digits[n++] = char('0' + v % 10);
-    v /= 10;
-  } while (v);
-  while (n && p < end) *p++ = digits[--n];
-  return p;
-}
-
-size_t buildPath(char* out, size_t size, const char* dir, uint32_t slab, int family) {
-  char* p = out;
-  char* end = out + size - 1;
-  for (const char* d = dir; *d && p < end; ++d) *p++ = *d;
-  for (const char* s = "/s"; *s && p < end; ++s) *p++ = *s;
-  p = appendNumber(p, end, slab);
-  if (p < end) *p++ = '-';
-  if (p < end) *p++ = kFamilyLetter[family];
-  for (const char* s = ".spill"; *s && p < end; ++s) *p++ = *s;
-  *p = '\0';
-  return size_t(p - out);
-}
-
-// dir + "/" + name, async-signal-safe.
-void joinPath(char* out, size_t size, const char* dir, const char* name) {
-  char* p = out;
-  char* end = out + size - 1;
-  for (const char* d = dir; *d && p < end; ++d) *p++ = *d;
-  if (p < end) *p++ = '/';
-  for (const char* d = name; *d && p < end; ++d) *p++ = *d;
-  *p = '\0';
-}
-
-void onSignal(int signo) {
-  if (!g_cancel.exchange(true)) return;  // first signal: let the run unwind and clean up
-  char path[PATH_MAX + 64];
-  for (SignalSlot& slot : g_slots) {
-    if (!slot.used.load()) continue;
-    const uint32_t bound = slot.slab_bound.load();
-    for (uint32_t s = 0; s < bound; ++s)
-      for (int f = 0; f < kAxisCount; ++f) {
-        buildPath(path, sizeof path, slot.dir, s, f);
-        ::unlink(path);
-      }
-    joinPath(path, sizeof path, slot.dir, SpillManager::kFacesFileName);
-    ::unlink(path);
-    ::rmdir(slot.dir);
-  }
-  ::_exit(128 + signo);
-}
 
 }  // namespace
 
@@ -91,27 +27,19 @@ Status SpillManager::create(const std::string& tmp_dir, uint64_t disk_cap_bytes,
   if (::stat(tmp_dir.c_str(), &st) != 0)
     return ioError("temporary directory " + tmp_dir + ": " + std::strerror(errno));
   if (!S_ISDIR(st.st_mode)) return ioError("temporary directory " + tmp_dir + ": not a directory");
-  const std::string dir = tmp_dir + "/mimesh-" + std::to_string(::getpid()) + "-" +
-                          std::to_string(g_dir_counter.fetch_add(1));
+  removeStaleSpillDirectories(tmp_dir);
+  const std::string dir = spillDirectoryPath(tmp_dir, ::getpid(), g_dir_counter.fetch_add(1));
   if (dir.size() + 32 >= PATH_MAX) return ioError("temporary directory " + tmp_dir + ": path too long");
   if (::mkdir(dir.c_str(), 0700) != 0)
     return ioError("cannot create spill directory " + dir + ": " + std::strerror(errno));
   out.reset(new SpillManager(dir, disk_cap_bytes));
-  for (SignalSlot& slot : g_slots) {
-    bool expected = false;
-    if (slot.used.load() || !slot.used.compare_exchange_strong(expected, true)) continue;
-    std::strncpy(slot.dir, dir.c_str(), sizeof slot.dir - 1);
-    break;
-  }
   return Status::ok();
 }
 
 SpillManager::~SpillManager() { removeAll(); }
 
 std::string SpillManager::filePath(uint32_t slab, Axis family) const {
-  char path[PATH_MAX + 64];
-  buildPath(path, sizeof path, dir_.c_str(), slab, int(family));
-  return path;
+  return dir_ + "/s" + std::to_string(slab) + "-" + kFamilyLetter[int(family)] + ".spill";
 }
 
 Status SpillManager::append(uint32_t slab, Axis family, std::string_view frame) {
@@ -121,9 +49,6 @@ Status SpillManager::append(uint32_t slab, Axis family, std::string_view frame) 
     if (exists_.size() <= index) exists_.resize(index + 1, 0);
     if (!exists_[index]) ++files_;
     exists_[index] = 1;
-    for (SignalSlot& slot : g_slots)
-      if (slot.used.load() && dir_ == slot.dir)
-        slot.slab_bound.store(std::max(slot.slab_bound.load(), slab + 1));
   }
   const uint64_t after = on_disk_.fetch_add(frame.size()) + frame.size();
   if (cap_ != 0 && after > cap_)
@@ -159,25 +84,7 @@ void SpillManager::removeAll() {
   exists_.clear();
   ::unlink(facesPath().c_str());
   ::rmdir(dir_.c_str());
-  for (SignalSlot& slot : g_slots)
-    if (slot.used.load() && dir_ == slot.dir) {
-      slot.slab_bound.store(0);
-      slot.dir[0] = '\0';
-      slot.used.store(false);
-    }
 }
-
-void SpillManager::installSignalCleanup() {
-  if (g_handlers_installed.exchange(true)) return;
-  struct sigaction sa {};
-  sa.sa_handler = onSignal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESTART;
-  ::sigaction(SIGINT, &sa, nullptr);
-  ::sigaction(SIGTERM, &sa, nullptr);
-}
-
-bool SpillManager::cancelRequested() { return g_cancel.load(std::memory_order_relaxed); }
 
 struct SpillSlabStore::Bucket {
   std::vector<LineRecord> records;
@@ -201,7 +108,6 @@ SpillKey SpillSlabStore::key(int slab, Axis family) const {
 }
 
 Status SpillSlabStore::append(int slab, Axis family, std::vector<LineRecord>& records) {
-  if (SpillManager::cancelRequested()) return {StatusCode::kCancelled, "interrupted"};
   std::unique_lock lock(mutex_);
   Bucket& b = *buckets_[size_t(slab) * kAxisCount + size_t(family)];
   buffered_records_ += records.size();
@@ -244,7 +150,6 @@ Status SpillSlabStore::flushLargest(std::unique_lock<std::mutex>& lock) {
 }
 
 Status SpillSlabStore::take(int slab, Axis family, std::vector<LineRecord>& out) {
-  if (SpillManager::cancelRequested()) return {StatusCode::kCancelled, "interrupted"};
   Bucket& b = *buckets_[size_t(slab) * kAxisCount + size_t(family)];
   {
     std::lock_guard lock(mutex_);

@@ -15,6 +15,7 @@
 #include "mi/ooc/spill_slab_store.h"
 #include "mi/parallel.h"
 #include "mi/sources/boolean_source.h"
+#include "interrupt.h"
 #include "solid_run.h"
 
 namespace mi::cli {
@@ -45,7 +46,7 @@ Status planWithinBudget(const BooleanArgs& args, const IndexedMesh (&meshes)[2],
     fixed += m.positions.size() * sizeof(Vec3d) + m.triangles.size() * sizeof(TriangleIndices) +
              ooc::estimateDiscretizeBytes(grid, threads);
     ooc::LayerLoad one;
-    ooc::estimateLayerLoad(IndexedMeshView(m), grid, one);
+    MI_RETURN_IF_ERROR(ooc::estimateLayerLoad(IndexedMeshView(m), grid, one, &interruptToken()));
     if (load.z_edges.empty()) {
       load = one;
       continue;
@@ -103,6 +104,7 @@ Status runBoolean(const BooleanArgs& args) {
   SlabPlan plan(grid, args.solid.slabs);
   uint64_t spill_buffer_bytes = 0;
   if (!args.max_ram.empty()) MI_RETURN_IF_ERROR(planWithinBudget(args, meshes, grid, plan, spill_buffer_bytes));
+  MI_RETURN_IF_ERROR(checkGridFitsInRam(grid, plan));
 
   ResampleStats stats;
   const auto start = std::chrono::steady_clock::now();
@@ -111,7 +113,6 @@ Status runBoolean(const BooleanArgs& args) {
   std::unique_ptr<ooc::SpillManager> managers[2];
   std::unique_ptr<SlabStore> stores[2];
   std::unique_ptr<MeshSlabSource> sources[2];
-  if (!args.max_ram.empty()) ooc::SpillManager::installSignalCleanup();
   for (int i = 0; i < 2; ++i) {
     views[i] = std::make_unique<IndexedMeshView>(meshes[i]);
     if (args.max_ram.empty()) {
@@ -122,7 +123,8 @@ Status runBoolean(const BooleanArgs& args) {
       MI_RETURN_IF_ERROR(ooc::SpillManager::create(tmp, 0, managers[i]));
       stores[i] = std::make_unique<ooc::SpillSlabStore>(grid, plan, *managers[i], spill_buffer_bytes);
     }
-    sources[i] = std::make_unique<MeshSlabSource>(*views[i], grid, plan, *stores[i]);
+    sources[i] = std::make_unique<MeshSlabSource>(*views[i], grid, plan, *stores[i], InsideRule::kNonZero,
+                                                  &interruptToken());
     const Status s = sources[i]->discretize();
     if (!s.isOk()) return Status(s.code(), *paths[i] + ": " + s.message());
     stats.input_triangles += meshes[i].triangles.size();
@@ -152,6 +154,7 @@ void addBooleanCommand(CLI::App& app) {
                   "RAM budget, e.g. 256M, 4G: plans the slabs and spills intercepts to disk (inputs stay in RAM)");
   cmd->add_option("--tmp-dir", args->tmp_dir, "Directory for spill files (default: $TMPDIR or /tmp)");
   cmd->callback([args] {
+    installInterruptHandlers();
     const Status status = runBoolean(*args);
     if (!status.isOk()) reportFailure(status);
   });

@@ -87,8 +87,9 @@ void addCompareCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("compare", "Metro-style distances between two meshes (mean, RMS, max, both ways)");
   cmd->add_option("a", args->a, "First mesh (the reference for relative figures: any readable format)")->required();
   cmd->add_option("b", args->b, "Second mesh")->required();
+  // 24 bytes a sample and surface: the bound keeps the samples of both surfaces within 5 GB.
   cmd->add_option("--samples", args->samples, "Area-weighted samples per surface, plus vertices and edges (default 1000000)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(uint64_t(1), uint64_t(100'000'000)));
   cmd->add_option("--cell-size", args->cell_size, "Also give errors in diagonals of cells of this size")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);

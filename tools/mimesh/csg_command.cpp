@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "csg_scene.h"
 #include "mi/parallel.h"
+#include "interrupt.h"
 #include "solid_run.h"
 
 namespace mi::cli {
@@ -29,12 +30,13 @@ Status runCsg(const CsgArgs& args) {
   GridSpec grid;
   MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
   const SlabPlan plan(grid, args.solid.slabs);
+  MI_RETURN_IF_ERROR(checkGridFitsInRam(grid, plan));
 
   ResampleStats stats;
   stats.input_triangles = scene.meshTriangles();
   const auto start = std::chrono::steady_clock::now();
   SlabSource* root = nullptr;
-  MI_RETURN_IF_ERROR(scene.build(grid, plan, root));
+  MI_RETURN_IF_ERROR(scene.build(grid, plan, &interruptToken(), root));
   stats.seconds.discretize = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return writeSolid(*root, grid, plan, args.solid, "mimesh csg " + args.scene, stats);
 }
@@ -47,6 +49,7 @@ void addCsgCommand(CLI::App& app) {
   cmd->add_option("scene", args->scene, "Scene file (see docs/csg.md)")->required();
   addSolidOptions(*cmd, args->solid);
   cmd->callback([args] {
+    installInterruptHandlers();
     const Status status = runCsg(*args);
     if (!status.isOk()) reportFailure(status);
   });

@@ -17,6 +17,10 @@ namespace {
 using nlohmann::json;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Operator nodes nest at most this deep: every pass over the tree (parsing, bounds, building
+// the sources, the sources' slabs) recurses once per level, and a hostile scene of thousands
+// of levels would overflow the stack; real scenes stay within a few dozen.
+constexpr int kMaxSceneDepth = 256;
 
 // Parsing context: the scene file for messages and its folder for mesh paths.
 struct Reader {
@@ -127,7 +131,9 @@ struct Reader {
     return Status::ok();
   }
 
-  Status node(const json& j, const std::string& where, const Affine& parent, CsgNode& out) const {
+  Status node(const json& j, const std::string& where, const Affine& parent, int depth, CsgNode& out) const {
+    if (depth > kMaxSceneDepth)
+      return fail(where, "the scene nests deeper than " + std::to_string(kMaxSceneDepth) + " levels");
     if (!j.is_object()) return fail(where, "expected an object");
     out.where = where;
     Affine local;
@@ -193,7 +199,8 @@ struct Reader {
     const json& children = j["children"];
     out.children.resize(children.size());
     for (size_t i = 0; i < children.size(); ++i)
-      MI_RETURN_IF_ERROR(node(children[i], where + "/children/" + std::to_string(i), out.to_world, out.children[i]));
+      MI_RETURN_IF_ERROR(
+          node(children[i], where + "/children/" + std::to_string(i), out.to_world, depth + 1, out.children[i]));
     return Status::ok();
   }
 
@@ -213,6 +220,13 @@ struct Reader {
     return Status::ok();
   }
 };
+
+// nlohmann's message without its "[json.exception.<kind>.<id>] " prefix.
+std::string jsonReason(const nlohmann::json::exception& e) {
+  const std::string what = e.what();
+  const size_t close = what.find("] ");
+  return close == std::string::npos ? what : what.substr(close + 2);
+}
 
 Aabb infiniteBox() {
   Aabb b;
@@ -251,6 +265,8 @@ void countTriangles(const CsgNode& n, size_t& total) {
 }  // namespace
 
 Status CsgScene::load(const std::string& path, CsgScene& out) {
+  // Opened as every input is, so that a FIFO or a directory is refused instead of blocking.
+  MI_RETURN_IF_ERROR(ooc::checkRegularInput(path));
   std::ifstream in(path, std::ios::binary);
   if (!in) return ioError(path + ": cannot open the scene file");
   std::stringstream text;
@@ -260,13 +276,16 @@ Status CsgScene::load(const std::string& path, CsgScene& out) {
     j = json::parse(text.str());
   } catch (const json::parse_error& e) {
     return parseError(path + ": byte " + std::to_string(e.byte) + ": malformed JSON");
+  } catch (const json::exception& e) {
+    // A number out of range ("radius": 1e999) throws out_of_range while parsing.
+    return parseError(path + ": malformed JSON: " + jsonReason(e));
   }
   Reader reader{path, std::filesystem::path(path).parent_path()};
   if (!j.is_object() || !j.contains("root")) return reader.fail("", "expected an object with a \"root\" node");
   CsgScene scene;
   scene.path_ = path;
   MI_RETURN_IF_ERROR(reader.grid(j, scene.grid_options_));
-  MI_RETURN_IF_ERROR(reader.node(j["root"], "/root", Affine(), scene.root_));
+  MI_RETURN_IF_ERROR(reader.node(j["root"], "/root", Affine(), 1, scene.root_));
   out = std::move(scene);
   return Status::ok();
 }
@@ -288,25 +307,30 @@ size_t CsgScene::meshTriangles() const {
   return total;
 }
 
-Status CsgScene::build(const GridSpec& grid, const SlabPlan& plan, SlabSource*& root) {
+Status CsgScene::build(const GridSpec& grid, const SlabPlan& plan, const CancelToken* cancel, SlabSource*& root) {
   sources_.clear();
   stores_.clear();
   views_.clear();
-  return buildNode(root_, grid, plan, root);
+  return buildNode(root_, grid, plan, cancel, root);
 }
 
-Status CsgScene::buildNode(const CsgNode& node, const GridSpec& grid, const SlabPlan& plan, SlabSource*& out) {
+Status CsgScene::buildNode(const CsgNode& node, const GridSpec& grid, const SlabPlan& plan, const CancelToken* cancel,
+                           SlabSource*& out) {
   switch (node.kind) {
     case CsgNode::Kind::kPrimitive:
-      sources_.push_back(std::make_unique<PrimitiveSource>(node.primitive, grid, plan));
+      sources_.push_back(std::make_unique<PrimitiveSource>(node.primitive, grid, plan, cancel));
       break;
-    case CsgNode::Kind::kImplicit:
-      sources_.push_back(std::make_unique<ImplicitSource>(node.expression, node.to_world, grid, plan));
+    case CsgNode::Kind::kImplicit: {
+      ImplicitOptions options;
+      options.cancel = cancel;
+      sources_.push_back(std::make_unique<ImplicitSource>(node.expression, node.to_world, grid, plan, options));
       break;
+    }
     case CsgNode::Kind::kMesh: {
       views_.push_back(std::make_unique<IndexedMeshView>(node.mesh));
       stores_.push_back(std::make_unique<MemorySlabStore>(plan.slabCount()));
-      auto mesh = std::make_unique<MeshSlabSource>(*views_.back(), grid, plan, *stores_.back());
+      auto mesh = std::make_unique<MeshSlabSource>(*views_.back(), grid, plan, *stores_.back(), InsideRule::kNonZero,
+                                                   cancel);
       const Status status = mesh->discretize();
       if (!status.isOk()) return Status(status.code(), path_ + ": " + node.where + ": " + status.message());
       sources_.push_back(std::move(mesh));
@@ -314,7 +338,8 @@ Status CsgScene::buildNode(const CsgNode& node, const GridSpec& grid, const Slab
     }
     case CsgNode::Kind::kOperator: {
       std::vector<SlabSource*> children(node.children.size());
-      for (size_t i = 0; i < children.size(); ++i) MI_RETURN_IF_ERROR(buildNode(node.children[i], grid, plan, children[i]));
+      for (size_t i = 0; i < children.size(); ++i)
+        MI_RETURN_IF_ERROR(buildNode(node.children[i], grid, plan, cancel, children[i]));
       sources_.push_back(std::make_unique<BooleanSource>(node.op, std::move(children)));
       break;
     }

@@ -47,11 +47,13 @@ class CsgScene {
   size_t meshTriangles() const;
 
   /// Builds the source tree on `grid` and `plan` (which must outlive the scene) and
-  /// discretizes the mesh nodes. The scene owns every source; `root` points into it.
-  Status build(const GridSpec& grid, const SlabPlan& plan, SlabSource*& root);
+  /// discretizes the mesh nodes. The scene owns every source; `root` points into it. Every
+  /// source stops with kCancelled once `cancel` (may be null; must outlive the scene) is requested.
+  Status build(const GridSpec& grid, const SlabPlan& plan, const CancelToken* cancel, SlabSource*& root);
 
  private:
-  Status buildNode(const CsgNode& node, const GridSpec& grid, const SlabPlan& plan, SlabSource*& out);
+  Status buildNode(const CsgNode& node, const GridSpec& grid, const SlabPlan& plan, const CancelToken* cancel,
+                   SlabSource*& out);
 
   std::string path_;
   CsgNode root_;

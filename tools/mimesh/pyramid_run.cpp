@@ -9,6 +9,7 @@
 #include "mi/lod.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/pipeline.h"
+#include "interrupt.h"
 #include "run_report.h"
 
 namespace mi::cli {
@@ -43,7 +44,10 @@ Status runPyramid(const PyramidRequest& r) {
   const IndexedMeshView view(mesh);
   start = std::chrono::steady_clock::now();
   GridSpec fine;
-  const Status status = scanGrid(view, r.grid, fine);
+  const CancelToken* cancel = &interruptToken();
+  Aabb bounds;
+  Status status = scanBounds(view, bounds, cancel);
+  if (status.isOk()) status = makeGrid(bounds, r.grid, fine);
   if (!status.isOk()) return Status(status.code(), r.input + ": " + status.message());
   const double scan_seconds = secondsSince(start);
 
@@ -53,7 +57,7 @@ Status runPyramid(const PyramidRequest& r) {
   std::vector<MeshSink*> sinks;
   for (int i = 0; i < count; ++i) {
     const std::string path = r.lod_level >= 0 ? r.output : lodOutputPath(r.output, first + i);
-    MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(path, r.format, writers[size_t(i)]));
+    MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(path, r.format, writers[size_t(i)], cancel));
     sinks.push_back(writers[size_t(i)].get());
   }
 
@@ -65,11 +69,11 @@ Status runPyramid(const PyramidRequest& r) {
     const GridSpec grid = coarsenGrid(fine, r.lod_level);
     const SlabPlan plan(grid, slabs);
     MemorySlabStore store(plan.slabCount());
-    MI_RETURN_IF_ERROR(resample(view, grid, plan, store, *sinks[0], level0));
+    MI_RETURN_IF_ERROR(resample(view, grid, plan, store, *sinks[0], level0, InsideRule::kNonZero, cancel));
   } else {
     const SlabPlan plan(fine, slabs);
     MemorySlabStore store(plan.slabCount());
-    MI_RETURN_IF_ERROR(resamplePyramid(view, fine, plan, store, sinks, pyramid));
+    MI_RETURN_IF_ERROR(resamplePyramid(view, fine, plan, store, sinks, pyramid, cancel));
     const LodLevelStats& l0 = pyramid.levels[0];
     level0.input_triangles = pyramid.input_triangles;
     level0.grid = l0.grid;

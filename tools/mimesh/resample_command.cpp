@@ -17,6 +17,7 @@
 #include "mi/pipeline.h"
 #include "mi/mesh_topology.h"
 #include "mi/simplify.h"
+#include "interrupt.h"
 #include "pyramid_run.h"
 #include "run_report.h"
 
@@ -123,10 +124,12 @@ Status runResample(const ResampleArgs& a) {
   budget.inside = inside;
   ooc::RunProgress progress;
   budget.progress = &progress;
-  ooc::SpillManager::installSignalCleanup();
+  budget.cancel = &interruptToken();
 
+  // No temporary file is made before the input is known to be readable (a FIFO is refused).
+  MI_RETURN_IF_ERROR(ooc::checkRegularInput(a.input));
   std::unique_ptr<ooc::MeshFileWriter> writer;
-  MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(a.output, format, writer));
+  MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(a.output, format, writer, budget.cancel));
   // With --target-faces the output stays in RAM for the simplifier, then goes to the writer.
   MemoryMeshSink in_ram;
   MeshSink& sink = a.target_faces > 0 ? static_cast<MeshSink&>(in_ram) : *writer;
@@ -146,7 +149,7 @@ Status runResample(const ResampleArgs& a) {
   if (a.target_faces > 0) {
     const auto simplify_start = std::chrono::steady_clock::now();
     IndexedMesh out;
-    MI_RETURN_IF_ERROR(simplifyMesh(in_ram.mesh, a.target_faces, out, simplified));
+    MI_RETURN_IF_ERROR(simplifyMesh(in_ram.mesh, a.target_faces, out, simplified, budget.cancel));
     simplify_seconds = secondsSince(simplify_start);
     for (const Vec3d& p : out.positions) MI_RETURN_IF_ERROR(writer->addVertex(p));
     for (const TriangleIndices& t : out.triangles) MI_RETURN_IF_ERROR(writer->addTriangle(t[0], t[1], t[2]));
@@ -229,6 +232,7 @@ void addResampleCommand(CLI::App& app) {
                   "Simplify the output to about T triangles, keeping it closed and manifold (output held in RAM)")
       ->check(CLI::PositiveNumber);
   cmd->callback([args] {
+    installInterruptHandlers();
     const Status status = runResample(*args);
     if (!status.isOk()) reportFailure(status);
   });

@@ -1,13 +1,34 @@
 #include "solid_run.h"
 
+#include <tbb/task_arena.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 
+#include "interrupt.h"
 #include "mi/ooc/mesh_writer.h"
+#include "mi/ooc/ram_budget.h"
 #include "run_report.h"
 
 namespace mi::cli {
+
+Status checkGridFitsInRam(const GridSpec& grid, const SlabPlan& plan) {
+  int32_t layers = 0;
+  for (int s = 0; s < plan.slabCount(); ++s) layers = std::max(layers, plan.end(s) - plan.begin(s));
+  const uint64_t plane = uint64_t(grid.nodes[0]) * uint64_t(grid.nodes[1]);
+  const int threads = tbb::this_task_arena::max_concurrency();
+  const uint64_t needed = plane * uint64_t(layers + 1) + 3 * ooc::estimateSlabBytes(grid, layers, 0) +
+                          ooc::estimateDiscretizeBytes(grid, threads);
+  const uint64_t limit = ooc::defaultRamBudgetBytes();
+  if (needed <= limit) return Status::ok();
+  return {StatusCode::kBudgetExceeded,
+          "a grid of " + std::to_string(grid.cells(0)) + " x " + std::to_string(grid.cells(1)) + " x " +
+              std::to_string(grid.cells(2)) + " cells in " + std::to_string(plan.slabCount()) +
+              " slab(s) needs " + ooc::formatByteSize(needed) + " before any intercept, more than " +
+              ooc::formatByteSize(limit) + " (half the available memory): use a coarser grid or more --slabs"};
+}
 
 void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
   cmd.add_option("-o,--output", args.output, "Output mesh (.ply binary, .obj, .stl)")->required();
@@ -25,10 +46,11 @@ Status writeSolid(SlabSource& source, const GridSpec& grid, const SlabPlan& plan
   ooc::OutputFormat format;
   MI_RETURN_IF_ERROR(outputFormatFromFlag(args.format, args.output, format));
   std::unique_ptr<ooc::MeshFileWriter> writer;
-  MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(args.output, format, writer));
+  const CancelToken* cancel = &interruptToken();
+  MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(args.output, format, writer, cancel));
   stats.grid = grid;
   stats.slabs = plan.slabCount();
-  MI_RETURN_IF_ERROR(reconstructSlabs(source, grid, plan, *writer, stats.reconstruct, stats.seconds));
+  MI_RETURN_IF_ERROR(reconstructSlabs(source, grid, plan, *writer, stats.reconstruct, stats.seconds, cancel));
   const auto start = std::chrono::steady_clock::now();
   MI_RETURN_IF_ERROR(writer->finish());
   const double write_seconds = secondsSince(start);

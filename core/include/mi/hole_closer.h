@@ -29,6 +29,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "mi/cancel.h"
 #include "mi/loop_triangulation.h"
 #include "mi/mesh_sink.h"
 #include "mi/status.h"
@@ -82,8 +83,8 @@ class HoleCloser {
   /// Chains the pending edges into loops, triangulates them and emits the triangles into
   /// `sink` (vertex ids as given to addFaceEdge, all already in the sink). Deterministic: loops
   /// are taken in order of their smallest edge key. Clears the pending set; returns the first
-  /// failing sink call.
-  Status close(MeshSink& sink, HoleStats& stats);
+  /// failing sink call, or kCancelled once `cancel` (may be null) is requested (checked per loop).
+  Status close(MeshSink& sink, HoleStats& stats, const CancelToken* cancel = nullptr);
 
  private:
   struct Pending {

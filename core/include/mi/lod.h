@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "mi/cancel.h"
 #include "mi/grid.h"
 #include "mi/intercept.h"
 #include "mi/mesh_sink.h"
@@ -78,13 +79,15 @@ struct PyramidStats {
 /// pending coarse slabs per level. Every level equals a separate resample() on its grid.
 /// Preconditions: `plan` was made for `fine`; `store` is empty and has plan.slabCount() slabs;
 /// no sink is null. Fails with kInvalidArgument when sinks.size() is 0 or above kMaxLodLevels;
-/// else returns the first failure of the store or of a sink.
+/// else returns the first failure of the store or of a sink, or kCancelled once `cancel` (may
+/// be null) is requested (checked per batch of faces, per fine slab family and per layer).
 Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPlan& plan, SlabStore& store,
-                       std::span<MeshSink* const> sinks, PyramidStats& stats);
+                       std::span<MeshSink* const> sinks, PyramidStats& stats, const CancelToken* cancel = nullptr);
 
 /// The in-memory pyramid: scan, makeGrid(options) for level 0, then resamplePyramid with a
 /// MemorySlabStore. Fails as scanBounds, makeGrid and resamplePyramid do.
 Status resamplePyramidInMemory(const MeshView& mesh, const GridOptions& options, int slab_count,
-                               std::span<MeshSink* const> sinks, PyramidStats& stats);
+                               std::span<MeshSink* const> sinks, PyramidStats& stats,
+                               const CancelToken* cancel = nullptr);
 
 }  // namespace mi

@@ -7,6 +7,7 @@
 #include <span>
 #include <vector>
 
+#include "mi/cancel.h"
 #include "mi/grid.h"
 #include "mi/line_rule.h"
 #include "mi/mesh_view.h"
@@ -18,10 +19,11 @@ namespace mi {
 
 class MeshSlabSource final : public SlabSource {
  public:
-  /// All references must outlive the source.
+  /// All references must outlive the source. discretize() and slab() fail with kCancelled once
+  /// `cancel` (may be null) is requested, checked per batch of faces and per line family.
   MeshSlabSource(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
-                 InsideRule rule = InsideRule::kNonZero)
-      : mesh_(mesh), grid_(grid), plan_(plan), store_(store), rule_(rule) {}
+                 InsideRule rule = InsideRule::kNonZero, const CancelToken* cancel = nullptr)
+      : mesh_(mesh), grid_(grid), plan_(plan), store_(store), rule_(rule), cancel_(cancel) {}
 
   /// The discretization pass (parallel over triangles). Call once, before slab(). Also sums
   /// the signs of each Z line, whose intercepts are spread over every slab, so that sealing
@@ -43,6 +45,7 @@ class MeshSlabSource final : public SlabSource {
   const SlabPlan& plan_;
   SlabStore& store_;
   const InsideRule rule_;
+  const CancelToken* const cancel_;
   std::vector<int32_t> z_total_, z_winding_;  ///< per Z line: whole-line and carried winding
   uint64_t found_ = 0, kept_ = 0;
 };

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <functional>
 
+#include "mi/cancel.h"
+
 namespace mi {
 
 /// Limits the threads used by every parallel stage for the lifetime of the object
@@ -28,6 +30,12 @@ class ThreadLimit {
 /// run together: callers merge results by index, never by completion order.
 void forEachRange(size_t begin, size_t end, size_t grain,
                   const std::function<void(size_t, size_t)>& body);
+
+/// forEachRange that stops handing out subranges once `cancel` is requested: each body call
+/// first checks the token, so a cancelled stage returns within one batch per thread.
+/// Returns kCancelled when the token was requested, whether or not every subrange ran.
+Status forEachRange(size_t begin, size_t end, size_t grain, const CancelToken* cancel,
+                    const std::function<void(size_t, size_t)>& body);
 
 /// Scratch state private to each worker thread (reused across the ranges it runs).
 template <class T>

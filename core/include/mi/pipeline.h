@@ -6,6 +6,8 @@
 
 #include <cstdint>
 
+#include "mi/cancel.h"
+
 #include "mi/grid.h"
 #include "mi/line_rule.h"
 #include "mi/mesh_sink.h"
@@ -33,8 +35,9 @@ struct ResampleStats {
 };
 
 /// Scan stage: bounds of the input's triangles (or the view's known bounds). Fails on an
-/// empty input or a non-finite coordinate, naming the triangle.
-Status scanBounds(const MeshView& mesh, Aabb& bounds);
+/// empty input or a non-finite coordinate, naming the triangle; kCancelled once `cancel` is
+/// requested (checked per batch of faces, as in every stage below).
+Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel = nullptr);
 
 /// Scan stage with the grid: scanBounds, then makeGrid over the bounds.
 Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid);
@@ -42,12 +45,13 @@ Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid
 /// Seal and reconstruct stages for any source: slabs in order into `sink`. Adds the time
 /// spent in the source to `seal_seconds` and in the reconstructor to `reconstruct_seconds`.
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
-                        ReconstructStats& stats, StageSeconds& seconds);
+                        ReconstructStats& stats, StageSeconds& seconds, const CancelToken* cancel = nullptr);
 
 /// Resamples a mesh on `grid` through `store`: discretize, then seal (with the inside rule
 /// `inside`, line_rule.h) and reconstruct.
 Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
-                MeshSink& sink, ResampleStats& stats, InsideRule inside = InsideRule::kNonZero);
+                MeshSink& sink, ResampleStats& stats, InsideRule inside = InsideRule::kNonZero,
+                const CancelToken* cancel = nullptr);
 
 /// The in-memory run: scan, then the same pipeline with every slab kept in a MemorySlabStore.
 Status resampleInMemory(const MeshView& mesh, const GridOptions& options, int slab_count, MeshSink& sink,

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "mi/cancel.h"
 #include "mi/grid.h"
 #include "mi/hole_closer.h"
 #include "mi/intercept_table.h"
@@ -39,6 +40,9 @@ struct ReconstructStats {
 struct ReconstructOptions {
   /// Close the holes left by non-canonical cells when the last slab is added.
   bool close_holes = true;
+  /// When requested, addSlab() stops with kCancelled (checked per layer of cells and per
+  /// hole loop). May be null; must outlive the reconstructor.
+  const CancelToken* cancel = nullptr;
 };
 
 /// Walks slabs in order and streams their triangles into a sink. Holds, between slabs, only

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 
+#include "mi/cancel.h"
 #include "mi/status.h"
 #include "mi/types.h"
 
@@ -35,6 +36,8 @@ struct SimplifyReport {
 /// positions (collapses only pick among existing vertices). Deterministic.
 /// Fails with kInvalidArgument when target_triangles is 0, and kUnsupported beyond 2^32 - 1
 /// indices. Preconditions: every index is < in.positions.size().
-Status simplifyMesh(const IndexedMesh& in, uint64_t target_triangles, IndexedMesh& out, SimplifyReport& report);
+/// kCancelled once `cancel` (may be null) is requested, checked before each attempt.
+Status simplifyMesh(const IndexedMesh& in, uint64_t target_triangles, IndexedMesh& out, SimplifyReport& report,
+                    const CancelToken* cancel = nullptr);
 
 }  // namespace mi

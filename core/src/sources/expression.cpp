@@ -29,6 +29,11 @@ constexpr Function kFunctions[] = {
     {"max", Op::kMax, 2},   {"pow", Op::kPow, 2}, {"atan2", Op::kAtan2, 2},
 };
 
+// Parentheses, function calls and unary signs nest at most this deep: the recursive descent
+// would otherwise overflow the stack on hostile text (30,000 parentheses), long before any
+// sensible expression gets there.
+constexpr int kMaxNesting = 256;
+
 // Recursive descent over the grammar of expression.h, emitting postfix code.
 class Parser {
  public:
@@ -93,7 +98,23 @@ class Parser {
       }
     }
   }
+  // One level deeper for the lifetime of the object; fails beyond kMaxNesting.
+  class Nested {
+   public:
+    explicit Nested(Parser& p) : p_(p) { ++p_.nesting_; }
+    ~Nested() { --p_.nesting_; }
+    Status check() const {
+      return p_.nesting_ > kMaxNesting ? p_.error("nests deeper than " + std::to_string(kMaxNesting) + " levels")
+                                       : Status::ok();
+    }
+
+   private:
+    Parser& p_;
+  };
+
   Status unary() {
+    const Nested nested(*this);
+    MI_RETURN_IF_ERROR(nested.check());
     if (accept('-')) {
       MI_RETURN_IF_ERROR(unary());
       emit(Op::kNeg, 1);
@@ -157,6 +178,7 @@ class Parser {
   size_t pos_ = 0;
   std::vector<Instruction> code_;
   int depth_ = 0, max_depth_ = 0;
+  int nesting_ = 0;
 };
 
 // Evaluation stacks are this deep at most; deeper expressions are refused at parse time.

@@ -27,7 +27,7 @@ Aabb ScalarField::bounds() const { return unbounded(); }
 
 ImplicitSource::ImplicitSource(const ScalarField& field, const Affine& to_world, const GridSpec& grid,
                                const SlabPlan& plan, ImplicitOptions options)
-    : NodeFieldSource(grid, plan), field_(field), to_local_(to_world.inverse()), options_(options) {
+    : NodeFieldSource(grid, plan, options.cancel), field_(field), to_local_(to_world.inverse()), options_(options) {
   const Aabb local = field.bounds();
   bounds_ = isFinite(local) ? to_world.applyBounds(local) : unbounded();
 }

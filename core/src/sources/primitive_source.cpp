@@ -282,8 +282,9 @@ double primitiveSurfaceResidual(const Primitive& primitive, const Vec3d& world) 
   return std::abs(localField(primitive, primitive.to_world.inverse().applyPoint(world)));
 }
 
-PrimitiveSource::PrimitiveSource(const Primitive& primitive, const GridSpec& grid, const SlabPlan& plan)
-    : NodeFieldSource(grid, plan),
+PrimitiveSource::PrimitiveSource(const Primitive& primitive, const GridSpec& grid, const SlabPlan& plan,
+                                 const CancelToken* cancel)
+    : NodeFieldSource(grid, plan, cancel),
       primitive_(primitive),
       to_local_(primitive.to_world.inverse()),
       bounds_(primitive.bounds()) {}

@@ -33,12 +33,13 @@ class ScalarField {
 
 struct ImplicitOptions {
   int substeps = 4;  ///< samples per cell edge when bracketing (>= 1)
+  const CancelToken* cancel = nullptr;  ///< slab() fails with kCancelled once it is requested
 };
 
 class ImplicitSource final : public NodeFieldSource {
  public:
   /// The field is evaluated at to_world^-1(p). Preconditions: to_world invertible,
-  /// options.substeps >= 1. Every reference must outlive the source.
+  /// options.substeps >= 1. Every reference (and options.cancel) must outlive the source.
   ImplicitSource(const ScalarField& field, const Affine& to_world, const GridSpec& grid, const SlabPlan& plan,
                  ImplicitOptions options = {});
 

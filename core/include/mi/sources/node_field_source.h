@@ -17,6 +17,7 @@
 #include <span>
 #include <vector>
 
+#include "mi/cancel.h"
 #include "mi/grid.h"
 #include "mi/slab.h"
 #include "mi/slab_source.h"
@@ -49,8 +50,10 @@ struct EdgeFlip {
 
 class NodeFieldSource : public SlabSource {
  public:
-  /// `grid` and `plan` must outlive the source.
-  NodeFieldSource(const GridSpec& grid, const SlabPlan& plan) : grid_(grid), plan_(plan) {}
+  /// `grid`, `plan` and `cancel` (may be null) must outlive the source. slab() fails with
+  /// kCancelled once `cancel` is requested (checked per batch of node rows and per family).
+  NodeFieldSource(const GridSpec& grid, const SlabPlan& plan, const CancelToken* cancel)
+      : grid_(grid), plan_(plan), cancel_(cancel) {}
 
   Status slab(int slab, SlabTables& out) final;
 
@@ -73,6 +76,7 @@ class NodeFieldSource : public SlabSource {
 
   const GridSpec& grid_;
   const SlabPlan& plan_;
+  const CancelToken* const cancel_;
 };
 
 }  // namespace mi

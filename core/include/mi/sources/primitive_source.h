@@ -53,8 +53,10 @@ double primitiveSurfaceResidual(const Primitive& primitive, const Vec3d& world);
 
 class PrimitiveSource final : public NodeFieldSource {
  public:
-  /// Precondition: primitive.validate() is ok. `grid` and `plan` must outlive the source.
-  PrimitiveSource(const Primitive& primitive, const GridSpec& grid, const SlabPlan& plan);
+  /// Precondition: primitive.validate() is ok. `grid`, `plan` and `cancel` (may be null) must
+  /// outlive the source; slab() fails with kCancelled once `cancel` is requested.
+  PrimitiveSource(const Primitive& primitive, const GridSpec& grid, const SlabPlan& plan,
+                  const CancelToken* cancel = nullptr);
 
   bool inside(const Vec3d& world) const override;
   Aabb bounds() const override { return bounds_; }

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "mi/cancel.h"
 #include "mi/grid.h"
 #include "mi/mesh_sink.h"
 #include "mi/ooc/external_dereference.h"
@@ -39,6 +40,7 @@ struct BudgetOptions {
   double safety = 1.5;            ///< factor on the sampled intercept estimate of each slab
   RunProgress* progress = nullptr;
   InsideRule inside = InsideRule::kNonZero;  ///< how lines are sealed (line_rule.h)
+  const CancelToken* cancel = nullptr;       ///< every stage stops with kCancelled once requested
 };
 
 struct BudgetStats {
@@ -65,8 +67,8 @@ struct BudgetStats {
 /// before any output is made when the budget cannot hold the smallest working set, with the
 /// smallest --max-ram that would work in the message; kIoError when the spill directory
 /// cannot be created under the temporary directory; kNoSpace or kIoError when a spill write
-/// fails; kCorruption when a spill file does not read back; kCancelled after SIGINT/SIGTERM
-/// (with SpillManager::installSignalCleanup()). Spill files are gone when this returns.
+/// fails; kCorruption when a spill file does not read back; kCancelled once options.cancel is
+/// requested. Spill files are gone when this returns.
 Status resampleFileWithinBudget(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
                                 MeshSink& sink, BudgetStats& stats);
 

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <string>
 
+#include "mi/cancel.h"
 #include "mi/ooc/mapped_mesh.h"
 #include "mi/status.h"
 
@@ -36,8 +37,9 @@ uint64_t estimateDereferenceBufferBytes(int threads);
 ///
 /// Failures: kUnsupported when `mesh` is not such a PLY or has 2^32 faces or more; kNoSpace
 /// (full disk) or kIoError naming `path` when it cannot be written (the caller removes it);
-/// the kParseError of mesh.status() when a face is not a triangle of existing vertices.
+/// the kParseError of mesh.status() when a face is not a triangle of existing vertices;
+/// kCancelled once `cancel` (may be null) is requested, checked per batch of faces.
 Status dereferenceToStl(const MappedMesh& mesh, uint64_t block_bytes, const std::string& path,
-                        DereferenceStats& stats);
+                        DereferenceStats& stats, const CancelToken* cancel = nullptr);
 
 }  // namespace mi::ooc

@@ -43,4 +43,11 @@ struct ReadReport {
 /// `report` may be null.
 Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report = nullptr);
 
+/// Opens `path` read-only into `fd` without blocking on a FIFO, and refuses (kIoError naming
+/// the file and its kind) anything but a regular file: FIFOs, devices, sockets, directories.
+/// Every input of mimesh is opened through it. On failure `fd` is -1.
+Status openRegularInput(const std::string& path, int& fd);
+/// openRegularInput, then close: for checking an input before creating any output.
+Status checkRegularInput(const std::string& path);
+
 }  // namespace mi::ooc

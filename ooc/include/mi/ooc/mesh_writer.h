@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "mi/cancel.h"
 #include "mi/mesh_sink.h"
 #include "mi/status.h"
 #include "mi/types.h"
@@ -34,7 +35,11 @@ Status outputFormatFromPath(const std::string& path, OutputFormat& out);
 /// non-finite vertex or a triangle referencing a vertex not yet added. Not thread-safe.
 class MeshFileWriter final : public MeshSink {
  public:
-  static Status open(const std::string& path, OutputFormat format, std::unique_ptr<MeshFileWriter>& out);
+  /// Also removes the temporary files that writers of processes no longer alive left in the
+  /// destination's directory (stale_temporaries.h). finish() fails with kCancelled once
+  /// `cancel` (may be null; must outlive the writer) is requested, checked per record written.
+  static Status open(const std::string& path, OutputFormat format, std::unique_ptr<MeshFileWriter>& out,
+                     const CancelToken* cancel = nullptr);
 
   MeshFileWriter(const MeshFileWriter&) = delete;
   MeshFileWriter& operator=(const MeshFileWriter&) = delete;
@@ -55,13 +60,14 @@ class MeshFileWriter final : public MeshSink {
  private:
   class PartFile;
 
-  MeshFileWriter(std::string path, OutputFormat format);
+  MeshFileWriter(std::string path, OutputFormat format, const CancelToken* cancel);
   Status fail(Status status);
   Status assemble();
   void removeTemporaries();
 
   std::string path_;
   OutputFormat format_;
+  const CancelToken* cancel_;
   std::string tmp_path_;
   std::unique_ptr<PartFile> vertices_;
   std::unique_ptr<PartFile> triangles_;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "mi/cancel.h"
 #include "mi/grid.h"
 #include "mi/mesh_view.h"
 #include "mi/slab.h"
@@ -21,8 +22,10 @@ struct LayerLoad {
 };
 
 /// Discretizes every face when the mesh has at most 2^18 of them, else runs of 4096 faces
-/// spread evenly over about 1/32 of the mesh, and scales the counts up. Parallel.
-void estimateLayerLoad(const MeshView& mesh, const GridSpec& grid, LayerLoad& out);
+/// spread evenly over about 1/32 of the mesh, and scales the counts up. Parallel. Fails only
+/// with kCancelled once `cancel` (may be null) is requested, checked per run of faces.
+Status estimateLayerLoad(const MeshView& mesh, const GridSpec& grid, LayerLoad& out,
+                         const CancelToken* cancel = nullptr);
 
 /// Records a slab [begin, end) of `plan` holds according to `load`, times `safety`.
 double slabRecords(const LayerLoad& load, int32_t begin, int32_t end, double safety);

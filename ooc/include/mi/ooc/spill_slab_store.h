@@ -21,10 +21,11 @@ namespace mi::ooc {
 /// Owns one private directory "<tmp_dir>/mimesh-<pid>-<n>" with the spill files of a run:
 /// their names, the bytes on disk (with an optional cap), and their removal. The directory and
 /// everything in it are removed when the manager is destroyed, whether the run succeeded or
-/// failed; installSignalCleanup() extends that to SIGINT and SIGTERM.
+/// failed (a cancelled run unwinds through the same path, cancel.h).
 class SpillManager {
  public:
-  /// Creates the private directory under `tmp_dir` (which must exist). Fails with kIoError
+  /// Creates the private directory under `tmp_dir` (which must exist), after removing the
+  /// spill directories of dead processes there (stale_temporaries.h). Fails with kIoError
   /// naming `tmp_dir` when it cannot be created (missing, read-only, not a directory).
   /// `disk_cap_bytes` (0 = none) bounds the bytes on disk: a write beyond it fails with
   /// kNoSpace, as a full disk does.
@@ -34,8 +35,7 @@ class SpillManager {
   SpillManager& operator=(const SpillManager&) = delete;
 
   const std::string& directory() const { return dir_; }
-  /// Path of the spill file of (slab, family); names are fixed so the signal handler can
-  /// rebuild them without allocating.
+  /// Path of the spill file of (slab, family).
   std::string filePath(uint32_t slab, Axis family) const;
   /// Path of the dereferenced faces of an indexed input (external_dereference.h), removed
   /// with the directory like the spill files.
@@ -52,13 +52,6 @@ class SpillManager {
   uint64_t peakBytesOnDisk() const { return peak_on_disk_.load(); }
   uint64_t bytesWritten() const { return written_.load(); }
   uint64_t filesCreated() const { return files_.load(); }
-
-  /// Installs SIGINT/SIGTERM handlers (once per process). The first signal sets the flag seen
-  /// by cancelRequested() so the run unwinds and cleans up normally; a second one removes the
-  /// spill files of every live manager at once and exits with 128 + signal.
-  static void installSignalCleanup();
-  /// True once SIGINT or SIGTERM arrived after installSignalCleanup().
-  static bool cancelRequested();
 
  private:
   SpillManager(std::string dir, uint64_t cap);
@@ -87,7 +80,7 @@ class SpillSlabStore final : public SlabStore {
   SpillSlabStore(const GridSpec& grid, const SlabPlan& plan, SpillManager& manager, uint64_t buffer_bytes);
   ~SpillSlabStore() override;
 
-  /// Thread-safe. Fails with kNoSpace/kIoError from the manager, kCancelled after a signal.
+  /// Thread-safe. Fails with kNoSpace/kIoError from the manager.
   Status append(int slab, Axis family, std::vector<LineRecord>& records) override;
   /// Fails with kCorruption when a spill file does not read back exactly as written.
   Status take(int slab, Axis family, std::vector<LineRecord>& out) override;
