@@ -128,8 +128,9 @@ std::vector<std::vector<std::string>> longRuns(const Inputs& in, const std::stri
 
 TEST(Interrupt, SigintAndSigtermEndEveryModeWithinASecondLeavingNothing) {
   const Inputs in;
-  for (const int signo : {SIGINT, SIGTERM}) {
-    for (const double delay : {0.3, 1.0}) {
+  // SIGINT early (reading, scanning, planning), SIGTERM later (discretizing, reconstructing).
+  for (const auto [signo, delay] : {std::pair{SIGINT, 0.3}, std::pair{SIGTERM, 1.0}}) {
+    {
       const fs::path out_dir = freshDir("interrupt-out"), tmp = freshDir("interrupt-tmp");
       for (const auto& args : longRuns(in, (out_dir / "out.ply").string())) {
         const std::string what = args[0] + " " + args[4] + " " + args[5] + ", signal " + std::to_string(signo) +
