@@ -22,7 +22,7 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-Status scanBounds(const MeshView& mesh, Aabb& bounds) {
+Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel) {
   if (mesh.triangleCount() == 0) return invalidArgument("the input has no triangles");
   if (auto known = mesh.knownBounds()) {
     bounds = *known;
@@ -34,7 +34,7 @@ Status scanBounds(const MeshView& mesh, Aabb& bounds) {
     size_t bad = SIZE_MAX;
   };
   PerThread<Partial> partial;
-  forEachRange(0, mesh.triangleCount(), kTriangleGrain, [&](size_t lo, size_t hi) {
+  MI_RETURN_IF_ERROR(forEachRange(0, mesh.triangleCount(), kTriangleGrain, cancel, [&](size_t lo, size_t hi) {
     Partial& p = partial.local();
     p.batch.resize(hi - lo);
     mesh.triangles(lo, hi - lo, p.batch.data());
@@ -43,7 +43,7 @@ Status scanBounds(const MeshView& mesh, Aabb& bounds) {
         if (std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)) p.box.add(v);
         else p.bad = std::min(p.bad, lo + i);
       }
-  });
+  }));
   size_t bad = SIZE_MAX;
   bounds = Aabb();
   for (const Partial& p : partial) {
@@ -54,9 +54,10 @@ Status scanBounds(const MeshView& mesh, Aabb& bounds) {
   return Status::ok();
 }
 
-Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid, GridOptions* resolved) {
+Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid, const CancelToken* cancel,
+                GridOptions* resolved) {
   Aabb bounds;
-  MI_RETURN_IF_ERROR(scanBounds(mesh, bounds));
+  MI_RETURN_IF_ERROR(scanBounds(mesh, bounds, cancel));
   GridOptions sized;
   MI_RETURN_IF_ERROR(resolveGridSizing(mesh, bounds, options, sized));
   if (resolved) *resolved = sized;
@@ -64,12 +65,15 @@ Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid
 }
 
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
-                        ReconstructStats& stats, StageSeconds& seconds, Progress* progress) {
+                        ReconstructStats& stats, StageSeconds& seconds, const CancelToken* cancel,
+                        Progress* progress) {
   ReconstructOptions options;
+  options.cancel = cancel;
   options.progress = progress;
   beginStage(progress, RunStage::kReconstruct, SlabReconstructor::progressUnits(grid));
   SlabReconstructor reconstructor(grid, sink, options);
   for (int s = 0; s < plan.slabCount(); ++s) {
+    MI_RETURN_IF_ERROR(checkCancel(cancel));
     auto start = std::chrono::steady_clock::now();
     SlabTables tables;
     MI_RETURN_IF_ERROR(source.slab(s, tables));
@@ -83,18 +87,20 @@ Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan
 }
 
 Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
-                MeshSink& sink, ResampleStats& stats, InsideRule inside, Progress* progress) {
+                MeshSink& sink, ResampleStats& stats, InsideRule inside, const CancelToken* cancel,
+                Progress* progress) {
   stats.input_triangles = mesh.triangleCount();
   stats.grid = grid;
   stats.slabs = plan.slabCount();
   stats.inside = inside;
   const ProgressMeshView counted(mesh, progress);
-  MeshSlabSource source(counted, grid, plan, store, inside);
+  MeshSlabSource source(counted, grid, plan, store, inside, cancel);
   const auto start = std::chrono::steady_clock::now();
   beginStage(progress, RunStage::kDiscretize, mesh.triangleCount());
   MI_RETURN_IF_ERROR(source.discretize());
   stats.seconds.discretize = secondsSince(start);
-  MI_RETURN_IF_ERROR(reconstructSlabs(source, grid, plan, sink, stats.reconstruct, stats.seconds, progress));
+  MI_RETURN_IF_ERROR(
+      reconstructSlabs(source, grid, plan, sink, stats.reconstruct, stats.seconds, cancel, progress));
   stats.intercepts_found = source.interceptsFound();
   stats.intercepts_kept = source.interceptsKept();
   return Status::ok();
@@ -107,12 +113,12 @@ Status resampleInMemory(const MeshView& mesh, const GridOptions& options, int sl
   GridSpec grid;
   GridOptions sized;
   beginStage(progress, RunStage::kScan, mesh.triangleCount());
-  MI_RETURN_IF_ERROR(scanGrid(ProgressMeshView(mesh, progress), options, grid, &sized));
+  MI_RETURN_IF_ERROR(scanGrid(ProgressMeshView(mesh, progress), options, grid, nullptr, &sized));
   const double scan_seconds = secondsSince(start);
   const SlabPlan plan(grid, slab_count);
   MemorySlabStore store(plan.slabCount());
   stats.aimed_output_triangles = sized.output_triangles;
-  MI_RETURN_IF_ERROR(resample(mesh, grid, plan, store, sink, stats, InsideRule::kNonZero, progress));
+  MI_RETURN_IF_ERROR(resample(mesh, grid, plan, store, sink, stats, InsideRule::kNonZero, nullptr, progress));
   stats.seconds.scan = scan_seconds;
   return Status::ok();
 }

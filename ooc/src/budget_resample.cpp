@@ -86,7 +86,8 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     if (progress) progress->plan({RunStage::kDereference});
     beginStage(progress, RunStage::kDereference, 0);
     const uint64_t vertex_array_bytes = mapped->vertexBytes();
-    MI_RETURN_IF_ERROR(dereferenceToStl(*mapped, (limit - buffers) / 2, manager->facesPath(), stats.dereference));
+    MI_RETURN_IF_ERROR(dereferenceToStl(*mapped, (limit - buffers) / 2, manager->facesPath(), stats.dereference,
+                                        options.cancel));
     mapped.reset();
     MI_RETURN_IF_ERROR(MappedMesh::open(manager->facesPath(), mapped));
     stats.dereferenced_vertex_bytes = vertex_array_bytes;
@@ -120,7 +121,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   beginStage(progress, RunStage::kScan, view->triangleCount());
   auto start = std::chrono::steady_clock::now();
   Aabb bounds;
-  status = scanBounds(counted, bounds);
+  status = scanBounds(counted, bounds, options.cancel);
   if (mapped) MI_RETURN_IF_ERROR(mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
   GridOptions sized;
@@ -136,7 +137,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   // before anything is discretized; then slabs and spill buffers share what is left.
   beginStage(progress, RunStage::kPlan, 0);
   LayerLoad load;
-  estimateLayerLoad(*view, grid, load);
+  MI_RETURN_IF_ERROR(estimateLayerLoad(*view, grid, load, options.cancel));
   stats.estimated_records = load.total;
   const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads);
   const uint64_t output_bytes = estimateOutputBytes(grid);
@@ -184,7 +185,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
 
   {
     SpillSlabStore store(grid, plan, *manager, spill_buffer);
-    status = resample(*view, grid, plan, store, sink, stats.resample, options.inside, progress);
+    status = resample(*view, grid, plan, store, sink, stats.resample, options.inside, options.cancel, progress);
     stats.resample.seconds.scan = scan_seconds;
     stats.spill = store.stats();
   }

@@ -41,7 +41,7 @@ TEST(GridSizing, FromInputGivesAboutTheAimedTriangles) {
   options.sizing = GridOptions::Sizing::kFromInput;
   GridSpec grid;
   GridOptions used;
-  ASSERT_TRUE(scanGrid(IndexedMeshView(sphere), options, grid, &used).isOk());
+  ASSERT_TRUE(scanGrid(IndexedMeshView(sphere), options, grid, nullptr, &used).isOk());
   EXPECT_EQ(used.sizing, GridOptions::Sizing::kCellSize);
   EXPECT_EQ(used.output_triangles, 20480u);
   MemoryMeshSink sink;

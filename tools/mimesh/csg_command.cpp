@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "csg_scene.h"
 #include "mi/parallel.h"
+#include "interrupt.h"
 #include "solid_run.h"
 
 namespace mi::cli {
@@ -29,6 +30,7 @@ Status runCsg(const CsgArgs& args) {
   GridSpec grid;
   MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
   const SlabPlan plan(grid, args.solid.slabs);
+  MI_RETURN_IF_ERROR(checkGridFitsInRam(grid, plan));
 
   ProgressLine line(ProgressLine::modeFor(args.solid.quiet, args.solid.progress));
   line.progress().plan({RunStage::kDiscretize, RunStage::kReconstruct, RunStage::kCloseHoles, RunStage::kWrite});
@@ -37,7 +39,7 @@ Status runCsg(const CsgArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   SlabSource* root = nullptr;
   line.progress().begin(RunStage::kDiscretize, 0);
-  MI_RETURN_IF_ERROR(scene.build(grid, plan, root));
+  MI_RETURN_IF_ERROR(scene.build(grid, plan, &interruptToken(), root));
   stats.seconds.discretize = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return writeSolid(*root, grid, plan, args.solid, "mimesh csg " + args.scene, stats, line);
 }
@@ -50,6 +52,7 @@ void addCsgCommand(CLI::App& app) {
   cmd->add_option("scene", args->scene, "Scene file (see docs/csg.md)")->required();
   addSolidOptions(*cmd, args->solid);
   cmd->callback([args] {
+    installInterruptHandlers();
     const Status status = runCsg(*args);
     if (!status.isOk()) reportFailure(status);
   });

@@ -29,6 +29,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "mi/cancel.h"
 #include "mi/loop_triangulation.h"
 #include "mi/mesh_sink.h"
 #include "mi/progress.h"
@@ -83,9 +84,9 @@ class HoleCloser {
   /// Chains the pending edges into loops, triangulates them and emits the triangles into
   /// `sink` (vertex ids as given to addFaceEdge, all already in the sink). Deterministic: loops
   /// are taken in order of their smallest edge key. Clears the pending set; returns the first
-  /// failing sink call. Publishes a kCloseHoles stage to `progress` (boundary edges walked)
-  /// when there is any hole.
-  Status close(MeshSink& sink, HoleStats& stats, Progress* progress = nullptr);
+  /// failing sink call, or kCancelled once `cancel` (may be null) is requested (checked per loop).
+  /// Publishes a kCloseHoles stage to `progress` (boundary edges walked) when there is any hole.
+  Status close(MeshSink& sink, HoleStats& stats, const CancelToken* cancel = nullptr, Progress* progress = nullptr);
 
  private:
   struct Pending {
