@@ -22,14 +22,17 @@ add_library(mi_core
   src/sources/implicit_source.cpp
   src/sources/expression.cpp
   src/sources/boolean_source.cpp
+  src/sources/csg_tree.cpp
   src/lod.cpp
   src/surface_sampling.cpp
   src/mesh_compare.cpp
   src/self_intersection.cpp
   src/simplify.cpp
 )
-target_include_directories(mi_core PUBLIC include)
+target_include_directories(mi_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                          $<BUILD_INTERFACE:${MI_GENERATED_INCLUDE_DIR}>)
+set_target_properties(mi_core PROPERTIES OUTPUT_NAME mimesh_core EXPORT_NAME core)
 # The in-core simplifier after MI (simplify.cpp).
 find_package(meshoptimizer REQUIRED)
-target_link_libraries(mi_core PUBLIC TBB::tbb PRIVATE mi_warnings)
+target_link_libraries(mi_core PUBLIC TBB::tbb PRIVATE $<BUILD_INTERFACE:mi_warnings>)
 target_link_libraries(mi_core PRIVATE meshoptimizer::meshoptimizer)

@@ -3,20 +3,16 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "mi/ooc/mesh_reader.h"
-#include "mi/sources/implicit_source.h"
 
 namespace mi::cli {
 
 namespace {
 
 using nlohmann::json;
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Parsing context: the scene file for messages and its folder for mesh paths.
 struct Reader {
@@ -214,40 +210,6 @@ struct Reader {
   }
 };
 
-Aabb infiniteBox() {
-  Aabb b;
-  b.min = {-kInf, -kInf, -kInf};
-  b.max = {kInf, kInf, kInf};
-  return b;
-}
-
-Aabb nodeBounds(const CsgNode& n) {
-  switch (n.kind) {
-    case CsgNode::Kind::kPrimitive: return n.primitive.bounds();
-    case CsgNode::Kind::kImplicit: return infiniteBox();
-    case CsgNode::Kind::kMesh: return n.mesh.bounds();
-    case CsgNode::Kind::kOperator: break;
-  }
-  Aabb out = nodeBounds(n.children[0]);
-  for (size_t i = 1; i < n.children.size() && n.op != BoolOp::kDifference; ++i) {
-    const Aabb c = nodeBounds(n.children[i]);
-    if (n.op == BoolOp::kIntersection) {
-      for (int a = 0; a < 3; ++a) {
-        out.min[a] = std::max(out.min[a], c.min[a]);
-        out.max[a] = std::min(out.max[a], c.max[a]);
-      }
-    } else {
-      out.add(c);
-    }
-  }
-  return out;
-}
-
-void countTriangles(const CsgNode& n, size_t& total) {
-  if (n.kind == CsgNode::Kind::kMesh) total += n.mesh.triangles.size();
-  for (const CsgNode& c : n.children) countTriangles(c, total);
-}
-
 }  // namespace
 
 Status CsgScene::load(const std::string& path, CsgScene& out) {
@@ -272,7 +234,7 @@ Status CsgScene::load(const std::string& path, CsgScene& out) {
 }
 
 Status CsgScene::bounds(Aabb& out) const {
-  out = nodeBounds(root_);
+  out = csgBounds(root_);
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(out.min[a]) || !std::isfinite(out.max[a]))
       return invalidArgument(path_ +
@@ -282,45 +244,11 @@ Status CsgScene::bounds(Aabb& out) const {
   return Status::ok();
 }
 
-size_t CsgScene::meshTriangles() const {
-  size_t total = 0;
-  countTriangles(root_, total);
-  return total;
-}
+size_t CsgScene::meshTriangles() const { return csgMeshTriangles(root_); }
 
 Status CsgScene::build(const GridSpec& grid, const SlabPlan& plan, SlabSource*& root) {
-  sources_.clear();
-  stores_.clear();
-  views_.clear();
-  return buildNode(root_, grid, plan, root);
-}
-
-Status CsgScene::buildNode(const CsgNode& node, const GridSpec& grid, const SlabPlan& plan, SlabSource*& out) {
-  switch (node.kind) {
-    case CsgNode::Kind::kPrimitive:
-      sources_.push_back(std::make_unique<PrimitiveSource>(node.primitive, grid, plan));
-      break;
-    case CsgNode::Kind::kImplicit:
-      sources_.push_back(std::make_unique<ImplicitSource>(node.expression, node.to_world, grid, plan));
-      break;
-    case CsgNode::Kind::kMesh: {
-      views_.push_back(std::make_unique<IndexedMeshView>(node.mesh));
-      stores_.push_back(std::make_unique<MemorySlabStore>(plan.slabCount()));
-      auto mesh = std::make_unique<MeshSlabSource>(*views_.back(), grid, plan, *stores_.back());
-      const Status status = mesh->discretize();
-      if (!status.isOk()) return Status(status.code(), path_ + ": " + node.where + ": " + status.message());
-      sources_.push_back(std::move(mesh));
-      break;
-    }
-    case CsgNode::Kind::kOperator: {
-      std::vector<SlabSource*> children(node.children.size());
-      for (size_t i = 0; i < children.size(); ++i) MI_RETURN_IF_ERROR(buildNode(node.children[i], grid, plan, children[i]));
-      sources_.push_back(std::make_unique<BooleanSource>(node.op, std::move(children)));
-      break;
-    }
-  }
-  out = sources_.back().get();
-  return Status::ok();
+  sources_ = std::make_unique<CsgSources>();
+  return sources_->build(root_, grid, plan, path_, root);
 }
 
 }  // namespace mi::cli

@@ -9,28 +9,11 @@
 #include <vector>
 
 #include "mi/grid.h"
-#include "mi/mesh_slab_source.h"
 #include "mi/slab.h"
 #include "mi/slab_source.h"
-#include "mi/slab_store.h"
-#include "mi/sources/boolean_source.h"
-#include "mi/sources/expression.h"
-#include "mi/sources/primitive_source.h"
+#include "mi/sources/csg_tree.h"
 
 namespace mi::cli {
-
-/// One node of a scene, with its transform already composed with its parents'.
-struct CsgNode {
-  enum class Kind { kPrimitive, kImplicit, kMesh, kOperator };
-  Kind kind = Kind::kPrimitive;
-  std::string where;  ///< JSON pointer of the node in the scene file, for messages
-  Primitive primitive;
-  Expression expression;
-  Affine to_world;
-  IndexedMesh mesh;  ///< in world coordinates, oriented outward
-  BoolOp op = BoolOp::kUnion;
-  std::vector<CsgNode> children;
-};
 
 class CsgScene {
  public:
@@ -51,14 +34,10 @@ class CsgScene {
   Status build(const GridSpec& grid, const SlabPlan& plan, SlabSource*& root);
 
  private:
-  Status buildNode(const CsgNode& node, const GridSpec& grid, const SlabPlan& plan, SlabSource*& out);
-
   std::string path_;
   CsgNode root_;
   std::optional<GridOptions> grid_options_;
-  std::vector<std::unique_ptr<SlabSource>> sources_;
-  std::vector<std::unique_ptr<MemorySlabStore>> stores_;
-  std::vector<std::unique_ptr<IndexedMeshView>> views_;
+  std::unique_ptr<CsgSources> sources_;
 };
 
 }  // namespace mi::cli
