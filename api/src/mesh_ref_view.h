@@ -1,0 +1,34 @@
+// The pipeline's input adapter over the caller's arrays (mi::MeshRef), read in place.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+#include "mi/mesh_view.h"
+#include "mi/mimesh.h"
+
+namespace mi::api {
+
+class MeshRefView final : public MeshView {
+ public:
+  /// Counts the triangles handed out into `*progress_done` when it is not null.
+  explicit MeshRefView(const MeshRef& mesh, std::atomic<uint64_t>* progress_done = nullptr)
+      : mesh_(mesh), done_(progress_done) {}
+
+  /// Checks the arrays once, before the run: kInvalidArgument for null arrays, a vertex type
+  /// that is not float or double, an index type that is not an integer, an index count that is
+  /// not a multiple of 3, or an index outside [0, vertex_count) (naming the triangle).
+  Status validate() const;
+
+  size_t triangleCount() const override { return mesh_.index_count / 3; }
+  void triangles(size_t first, size_t count, Triangle* out) const override;
+
+ private:
+  MeshRef mesh_;
+  std::atomic<uint64_t>* done_;
+};
+
+/// Converts a MeshRef to an IndexedMesh (for consumers that own their input). Validates first.
+Status toIndexedMesh(const MeshRef& mesh, IndexedMesh& out);
+
+}  // namespace mi::api

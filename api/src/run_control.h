@@ -1,0 +1,25 @@
+// How a facade call runs: on the calling thread, or, when the caller wants progress or may
+// cancel, on a worker thread while the calling thread reports the progress and forwards the
+// cancellation flag.
+#pragma once
+
+#include <functional>
+
+#include "mi/mimesh.h"
+#include "mi/ooc/budget_resample.h"
+
+namespace mi::api {
+
+/// Runs `job` with options.threads worker threads. `progress` is what the job updates; it is
+/// read, never written, by the calling thread.
+Status runControlled(const ResampleOptions& options, const ooc::RunProgress& progress,
+                     const std::function<Status()>& job);
+
+/// options' grid as the pipeline takes it. kInvalidArgument for a non-positive or non-finite
+/// size and a shift outside [0, 1).
+Status gridOptionsOf(const ResampleOptions& options, GridOptions& out);
+
+/// Sets the stage of `progress` and restarts its counters.
+void setRunStage(ooc::RunProgress& progress, int stage, uint64_t total);
+
+}  // namespace mi::api
