@@ -14,6 +14,23 @@ option(MI_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" 
 option(MI_BUILD_TESTS "Build the test suite" ON)
 option(MI_BUILD_BENCH "Build the benchmarks" OFF)
 option(MI_FUZZ "Build the libFuzzer targets of tests/fuzz (clang), with ASan and UBSan" OFF)
+# The Python module is built for the interpreter Debian's python3-pybind11 and python3-numpy
+# serve (pass -DPython3_EXECUTABLE=... for another one).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+option(MI_BUILD_PYTHON "Build the Python module (python/)" ${pybind11_FOUND})
+
+include(GNUInstallDirs)
+include(cmake/version.cmake)
+if(MI_BUILD_PYTHON)
+  # The static libraries go into the Python extension too. Without semantic interposition the
+  # compiler still inlines within a file, as in the executables' default (PIE) code.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
 
 find_package(TBB REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS iostreams)
@@ -39,7 +56,12 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(ooc)
+add_subdirectory(api)
 add_subdirectory(tools)
+if(MI_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+include(cmake/install.cmake)
 if(MI_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -14,5 +14,6 @@ add_library(mi_ooc
   src/slab_planner.cpp
   src/budget_resample.cpp
 )
-target_include_directories(mi_ooc PUBLIC include)
-target_link_libraries(mi_ooc PUBLIC mi_core PRIVATE mi_warnings Boost::iostreams PkgConfig::ZSTD xxhash)
+target_include_directories(mi_ooc PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+set_target_properties(mi_ooc PROPERTIES OUTPUT_NAME mimesh_ooc EXPORT_NAME ooc)
+target_link_libraries(mi_ooc PUBLIC mi_core PRIVATE $<BUILD_INTERFACE:mi_warnings> Boost::iostreams PkgConfig::ZSTD xxhash)

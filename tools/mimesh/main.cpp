@@ -5,11 +5,12 @@
 #include <string>
 
 #include "commands.h"
+#include "mi/version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"mimesh: Marching Intersections resampling of triangle meshes"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "mimesh 0.1.0");
+  app.set_version_flag("--version", "mimesh " MIMESH_VERSION);
   mi::cli::addResampleCommand(app);
   mi::cli::addCompareCommand(app);
   mi::cli::addCheckCommand(app);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "mi/intercept.h"
+#include "mi/version.h"
 
 namespace mi::cli {
 
@@ -171,7 +172,10 @@ Status writeJsonFile(const std::string& path, const nlohmann::json& report) {
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << report.dump(2) << '\n';
+    // Every report names the version that wrote it (mi/version.h, from project(VERSION)).
+    nlohmann::json stamped = report;
+    stamped["mimesh_version"] = MIMESH_VERSION;
+    out << stamped.dump(2) << '\n';
     out.flush();
     if (!out) {
       std::error_code ec;
