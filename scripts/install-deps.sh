@@ -12,6 +12,7 @@ packages=(
   libxxhash-dev time
   clang-14 libclang-rt-14-dev
   python3-matplotlib
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
 )
 if [ "${1:-}" = "--bench" ]; then
   packages+=(libopenvdb-dev)
