@@ -53,6 +53,7 @@ Status resampleFile(const std::string& input, const std::string& output, const R
     std::unique_ptr<ooc::MeshFileWriter> writer;
     MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(output, format, writer));
     MI_RETURN_IF_ERROR(ooc::resampleFileWithinBudget(input, grid, budget, *writer, stats));
+    MI_RETURN_IF_ERROR(api::checkCancelFlag(options));  // the writer's temporary files go with it
     setRunStage(progress, ooc::RunProgress::kDone, 0);
     return writer->finish();
   }));
@@ -77,11 +78,13 @@ Status resample(const MeshRef& input, const ResampleOptions& options, Mesh& out,
     setRunStage(progress, ooc::RunProgress::kScan, view.triangleCount());
     GridSpec grid;
     MI_RETURN_IF_ERROR(scanGrid(view, grid_options, grid));
+    MI_RETURN_IF_ERROR(api::checkCancelFlag(options));
     // One slab: everything is in RAM already, and the bytes do not depend on the slab count.
     const SlabPlan plan(grid, 1);
     MemorySlabStore store(plan.slabCount());
     setRunStage(progress, ooc::RunProgress::kDiscretize, view.triangleCount());
-    return mi::resample(view, grid, plan, store, sink, stats, options.inside);
+    MI_RETURN_IF_ERROR(mi::resample(view, grid, plan, store, sink, stats, options.inside));
+    return api::checkCancelFlag(options);
   }));
   if (report) {
     *report = ResampleReport();
@@ -108,7 +111,8 @@ Status resampleLods(const MeshRef& input, int levels, const ResampleOptions& opt
   return runControlled(options, progress, [&] {
     setRunStage(progress, ooc::RunProgress::kDiscretize, 2 * view.triangleCount());  // scan, then discretize
     PyramidStats stats;
-    return resamplePyramidInMemory(view, grid_options, 1, sink_pointers, stats);
+    MI_RETURN_IF_ERROR(resamplePyramidInMemory(view, grid_options, 1, sink_pointers, stats));
+    return api::checkCancelFlag(options);
   });
 }
 

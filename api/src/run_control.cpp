@@ -34,6 +34,10 @@ Status runControlled(const ResampleOptions& options, const ooc::RunProgress& pro
   };
   if (!options.progress && !options.cancel) return limited();
 
+  // A first report before the run starts, so that a caller who cancels from the callback
+  // always gets the chance, however short the run.
+  if (options.progress) options.progress(progressOf(progress));
+  MI_RETURN_IF_ERROR(checkCancelFlag(options));
   Status status;
   std::mutex mutex;
   std::condition_variable finished_cv;
@@ -55,6 +59,11 @@ Status runControlled(const ResampleOptions& options, const ooc::RunProgress& pro
   worker.join();
   if (status.isOk() && options.progress) options.progress({"done", 1.0});
   return status;
+}
+
+Status checkCancelFlag(const ResampleOptions& options) {
+  if (options.cancel && options.cancel->load()) return {StatusCode::kCancelled, "cancelled"};
+  return Status::ok();
 }
 
 Status gridOptionsOf(const ResampleOptions& o, GridOptions& out) {

@@ -15,6 +15,10 @@ namespace mi::api {
 Status runControlled(const ResampleOptions& options, const ooc::RunProgress& progress,
                      const std::function<Status()>& job);
 
+/// kCancelled when options.cancel is set and true; ok otherwise. The facade checks it between
+/// the stages it runs, and always before an output appears.
+Status checkCancelFlag(const ResampleOptions& options);
+
 /// options' grid as the pipeline takes it. kInvalidArgument for a non-positive or non-finite
 /// size and a shift outside [0, 1).
 Status gridOptionsOf(const ResampleOptions& options, GridOptions& out);

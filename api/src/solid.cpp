@@ -154,8 +154,10 @@ Status meshSolid(const Solid& solid, const ResampleOptions& options, Mesh& out, 
     CsgSources sources;
     SlabSource* source = nullptr;
     MI_RETURN_IF_ERROR(sources.build(root, grid, plan, "solid", source));
+    MI_RETURN_IF_ERROR(api::checkCancelFlag(options));
     api::setRunStage(progress, ooc::RunProgress::kReconstruct, 0);
-    return reconstructSlabs(*source, grid, plan, sink, stats.reconstruct, stats.seconds);
+    MI_RETURN_IF_ERROR(reconstructSlabs(*source, grid, plan, sink, stats.reconstruct, stats.seconds));
+    return api::checkCancelFlag(options);
   }));
   if (report) {
     *report = ResampleReport();

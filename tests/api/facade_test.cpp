@@ -201,6 +201,23 @@ TEST(Facade, CsgErrorsNameTheNode) {
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
 }
 
+TEST(Facade, ACancelledRunFailsAndLeavesNoFile) {
+  const IndexedMesh input = test::icosphere({0, 0, 0}, 1.0, 3);
+  const std::string dir = test::tempDir();
+  const std::string in = dir + "/facade_cancel_in.ply", out = dir + "/facade_cancel_out.ply";
+  ASSERT_TRUE(writeMesh(in, refOf(input)).isOk());
+  std::atomic<bool> cancel{false};
+  ResampleOptions options = cellsOptions(100000);
+  options.cancel = &cancel;
+  options.progress = [&](const Progress&) { cancel = true; };
+  EXPECT_EQ(resampleFile(in, out, options).code(), StatusCode::kCancelled);
+  EXPECT_FALSE(std::filesystem::exists(out));
+  Mesh mesh;
+  cancel = true;  // set before the run
+  EXPECT_EQ(resample(refOf(input), options, mesh).code(), StatusCode::kCancelled);
+  EXPECT_EQ(meshSolid(Solid::sphere({0, 0, 0}, 1), options, mesh).code(), StatusCode::kCancelled);
+}
+
 TEST(Facade, VersionIsTheBuildVersion) { EXPECT_STREQ(libraryVersion(), MIMESH_VERSION); }
 
 }  // namespace

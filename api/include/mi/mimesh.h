@@ -61,8 +61,9 @@ struct ResampleOptions {
   /// Called on the calling thread about twenty times a second while the run goes (the run
   /// itself then goes on a worker thread); may be empty.
   std::function<void(const Progress&)> progress;
-  /// Set to true from any thread (or from `progress`) to stop the run: it returns kCancelled
-  /// within one batch of work, with no output file and no spill file left. May be null.
+  /// Set to true from any thread (or from `progress`) to stop the run: it returns kCancelled at
+  /// the next check (between stages; the output is never written after the flag was seen),
+  /// with no output file and no spill file left (an `out` mesh is then unspecified). May be null.
   const std::atomic<bool>* cancel = nullptr;
 };
 
