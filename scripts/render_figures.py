@@ -6,7 +6,7 @@
 Runs the mimesh command line of the build on a raw scan with holes (the zippered Stanford bunny
 from $MIMESH_MESHES), on the bundled sample and on the CSG example scene, then draws input and
 outputs side by side with matplotlib: an orthographic painter's-algorithm rasterizer, faces lit
-by a headlight, back faces (seen through holes) drawn in red so that holes show.
+by a headlight, back faces drawn in red under the front faces, so that they show through holes.
 """
 import argparse
 import os
@@ -41,7 +41,9 @@ def draw(ax, vertices, faces, view, title):
     keep = length > 0
     tri, normals = tri[keep], normals[keep] / length[keep, None]
     facing = normals[:, 2]  # the viewer looks down -z: front faces have n_z > 0
-    order = np.argsort(tri[:, :, 2].mean(axis=1))  # far to near
+    # Back faces first, then front faces, each far to near: on a closed surface the front faces
+    # cover every back face, so red shows only through real holes.
+    order = np.lexsort((tri[:, :, 2].mean(axis=1), facing > 0))
     light = 0.25 + 0.75 * np.abs(facing)
     front = np.array([0.78, 0.80, 0.84])
     back = np.array([0.85, 0.25, 0.22])
