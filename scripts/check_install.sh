@@ -6,6 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${1:-build}"
+root="$PWD"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 prefix="$tmp/prefix"
@@ -32,8 +33,17 @@ PKG_CONFIG_PATH="$(dirname "$(find "$prefix" -name mimesh.pc)")" \
   sh -c 'c++ examples/resample_in_memory.cpp -o "$1" $(pkg-config --cflags --libs mimesh)' _ "$tmp/pc_example"
 "$tmp/pc_example" >/dev/null
 
-module_dir="$(dirname "$(find "$prefix" -name 'mimesh*.so' | head -n 1)")"
-if [ -d "$module_dir" ] && [ "$module_dir" != "." ]; then
-  (cd "$tmp" && PYTHONPATH="$module_dir" python3 -c 'import mimesh; v, f = mimesh.read_mesh("'"$PWD"'/docs/examples/bunny.ply"); rv, rf = mimesh.resample(v, f, cells=20000); print("python: mimesh", mimesh.__version__, rf.shape[0], "triangles")')
+module="$(find "$prefix" -name 'mimesh*.so' | head -n 1)"
+if [ -n "$module" ]; then
+  # From a folder outside the tree, so that only the installed module can be found.
+  (cd "$tmp" && PYTHONPATH="$(dirname "$module")" /usr/bin/python3 - "$root/docs/examples/bunny.ply" "$prefix" <<'PY'
+import sys
+import mimesh
+assert mimesh.__file__.startswith(sys.argv[2]), mimesh.__file__
+v, f = mimesh.read_mesh(sys.argv[1])
+rv, rf = mimesh.resample(v, f, cells=20000)
+print("python: mimesh", mimesh.__version__, "from", mimesh.__file__, "->", rf.shape[0], "triangles")
+PY
+  )
 fi
 echo "check_install: the installed package works ($prefix)"
