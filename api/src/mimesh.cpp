@@ -49,7 +49,8 @@ Status resampleFile(const std::string& input, const std::string& output, const R
   budget.inside = options.inside;
   budget.progress = &progress;
   ooc::BudgetStats stats;
-  MI_RETURN_IF_ERROR(runControlled(options, progress, [&] {
+  MI_RETURN_IF_ERROR(runControlled(options, progress, [&](const CancelToken* cancel) {
+    budget.cancel = cancel;
     std::unique_ptr<ooc::MeshFileWriter> writer;
     MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(output, format, writer));
     MI_RETURN_IF_ERROR(ooc::resampleFileWithinBudget(input, grid, budget, *writer, stats));
@@ -74,16 +75,18 @@ Status resample(const MeshRef& input, const ResampleOptions& options, Mesh& out,
   MI_RETURN_IF_ERROR(view.validate());
   ResampleStats stats;
   api::FlatMeshSink sink(out);
-  MI_RETURN_IF_ERROR(runControlled(options, progress, [&] {
+  MI_RETURN_IF_ERROR(runControlled(options, progress, [&](const CancelToken* cancel) {
     setRunStage(progress, ooc::RunProgress::kScan, view.triangleCount());
+    Aabb bounds;
+    MI_RETURN_IF_ERROR(scanBounds(view, bounds, cancel));
     GridSpec grid;
-    MI_RETURN_IF_ERROR(scanGrid(view, grid_options, grid));
+    MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
     MI_RETURN_IF_ERROR(api::checkCancelFlag(options));
     // One slab: everything is in RAM already, and the bytes do not depend on the slab count.
     const SlabPlan plan(grid, 1);
     MemorySlabStore store(plan.slabCount());
     setRunStage(progress, ooc::RunProgress::kDiscretize, view.triangleCount());
-    MI_RETURN_IF_ERROR(mi::resample(view, grid, plan, store, sink, stats, options.inside));
+    MI_RETURN_IF_ERROR(mi::resample(view, grid, plan, store, sink, stats, options.inside, cancel));
     return api::checkCancelFlag(options);
   }));
   if (report) {
@@ -108,10 +111,10 @@ Status resampleLods(const MeshRef& input, int levels, const ResampleOptions& opt
     sinks.push_back(std::make_unique<api::FlatMeshSink>(m));
     sink_pointers.push_back(sinks.back().get());
   }
-  return runControlled(options, progress, [&] {
+  return runControlled(options, progress, [&](const CancelToken* cancel) {
     setRunStage(progress, ooc::RunProgress::kDiscretize, 2 * view.triangleCount());  // scan, then discretize
     PyramidStats stats;
-    MI_RETURN_IF_ERROR(resamplePyramidInMemory(view, grid_options, 1, sink_pointers, stats));
+    MI_RETURN_IF_ERROR(resamplePyramidInMemory(view, grid_options, 1, sink_pointers, stats, cancel));
     return api::checkCancelFlag(options);
   });
 }

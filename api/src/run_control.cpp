@@ -27,10 +27,11 @@ Progress progressOf(const ooc::RunProgress& p) {
 }  // namespace
 
 Status runControlled(const ResampleOptions& options, const ooc::RunProgress& progress,
-                     const std::function<Status()>& job) {
+                     const std::function<Status(const CancelToken*)>& job) {
+  CancelToken token;
   const auto limited = [&] {
     const ThreadLimit threads(options.threads);
-    return job();
+    return job(&token);
   };
   if (!options.progress && !options.cancel) return limited();
 
@@ -53,6 +54,7 @@ Status runControlled(const ResampleOptions& options, const ooc::RunProgress& pro
   while (!finished_cv.wait_for(lock, kPollInterval, [&] { return finished; })) {
     lock.unlock();
     if (options.progress) options.progress(progressOf(progress));
+    if (!checkCancelFlag(options).isOk()) token.request();
     lock.lock();
   }
   lock.unlock();

@@ -5,15 +5,17 @@
 
 #include <functional>
 
+#include "mi/cancel.h"
 #include "mi/mimesh.h"
 #include "mi/ooc/budget_resample.h"
 
 namespace mi::api {
 
-/// Runs `job` with options.threads worker threads. `progress` is what the job updates; it is
-/// read, never written, by the calling thread.
+/// Runs `job` with options.threads worker threads and a cancellation token that is requested
+/// as soon as the calling thread sees options.cancel set (the job hands it to every stage).
+/// `progress` is what the job updates; the calling thread only reads it.
 Status runControlled(const ResampleOptions& options, const ooc::RunProgress& progress,
-                     const std::function<Status()>& job);
+                     const std::function<Status(const CancelToken*)>& job);
 
 /// kCancelled when options.cancel is set and true; ok otherwise. The facade checks it between
 /// the stages it runs, and always before an output appears.

@@ -149,14 +149,14 @@ Status meshSolid(const Solid& solid, const ResampleOptions& options, Mesh& out, 
   ooc::RunProgress progress;
   ResampleStats stats;
   api::FlatMeshSink sink(out);
-  MI_RETURN_IF_ERROR(api::runControlled(options, progress, [&] {
+  MI_RETURN_IF_ERROR(api::runControlled(options, progress, [&](const CancelToken* cancel) {
     api::setRunStage(progress, ooc::RunProgress::kDiscretize, 0);
     CsgSources sources;
     SlabSource* source = nullptr;
-    MI_RETURN_IF_ERROR(sources.build(root, grid, plan, "solid", source));
+    MI_RETURN_IF_ERROR(sources.build(root, grid, plan, cancel, "solid", source));
     MI_RETURN_IF_ERROR(api::checkCancelFlag(options));
     api::setRunStage(progress, ooc::RunProgress::kReconstruct, 0);
-    MI_RETURN_IF_ERROR(reconstructSlabs(*source, grid, plan, sink, stats.reconstruct, stats.seconds));
+    MI_RETURN_IF_ERROR(reconstructSlabs(*source, grid, plan, sink, stats.reconstruct, stats.seconds, cancel));
     return api::checkCancelFlag(options);
   }));
   if (report) {

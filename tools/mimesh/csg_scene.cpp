@@ -14,6 +14,11 @@ namespace {
 
 using nlohmann::json;
 
+// Operator nodes nest at most this deep: every pass over the tree (parsing, bounds, building
+// the sources, the sources' slabs) recurses once per level, and a hostile scene of thousands
+// of levels would overflow the stack; real scenes stay within a few dozen.
+constexpr int kMaxSceneDepth = 256;
+
 // Parsing context: the scene file for messages and its folder for mesh paths.
 struct Reader {
   std::string file;
@@ -123,7 +128,9 @@ struct Reader {
     return Status::ok();
   }
 
-  Status node(const json& j, const std::string& where, const Affine& parent, CsgNode& out) const {
+  Status node(const json& j, const std::string& where, const Affine& parent, int depth, CsgNode& out) const {
+    if (depth > kMaxSceneDepth)
+      return fail(where, "the scene nests deeper than " + std::to_string(kMaxSceneDepth) + " levels");
     if (!j.is_object()) return fail(where, "expected an object");
     out.where = where;
     Affine local;
@@ -189,7 +196,8 @@ struct Reader {
     const json& children = j["children"];
     out.children.resize(children.size());
     for (size_t i = 0; i < children.size(); ++i)
-      MI_RETURN_IF_ERROR(node(children[i], where + "/children/" + std::to_string(i), out.to_world, out.children[i]));
+      MI_RETURN_IF_ERROR(
+          node(children[i], where + "/children/" + std::to_string(i), out.to_world, depth + 1, out.children[i]));
     return Status::ok();
   }
 
@@ -210,9 +218,18 @@ struct Reader {
   }
 };
 
+// nlohmann's message without its "[json.exception.<kind>.<id>] " prefix.
+std::string jsonReason(const nlohmann::json::exception& e) {
+  const std::string what = e.what();
+  const size_t close = what.find("] ");
+  return close == std::string::npos ? what : what.substr(close + 2);
+}
+
 }  // namespace
 
 Status CsgScene::load(const std::string& path, CsgScene& out) {
+  // Opened as every input is, so that a FIFO or a directory is refused instead of blocking.
+  MI_RETURN_IF_ERROR(ooc::checkRegularInput(path));
   std::ifstream in(path, std::ios::binary);
   if (!in) return ioError(path + ": cannot open the scene file");
   std::stringstream text;
@@ -222,13 +239,16 @@ Status CsgScene::load(const std::string& path, CsgScene& out) {
     j = json::parse(text.str());
   } catch (const json::parse_error& e) {
     return parseError(path + ": byte " + std::to_string(e.byte) + ": malformed JSON");
+  } catch (const json::exception& e) {
+    // A number out of range ("radius": 1e999) throws out_of_range while parsing.
+    return parseError(path + ": malformed JSON: " + jsonReason(e));
   }
   Reader reader{path, std::filesystem::path(path).parent_path()};
   if (!j.is_object() || !j.contains("root")) return reader.fail("", "expected an object with a \"root\" node");
   CsgScene scene;
   scene.path_ = path;
   MI_RETURN_IF_ERROR(reader.grid(j, scene.grid_options_));
-  MI_RETURN_IF_ERROR(reader.node(j["root"], "/root", Affine(), scene.root_));
+  MI_RETURN_IF_ERROR(reader.node(j["root"], "/root", Affine(), 1, scene.root_));
   out = std::move(scene);
   return Status::ok();
 }
@@ -246,9 +266,9 @@ Status CsgScene::bounds(Aabb& out) const {
 
 size_t CsgScene::meshTriangles() const { return csgMeshTriangles(root_); }
 
-Status CsgScene::build(const GridSpec& grid, const SlabPlan& plan, SlabSource*& root) {
+Status CsgScene::build(const GridSpec& grid, const SlabPlan& plan, const CancelToken* cancel, SlabSource*& root) {
   sources_ = std::make_unique<CsgSources>();
-  return sources_->build(root_, grid, plan, path_, root);
+  return sources_->build(root_, grid, plan, cancel, path_, root);
 }
 
 }  // namespace mi::cli

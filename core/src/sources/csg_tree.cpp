@@ -47,19 +47,23 @@ size_t csgMeshTriangles(const CsgNode& n) {
   return total;
 }
 
-Status CsgSources::build(const CsgNode& node, const GridSpec& grid, const SlabPlan& plan, const std::string& context,
-                         SlabSource*& out) {
+Status CsgSources::build(const CsgNode& node, const GridSpec& grid, const SlabPlan& plan, const CancelToken* cancel,
+                         const std::string& context, SlabSource*& out) {
   switch (node.kind) {
     case CsgNode::Kind::kPrimitive:
-      sources_.push_back(std::make_unique<PrimitiveSource>(node.primitive, grid, plan));
+      sources_.push_back(std::make_unique<PrimitiveSource>(node.primitive, grid, plan, cancel));
       break;
-    case CsgNode::Kind::kImplicit:
-      sources_.push_back(std::make_unique<ImplicitSource>(node.expression, node.to_world, grid, plan));
+    case CsgNode::Kind::kImplicit: {
+      ImplicitOptions options;
+      options.cancel = cancel;
+      sources_.push_back(std::make_unique<ImplicitSource>(node.expression, node.to_world, grid, plan, options));
       break;
+    }
     case CsgNode::Kind::kMesh: {
       views_.push_back(std::make_unique<IndexedMeshView>(node.mesh));
       stores_.push_back(std::make_unique<MemorySlabStore>(plan.slabCount()));
-      auto mesh = std::make_unique<MeshSlabSource>(*views_.back(), grid, plan, *stores_.back());
+      auto mesh = std::make_unique<MeshSlabSource>(*views_.back(), grid, plan, *stores_.back(), InsideRule::kNonZero,
+                                                   cancel);
       const Status status = mesh->discretize();
       if (!status.isOk()) return Status(status.code(), context + ": " + node.where + ": " + status.message());
       sources_.push_back(std::move(mesh));
@@ -68,7 +72,7 @@ Status CsgSources::build(const CsgNode& node, const GridSpec& grid, const SlabPl
     case CsgNode::Kind::kOperator: {
       std::vector<SlabSource*> children(node.children.size());
       for (size_t i = 0; i < children.size(); ++i)
-        MI_RETURN_IF_ERROR(build(node.children[i], grid, plan, context, children[i]));
+        MI_RETURN_IF_ERROR(build(node.children[i], grid, plan, cancel, context, children[i]));
       sources_.push_back(std::make_unique<BooleanSource>(node.op, std::move(children)));
       break;
     }

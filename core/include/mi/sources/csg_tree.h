@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "mi/cancel.h"
 #include "mi/mesh_slab_source.h"
 #include "mi/mesh_view.h"
 #include "mi/slab.h"
@@ -43,10 +44,11 @@ size_t csgMeshTriangles(const CsgNode& root);
 class CsgSources {
  public:
   /// Builds the sources of `root` (which, with `grid` and `plan`, must outlive this object) and
-  /// discretizes its mesh nodes; `root_source` points into this object. A failure names the node
-  /// (CsgNode::where) after `context`.
-  Status build(const CsgNode& root, const GridSpec& grid, const SlabPlan& plan, const std::string& context,
-               SlabSource*& root_source);
+  /// discretizes its mesh nodes; `root_source` points into this object. Every source stops with
+  /// kCancelled once `cancel` (may be null; must outlive this object) is requested. A failure
+  /// names the node (CsgNode::where) after `context`.
+  Status build(const CsgNode& root, const GridSpec& grid, const SlabPlan& plan, const CancelToken* cancel,
+               const std::string& context, SlabSource*& root_source);
 
  private:
   std::vector<std::unique_ptr<SlabSource>> sources_;
