@@ -52,7 +52,7 @@ Status resampleFile(const std::string& input, const std::string& output, const R
   MI_RETURN_IF_ERROR(runControlled(options, progress, [&](const CancelToken* cancel) {
     budget.cancel = cancel;
     std::unique_ptr<ooc::MeshFileWriter> writer;
-    MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(output, format, writer));
+    MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(output, format, writer, cancel));
     MI_RETURN_IF_ERROR(ooc::resampleFileWithinBudget(input, grid, budget, *writer, stats));
     MI_RETURN_IF_ERROR(api::checkCancelFlag(options));  // the writer's temporary files go with it
     setRunStage(progress, ooc::RunProgress::kDone, 0);
