@@ -25,12 +25,6 @@ option(MI_BUILD_PYTHON "Build the Python module (python/)" ${pybind11_FOUND})
 
 include(GNUInstallDirs)
 include(cmake/version.cmake)
-if(MI_BUILD_PYTHON)
-  # The static libraries go into the Python extension too. Without semantic interposition the
-  # compiler still inlines within a file, as in the executables' default (PIE) code.
-  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-  add_compile_options(-fno-semantic-interposition)
-endif()
 
 find_package(TBB REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS iostreams)

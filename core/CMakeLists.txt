@@ -29,8 +29,7 @@ add_library(mi_core
   src/self_intersection.cpp
   src/simplify.cpp
 )
-target_include_directories(mi_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                          $<BUILD_INTERFACE:${MI_GENERATED_INCLUDE_DIR}>)
+target_include_directories(mi_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 set_target_properties(mi_core PROPERTIES OUTPUT_NAME mimesh_core EXPORT_NAME core)
 # The in-core simplifier after MI (simplify.cpp).
 find_package(meshoptimizer REQUIRED)

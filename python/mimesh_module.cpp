@@ -47,8 +47,8 @@ struct PyRun {
     if (cell_size) options.cell_size = *cell_size;
     if (resolution) options.resolution = *resolution;
     options.grid_shift = grid_shift;
-    if (inside == "nonzero") options.inside = mi::InsideRule::kNonZero;
-    else if (inside == "evenodd") options.inside = mi::InsideRule::kEvenOdd;
+    if (inside == "nonzero") options.inside = mi::Inside::kNonZero;
+    else if (inside == "evenodd") options.inside = mi::Inside::kEvenOdd;
     else throw py::value_error("inside must be 'nonzero' or 'evenodd', not '" + inside + "'");
     options.threads = threads;
     options.cancel = &cancel;

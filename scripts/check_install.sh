@@ -13,7 +13,7 @@ prefix="$tmp/prefix"
 
 cmake --install "$build" --prefix "$prefix" >/dev/null
 test -x "$prefix/bin/mimesh"
-if find "$prefix/include" -name '*.h' | grep -v -E '/mi/(mimesh|status|inside_rule|version|cancel)\.h$'; then
+if find "$prefix/include" -name '*.h' | grep -v -E '/mi/(mimesh|status|version)\.h$'; then
   echo "check_install: internal headers were installed (above)" >&2
   exit 1
 fi

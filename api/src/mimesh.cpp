@@ -46,7 +46,7 @@ Status resampleFile(const std::string& input, const std::string& output, const R
   budget.max_ram_bytes = options.max_ram_bytes;
   budget.tmp_dir = options.tmp_dir;
   budget.threads = options.threads;
-  budget.inside = options.inside;
+  budget.inside = api::insideRuleOf(options);
   budget.progress = &progress;
   ooc::BudgetStats stats;
   MI_RETURN_IF_ERROR(runControlled(options, progress, [&](const CancelToken* cancel) {
@@ -86,7 +86,7 @@ Status resample(const MeshRef& input, const ResampleOptions& options, Mesh& out,
     const SlabPlan plan(grid, 1);
     MemorySlabStore store(plan.slabCount());
     setRunStage(progress, ooc::RunProgress::kDiscretize, view.triangleCount());
-    MI_RETURN_IF_ERROR(mi::resample(view, grid, plan, store, sink, stats, options.inside, cancel));
+    MI_RETURN_IF_ERROR(mi::resample(view, grid, plan, store, sink, stats, api::insideRuleOf(options), cancel));
     return api::checkCancelFlag(options);
   }));
   if (report) {

@@ -92,6 +92,10 @@ Status gridOptionsOf(const ResampleOptions& o, GridOptions& out) {
   return Status::ok();
 }
 
+InsideRule insideRuleOf(const ResampleOptions& options) {
+  return options.inside == Inside::kEvenOdd ? InsideRule::kEvenOdd : InsideRule::kNonZero;
+}
+
 void setRunStage(ooc::RunProgress& progress, int stage, uint64_t total) {
   progress.done = 0;
   progress.total = total;

@@ -25,6 +25,9 @@ Status checkCancelFlag(const ResampleOptions& options);
 /// size and a shift outside [0, 1).
 Status gridOptionsOf(const ResampleOptions& options, GridOptions& out);
 
+/// The pipeline's rule for options.inside.
+InsideRule insideRuleOf(const ResampleOptions& options);
+
 /// Sets the stage of `progress` and restarts its counters.
 void setRunStage(ooc::RunProgress& progress, int stage, uint64_t total);
 

@@ -1,6 +1,7 @@
 """The Python module against the command line: same bytes, clear errors, cancellation."""
 import os
 import subprocess
+import time
 
 import numpy as np
 import pytest
@@ -117,6 +118,28 @@ def test_a_cancelled_run_raises_and_leaves_no_output(tmp_path):
     v, f = mimesh.read_mesh(SAMPLE)
     with pytest.raises(Stop):
         mimesh.resample(v, f, cells=2e6, progress=stop)
+
+
+def test_a_run_cancelled_while_it_goes_stops_early(tmp_path):
+    """The second report comes 50 ms into the run: cancelling there stops the stages."""
+    calls = []
+
+    def stop_later(stage, fraction):
+        calls.append(stage)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+
+    out = tmp_path / "out.ply"
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        mimesh.resample_file(SAMPLE, str(out), cells=4e6, tmp_dir=str(tmp_path), progress=stop_later)
+    cancelled = time.monotonic() - start
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []
+    start = time.monotonic()
+    mimesh.resample_file(SAMPLE, str(out), cells=4e6, tmp_dir=str(tmp_path))
+    full = time.monotonic() - start
+    assert cancelled < 0.5 * full, (cancelled, full)
 
 
 def test_output_arrays_own_their_memory():

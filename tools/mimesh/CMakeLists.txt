@@ -1,3 +1,4 @@
 add_executable(mimesh main.cpp cli_options.cpp resample_command.cpp run_report.cpp compare_command.cpp check_command.cpp pyramid_run.cpp
   boolean_command.cpp csg_command.cpp csg_scene.cpp solid_run.cpp interrupt.cpp)
 target_link_libraries(mimesh PRIVATE mi_ooc mi_core CLI11::CLI11 nlohmann_json::nlohmann_json mi_warnings)
+target_include_directories(mimesh PRIVATE ${MI_GENERATED_INCLUDE_DIR})  # mi/version.h

@@ -24,7 +24,6 @@
 #include <type_traits>
 #include <vector>
 
-#include "mi/inside_rule.h"
 #include "mi/status.h"
 #include "mi/version.h"
 
@@ -32,6 +31,10 @@ namespace mi {
 
 /// The library's version, MIMESH_VERSION of the build it was compiled in.
 const char* libraryVersion();
+
+/// Which parts of a grid line are inside: kNonZero merges overlapping sheets; kEvenOdd ignores
+/// face orientation, for inputs whose orientation cannot be trusted.
+enum class Inside : uint8_t { kNonZero, kEvenOdd };
 
 /// Where a run is, for a progress display.
 struct Progress {
@@ -47,9 +50,7 @@ struct ResampleOptions {
   double resolution = 0;   ///< > 0: cells along the longest axis of the bounding box
   std::array<double, 3> grid_shift{0, 0, 0};  ///< moves the grid by -shift cells, each in [0, 1)
 
-  /// Which parts of a grid line are inside: kNonZero merges overlapping sheets; kEvenOdd ignores
-  /// face orientation, for inputs whose orientation cannot be trusted.
-  InsideRule inside = InsideRule::kNonZero;
+  Inside inside = Inside::kNonZero;  ///< the inside rule along grid lines
 
   /// resampleFile: RAM of the whole process, mapped input pages included; beyond what the slabs
   /// need, intercepts spill to compressed files in tmp_dir. 0: half the available memory.

@@ -20,11 +20,12 @@
 #include <span>
 #include <string_view>
 
-#include "mi/inside_rule.h"
 #include "mi/intercept.h"
 #include "mi/intercept_table.h"
 
 namespace mi {
+
+enum class InsideRule : uint8_t { kNonZero, kEvenOdd };
 
 /// "nonzero" or "evenodd"; false for anything else.
 bool parseInsideRule(std::string_view name, InsideRule& rule);
