@@ -71,7 +71,7 @@ void MeshRefView::triangles(size_t first, size_t count, Triangle* out) const {
     for (size_t t = 0; t < count; ++t)
       for (int c = 0; c < 3; ++c) out[t][size_t(c)] = vertexAt(mesh_, uint64_t(idx[3 * t + size_t(c)]));
   });
-  if (done_) *done_ += count;
+  advanceStage(progress_, count);
 }
 
 Status toIndexedMesh(const MeshRef& mesh, IndexedMesh& out) {

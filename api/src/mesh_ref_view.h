@@ -1,19 +1,18 @@
 // The pipeline's input adapter over the caller's arrays (mi::MeshRef), read in place.
 #pragma once
 
-#include <atomic>
 #include <cstdint>
 
 #include "mi/mesh_view.h"
 #include "mi/mimesh.h"
+#include "mi/progress.h"
 
 namespace mi::api {
 
 class MeshRefView final : public MeshView {
  public:
-  /// Counts the triangles handed out into `*progress_done` when it is not null.
-  explicit MeshRefView(const MeshRef& mesh, std::atomic<uint64_t>* progress_done = nullptr)
-      : mesh_(mesh), done_(progress_done) {}
+  /// Counts the triangles handed out as work of `progress`'s current stage when it is not null.
+  explicit MeshRefView(const MeshRef& mesh, RunProgress* progress = nullptr) : mesh_(mesh), progress_(progress) {}
 
   /// Checks the arrays once, before the run: kInvalidArgument for null arrays, a vertex type
   /// that is not float or double, an index type that is not an integer, an index count that is
@@ -25,7 +24,7 @@ class MeshRefView final : public MeshView {
 
  private:
   MeshRef mesh_;
-  std::atomic<uint64_t>* done_;
+  RunProgress* progress_;
 };
 
 /// Converts a MeshRef to an IndexedMesh (for consumers that own their input). Validates first.

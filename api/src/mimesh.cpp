@@ -17,7 +17,6 @@ namespace mi {
 namespace {
 
 using api::runControlled;
-using api::setRunStage;
 
 void fillReport(const ResampleStats& s, ResampleReport& r) {
   r.input_triangles = s.input_triangles;
@@ -41,7 +40,7 @@ Status resampleFile(const std::string& input, const std::string& output, const R
   MI_RETURN_IF_ERROR(api::gridOptionsOf(options, grid));
   ooc::OutputFormat format;
   MI_RETURN_IF_ERROR(ooc::outputFormatFromPath(output, format));
-  ooc::RunProgress progress;
+  RunProgress progress;
   ooc::BudgetOptions budget;
   budget.max_ram_bytes = options.max_ram_bytes;
   budget.tmp_dir = options.tmp_dir;
@@ -55,7 +54,7 @@ Status resampleFile(const std::string& input, const std::string& output, const R
     MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(output, format, writer, cancel));
     MI_RETURN_IF_ERROR(ooc::resampleFileWithinBudget(input, grid, budget, *writer, stats));
     MI_RETURN_IF_ERROR(api::checkCancelFlag(options));  // the writer's temporary files go with it
-    setRunStage(progress, ooc::RunProgress::kDone, 0);
+    progress.begin(RunStage::kWrite, 0);
     return writer->finish();
   }));
   if (report) {
@@ -70,13 +69,13 @@ Status resampleFile(const std::string& input, const std::string& output, const R
 Status resample(const MeshRef& input, const ResampleOptions& options, Mesh& out, ResampleReport* report) {
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(api::gridOptionsOf(options, grid_options));
-  ooc::RunProgress progress;
-  const api::MeshRefView view(input, &progress.done);
+  RunProgress progress;
+  const api::MeshRefView view(input, &progress);
   MI_RETURN_IF_ERROR(view.validate());
   ResampleStats stats;
   api::FlatMeshSink sink(out);
   MI_RETURN_IF_ERROR(runControlled(options, progress, [&](const CancelToken* cancel) {
-    setRunStage(progress, ooc::RunProgress::kScan, view.triangleCount());
+    progress.begin(RunStage::kScan, view.triangleCount());
     Aabb bounds;
     MI_RETURN_IF_ERROR(scanBounds(view, bounds, cancel));
     GridSpec grid;
@@ -85,7 +84,7 @@ Status resample(const MeshRef& input, const ResampleOptions& options, Mesh& out,
     // One slab: everything is in RAM already, and the bytes do not depend on the slab count.
     const SlabPlan plan(grid, 1);
     MemorySlabStore store(plan.slabCount());
-    setRunStage(progress, ooc::RunProgress::kDiscretize, view.triangleCount());
+    progress.begin(RunStage::kDiscretize, view.triangleCount());
     MI_RETURN_IF_ERROR(mi::resample(view, grid, plan, store, sink, stats, api::insideRuleOf(options), cancel));
     return api::checkCancelFlag(options);
   }));
@@ -101,8 +100,8 @@ Status resampleLods(const MeshRef& input, int levels, const ResampleOptions& opt
     return invalidArgument("levels must be 1 to " + std::to_string(kMaxLodLevels));
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(api::gridOptionsOf(options, grid_options));
-  ooc::RunProgress progress;
-  const api::MeshRefView view(input, &progress.done);
+  RunProgress progress;
+  const api::MeshRefView view(input, &progress);
   MI_RETURN_IF_ERROR(view.validate());
   out.assign(size_t(levels), Mesh());
   std::vector<std::unique_ptr<api::FlatMeshSink>> sinks;
@@ -112,7 +111,7 @@ Status resampleLods(const MeshRef& input, int levels, const ResampleOptions& opt
     sink_pointers.push_back(sinks.back().get());
   }
   return runControlled(options, progress, [&](const CancelToken* cancel) {
-    setRunStage(progress, ooc::RunProgress::kDiscretize, 2 * view.triangleCount());  // scan, then discretize
+    progress.begin(RunStage::kDiscretize, 2 * view.triangleCount());  // scan, then discretize
     PyramidStats stats;
     MI_RETURN_IF_ERROR(resamplePyramidInMemory(view, grid_options, 1, sink_pointers, stats, cancel));
     return api::checkCancelFlag(options);

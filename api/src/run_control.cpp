@@ -15,18 +15,17 @@ namespace {
 // Often enough for a smooth display, rarely enough to cost nothing next to the run.
 constexpr auto kPollInterval = std::chrono::milliseconds(50);
 
-Progress progressOf(const ooc::RunProgress& p) {
+Progress progressOf(const RunProgress& p) {
   Progress out;
-  const int stage = p.stage.load();
-  out.stage = ooc::runStageName(stage);
-  const double total = double(p.total.load());
-  if (total > 0) out.fraction = std::min(1.0, double(p.done.load()) / total);
+  const RunProgress::Snapshot s = p.snapshot();
+  out.stage = s.stage < 0 ? "start" : runStageName(s.current);
+  if (s.total > 0) out.fraction = std::min(1.0, double(s.done) / double(s.total));
   return out;
 }
 
 }  // namespace
 
-Status runControlled(const ResampleOptions& options, const ooc::RunProgress& progress,
+Status runControlled(const ResampleOptions& options, const RunProgress& progress,
                      const std::function<Status(const CancelToken*)>& job) {
   CancelToken token;
   const auto limited = [&] {
@@ -94,12 +93,6 @@ Status gridOptionsOf(const ResampleOptions& o, GridOptions& out) {
 
 InsideRule insideRuleOf(const ResampleOptions& options) {
   return options.inside == Inside::kEvenOdd ? InsideRule::kEvenOdd : InsideRule::kNonZero;
-}
-
-void setRunStage(ooc::RunProgress& progress, int stage, uint64_t total) {
-  progress.done = 0;
-  progress.total = total;
-  progress.stage = stage;
 }
 
 }  // namespace mi::api

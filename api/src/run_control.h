@@ -8,13 +8,14 @@
 #include "mi/cancel.h"
 #include "mi/mimesh.h"
 #include "mi/ooc/budget_resample.h"
+#include "mi/progress.h"
 
 namespace mi::api {
 
 /// Runs `job` with options.threads worker threads and a cancellation token that is requested
 /// as soon as the calling thread sees options.cancel set (the job hands it to every stage).
 /// `progress` is what the job updates; the calling thread only reads it.
-Status runControlled(const ResampleOptions& options, const ooc::RunProgress& progress,
+Status runControlled(const ResampleOptions& options, const RunProgress& progress,
                      const std::function<Status(const CancelToken*)>& job);
 
 /// kCancelled when options.cancel is set and true; ok otherwise. The facade checks it between
@@ -28,7 +29,5 @@ Status gridOptionsOf(const ResampleOptions& options, GridOptions& out);
 /// The pipeline's rule for options.inside.
 InsideRule insideRuleOf(const ResampleOptions& options);
 
-/// Sets the stage of `progress` and restarts its counters.
-void setRunStage(ooc::RunProgress& progress, int stage, uint64_t total);
 
 }  // namespace mi::api

@@ -146,16 +146,16 @@ Status meshSolid(const Solid& solid, const ResampleOptions& options, Mesh& out, 
   GridSpec grid;
   MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
   const SlabPlan plan(grid, 1);
-  ooc::RunProgress progress;
+  RunProgress progress;
   ResampleStats stats;
   api::FlatMeshSink sink(out);
   MI_RETURN_IF_ERROR(api::runControlled(options, progress, [&](const CancelToken* cancel) {
-    api::setRunStage(progress, ooc::RunProgress::kDiscretize, 0);
+    progress.begin(RunStage::kDiscretize, 0);
     CsgSources sources;
     SlabSource* source = nullptr;
     MI_RETURN_IF_ERROR(sources.build(root, grid, plan, cancel, "solid", source));
     MI_RETURN_IF_ERROR(api::checkCancelFlag(options));
-    api::setRunStage(progress, ooc::RunProgress::kReconstruct, 0);
+    progress.begin(RunStage::kReconstruct, 0);
     MI_RETURN_IF_ERROR(reconstructSlabs(*source, grid, plan, sink, stats.reconstruct, stats.seconds, cancel));
     return api::checkCancelFlag(options);
   }));

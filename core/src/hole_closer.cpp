@@ -41,7 +41,7 @@ Status HoleCloser::closeLoop(std::span<const uint32_t> ids, std::span<const Vec3
   return Status::ok();
 }
 
-Status HoleCloser::close(MeshSink& sink, HoleStats& stats, const CancelToken* cancel, Progress* progress) {
+Status HoleCloser::close(MeshSink& sink, HoleStats& stats, const CancelToken* cancel, RunProgress* progress) {
   stats.doubled_edges += doubled_;
   doubled_ = 0;
   std::vector<BoundaryEdge> edges;

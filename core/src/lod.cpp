@@ -156,7 +156,7 @@ std::string lodOutputPath(const std::string& path, int level) {
 
 Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPlan& plan, SlabStore& store,
                        std::span<MeshSink* const> sinks, PyramidStats& stats, const CancelToken* cancel,
-                       Progress* progress) {
+                       RunProgress* progress) {
   if (sinks.empty() || sinks.size() > size_t(kMaxLodLevels))
     return invalidArgument("a pyramid has 1 to " + std::to_string(kMaxLodLevels) + " levels, not " +
                            std::to_string(sinks.size()));

@@ -66,7 +66,7 @@ Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid
 
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
                         ReconstructStats& stats, StageSeconds& seconds, const CancelToken* cancel,
-                        Progress* progress) {
+                        RunProgress* progress) {
   ReconstructOptions options;
   options.cancel = cancel;
   options.progress = progress;
@@ -88,7 +88,7 @@ Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan
 
 Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
                 MeshSink& sink, ResampleStats& stats, InsideRule inside, const CancelToken* cancel,
-                Progress* progress) {
+                RunProgress* progress) {
   stats.input_triangles = mesh.triangleCount();
   stats.grid = grid;
   stats.slabs = plan.slabCount();
@@ -107,7 +107,7 @@ Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan
 }
 
 Status resampleInMemory(const MeshView& mesh, const GridOptions& options, int slab_count, MeshSink& sink,
-                        ResampleStats& stats, Progress* progress) {
+                        ResampleStats& stats, RunProgress* progress) {
   if (progress) progress->plan({RunStage::kScan, RunStage::kDiscretize, RunStage::kReconstruct, RunStage::kCloseHoles});
   const auto start = std::chrono::steady_clock::now();
   GridSpec grid;

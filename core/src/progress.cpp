@@ -19,25 +19,25 @@ const char* runStageName(RunStage stage) {
   return "?";
 }
 
-void Progress::plan(std::initializer_list<RunStage> stages) {
+void RunProgress::plan(std::initializer_list<RunStage> stages) {
   for (RunStage s : stages)
     if (head_count_ + tail_count_ < kMaxPlan) head_[head_count_++] = uint8_t(s);
   publishPlan();
 }
 
-void Progress::planLast(std::initializer_list<RunStage> stages) {
+void RunProgress::planLast(std::initializer_list<RunStage> stages) {
   for (RunStage s : stages)
     if (head_count_ + tail_count_ < kMaxPlan) tail_[tail_count_++] = uint8_t(s);
   publishPlan();
 }
 
-void Progress::publishPlan() {
+void RunProgress::publishPlan() {
   for (int i = 0; i < head_count_; ++i) plan_[i].store(head_[i], std::memory_order_relaxed);
   for (int i = 0; i < tail_count_; ++i) plan_[head_count_ + i].store(tail_[i], std::memory_order_relaxed);
   planned_.store(head_count_ + tail_count_, std::memory_order_release);
 }
 
-void Progress::begin(RunStage stage, uint64_t total) {
+void RunProgress::begin(RunStage stage, uint64_t total) {
   // The first planned slot of this stage after the current one: a plan may name a stage twice
   // (a boolean discretizes each operand).
   const int n = planned_.load(std::memory_order_acquire);
@@ -55,7 +55,7 @@ void Progress::begin(RunStage stage, uint64_t total) {
   entered_.fetch_add(1, std::memory_order_release);
 }
 
-Progress::Snapshot Progress::snapshot() const {
+RunProgress::Snapshot RunProgress::snapshot() const {
   Snapshot s;
   s.entered = entered_.load(std::memory_order_acquire);
   s.entered_mask = entered_mask_.load(std::memory_order_acquire);

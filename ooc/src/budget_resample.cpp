@@ -52,7 +52,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   stats.budget_bytes = limit;
   RamBudget budget(limit);
   const int threads = tbb::this_task_arena::max_concurrency();
-  Progress* progress = options.progress;
+  RunProgress* progress = options.progress;
   // Measured before the input is mapped: its pages are charged separately.
   const uint64_t process_bytes = estimateProcessBytes(threads);
 

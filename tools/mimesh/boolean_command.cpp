@@ -93,7 +93,7 @@ Status runBoolean(const BooleanArgs& args) {
   const ThreadLimit threads(args.solid.threads);
 
   ProgressLine line(ProgressLine::modeFor(args.solid.quiet, args.solid.progress));
-  Progress& progress = line.progress();
+  RunProgress& progress = line.progress();
   progress.plan({RunStage::kRead, RunStage::kDiscretize, RunStage::kReconstruct, RunStage::kCloseHoles, RunStage::kWrite});
   progress.begin(RunStage::kRead, 0);
   IndexedMesh meshes[2];

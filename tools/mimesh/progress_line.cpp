@@ -92,7 +92,7 @@ void ProgressLine::loop() {
   };
   while (!stop_) {
     std::this_thread::sleep_for(kPoll);
-    const Progress::Snapshot p = progress_.snapshot();
+    const RunProgress::Snapshot p = progress_.snapshot();
     if (p.stage < 0) continue;
     const auto now = Clock::now();
     const double elapsed = std::chrono::duration<double>(now - run_start).count();

@@ -21,7 +21,7 @@ class ProgressLine {
 
   explicit ProgressLine(Mode mode);
   /// The counters the run publishes to (hand it to the library's options).
-  Progress& progress() { return progress_; }
+  RunProgress& progress() { return progress_; }
   /// Stops drawing and clears the terminal line (before a summary is printed); idempotent.
   void finish();
   ~ProgressLine() { finish(); }
@@ -31,7 +31,7 @@ class ProgressLine {
  private:
   void loop();
 
-  Progress progress_;
+  RunProgress progress_;
   const Mode mode_;
   std::atomic<bool> stop_{false};
   std::thread thread_;

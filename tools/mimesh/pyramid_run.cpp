@@ -39,7 +39,7 @@ Status runPyramid(const PyramidRequest& r) {
   if (r.lod_level >= kMaxLodLevels)
     return invalidArgument("--lod-level must be 0 to " + std::to_string(kMaxLodLevels - 1));
   ProgressLine line(ProgressLine::modeFor(r.quiet, r.progress));
-  Progress& progress = line.progress();
+  RunProgress& progress = line.progress();
   progress.plan({RunStage::kRead, RunStage::kScan, RunStage::kDiscretize, RunStage::kReconstruct, RunStage::kWrite});
   auto start = std::chrono::steady_clock::now();
   IndexedMesh mesh;

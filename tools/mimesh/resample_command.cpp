@@ -82,7 +82,7 @@ Status runResample(const ResampleArgs& a) {
   budget.slabs = a.slabs;
   budget.inside = inside;
   ProgressLine line(ProgressLine::modeFor(a.quiet, a.progress));
-  Progress& progress = line.progress();
+  RunProgress& progress = line.progress();
   if (a.target_faces > 0) progress.planLast({RunStage::kSimplify});
   progress.planLast({RunStage::kWrite});
   budget.progress = &progress;
@@ -174,7 +174,7 @@ void addResampleCommand(CLI::App& app) {
   cmd->add_option("--json", args->json, "Also write the run's figures to this JSON file");
   cmd->add_flag("-q,--quiet", args->quiet, "No summary and no progress line on stderr");
   cmd->add_flag("--progress", args->progress,
-                "Progress on stderr even when it is not a terminal (a line per second; on a terminal the line "
+                "RunProgress on stderr even when it is not a terminal (a line per second; on a terminal the line "
                 "is always drawn unless -q)");
   cmd->add_option("--inside", args->inside,
                   "Inside rule along grid lines: nonzero (default: overlapping sheets merge) or evenodd (ignores "

@@ -86,7 +86,7 @@ class HoleCloser {
   /// are taken in order of their smallest edge key. Clears the pending set; returns the first
   /// failing sink call, or kCancelled once `cancel` (may be null) is requested (checked per loop).
   /// Publishes a kCloseHoles stage to `progress` (boundary edges walked) when there is any hole.
-  Status close(MeshSink& sink, HoleStats& stats, const CancelToken* cancel = nullptr, Progress* progress = nullptr);
+  Status close(MeshSink& sink, HoleStats& stats, const CancelToken* cancel = nullptr, RunProgress* progress = nullptr);
 
  private:
   struct Pending {

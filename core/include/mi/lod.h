@@ -84,7 +84,7 @@ struct PyramidStats {
 /// Publishes its discretize and reconstruct stages to `progress` when given.
 Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPlan& plan, SlabStore& store,
                        std::span<MeshSink* const> sinks, PyramidStats& stats, const CancelToken* cancel = nullptr,
-                       Progress* progress = nullptr);
+                       RunProgress* progress = nullptr);
 
 /// The in-memory pyramid: scan, makeGrid(options) for level 0, then resamplePyramid with a
 /// MemorySlabStore. Fails as scanBounds, makeGrid and resamplePyramid do.

@@ -51,16 +51,16 @@ Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid
 /// spent in the source to `seal_seconds` and in the reconstructor to `reconstruct_seconds`.
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
                         ReconstructStats& stats, StageSeconds& seconds, const CancelToken* cancel = nullptr,
-                        Progress* progress = nullptr);
+                        RunProgress* progress = nullptr);
 
 /// Resamples a mesh on `grid` through `store`: discretize, then seal (with the inside rule
 /// `inside`, line_rule.h) and reconstruct; the stages are published to `progress` when given.
 Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
                 MeshSink& sink, ResampleStats& stats, InsideRule inside = InsideRule::kNonZero,
-                const CancelToken* cancel = nullptr, Progress* progress = nullptr);
+                const CancelToken* cancel = nullptr, RunProgress* progress = nullptr);
 
 /// The in-memory run: scan, then the same pipeline with every slab kept in a MemorySlabStore.
 Status resampleInMemory(const MeshView& mesh, const GridOptions& options, int slab_count, MeshSink& sink,
-                        ResampleStats& stats, Progress* progress = nullptr);
+                        ResampleStats& stats, RunProgress* progress = nullptr);
 
 }  // namespace mi

@@ -25,7 +25,7 @@ inline constexpr int kRunStageCount = 9;
 
 const char* runStageName(RunStage stage);
 
-class Progress {
+class RunProgress {
  public:
   /// Appends stages to the plan, in the order the run takes them, before those of planLast
   /// (at most 2 * kRunStageCount in all). Called by the thread that runs the stages.
@@ -65,10 +65,10 @@ class Progress {
 };
 
 /// begin() and advance() on a progress that may be null (a run nobody watches).
-inline void beginStage(Progress* p, RunStage stage, uint64_t total) {
+inline void beginStage(RunProgress* p, RunStage stage, uint64_t total) {
   if (p) p->begin(stage, total);
 }
-inline void advanceStage(Progress* p, uint64_t units) {
+inline void advanceStage(RunProgress* p, uint64_t units) {
   if (p) p->advance(units);
 }
 

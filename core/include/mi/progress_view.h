@@ -9,7 +9,7 @@ namespace mi {
 
 class ProgressMeshView final : public MeshView {
  public:
-  ProgressMeshView(const MeshView& inner, Progress* progress) : inner_(inner), progress_(progress) {}
+  ProgressMeshView(const MeshView& inner, RunProgress* progress) : inner_(inner), progress_(progress) {}
   size_t triangleCount() const override { return inner_.triangleCount(); }
   void triangles(size_t first, size_t count, Triangle* out) const override {
     inner_.triangles(first, count, out);
@@ -19,7 +19,7 @@ class ProgressMeshView final : public MeshView {
 
  private:
   const MeshView& inner_;
-  Progress* progress_;
+  RunProgress* progress_;
 };
 
 }  // namespace mi

@@ -46,7 +46,7 @@ struct ReconstructOptions {
   const CancelToken* cancel = nullptr;
   /// Advanced as cell layers are triangulated (progressUnits in all) and, in its own stage,
   /// as hole boundary edges are walked; may be null.
-  Progress* progress = nullptr;
+  RunProgress* progress = nullptr;
 };
 
 /// Walks slabs in order and streams their triangles into a sink. Holds, between slabs, only
@@ -55,7 +55,7 @@ class SlabReconstructor {
  public:
   SlabReconstructor(const GridSpec& grid, MeshSink& sink, ReconstructOptions options = {});
 
-  /// Work units of a whole run on `grid` for the reconstruct stage of a Progress: each cell
+  /// Work units of a whole run on `grid` for the reconstruct stage of a RunProgress: each cell
   /// layer counts once when it is triangulated and once when it is emitted.
   static uint64_t progressUnits(const GridSpec& grid) { return 2 * uint64_t(grid.cells(2)); }
 

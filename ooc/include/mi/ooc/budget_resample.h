@@ -29,7 +29,7 @@ struct BudgetOptions {
   int slabs = 0;                  ///< 0: planned from the budget; else this many slabs
   uint64_t spill_disk_cap_bytes = 0;  ///< 0: no cap (the disk's own size)
   double safety = 1.5;            ///< factor on the sampled intercept estimate of each slab
-  Progress* progress = nullptr;  ///< the run's stages are planned and published here
+  RunProgress* progress = nullptr;  ///< the run's stages are planned and published here
   InsideRule inside = InsideRule::kNonZero;  ///< how lines are sealed (line_rule.h)
   const CancelToken* cancel = nullptr;       ///< every stage stops with kCancelled once requested
 };
