@@ -25,6 +25,7 @@ add_library(mi_core
   src/lod.cpp
   src/surface_sampling.cpp
   src/mesh_compare.cpp
+  src/exact_predicates.cpp
   src/self_intersection.cpp
   src/simplify.cpp
 )

@@ -4,38 +4,18 @@
 #include <array>
 #include <cmath>
 
+#include "mi/exact_predicates.h"
 #include "mi/parallel.h"
 
 namespace mi {
 
 namespace {
 
-using Real = long double;
-
-struct P3 {
-  Real x, y, z;
-};
-
-P3 relative(const Vec3d& p, const Vec3d& o) { return {Real(p.x) - o.x, Real(p.y) - o.y, Real(p.z) - o.z}; }
-
-int signOf(Real v) { return (v > 0) - (v < 0); }
-
-// Sign of the volume of (a, b, c, d): positive when d is on the side of plane (a, b, c) that
-// its counter-clockwise normal points to.
-int orient3d(const P3& a, const P3& b, const P3& c, const P3& d) {
-  const Real bx = b.x - a.x, by = b.y - a.y, bz = b.z - a.z;
-  const Real cx = c.x - a.x, cy = c.y - a.y, cz = c.z - a.z;
-  const Real dx = d.x - a.x, dy = d.y - a.y, dz = d.z - a.z;
-  return signOf(bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx));
-}
-
 struct P2 {
-  Real u, v;
+  double u, v;
 };
 
-int orient2d(const P2& a, const P2& b, const P2& c) {
-  return signOf((b.u - a.u) * (c.v - a.v) - (b.v - a.v) * (c.u - a.u));
-}
+int orient2d(const P2& a, const P2& b, const P2& c) { return mi::orient2d(a.u, a.v, b.u, b.v, c.u, c.v); }
 
 bool onSegment(const P2& a, const P2& b, const P2& p) {
   return std::min(a.u, b.u) <= p.u && p.u <= std::max(a.u, b.u) && std::min(a.v, b.v) <= p.v &&
@@ -54,21 +34,25 @@ bool insideTriangle(const std::array<P2, 3>& t, const P2& p) {
   return !((a < 0 || b < 0 || c < 0) && (a > 0 || b > 0 || c > 0));
 }
 
-bool coplanarIntersect(const std::array<P3, 3>& t, const std::array<P3, 3>& u) {
-  // Project along the axis where the plane's normal is largest, which keeps the triangles' shape.
-  const P3 e1{t[1].x - t[0].x, t[1].y - t[0].y, t[1].z - t[0].z};
-  const P3 e2{t[2].x - t[0].x, t[2].y - t[0].y, t[2].z - t[0].z};
-  const Real nx = std::fabs(e1.y * e2.z - e1.z * e2.y), ny = std::fabs(e1.z * e2.x - e1.x * e2.z),
-             nz = std::fabs(e1.x * e2.y - e1.y * e2.x);
-  auto project = [&](const P3& p) -> P2 {
-    if (nx >= ny && nx >= nz) return {p.y, p.z};
-    if (ny >= nz) return {p.z, p.x};
-    return {p.x, p.y};
-  };
+bool coplanarIntersect(const Triangle& t, const Triangle& u) {
+  // Project along an axis on which t's plane has a nonzero normal component (checked exactly),
+  // the largest one first: the projection then keeps every incidence in the plane.
+  const Vec3d n = cross(t[1] - t[0], t[2] - t[0]);
+  int order[3] = {0, 1, 2};
+  std::sort(order, order + 3, [&](int a, int b) { return std::fabs(n[a]) > std::fabs(n[b]); });
+  int drop = order[0];
+  for (int axis : order) {
+    const int i = (axis + 1) % 3, j = (axis + 2) % 3;
+    if (mi::orient2d(t[0][i], t[0][j], t[1][i], t[1][j], t[2][i], t[2][j]) != 0) {
+      drop = axis;
+      break;
+    }
+  }
+  const int ui = (drop + 1) % 3, vi = (drop + 2) % 3;
   std::array<P2, 3> a, b;
   for (int i = 0; i < 3; ++i) {
-    a[i] = project(t[i]);
-    b[i] = project(u[i]);
+    a[i] = {t[i][ui], t[i][vi]};
+    b[i] = {u[i][ui], u[i][vi]};
   }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -77,19 +61,36 @@ bool coplanarIntersect(const std::array<P3, 3>& t, const std::array<P3, 3>& u) {
 }
 
 // Whether segment (a, b) meets triangle t, for a segment not lying in t's plane.
-bool segmentPiercesTriangle(const P3& a, const P3& b, const std::array<P3, 3>& t) {
+bool segmentPiercesTriangle(const Vec3d& a, const Vec3d& b, const Triangle& t) {
   const int sa = orient3d(t[0], t[1], t[2], a), sb = orient3d(t[0], t[1], t[2], b);
   if (sa == sb) return false;  // same side, or both in the plane (left to the other tests)
   const int s0 = orient3d(a, b, t[0], t[1]), s1 = orient3d(a, b, t[1], t[2]), s2 = orient3d(a, b, t[2], t[0]);
   return !((s0 < 0 || s1 < 0 || s2 < 0) && (s0 > 0 || s1 > 0 || s2 > 0));
 }
 
+// Vertices used by a triangle that share their position with another used vertex.
+uint64_t coincidentVertices(const IndexedMesh& mesh) {
+  std::vector<uint32_t> used;
+  used.reserve(mesh.triangles.size() * 3);
+  for (const auto& t : mesh.triangles) used.insert(used.end(), t.begin(), t.end());
+  std::sort(used.begin(), used.end());
+  used.erase(std::unique(used.begin(), used.end()), used.end());
+  auto less = [&](uint32_t a, uint32_t b) {
+    const Vec3d &p = mesh.positions[a], &q = mesh.positions[b];
+    return p.x != q.x ? p.x < q.x : p.y != q.y ? p.y < q.y : p.z < q.z;
+  };
+  std::sort(used.begin(), used.end(), less);
+  uint64_t count = 0;
+  for (size_t i = 0, j; i < used.size(); i = j) {
+    for (j = i + 1; j < used.size() && mesh.positions[used[j]] == mesh.positions[used[i]];) ++j;
+    if (j - i > 1) count += j - i;
+  }
+  return count;
+}
+
 }  // namespace
 
-bool trianglesIntersect(const Triangle& t, const Triangle& u) {
-  const Vec3d o = t[0];
-  const std::array<P3, 3> a{relative(t[0], o), relative(t[1], o), relative(t[2], o)};
-  const std::array<P3, 3> b{relative(u[0], o), relative(u[1], o), relative(u[2], o)};
+bool trianglesIntersect(const Triangle& a, const Triangle& b) {
   int side[3];
   for (int i = 0; i < 3; ++i) side[i] = orient3d(a[0], a[1], a[2], b[i]);
   if (side[0] == side[1] && side[1] == side[2]) {
@@ -108,52 +109,84 @@ bool trianglesIntersect(const Triangle& t, const Triangle& u) {
   return false;
 }
 
-SelfIntersectionReport findSelfIntersections(const IndexedMesh& mesh, size_t max_listed) {
+SelfIntersectionReport findSelfIntersections(const IndexedMesh& mesh, VertexSharing sharing, size_t max_listed) {
   SelfIntersectionReport report;
+  if (sharing == VertexSharing::kIndex) report.coincident_vertices = coincidentVertices(mesh);
   const size_t n = mesh.triangles.size();
   if (n < 2) return report;
   std::vector<Aabb> boxes(n);
+  std::vector<double> sizes(n);
   Aabb all;
   for (size_t t = 0; t < n; ++t) {
     for (const Vec3d& p : mesh.triangle(t)) boxes[t].add(p);
     all.add(boxes[t]);
+    const Vec3d e = boxes[t].extent();
+    sizes[t] = std::max({e.x, e.y, e.z});
   }
 
-  // About one cell per triangle; a flat box counts each extent as at least 1/1000 of the longest.
+  // A hierarchy of sparse grids: level L has cells of size h * 4^L, and a triangle is put in
+  // the finest level whose cells are at least as large as its box, so it overlaps at most 2 x 2
+  // x 2 cells there. h is twice the median triangle size: most triangles sit on level 0 with a
+  // few neighbours per cell, and the rare large ones (hole caps) do not blow up the cell count.
   const Vec3d extent = all.extent();
   const double longest = std::max({extent.x, extent.y, extent.z, 1e-300});
-  double volume = 1;
-  for (int a = 0; a < 3; ++a) volume *= std::max(extent[a], longest * 1e-3);
-  const double h = std::cbrt(volume / double(n));
-  constexpr int32_t kMaxCellsPerAxis = 512;
-  std::array<int32_t, 3> dims;
-  for (int a = 0; a < 3; ++a) dims[a] = std::clamp(int32_t(std::ceil(extent[a] / h)), 1, kMaxCellsPerAxis);
-  auto cellOf = [&](const Vec3d& p, int a) {
-    const double c = extent[a] > 0 ? (p[a] - all.min[a]) / extent[a] * dims[a] : 0;
-    return std::clamp(int32_t(c), 0, dims[a] - 1);
-  };
-  auto cellIndex = [&](int32_t x, int32_t y, int32_t z) { return (size_t(z) * dims[1] + y) * dims[0] + x; };
-
-  const size_t cells = size_t(dims[0]) * dims[1] * dims[2];
-  std::vector<uint32_t> offsets(cells + 1, 0);
-  auto forCells = [&](size_t t, auto&& f) {
-    const Aabb& b = boxes[t];
-    for (int32_t z = cellOf(b.min, 2); z <= cellOf(b.max, 2); ++z)
-      for (int32_t y = cellOf(b.min, 1); y <= cellOf(b.max, 1); ++y)
-        for (int32_t x = cellOf(b.min, 0); x <= cellOf(b.max, 0); ++x) f(cellIndex(x, y, z));
-  };
-  for (size_t t = 0; t < n; ++t) forCells(t, [&](size_t c) { ++offsets[c + 1]; });
-  for (size_t c = 0; c < cells; ++c) offsets[c + 1] += offsets[c];
-  std::vector<uint32_t> members(offsets[cells]);
-  {
-    std::vector<uint32_t> cursor(offsets.begin(), offsets.end() - 1);
-    for (size_t t = 0; t < n; ++t) forCells(t, [&](size_t c) { members[cursor[c]++] = uint32_t(t); });
+  std::vector<double> sorted_sizes = sizes;
+  std::nth_element(sorted_sizes.begin(), sorted_sizes.begin() + std::ptrdiff_t(n / 2), sorted_sizes.end());
+  constexpr int kLevels = 12, kAxisBits = 20;
+  const double h = std::max(2 * sorted_sizes[n / 2], longest * std::ldexp(1.0, -(kAxisBits - 2)));
+  std::vector<uint8_t> level(n);
+  for (size_t t = 0; t < n; ++t) {
+    int l = 0;
+    while (l + 1 < kLevels && sizes[t] > h * std::ldexp(1.0, 2 * l)) ++l;
+    level[t] = uint8_t(l);
   }
+  auto cellOf = [&](double v, int axis, int l) {
+    return uint64_t(std::clamp((v - all.min[axis]) / (h * std::ldexp(1.0, 2 * l)), 0.0, double((1 << kAxisBits) - 1)));
+  };
+  auto cellKey = [&](uint64_t x, uint64_t y, uint64_t z, int l) {
+    return uint64_t(l) << (3 * kAxisBits) | z << (2 * kAxisBits) | y << kAxisBits | x;
+  };
+  // Calls f(key) for each cell of level l overlapping box b.
+  auto forCells = [&](const Aabb& b, int l, auto&& f) {
+    for (uint64_t z = cellOf(b.min.z, 2, l); z <= cellOf(b.max.z, 2, l); ++z)
+      for (uint64_t y = cellOf(b.min.y, 1, l); y <= cellOf(b.max.y, 1, l); ++y)
+        for (uint64_t x = cellOf(b.min.x, 0, l); x <= cellOf(b.max.x, 0, l); ++x) f(cellKey(x, y, z, l));
+  };
+  // The cell of level l holding the lowest corner of the overlap of two boxes: each pair is
+  // tested in that cell only.
+  auto ownerCell = [&](const Aabb& a, const Aabb& b, int l) {
+    return cellKey(cellOf(std::max(a.min.x, b.min.x), 0, l), cellOf(std::max(a.min.y, b.min.y), 1, l),
+                   cellOf(std::max(a.min.z, b.min.z), 2, l), l);
+  };
+
+  struct Entry {
+    uint64_t cell;
+    uint32_t triangle;
+    bool operator<(const Entry& o) const { return cell != o.cell ? cell < o.cell : triangle < o.triangle; }
+  };
+  std::vector<Entry> entries;
+  uint32_t levels_used = 0;
+  for (size_t t = 0; t < n; ++t) {
+    forCells(boxes[t], level[t], [&](uint64_t key) { entries.push_back({key, uint32_t(t)}); });
+    levels_used |= 1u << level[t];
+  }
+  std::sort(entries.begin(), entries.end());
+  std::vector<size_t> starts;  // first entry of each occupied cell
+  for (size_t e = 0; e < entries.size(); ++e)
+    if (e == 0 || entries[e].cell != entries[e - 1].cell) starts.push_back(e);
+  starts.push_back(entries.size());
+  auto members = [&](uint64_t key) {
+    const auto it = std::lower_bound(entries.begin(), entries.end(), Entry{key, 0});
+    auto end = it;
+    while (end != entries.end() && end->cell == key) ++end;
+    return std::pair(it, end);
+  };
 
   auto shareVertex = [&](uint32_t i, uint32_t j) {
     for (uint32_t a : mesh.triangles[i])
       for (uint32_t b : mesh.triangles[j])
-        if (a == b || mesh.positions[a] == mesh.positions[b]) return true;
+        if (a == b || (sharing == VertexSharing::kIndexOrPosition && mesh.positions[a] == mesh.positions[b]))
+          return true;
     return false;
   };
   auto overlap = [](const Aabb& a, const Aabb& b) {
@@ -161,22 +194,38 @@ SelfIntersectionReport findSelfIntersections(const IndexedMesh& mesh, size_t max
       if (a.max[k] < b.min[k] || b.max[k] < a.min[k]) return false;
     return true;
   };
+  auto test = [&](uint32_t i, uint32_t j, auto& out) {
+    if (i > j) std::swap(i, j);
+    if (!shareVertex(i, j) && trianglesIntersect(mesh.triangle(i), mesh.triangle(j))) out.emplace_back(i, j);
+  };
 
   PerThread<std::vector<std::pair<uint32_t, uint32_t>>> found;
-  forEachRange(0, cells, 64, [&](size_t lo, size_t hi) {
+  // Pairs within one level, cell by cell.
+  forEachRange(0, starts.size() - 1, 64, [&](size_t lo, size_t hi) {
     auto& out = found.local();
     for (size_t c = lo; c < hi; ++c)
-      for (uint32_t p = offsets[c]; p < offsets[c + 1]; ++p)
-        for (uint32_t q = p + 1; q < offsets[c + 1]; ++q) {
-          const uint32_t i = std::min(members[p], members[q]), j = std::max(members[p], members[q]);
-          if (!overlap(boxes[i], boxes[j])) continue;
-          // Test each pair once: in the cell holding the lowest corner of the boxes' overlap.
-          Vec3d corner;
-          for (int k = 0; k < 3; ++k) corner[k] = std::max(boxes[i].min[k], boxes[j].min[k]);
-          if (cellIndex(cellOf(corner, 0), cellOf(corner, 1), cellOf(corner, 2)) != c) continue;
-          if (shareVertex(i, j)) continue;
-          if (trianglesIntersect(mesh.triangle(i), mesh.triangle(j))) out.emplace_back(i, j);
+      for (size_t p = starts[c]; p < starts[c + 1]; ++p)
+        for (size_t q = p + 1; q < starts[c + 1]; ++q) {
+          const uint32_t i = entries[p].triangle, j = entries[q].triangle;
+          if (!overlap(boxes[i], boxes[j]) || ownerCell(boxes[i], boxes[j], level[i]) != entries[p].cell) continue;
+          test(i, j, out);
         }
+  });
+  // Pairs across levels: each triangle against the coarser levels' cells its box overlaps.
+  forEachRange(0, n, 1024, [&](size_t lo, size_t hi) {
+    auto& out = found.local();
+    for (size_t t = lo; t < hi; ++t)
+      for (int l = level[t] + 1; l < kLevels; ++l) {
+        if (!(levels_used >> l & 1)) continue;
+        forCells(boxes[t], l, [&](uint64_t key) {
+          const auto [begin, end] = members(key);
+          for (auto e = begin; e != end; ++e) {
+            const uint32_t u = e->triangle;
+            if (!overlap(boxes[t], boxes[u]) || ownerCell(boxes[t], boxes[u], l) != key) continue;
+            test(uint32_t(t), u, out);
+          }
+        });
+      }
   });
   std::vector<std::pair<uint32_t, uint32_t>> pairs;
   for (const auto& part : found) pairs.insert(pairs.end(), part.begin(), part.end());

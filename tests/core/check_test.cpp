@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 
 #include "mi/self_intersection.h"
 #include "support/test_meshes.h"
@@ -27,6 +28,64 @@ TEST(TrianglesIntersect, DecidesPiercingTouchingAndSeparatedPairs) {
   EXPECT_FALSE(trianglesIntersect(floor, {Vec3d{3, 3, 0}, Vec3d{6, 3, 0}, Vec3d{3, 6, 0}}));
   // Coplanar, one inside the other.
   EXPECT_TRUE(trianglesIntersect(floor, {Vec3d{1, 1, 0}, Vec3d{1.5, 1, 0}, Vec3d{1, 1.5, 0}}));
+}
+
+// Touching exactly and missing by one ulp, on a tilted plane whose coefficients are not
+// representable: the floating-point evaluation alone cannot tell these apart.
+TEST(TrianglesIntersect, IsExactForTouchingAndNearlyTouchingPairs) {
+  const double d = 0.1;
+  const Triangle slope = {Vec3d{d, 0, 0}, Vec3d{0, d, 0}, Vec3d{0, 0, d}};  // x + y + z = d
+  auto standingOn = [](Vec3d p) { return Triangle{p, p + Vec3d{0.01, 0.02, 0.03}, p + Vec3d{0.03, 0.01, 0.02}}; };
+  const Vec3d on{d / 4, d / 4, d / 2};  // exactly on the plane, inside the triangle
+  EXPECT_TRUE(trianglesIntersect(slope, standingOn(on)));
+  EXPECT_FALSE(trianglesIntersect(slope, standingOn({d / 4, d / 4, std::nextafter(d / 2, 1.0)})));
+  // On the edge from (d, 0, 0) to (0, d, 0), and one ulp beyond it, in the plane z = 0.
+  const Vec3d edge_point{d / 2, d / 2, 0};
+  EXPECT_TRUE(trianglesIntersect(slope, {edge_point, edge_point + Vec3d{0.05, 0, -0.01}, edge_point + Vec3d{0, 0.05, -0.02}}));
+  const Vec3d beyond{d / 2, std::nextafter(d / 2, 1.0), 0};
+  EXPECT_FALSE(trianglesIntersect(slope, {beyond, beyond + Vec3d{0.05, 0, -0.01}, beyond + Vec3d{0, 0.05, -0.02}}));
+  // Far from the origin (large coordinates, small triangles): a shared edge line, touching.
+  const Vec3d o{1e6 + 0.1, -3e5 + 0.7, 2e5 + 0.3};
+  const Triangle a = {o, o + Vec3d{0.5, 0, 0}, o + Vec3d{0, 0.5, 0.25}};
+  EXPECT_TRUE(trianglesIntersect(a, {o + Vec3d{0.25, 0, 0}, o + Vec3d{0.25, -0.5, 0}, o + Vec3d{0.25, 0, -0.5}}));
+  // The same, one ulp of y below a's edge.
+  const Vec3d below{o.x + 0.25, std::nextafter(o.y, -1e9), o.z};
+  EXPECT_FALSE(trianglesIntersect(a, {below, below + Vec3d{0, -0.5, 0}, below + Vec3d{0, -0.5, -0.5}}));
+}
+
+TEST(SelfIntersections, StrictRuleCountsDistinctVerticesAtOnePosition) {
+  // Two triangles meeting at a point through two vertices with one position: apart under the
+  // position rule (they share that vertex), touching under the index rule (CGAL's).
+  IndexedMesh mesh;
+  mesh.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 0}, {-1, 0, 0.5}, {0, -1, 0.5}};
+  mesh.triangles = {{0, 1, 2}, {3, 4, 5}};
+  EXPECT_EQ(findSelfIntersections(mesh).pairs, 0u);
+  const SelfIntersectionReport strict = findSelfIntersections(mesh, VertexSharing::kIndex);
+  EXPECT_EQ(strict.pairs, 1u);
+  EXPECT_EQ(strict.coincident_vertices, 2u);
+  // Welded, it touches only through the shared index.
+  mesh.triangles[1] = {0, 4, 5};
+  const SelfIntersectionReport welded = findSelfIntersections(mesh, VertexSharing::kIndex);
+  EXPECT_EQ(welded.pairs, 0u);
+  EXPECT_EQ(welded.coincident_vertices, 0u);  // vertex 3 is not used
+}
+
+TEST(SelfIntersections, FindsPairsAmongTrianglesOfVerySpreadSizes) {
+  // Many small triangles and one large one crossing them: the large triangle sits on a coarse
+  // level of the grid hierarchy and must still meet every small one it crosses.
+  IndexedMesh mesh;
+  for (int k = 0; k < 200; ++k) {
+    const double x = 0.05 * k;
+    const uint32_t base = uint32_t(mesh.positions.size());
+    mesh.positions.insert(mesh.positions.end(), {Vec3d{x, -0.01, -0.01}, Vec3d{x, 0.01, -0.01}, Vec3d{x, 0, 0.01}});
+    mesh.triangles.push_back({base, base + 1, base + 2});
+  }
+  const uint32_t n = uint32_t(mesh.positions.size());
+  mesh.positions.insert(mesh.positions.end(), {Vec3d{-1, 0, 0}, Vec3d{20, -0.001, 0}, Vec3d{20, 0.001, 0}});
+  mesh.triangles.push_back({n, n + 1, n + 2});
+  const SelfIntersectionReport r = findSelfIntersections(mesh);
+  EXPECT_EQ(r.pairs, 200u);
+  EXPECT_EQ(r.triangles, 201u);
 }
 
 TEST(SelfIntersections, CleanClosedMeshesHaveNone) {
@@ -73,7 +132,7 @@ TEST(SelfIntersections, CountsEachPairOnceAndListsAtMostTheLimit) {
   const uint32_t n = uint32_t(mesh.positions.size());
   mesh.positions.insert(mesh.positions.end(), {Vec3d{0, 0, -1}, Vec3d{0.01, 0, 3}, Vec3d{-0.01, 0, 3}});
   mesh.triangles.push_back({n, n + 1, n + 2});
-  const SelfIntersectionReport r = findSelfIntersections(mesh, 5);
+  const SelfIntersectionReport r = findSelfIntersections(mesh, VertexSharing::kIndexOrPosition, 5);
   EXPECT_EQ(r.pairs, 20u);
   EXPECT_EQ(r.triangles, 21u);
   EXPECT_EQ(r.listed.size(), 5u);

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "mi/self_intersection.h"
 #include "mi/surface_distance.h"
 
 namespace mi {
@@ -74,6 +75,18 @@ std::string describeTopology(const TopologyReport& r) {
 }
 
 void expectWatertightManifoldOriented(const IndexedMesh& mesh) { EXPECT_TRUE(isWatertightManifoldOriented(mesh)); }
+
+::testing::AssertionResult isFreeOfSelfIntersections(const IndexedMesh& mesh) {
+  const SelfIntersectionReport loose = findSelfIntersections(mesh, VertexSharing::kIndexOrPosition);
+  const SelfIntersectionReport strict = findSelfIntersections(mesh, VertexSharing::kIndex);
+  if (loose.pairs == 0 && strict.pairs == 0 && strict.coincident_vertices == 0) return ::testing::AssertionSuccess();
+  auto failure = ::testing::AssertionFailure();
+  failure << "self-intersecting: " << loose.pairs << " pair(s) by index or position, " << strict.pairs
+          << " by index only, " << strict.coincident_vertices << " vertices at a shared position";
+  if (!strict.listed.empty())
+    failure << "; first pair by index: triangles " << strict.listed[0].first << " and " << strict.listed[0].second;
+  return failure;
+}
 
 ::testing::AssertionResult areIdenticalMeshes(const IndexedMesh& actual, const IndexedMesh& expected) {
   if (actual.positions.size() != expected.positions.size() || actual.triangles.size() != expected.triangles.size())

@@ -26,6 +26,10 @@ std::string describeTopology(const TopologyReport& report);
 /// EXPECT_TRUE(isWatertightManifoldOriented(mesh)); wrap in SCOPED_TRACE to locate the caller.
 void expectWatertightManifoldOriented(const IndexedMesh& mesh);
 
+/// Success when no two triangles of `mesh` meet without sharing a vertex, by either rule of
+/// findSelfIntersections (index or position; index only), and no two vertices used by triangles
+/// share a position; else a failure giving the three counts and the first pair.
+::testing::AssertionResult isFreeOfSelfIntersections(const IndexedMesh& mesh);
 /// Success when both meshes have bit-identical positions and identical triangles, in the same
 /// order; else a failure naming the sizes or the first difference.
 ::testing::AssertionResult areIdenticalMeshes(const IndexedMesh& actual, const IndexedMesh& expected);

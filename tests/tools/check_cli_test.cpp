@@ -124,6 +124,23 @@ TEST(CheckCli, CrossingBoxesFailOnlyWithSelfIntersections) {
   EXPECT_GT(r.report["self_intersections"]["pairs"].get<int>(), 0);
 }
 
+TEST(CheckCli, StrictRuleFailsBoxesTouchingThroughTwoVerticesAtOnePoint) {
+  // Two sound boxes whose corners meet at (1, 1, 1) through two distinct vertices: no pair
+  // crosses by position, but by index (CGAL's rule) the triangles there touch.
+  const IndexedMesh m = test::merge(test::box({0, 0, 0}, {1, 1, 1}), test::box({1, 1, 1}, {2, 2, 2}));
+  const CheckResult loose = check(m, "corner", "--self-intersections");
+  EXPECT_EQ(loose.exit_code, 0);
+  EXPECT_EQ(loose.report["self_intersections"]["rule"], "position");
+  EXPECT_EQ(loose.report["self_intersections"]["pairs"], 0);
+  const CheckResult strict = check(m, "corner_strict", "--self-intersections=strict");
+  EXPECT_EQ(strict.exit_code, 1);
+  EXPECT_EQ(strict.report["self_intersections"]["rule"], "strict");
+  EXPECT_GT(strict.report["self_intersections"]["pairs"].get<int>(), 0);
+  EXPECT_EQ(strict.report["self_intersections"]["coincident_vertices"], 2);
+  EXPECT_EQ(check(test::box({0, 0, 0}, {1, 1, 1}), "box_strict", "--self-intersections=strict").exit_code, 0);
+  EXPECT_EQ(check(m, "corner_bad", "--self-intersections=loose 2>/dev/null").exit_code, 2);
+}
+
 TEST(CheckCli, UnreadableFileIsExitTwo) {
   const std::string path = test::tempDir() + "/broken.ply";
   std::ofstream(path) << "ply\nformat ascii 1.0\nelement vertex 3\n";

@@ -18,7 +18,7 @@ namespace {
 
 struct CheckArgs {
   std::string input, json;
-  bool self_intersections = false;
+  std::string self_intersections;  // empty, "position" or "strict"
   int threads = 0;
   bool quiet = false;
 };
@@ -35,12 +35,17 @@ Status runCheck(const CheckArgs& args, bool& sound) {
   sound = t.closed && t.manifold && t.oriented;
   if (t.closed && t.oriented) report["volume"] = enclosedVolume(mesh);
   SelfIntersectionReport si;
-  if (args.self_intersections) {
-    si = findSelfIntersections(mesh);
+  const bool strict = args.self_intersections == "strict";
+  if (!args.self_intersections.empty()) {
+    si = findSelfIntersections(mesh, strict ? VertexSharing::kIndex : VertexSharing::kIndexOrPosition);
     nlohmann::json pairs = nlohmann::json::array();
     for (const auto& [i, j] : si.listed) pairs.push_back({i, j});
-    report["self_intersections"] = {{"pairs", si.pairs}, {"triangles", si.triangles}, {"first_pairs", pairs}};
-    sound = sound && si.pairs == 0;
+    report["self_intersections"] = {{"rule", strict ? "strict" : "position"},
+                                    {"pairs", si.pairs},
+                                    {"triangles", si.triangles},
+                                    {"first_pairs", pairs}};
+    if (strict) report["self_intersections"]["coincident_vertices"] = si.coincident_vertices;
+    sound = sound && si.pairs == 0 && si.coincident_vertices == 0;
   }
   report["sound"] = sound;
   if (!args.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(args.json, report));
@@ -57,9 +62,10 @@ Status runCheck(const CheckArgs& args, bool& sound) {
                 (unsigned long long)t.misoriented_edges);
     std::printf("  Euler characteristic %lld, genus %s\n", (long long)t.euler,
                 t.genus >= 0 ? std::to_string(t.genus).c_str() : "undefined (not closed, manifold and oriented)");
-    if (args.self_intersections)
-      std::printf("  self-intersections: %llu pair(s) over %llu triangle(s)\n", (unsigned long long)si.pairs,
-                  (unsigned long long)si.triangles);
+    if (!args.self_intersections.empty())
+      std::printf("  self-intersections (%s): %llu pair(s) over %llu triangle(s)%s\n", strict ? "strict" : "position",
+                  (unsigned long long)si.pairs, (unsigned long long)si.triangles,
+                  strict ? (", " + std::to_string(si.coincident_vertices) + " coincident vertices").c_str() : "");
   }
   return Status::ok();
 }
@@ -72,8 +78,10 @@ void addCheckCommand(CLI::App& app) {
       "check", "Topology of a mesh; exit 0 when closed, manifold and oriented, 1 when not, 2 on error");
   cmd->add_option("mesh", args->input, "Mesh to check (any readable format)")->required();
   cmd->add_option("--json", args->json, "Also write the report to this JSON file");
-  cmd->add_flag("--self-intersections", args->self_intersections,
-                "Also look for triangles that cross without sharing a vertex (a defect too)");
+  cmd->add_flag("--self-intersections{position}", args->self_intersections,
+                "Also look for triangles that meet without sharing a vertex (a defect too): by index or "
+                "position (default), or =strict: by index only (CGAL's rule), and no two vertices at one position")
+      ->check(CLI::IsMember({"position", "strict"}));
   cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on stdout");
   cmd->callback([args] {

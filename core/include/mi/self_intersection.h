@@ -10,25 +10,37 @@
 
 namespace mi {
 
-/// True when the closed triangles `t` and `u` have a common point. Decided by the signs of
-/// orientation determinants evaluated in extended (long double) precision about t[0]: exact for
-/// coordinates of up to about 20 significant bits, such as the lattice meshes of the tests;
-/// otherwise a configuration degenerate to within rounding (touching exactly) may go either way.
-/// Coplanar pairs are decided in the plane. Degenerate triangles are tested as they are.
+/// True when the closed triangles `t` and `u` have a common point. Decided exactly by the signs
+/// of orientation determinants (exact_predicates.h), so triangles that only touch (at a vertex,
+/// along an edge, coplanar) are found to meet and triangles apart by one ulp are not. Coplanar
+/// pairs are decided in the plane. Degenerate triangles are tested as they are.
 bool trianglesIntersect(const Triangle& t, const Triangle& u);
+
+/// Which pairs of triangles may touch: those sharing a vertex index, or also a position (so
+/// the neighbours of an unwelded mesh do not count), the default of `mimesh check`. With
+/// kIndex (CGAL's rule, `check --self-intersections=strict`) two distinct vertices at one
+/// position make the triangles around them touch, an intersection for the tools that read
+/// meshes by index.
+enum class VertexSharing { kIndexOrPosition, kIndex };
 
 struct SelfIntersectionReport {
   uint64_t pairs = 0;  ///< intersecting pairs of triangles
   uint64_t triangles = 0;  ///< distinct triangles in at least one pair
   std::vector<std::pair<uint32_t, uint32_t>> listed;  ///< the first pairs, (i < j) in increasing order
+  /// With VertexSharing::kIndex: vertices used by triangles that share their position with
+  /// another used vertex (0 otherwise).
+  uint64_t coincident_vertices = 0;
 };
 
-/// Every pair of triangles of `mesh` that intersect (trianglesIntersect) and share no vertex,
-/// where a vertex is shared when the index or the position is the same (so neighbours of an
-/// unwelded mesh do not count). Candidates come from a uniform grid over the bounds with about
-/// one cell per triangle; cells are tested in parallel and the pairs sorted, so the report does
-/// not depend on the thread count. Lists at most `max_listed` pairs.
+/// Every pair of triangles of `mesh` that intersect (trianglesIntersect) and share no vertex
+/// by the rule `sharing`. Candidates come from a hierarchy of sparse grids (cells of twice the
+/// median triangle size, and 4, 16, ... times that for larger triangles), so the work stays
+/// about linear in the triangle count whatever the spread of sizes; cells are tested in parallel
+/// and the pairs sorted, so the report does not depend on the thread count. Lists at most
+/// `max_listed` pairs.
 /// Preconditions: every index is < mesh.positions.size(); positions are finite.
-SelfIntersectionReport findSelfIntersections(const IndexedMesh& mesh, size_t max_listed = 100);
+SelfIntersectionReport findSelfIntersections(const IndexedMesh& mesh,
+                                             VertexSharing sharing = VertexSharing::kIndexOrPosition,
+                                             size_t max_listed = 100);
 
 }  // namespace mi

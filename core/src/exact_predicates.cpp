@@ -1,0 +1,106 @@
+#include "mi/exact_predicates.h"
+
+#include <cmath>
+#include <vector>
+
+namespace mi {
+
+namespace {
+
+// Shewchuk's epsilon: half an ulp of 1.
+constexpr double kEpsilon = 0x1p-53;
+constexpr double kOrient2dBound = (3.0 + 16.0 * kEpsilon) * kEpsilon;
+constexpr double kOrient3dBound = (7.0 + 56.0 * kEpsilon) * kEpsilon;
+
+// A floating-point expansion: nonoverlapping components in increasing magnitude, zeros
+// removed, whose exact sum is the value. Its sign is the sign of its largest component.
+using Expansion = std::vector<double>;
+
+void twoSum(double a, double b, double& x, double& y) {
+  x = a + b;
+  const double bv = x - a, av = x - bv;
+  y = (a - av) + (b - bv);
+}
+
+// a - b, exactly.
+Expansion difference(double a, double b) {
+  double x, y;
+  twoSum(a, -b, x, y);
+  Expansion e;
+  if (y != 0) e.push_back(y);
+  if (x != 0) e.push_back(x);
+  return e;
+}
+
+// e + b (Shewchuk's GROW-EXPANSION with zero elimination).
+void grow(Expansion& e, double b) {
+  double q = b;
+  size_t k = 0;
+  for (double c : e) {
+    double sum, err;
+    twoSum(q, c, sum, err);
+    q = sum;
+    if (err != 0) e[k++] = err;
+  }
+  e.resize(k);
+  if (q != 0) e.push_back(q);
+}
+
+Expansion sum(Expansion e, const Expansion& f) {
+  for (double b : f) grow(e, b);
+  return e;
+}
+
+Expansion product(const Expansion& e, const Expansion& f) {
+  Expansion result;
+  for (double b : f)
+    for (double a : e) {
+      const double x = a * b, y = std::fma(a, b, -x);  // x + y == a * b exactly
+      grow(result, y);
+      grow(result, x);
+    }
+  return result;
+}
+
+Expansion negated(Expansion e) {
+  for (double& c : e) c = -c;
+  return e;
+}
+
+int signOf(const Expansion& e) { return e.empty() ? 0 : (e.back() > 0) - (e.back() < 0); }
+int signOf(double v) { return (v > 0) - (v < 0); }
+
+// Exact 2x2 determinant p * s - q * r of expansions.
+Expansion det2(const Expansion& p, const Expansion& q, const Expansion& r, const Expansion& s) {
+  return sum(product(p, s), negated(product(q, r)));
+}
+
+}  // namespace
+
+int orient2d(double au, double av, double bu, double bv, double cu, double cv) {
+  const double left = (bu - au) * (cv - av), right = (bv - av) * (cu - au);
+  const double det = left - right;
+  if (std::fabs(det) > kOrient2dBound * (std::fabs(left) + std::fabs(right))) return signOf(det);
+  return signOf(det2(difference(bu, au), difference(bv, av), difference(cu, au), difference(cv, av)));
+}
+
+int orient3d(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d) {
+  const double bx = b.x - a.x, by = b.y - a.y, bz = b.z - a.z;
+  const double cx = c.x - a.x, cy = c.y - a.y, cz = c.z - a.z;
+  const double dx = d.x - a.x, dy = d.y - a.y, dz = d.z - a.z;
+  const double cydz = cy * dz, czdy = cz * dy, czdx = cz * dx, cxdz = cx * dz, cxdy = cx * dy, cydx = cy * dx;
+  const double det = bx * (cydz - czdy) + by * (czdx - cxdz) + bz * (cxdy - cydx);
+  const double permanent = (std::fabs(cydz) + std::fabs(czdy)) * std::fabs(bx) +
+                           (std::fabs(czdx) + std::fabs(cxdz)) * std::fabs(by) +
+                           (std::fabs(cxdy) + std::fabs(cydx)) * std::fabs(bz);
+  if (std::fabs(det) > kOrient3dBound * permanent) return signOf(det);
+  const Expansion ex[3] = {difference(b.x, a.x), difference(c.x, a.x), difference(d.x, a.x)};
+  const Expansion ey[3] = {difference(b.y, a.y), difference(c.y, a.y), difference(d.y, a.y)};
+  const Expansion ez[3] = {difference(b.z, a.z), difference(c.z, a.z), difference(d.z, a.z)};
+  Expansion total = product(ex[0], det2(ey[1], ez[1], ey[2], ez[2]));
+  total = sum(std::move(total), product(ey[0], det2(ez[1], ex[1], ez[2], ex[2])));
+  total = sum(std::move(total), product(ez[0], det2(ex[1], ey[1], ex[2], ey[2])));
+  return signOf(total);
+}
+
+}  // namespace mi
