@@ -75,46 +75,71 @@ double minAngle(Vec3d a, Vec3d b, Vec3d c) {
   return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
 }
 
-// Triangulates a directed cycle of cut edges. Dynamic programming over chords maximizes the
-// smallest angle (on edge-midpoint geometry) among triangulations with no diagonal whose two
-// ends lie on one cube face.
+using CycleTriangle = std::array<int, 3>;  // positions in the cycle
+
+// Every triangulation of the polygon cycle[i..j] closed by the chord (i, j), with no diagonal
+// joining two vertices on one cube face. At most 42 for the heptagons of the table.
+std::vector<std::vector<CycleTriangle>> triangulations(const std::vector<int>& cycle, int i, int j) {
+  if (j == i + 1) return {{}};
+  const int n = int(cycle.size());
+  auto chordOk = [&](int a, int b) {
+    if (b == a + 1 || (a == 0 && b == n - 1)) return true;  // a side of the polygon
+    return !edgesShareFace(cycle[a], cycle[b]);
+  };
+  std::vector<std::vector<CycleTriangle>> all;
+  for (int k = i + 1; k < j; ++k) {
+    if (!chordOk(i, k) || !chordOk(k, j)) continue;
+    const auto left = triangulations(cycle, i, k), right = triangulations(cycle, k, j);
+    for (const auto& l : left)
+      for (const auto& r : right) {
+        std::vector<CycleTriangle> t = l;
+        t.insert(t.end(), r.begin(), r.end());
+        t.push_back({i, k, j});
+        all.push_back(std::move(t));
+      }
+  }
+  return all;
+}
+
+// Pairs of triangles with no common corner: the only ones that could cross wherever the
+// intercepts lie on their edges (triangles of a cell are inside its cube, so those of other
+// cycles and cells meet them only at shared intercepts).
+int disjointPairs(const std::vector<CycleTriangle>& t) {
+  int pairs = 0;
+  for (size_t a = 0; a < t.size(); ++a)
+    for (size_t b = a + 1; b < t.size(); ++b) {
+      bool shared = false;
+      for (int p : t[a])
+        for (int q : t[b]) shared = shared || p == q;
+      pairs += !shared;
+    }
+  return pairs;
+}
+
+// Triangulates a directed cycle of cut edges: among the triangulations with no diagonal whose
+// two ends lie on one cube face, one whose triangles pairwise share a corner (a fan, or a
+// central triangle with ears), so that no two can cross for any intercept positions; among
+// those, the one maximizing the smallest angle on edge-midpoint geometry.
 void triangulateCycle(const std::vector<int>& cycle, McCase& out) {
   const int n = int(cycle.size());
-  constexpr double kInvalid = -1.0;
-  auto chordOk = [&](int i, int j) {
-    if (j == i + 1 || (i == 0 && j == n - 1)) return true;  // a side of the polygon
-    return !edgesShareFace(cycle[i], cycle[j]);
-  };
-  std::vector<std::vector<double>> best(n, std::vector<double>(n, kInvalid));
-  std::vector<std::vector<int>> split(n, std::vector<int>(n, -1));
-  for (int i = 0; i + 1 < n; ++i) best[i][i + 1] = std::numeric_limits<double>::infinity();
-  for (int len = 2; len < n; ++len) {
-    for (int i = 0; i + len < n; ++i) {
-      const int j = i + len;
-      if (!chordOk(i, j)) continue;
-      for (int k = i + 1; k < j; ++k) {
-        if (best[i][k] == kInvalid || best[k][j] == kInvalid) continue;
-        const double q = std::min({best[i][k], best[k][j],
-                                   minAngle(edgeMidpoint(cycle[i]), edgeMidpoint(cycle[k]),
-                                            edgeMidpoint(cycle[j]))});
-        if (q > best[i][j]) {
-          best[i][j] = q;
-          split[i][j] = k;
-        }
-      }
+  const std::vector<CycleTriangle>* best = nullptr;
+  int best_pairs = std::numeric_limits<int>::max();
+  double best_angle = -1;
+  const auto candidates = triangulations(cycle, 0, n - 1);
+  for (const auto& t : candidates) {
+    double angle = std::numeric_limits<double>::infinity();
+    for (const CycleTriangle& c : t)
+      angle = std::min(angle, minAngle(edgeMidpoint(cycle[c[0]]), edgeMidpoint(cycle[c[1]]), edgeMidpoint(cycle[c[2]])));
+    const int pairs = disjointPairs(t);
+    if (pairs < best_pairs || (pairs == best_pairs && angle > best_angle)) {
+      best = &t;
+      best_pairs = pairs;
+      best_angle = angle;
     }
   }
-  if (best[0][n - 1] == kInvalid) std::abort();  // checked for all 256 cases by the tests
-  std::vector<std::pair<int, int>> todo{{0, n - 1}};
-  while (!todo.empty()) {
-    const auto [i, j] = todo.back();
-    todo.pop_back();
-    if (j <= i + 1) continue;
-    const int k = split[i][j];
-    out.triangles[out.triangle_count++] = {uint8_t(cycle[i]), uint8_t(cycle[k]), uint8_t(cycle[j])};
-    todo.push_back({i, k});
-    todo.push_back({k, j});
-  }
+  if (!best) std::abort();  // checked for all 256 cases by the tests
+  for (const CycleTriangle& c : *best)
+    out.triangles[out.triangle_count++] = {uint8_t(cycle[c[0]]), uint8_t(cycle[c[1]]), uint8_t(cycle[c[2]])};
 }
 
 McCase buildCase(int inside_mask) {

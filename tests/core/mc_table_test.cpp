@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <random>
 #include <set>
+
+#include "mi/self_intersection.h"
 
 namespace mi {
 namespace {
@@ -75,6 +78,40 @@ TEST(McTable, FaceBoundariesMatchAcrossNeighbours) {
       for (const auto& e : b) reversed.insert({e.second, e.first});
       ASSERT_EQ(a, reversed) << "cases " << left << " | " << right;
     }
+}
+
+// Wherever the intercepts lie inside their edges, no two triangles of a cell without a common
+// corner meet: the ones of one cycle pairwise share a corner, and separate cycles stay apart.
+// Fractions near the ends (next to a node, where sheets of a thin wall nearly touch) included.
+TEST(McTable, TrianglesOfACellNeverCrossWhereverTheInterceptsLie) {
+  std::mt19937 random(15);
+  const double near_ends[] = {1e-9, 1e-6, 0.5, 1 - 1e-6, 1 - 1e-9};
+  std::uniform_real_distribution<double> uniform(1e-9, 1 - 1e-9);
+  std::uniform_int_distribution<int> pick(0, 5);
+  auto corner = [](int c) { return Vec3d{double(c & 1), double((c >> 1) & 1), double((c >> 2) & 1)}; };
+  for (int m = 0; m < 256; ++m) {
+    const McCase& c = mcCase(uint8_t(m));
+    for (int trial = 0; trial < 400; ++trial) {
+      Vec3d at[12];
+      for (int e = 0; e < 12; ++e) {
+        const auto ends = mcEdgeCorners(e);
+        const int k = pick(random);
+        const double f = k < 5 ? near_ends[k] : uniform(random);
+        at[e] = corner(ends[0]) + (corner(ends[1]) - corner(ends[0])) * f;
+      }
+      for (int a = 0; a < c.triangle_count; ++a)
+        for (int b = a + 1; b < c.triangle_count; ++b) {
+          bool shared = false;
+          for (int p : c.triangles[a])
+            for (int q : c.triangles[b]) shared = shared || p == q;
+          if (shared) continue;
+          const auto& ta = c.triangles[a];
+          const auto& tb = c.triangles[b];
+          ASSERT_FALSE(trianglesIntersect({at[ta[0]], at[ta[1]], at[ta[2]]}, {at[tb[0]], at[tb[1]], at[tb[2]]}))
+              << "case " << m << " triangles " << a << ", " << b;
+        }
+    }
+  }
 }
 
 }  // namespace
