@@ -134,6 +134,7 @@ TEST(BooleanSource, Figure5SphereAndCube) {
       BooleanSource result(op.op, op.swap ? std::vector<SlabSource*>{&b, &a} : std::vector<SlabSource*>{&a, &b});
       const IndexedMesh mesh = runSource(result, grid, plan);
       EXPECT_TRUE(test::isWatertightManifoldOriented(mesh));
+      EXPECT_TRUE(test::isFreeOfSelfIntersections(mesh));
       const TopologyReport topo = analyzeTopology(mesh);
       EXPECT_EQ(topo.components, 1u);
       // B - A is the cube's frame: its 8 corners and 12 edges stick out of the sphere
@@ -162,6 +163,7 @@ TEST(BooleanSource, OutputDoesNotDependOnSlabsOrThreads) {
   };
   const IndexedMesh one = run(1);
   EXPECT_TRUE(test::isWatertightManifoldOriented(one));
+  EXPECT_TRUE(test::isFreeOfSelfIntersections(one));
   EXPECT_TRUE(test::areIdenticalMeshes(run(5), one));
   const ThreadLimit serial(1);
   EXPECT_TRUE(test::areIdenticalMeshes(run(3), one));
@@ -195,7 +197,9 @@ TEST(BooleanSource, MeshBooleansMatchAnalyticOnes) {
       BooleanSource from_primitives(op, {&prim_a, &prim_b});
       const IndexedMesh q = runSource(from_primitives, grid, plan);
       EXPECT_TRUE(test::isWatertightManifoldOriented(m));
+      EXPECT_TRUE(test::isFreeOfSelfIntersections(m));
       EXPECT_TRUE(test::isWatertightManifoldOriented(q));
+      EXPECT_TRUE(test::isFreeOfSelfIntersections(q));
       const double limit = grid.cellDiagonal() + p.tessellation;
       EXPECT_LT(test::oneSidedHausdorff(m, q, 2), limit);
       EXPECT_LT(test::oneSidedHausdorff(q, m, 2), limit);
@@ -220,6 +224,7 @@ TEST(BooleanSource, RealMeshMinusSphere) {
   BooleanSource carved(BoolOp::kDifference, {&mesh.source(), &sphere});
   const IndexedMesh out = runSource(carved, grid, plan);
   EXPECT_TRUE(test::isWatertightManifoldOriented(out));
+  EXPECT_TRUE(test::isFreeOfSelfIntersections(out));
   // Every vertex lies on the sphere or on the bunny (within the discretizer's snapping).
   const SurfaceDistance to_bunny(bunny);
   double worst = 0;
@@ -288,6 +293,7 @@ TEST(BooleanSource, Figure6TempleAndCubesBecomeOneCleanSolid) {
     BooleanSource fused(BoolOp::kUnion, {&input.source()});
     const IndexedMesh out = runSource(fused, grid, plan);
     EXPECT_TRUE(test::isWatertightManifoldOriented(out));
+    EXPECT_TRUE(test::isFreeOfSelfIntersections(out));
     const TopologyReport topo = analyzeTopology(out);
     EXPECT_EQ(topo.components, 1u);
     EXPECT_EQ(topo.genus, d.genus);

@@ -92,6 +92,7 @@ TEST(Lod, EveryLevelEqualsASeparateRunOnItsGrid) {
         const IndexedMesh& lod = sinks[level].mesh;
         EXPECT_TRUE(test::areIdenticalMeshes(lod, separateRun(mesh, coarsenGrid(fine, level), slabs)));
         EXPECT_TRUE(test::isWatertightManifoldOriented(lod));
+        EXPECT_TRUE(test::isFreeOfSelfIntersections(lod));
         EXPECT_EQ(analyzeTopology(lod).components, 2u);
         EXPECT_EQ(stats.levels[level].reconstruct.triangles, lod.triangles.size());
       }

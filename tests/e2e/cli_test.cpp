@@ -108,6 +108,7 @@ TEST(Cli, BooleanOfTwoMeshFilesIsClosedWithVerticesOnTheInputs) {
     IndexedMesh result;
     ASSERT_TRUE(ooc::readMesh(out, result).isOk());
     EXPECT_TRUE(test::isWatertightManifoldOriented(result));
+    EXPECT_TRUE(test::isFreeOfSelfIntersections(result));
     EXPECT_LE(test::maxDistanceToSurface(result, both), 1e-6 * both.bounds().diagonal());
   }
   const test::CliResult bad = test::runMimesh({"boolean", "fuse", pa, pb, "-o", test::tempDir() + "/bool_bad.ply"});
@@ -127,6 +128,7 @@ TEST(Cli, CsgSceneOfPrimitivesAndImplicitsIsClosed) {
   IndexedMesh result;
   ASSERT_TRUE(ooc::readMesh(out, result).isOk());
   EXPECT_TRUE(test::isWatertightManifoldOriented(result));
+  EXPECT_TRUE(test::isFreeOfSelfIntersections(result));
   // A cube minus a sphere that bulges through its faces but not its edges leaves the cube's
   // frame: one component of genus 5 (the paper's Figure 5, B - A). The thin vertical hole
   // runs through the removed centre and changes nothing.

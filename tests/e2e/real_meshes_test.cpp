@@ -1,5 +1,7 @@
-// Every mesh of the shared folder resampled at 10k and 100k cells: the output is closed,
-// manifold and consistently oriented, and lies on the input's side of a cell diagonal.
+// Every mesh of the shared folder resampled at 10k and 100k cells (500k in
+// e2e_real_meshes_500k_test, the same source built with MI_REAL_MESH_CELLS=5e5): the output is
+// closed, manifold and consistently oriented, lies on the input's side of a cell diagonal, and
+// its reconstructed triangles are free of self-intersections by both rules of `mimesh check`.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -53,12 +55,19 @@ TEST_P(RealMesh, OutputIsClosedManifoldOriented) {
   // (cgal_boeing) or with no volume (cgal_degtri_sliding) gives a closed shell all the same.
   EXPECT_TRUE(out.closed && out.manifold && out.oriented) << test::describeTopology(out);
   EXPECT_LE(test::maxDistanceToSurface(sink.mesh, input), stats.grid.cellDiagonal()) << GetParam().name;
+
+  // The cells' triangles (the hole-closing ones come last) meet only where they share a vertex,
+  // and no two vertices share a position. Closing triangles are left out: hole patches can
+  // still cross the surface (docs/defects.md, "Self-intersections").
+  IndexedMesh cells = sink.mesh;
+  cells.triangles.resize(sink.mesh.triangles.size() - stats.reconstruct.holes.triangles);
+  EXPECT_TRUE(test::isFreeOfSelfIntersections(cells));
 }
 
 std::vector<Case> cases() {
   std::vector<Case> all;
   for (const std::string& name : sharedMeshes())
-    for (double cells : {1e4, 1e5}) all.push_back({name, cells});
+    for (double cells : {MI_REAL_MESH_CELLS}) all.push_back({name, cells});
   return all;
 }
 

@@ -1,6 +1,7 @@
 // Signed intercepts between the input surface and grid lines, and how lines are numbered.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 
 namespace mi {
@@ -29,9 +30,20 @@ constexpr uint32_t interceptFrac(Intercept i) { return uint32_t(i >> 1); }
 constexpr bool isEntering(Intercept i) { return (i & 1) != 0; }
 /// First value of edge `edge` in the packed order (for searches along a line).
 constexpr Intercept edgeBegin(uint32_t edge) { return uint64_t(edge) << 33; }
-/// Position along the line in grid units.
+/// How far an output vertex stays from the nodes at the ends of its edge, in 2^-31 cells
+/// (2^-24 cells). An intercept on a node, or floored onto it, would otherwise share its position
+/// with the intercepts of the other lines through that node: distinct vertices at one point, whose
+/// triangles touch there without sharing an index. Moved into its own edge, the vertex stays on
+/// the edge that classified it, within 2^-24 cells of the surface (far below the 1e-6 of the
+/// bounding-box diagonal promised, for any grid of at least 0.06 cells over the diagonal), and far
+/// enough from the node to be a different double wherever world coordinates stay below 2^26 cells.
+inline constexpr uint32_t kNodeClearance = 1u << 7;
+
+/// Position of the output vertex along the line in grid units: the intercept, kept
+/// kNodeClearance off the nodes.
 constexpr double interceptPosition(Intercept i) {
-  return double(interceptEdge(i)) + double(interceptFrac(i)) * (1.0 / double(kInterceptFracOne));
+  const uint32_t frac = std::clamp(interceptFrac(i), kNodeClearance, kInterceptFracOne - kNodeClearance);
+  return double(interceptEdge(i)) + double(frac) * (1.0 / double(kInterceptFracOne));
 }
 
 /// An intercept tagged with the line it belongs to; lines are numbered per slab (LineLayout).
