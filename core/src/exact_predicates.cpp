@@ -1,7 +1,6 @@
 #include "mi/exact_predicates.h"
 
 #include <cmath>
-#include <vector>
 
 namespace mi {
 
@@ -13,8 +12,14 @@ constexpr double kOrient2dBound = (3.0 + 16.0 * kEpsilon) * kEpsilon;
 constexpr double kOrient3dBound = (7.0 + 56.0 * kEpsilon) * kEpsilon;
 
 // A floating-point expansion: nonoverlapping components in increasing magnitude, zeros
-// removed, whose exact sum is the value. Its sign is the sign of its largest component.
-using Expansion = std::vector<double>;
+// removed, whose exact sum is the value. Its sign is the sign of its largest component. The
+// capacity fits the largest one built here (the orient3d determinant: 3 x 2 x 16 x 2 terms),
+// so the exact path, taken for every coplanar quadruple, never allocates.
+struct Expansion {
+  static constexpr int kCapacity = 192;
+  double c[kCapacity];
+  int size = 0;
+};
 
 void twoSum(double a, double b, double& x, double& y) {
   x = a + b;
@@ -27,52 +32,49 @@ Expansion difference(double a, double b) {
   double x, y;
   twoSum(a, -b, x, y);
   Expansion e;
-  if (y != 0) e.push_back(y);
-  if (x != 0) e.push_back(x);
+  if (y != 0) e.c[e.size++] = y;
+  if (x != 0) e.c[e.size++] = x;
   return e;
 }
 
 // e + b (Shewchuk's GROW-EXPANSION with zero elimination).
 void grow(Expansion& e, double b) {
   double q = b;
-  size_t k = 0;
-  for (double c : e) {
+  int k = 0;
+  for (int i = 0; i < e.size; ++i) {
     double sum, err;
-    twoSum(q, c, sum, err);
+    twoSum(q, e.c[i], sum, err);
     q = sum;
-    if (err != 0) e[k++] = err;
+    if (err != 0) e.c[k++] = err;
   }
-  e.resize(k);
-  if (q != 0) e.push_back(q);
+  e.size = k;
+  if (q != 0) e.c[e.size++] = q;
 }
 
-Expansion sum(Expansion e, const Expansion& f) {
-  for (double b : f) grow(e, b);
-  return e;
+void add(Expansion& e, const Expansion& f) {
+  for (int i = 0; i < f.size; ++i) grow(e, f.c[i]);
 }
 
 Expansion product(const Expansion& e, const Expansion& f) {
   Expansion result;
-  for (double b : f)
-    for (double a : e) {
-      const double x = a * b, y = std::fma(a, b, -x);  // x + y == a * b exactly
+  for (int j = 0; j < f.size; ++j)
+    for (int i = 0; i < e.size; ++i) {
+      const double x = e.c[i] * f.c[j], y = std::fma(e.c[i], f.c[j], -x);  // x + y == product exactly
       grow(result, y);
       grow(result, x);
     }
   return result;
 }
 
-Expansion negated(Expansion e) {
-  for (double& c : e) c = -c;
-  return e;
-}
-
-int signOf(const Expansion& e) { return e.empty() ? 0 : (e.back() > 0) - (e.back() < 0); }
+int signOf(const Expansion& e) { return e.size == 0 ? 0 : (e.c[e.size - 1] > 0) - (e.c[e.size - 1] < 0); }
 int signOf(double v) { return (v > 0) - (v < 0); }
 
 // Exact 2x2 determinant p * s - q * r of expansions.
 Expansion det2(const Expansion& p, const Expansion& q, const Expansion& r, const Expansion& s) {
-  return sum(product(p, s), negated(product(q, r)));
+  Expansion result = product(p, s), qr = product(q, r);
+  for (int i = 0; i < qr.size; ++i) qr.c[i] = -qr.c[i];
+  add(result, qr);
+  return result;
 }
 
 }  // namespace
@@ -98,8 +100,8 @@ int orient3d(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& d) {
   const Expansion ey[3] = {difference(b.y, a.y), difference(c.y, a.y), difference(d.y, a.y)};
   const Expansion ez[3] = {difference(b.z, a.z), difference(c.z, a.z), difference(d.z, a.z)};
   Expansion total = product(ex[0], det2(ey[1], ez[1], ey[2], ez[2]));
-  total = sum(std::move(total), product(ey[0], det2(ez[1], ex[1], ez[2], ex[2])));
-  total = sum(std::move(total), product(ez[0], det2(ex[1], ey[1], ex[2], ey[2])));
+  add(total, product(ey[0], det2(ez[1], ex[1], ez[2], ex[2])));
+  add(total, product(ez[0], det2(ex[1], ey[1], ex[2], ey[2])));
   return signOf(total);
 }
 

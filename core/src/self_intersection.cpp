@@ -134,15 +134,17 @@ SelfIntersectionReport findSelfIntersections(const IndexedMesh& mesh, VertexShar
   std::nth_element(sorted_sizes.begin(), sorted_sizes.begin() + std::ptrdiff_t(n / 2), sorted_sizes.end());
   constexpr int kLevels = 12, kAxisBits = 20;
   const double h = std::max(2 * sorted_sizes[n / 2], longest * std::ldexp(1.0, -(kAxisBits - 2)));
+  double inverse_size[kLevels];
+  for (int l = 0; l < kLevels; ++l) inverse_size[l] = 1 / (h * std::ldexp(1.0, 2 * l));
+  auto cellOf = [&](double v, int axis, int l) {
+    return uint64_t(std::clamp((v - all.min[axis]) * inverse_size[l], 0.0, double((1 << kAxisBits) - 1)));
+  };
   std::vector<uint8_t> level(n);
   for (size_t t = 0; t < n; ++t) {
     int l = 0;
-    while (l + 1 < kLevels && sizes[t] > h * std::ldexp(1.0, 2 * l)) ++l;
+    while (l + 1 < kLevels && sizes[t] * inverse_size[l] > 1) ++l;
     level[t] = uint8_t(l);
   }
-  auto cellOf = [&](double v, int axis, int l) {
-    return uint64_t(std::clamp((v - all.min[axis]) / (h * std::ldexp(1.0, 2 * l)), 0.0, double((1 << kAxisBits) - 1)));
-  };
   auto cellKey = [&](uint64_t x, uint64_t y, uint64_t z, int l) {
     return uint64_t(l) << (3 * kAxisBits) | z << (2 * kAxisBits) | y << kAxisBits | x;
   };
