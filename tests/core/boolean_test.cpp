@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "support/mesh_checks.h"
+#include "mi/intercept.h"
 #include "mi/mesh_topology.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/parallel.h"
@@ -144,7 +145,8 @@ TEST(BooleanSource, Figure5SphereAndCube) {
       EXPECT_LT(error, (op.op == BoolOp::kDifference ? 4.0 : 0.6) * h);
       double worst = 0;
       for (const Vec3d& v : mesh.positions) worst = std::max(worst, onEitherSurface(v, fig.sphere(), fig.cube()));
-      EXPECT_LT(worst, 1e-9);
+      // The cube's faces lie in grid planes: their vertices keep the node clearance.
+      EXPECT_LT(worst, 1e-9 + h * std::ldexp(double(kNodeClearance), -kInterceptFracBits));
     }
   }
 }

@@ -77,8 +77,8 @@ TEST(ImplicitSource, SphereRootsAreRefinedToFullPrecision) {
     EXPECT_LT(std::abs(enclosedVolume(mesh) - exact.volume()) / exact.volume(), 0.4 * h);
     double worst = 0;
     for (const Vec3d& v : mesh.positions) worst = std::max(worst, primitiveSurfaceResidual(exact, v));
-    // Intercepts store positions in units of 2^-31 cells.
-    EXPECT_LT(worst, 2 * h * std::ldexp(1.0, -kInterceptFracBits));
+    // Intercepts store positions in units of 2^-31 cells; vertices keep the node clearance.
+    EXPECT_LT(worst, h * std::ldexp(2.0 + kNodeClearance, -kInterceptFracBits));
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "support/mesh_checks.h"
+#include "mi/intercept.h"
 #include "mi/mesh_topology.h"
 #include "mi/parallel.h"
 #include "source_run.h"
@@ -110,10 +111,12 @@ TEST(PrimitiveSource, FacesOnGridPlanesStayClean) {
   const IndexedMesh mesh = runSource(source, grid, plan);
   EXPECT_TRUE(test::isWatertightManifoldOriented(mesh));
   EXPECT_EQ(analyzeTopology(mesh).genus, 0);
-  // Vertices sit exactly on the faces; MC cuts each of the 12 box edges by a right triangle
-  // of legs h, so the volume is 8 minus 12 prisms of length 2 - 2h (plus the corner pieces).
-  for (const Vec3d& v : mesh.positions) EXPECT_EQ(primitiveSurfaceResidual(box, v), 0.0);
+  // Vertices sit on the faces, but for the node clearance (the intercepts lie on nodes); MC
+  // cuts each of the 12 box edges by a right triangle of legs h, so the volume is 8 minus 12
+  // prisms of length 2 - 2h (plus the corner pieces).
   const double h = grid.cell_size, chamfers = 12 * (2 - 2 * h) * h * h / 2;
+  const double clearance = h * std::ldexp(double(kNodeClearance), -kInterceptFracBits);
+  for (const Vec3d& v : mesh.positions) EXPECT_LE(primitiveSurfaceResidual(box, v), clearance);
   EXPECT_LT(enclosedVolume(mesh), 8.0 - chamfers + 1e-9);
   EXPECT_GT(enclosedVolume(mesh), 8.0 - chamfers - 8 * h * h * h);
 }
