@@ -4,6 +4,7 @@ add_library(mi_ooc
   src/mesh_writer.cpp
   src/obj_reader.cpp
   src/off_reader.cpp
+  src/ply_header.cpp
   src/ply_reader.cpp
   src/stl_reader.cpp
   src/ram_budget.cpp
@@ -11,6 +12,7 @@ add_library(mi_ooc
   src/spill_slab_store.cpp
   src/mapped_mesh.cpp
   src/external_dereference.cpp
+  src/windowed_mesh.cpp
   src/slab_planner.cpp
   src/budget_resample.cpp
 )

@@ -12,6 +12,7 @@
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/ram_budget.h"
 #include "mi/ooc/slab_planner.h"
+#include "mi/ooc/windowed_mesh.h"
 
 namespace mi::ooc {
 
@@ -23,11 +24,9 @@ constexpr uint64_t kMinSpillBufferBytes = 4 * kMiB;
 // Faces a worker decodes per batch (mesh_slab_source.cpp and pipeline.cpp use 8192).
 constexpr uint64_t kBatchFaces = 8192;
 // An indexed input keeps its vertex array resident only while it takes at most this share of
-// the budget left beside the process (1/4); beyond it the faces are dereferenced into an STL
-// spill file first.
+// the budget left beside the process (1/4); beyond it the workers share that much as vertex
+// windows and the faces outside them are dereferenced first (windowed_mesh.h).
 constexpr uint64_t kMaxVertexArrayShare = 4;
-// Smaller vertex blocks would make the dereferencing passes too many to be worth it.
-constexpr uint64_t kMinVertexBlockBytes = 4 * kMiB;
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -88,6 +87,33 @@ Status tooSmall(uint64_t budget, uint64_t needed, const std::string& what) {
                                            formatByteSize(suggestion)};
 }
 
+// How a mapped indexed PLY is served: the whole vertex array resident when it takes at most
+// 1/kMaxVertexArrayShare of `available` (the budget beside the process), else a window of that
+// share per worker and the outlier faces dereferenced with half of what is left.
+struct WindowPlan {
+  WindowedMesh::Options options;
+  bool resident = false;
+  uint64_t input_bytes = 0;  ///< what the view keeps mapped or allocated during the run
+};
+
+WindowPlan planWindow(const MappedMesh& mesh, uint64_t available, int threads) {
+  WindowPlan plan;
+  plan.options.threads = threads;
+  const uint64_t share = available / kMaxVertexArrayShare;
+  plan.resident = mesh.vertexBytes() <= share;
+  plan.options.window_vertices =
+      plan.resident ? mesh.vertexCount()
+                    : std::max<uint64_t>(1, share / uint64_t(threads) / std::max<uint64_t>(mesh.vertexStride(), 1));
+  const uint64_t index_bytes = plan.resident ? 0 : WindowedMesh::indexBytes(mesh.triangleCount());
+  const uint64_t per_worker = WindowedMesh::residentBytesPerWorker(mesh, plan.options.window_vertices, kBatchFaces, 0);
+  plan.input_bytes = (plan.resident ? mesh.vertexBytes() : index_bytes) + uint64_t(threads) * per_worker;
+  // The join runs before the discretizer: it may use what the run's later stages will take.
+  const uint64_t left =
+      available - std::min(available, index_bytes + uint64_t(threads) * mesh.residentWindowBytes(kBatchFaces));
+  plan.options.dereference.ram_bytes = std::max(left / 2, OutlierJoin::minimumRamBytes(threads));
+  return plan;
+}
+
 }  // namespace
 
 const char* runStageName(int stage) {
@@ -123,35 +149,34 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
 
   // Input: mapped when the format allows, else read into RAM and charged at its real size.
   std::unique_ptr<MappedMesh> mapped;
+  std::unique_ptr<WindowedMesh> windowed;
   IndexedMesh in_ram;
   std::unique_ptr<IndexedMeshView> in_ram_view;
   const MeshView* view = nullptr;
   uint64_t input_bytes = 0;
   std::string input_what;
   Status status = MappedMesh::open(input, mapped);
-  // The vertex array would crowd out the slabs (or not fit at all): stream coordinate triples
-  // instead (docs/memory_model.md). Below the smallest budget that could dereference, the
-  // check after planning names the size that runs with the array resident.
-  const uint64_t dereference_buffers =
-      status.isOk() ? process_bytes + estimateDereferenceBufferBytes(threads) +
-                          uint64_t(threads) * mapped->residentWindowBytes(kBatchFaces)
-                    : 0;
-  if (status.isOk() && mapped->hasFloatVertices() &&
-      mapped->vertexBytes() > (limit - std::min(limit, process_bytes)) / kMaxVertexArrayShare &&
-      dereference_buffers + kMinVertexBlockBytes <= limit) {
-    const uint64_t buffers = dereference_buffers;
-    setStage(progress, RunProgress::kDereference, 0);
-    const uint64_t vertex_array_bytes = mapped->vertexBytes();
-    MI_RETURN_IF_ERROR(dereferenceToStl(*mapped, (limit - buffers) / 2, manager->facesPath(), stats.dereference));
-    mapped.reset();
-    MI_RETURN_IF_ERROR(MappedMesh::open(manager->facesPath(), mapped));
-    stats.dereferenced_vertex_bytes = vertex_array_bytes;
-  }
-  if (status.isOk()) {
+  if (status.isOk() && mapped->isPly()) {
+    const WindowPlan window = planWindow(*mapped, limit - std::min(limit, process_bytes), threads);
     stats.mapped = true;
-    const uint64_t window = uint64_t(threads) * mapped->residentWindowBytes(kBatchFaces);
-    input_bytes = mapped->vertexBytes() + window;
-    input_what = "mapped input: vertex array " + formatByteSize(mapped->vertexBytes()) + " (read at random)";
+    input_bytes = window.input_bytes;
+    input_what = "mapped input: " + (window.resident ? "vertex array " + formatByteSize(mapped->vertexBytes())
+                                                     : "vertex window of " + std::to_string(window.options.window_vertices) +
+                                                           " vertices per thread");
+    // Checked before the join, which may take a while: the rest is checked after planning.
+    if (process_bytes + input_bytes + kMinSpillBufferBytes > limit)
+      return tooSmall(limit, process_bytes + input_bytes + kMinSpillBufferBytes,
+                      "process " + formatByteSize(process_bytes) + ", " + input_what);
+    if (!window.resident) {
+      setStage(progress, RunProgress::kDereference, 0);
+      stats.dereferenced_vertex_bytes = mapped->vertexBytes();
+    }
+    MI_RETURN_IF_ERROR(WindowedMesh::open(*mapped, *manager, window.options, windowed, stats.dereference));
+    view = windowed.get();
+  } else if (status.isOk()) {
+    stats.mapped = true;
+    input_bytes = uint64_t(threads) * mapped->residentWindowBytes(kBatchFaces);
+    input_what = "mapped input";
     view = mapped.get();
   } else if (status.code() == StatusCode::kUnsupported) {
     setStage(progress, RunProgress::kRead, 0);

@@ -11,9 +11,12 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <sstream>
 #include <string_view>
 #include <vector>
+
+#include "ply_header.h"
+#include "reader_detail.h"
+#include "stl_layout.h"
 
 namespace mi::ooc {
 
@@ -23,20 +26,16 @@ namespace {
 // cache (ext4 and xfs use them since Linux 6.x), at most a PMD of 2 MiB; the older fault-around
 // window is 64 KiB. Measured here: with 64 KiB windows a 10M-face STL left 35 MiB mapped.
 constexpr size_t kFaultAroundBytes = size_t(2) << 20;
-// Faces per range of the bounds pass: the same resident window as a discretizer batch.
+// Items per range of the bounds passes: the same resident window as a discretizer batch.
 constexpr size_t kBoundsGrain = 8192;
+// The PLY header is looked for in the first MiB only: a file whose header does not end there
+// is left to the in-RAM reader, whose parser is the same, so it gets the same message without
+// the mapped reader touching every page of a huge file.
+constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
 
 size_t pageSize() {
   static const size_t page = size_t(sysconf(_SC_PAGESIZE));
   return page;
-}
-
-int plyTypeBytes(std::string_view t) {
-  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32") return 4;
-  if (t == "double" || t == "float64") return 8;
-  return 0;
 }
 
 float loadFloat(const char* p) {
@@ -44,6 +43,22 @@ float loadFloat(const char* p) {
   std::memcpy(&v, p, 4);
   return v;
 }
+
+// A little-endian integer of 1, 2 or 4 bytes, sign-extended when `is_signed`.
+int64_t loadInteger(const char* p, int bytes, bool is_signed) {
+  uint32_t u = 0;
+  std::memcpy(&u, p, size_t(bytes));
+  if (!is_signed) return int64_t(u);
+  const int shift = 64 - 8 * bytes;
+  return int64_t(uint64_t(u) << shift) >> shift;
+}
+
+// Per-thread partial bounds of a bounds pass.
+struct PartialBounds {
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  double dlo[3] = {INFINITY, INFINITY, INFINITY}, dhi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  size_t bad = SIZE_MAX;  // first item with a non-finite coordinate
+};
 
 }  // namespace
 
@@ -58,7 +73,7 @@ Status MappedMesh::open(const std::string& path, std::unique_ptr<MappedMesh>& ou
     return {StatusCode::kUnsupported, path + ": not a regular file"};
   }
   m->size_ = size_t(st.st_size);
-  if (m->size_ < 84) {
+  if (m->size_ < detail::stl::kHeaderBytes) {
     ::close(fd);
     return {StatusCode::kUnsupported, path + ": too small to map"};
   }
@@ -81,115 +96,83 @@ MappedMesh::~MappedMesh() {
 
 Status MappedMesh::parsePly(const std::string& path) {
   is_ply_ = true;
-  const std::string_view all(data_, std::min<size_t>(size_, 1 << 16));
-  const size_t header_end = all.find("end_header");
-  if (header_end == std::string_view::npos) return {StatusCode::kUnsupported, path + ": no PLY header end"};
-  size_t body = all.find('\n', header_end);
-  if (body == std::string_view::npos) return {StatusCode::kUnsupported, path + ": no PLY header end"};
-  ++body;
-  std::istringstream header{std::string(all.substr(0, header_end))};
-  std::string line;
-  struct Element {
-    std::string name;
-    uint64_t count = 0;
-    uint64_t stride = 0;
-    bool has_list = false;
-    bool list_ok = false;  // the face list: first property, 1-byte count, 4-byte indices
-    int coord[3] = {-1, -1, -1};
-    int coord_bytes[3] = {0, 0, 0};
-  };
-  std::vector<Element> elements;
-  bool little = false;
+  const std::string_view head(data_, std::min(size_, kMaxHeaderBytes));
   auto unsupported = [&](const std::string& why) { return Status(StatusCode::kUnsupported, path + ": " + why); };
-  while (std::getline(header, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::istringstream words(line);
-    std::string w;
-    words >> w;
-    if (w == "format") {
-      std::string f;
-      words >> f;
-      little = f == "binary_little_endian";
-    } else if (w == "element") {
-      Element e;
-      words >> e.name >> e.count;
-      elements.push_back(e);
-    } else if (w == "property") {
-      if (elements.empty()) return unsupported("property before element");
-      Element& e = elements.back();
-      std::string type, name;
-      words >> type;
-      if (type == "list") {
-        std::string count_type, index_type;
-        words >> count_type >> index_type >> name;
-        e.list_ok = !e.has_list && e.stride == 0 && plyTypeBytes(count_type) == 1 && plyTypeBytes(index_type) == 4 &&
-                    index_type != "float" && index_type != "float32";
-        e.has_list = true;
-        e.stride += 1 + 3 * 4;  // triangles only; checked through the file size below
+  if (head.find("end_header") == std::string_view::npos) return unsupported("PLY header longer than the mapped reader reads");
+  detail::PlyHeader header;
+  MI_RETURN_IF_ERROR(detail::parseHeader(path, head, header));
+  uint64_t vertex_count = 0;
+  MI_RETURN_IF_ERROR(detail::assignRoles(path, header, vertex_count));
+  if (header.format != "binary_little_endian") return unsupported("not binary little-endian PLY");
+
+  uint64_t offset = header.body_offset;
+  bool have_vertex = false, have_face = false;
+  for (const detail::PlyElement& e : header.elements) {
+    uint64_t stride = 0;
+    int coord_bytes[3] = {0, 0, 0};
+    bool has_indices = false;
+    for (const detail::PlyProperty& prop : e.props) {
+      const uint64_t bytes = detail::plyTypeSize(prop.type);
+      if (prop.role == detail::Role::kIndices) {
+        if (has_indices) return unsupported("element " + e.name + " has two index lists");
+        has_indices = true;
+        list_offset_ = stride;
+        count_bytes_ = int(detail::plyTypeSize(prop.count_type));
+        count_signed_ = detail::isSignedType(prop.count_type);
+        index_bytes_ = int(bytes);
+        index_signed_ = detail::isSignedType(prop.type);
+        if (count_bytes_ > 4 || index_bytes_ > 4) return unsupported("64-bit face list types");
+        stride += uint64_t(count_bytes_) + 3 * bytes;  // triangles only; checked through the file size below
         continue;
       }
-      words >> name;
-      const int bytes = plyTypeBytes(type);
-      if (bytes == 0) return unsupported("unknown property type " + type);
-      for (int a = 0; a < 3; ++a)
-        if (name == std::string(1, char('x' + a))) {
-          e.coord[a] = int(e.stride);
-          e.coord_bytes[a] = (type == "float" || type == "float32") ? 4 : (type == "double" || type == "float64") ? 8 : 0;
-        }
-      e.stride += uint64_t(bytes);
+      if (prop.is_list) return unsupported("element " + e.name + " has a list property");
+      if (prop.role != detail::Role::kSkip) {
+        const int axis = int(prop.role) - int(detail::Role::kX);
+        coord_offset_[axis] = int(stride);
+        coord_bytes[axis] = prop.type == detail::PlyType::kFloat32 ? 4 : prop.type == detail::PlyType::kFloat64 ? 8 : 0;
+      }
+      stride += bytes;
     }
-  }
-  if (!little) return unsupported("not binary little-endian PLY");
-  uint64_t offset = body;
-  bool have_vertex = false, have_face = false;
-  for (const Element& e : elements) {
-    if (e.name == "vertex") {
-      if (e.has_list) return unsupported("vertex element with a list property");
+    if (coord_bytes[0] != 0 || coord_bytes[1] != 0 || coord_bytes[2] != 0 || e.name == "vertex") {
+      if (have_vertex || e.name != "vertex") return unsupported("a second vertex element");
       for (int a = 0; a < 3; ++a)
-        if (e.coord[a] < 0 || e.coord_bytes[a] != e.coord_bytes[0] || e.coord_bytes[a] == 0)
+        if (coord_bytes[a] != coord_bytes[0] || coord_bytes[a] == 0)
           return unsupported("vertex x, y, z must be all float or all double");
       vertex_offset_ = offset;
-      vertex_stride_ = e.stride;
+      vertex_stride_ = stride;
       vertex_count_ = e.count;
-      for (int a = 0; a < 3; ++a) coord_offset_[a] = e.coord[a];
-      coord_double_ = e.coord_bytes[0] == 8;
+      coord_double_ = coord_bytes[0] == 8;
       have_vertex = true;
-    } else if (e.name == "face") {
-      if (!e.list_ok) return unsupported("face list is not 'uchar int' (or not first)");
+    } else if (has_indices) {
+      if (have_face) return unsupported("a second face element");
       face_offset_ = offset;
-      face_stride_ = e.stride;
+      face_stride_ = stride;
       face_count_ = e.count;
       have_face = true;
-    } else if (e.has_list) {
-      return unsupported("element " + e.name + " has a list property");
     }
-    if (e.stride != 0 && e.count > (uint64_t(1) << 48) / e.stride) return parseError(path + ": element " + e.name + " too large");
-    offset += e.count * e.stride;
+    if (stride != 0 && e.count > (uint64_t(1) << 48) / stride) return unsupported("element " + e.name + " too large");
+    offset += e.count * stride;
   }
   if (!have_vertex || !have_face || face_count_ == 0) return unsupported("no vertex or face element");
-  if (offset != size_) {
-    // Not all faces are triangles (or the file is truncated): the general reader says which.
-    return unsupported("faces are not all triangles or the file size does not match the header");
-  }
-  vertex_bytes_ = vertex_count_ * vertex_stride_;
+  // Not all faces are triangles (or the file is truncated): the in-RAM reader says which.
+  if (offset != size_) return unsupported("faces are not all triangles or the file size does not match the header");
   return Status::ok();
 }
 
 Status MappedMesh::parseStl(const std::string& path) {
-  uint32_t count = 0;
-  std::memcpy(&count, data_ + 80, 4);
-  if (uint64_t(count) * 50 + 84 != size_) return {StatusCode::kUnsupported, path + ": not a binary STL"};
+  const uint32_t count = detail::stl::storedCount(data_);
+  if (!detail::stl::hasSize(size_, count)) return {StatusCode::kUnsupported, path + ": not a binary STL"};
   if (count == 0) return parseError(path + ": no triangles");
   face_count_ = count;
-  face_offset_ = 84;
-  face_stride_ = 50;
+  face_offset_ = detail::stl::kHeaderBytes;
+  face_stride_ = detail::stl::kRecordBytes;
   return Status::ok();
 }
 
-void MappedMesh::noteBadFace(size_t face, const std::string& what) const {
+void MappedMesh::noteBad(uint64_t byte, const std::string& what) const {
   std::lock_guard lock(error_mutex_);
-  if (face < bad_face_) {
-    bad_face_ = face;
+  if (byte < bad_byte_) {
+    bad_byte_ = byte;
     bad_what_ = what;
   }
   has_error_ = true;
@@ -198,114 +181,119 @@ void MappedMesh::noteBadFace(size_t face, const std::string& what) const {
 Status MappedMesh::status() const {
   if (!has_error_) return Status::ok();
   std::lock_guard lock(error_mutex_);
-  return parseError(path_ + ": byte " + std::to_string(face_offset_ + bad_face_ * face_stride_) + ": face " +
-                    std::to_string(bad_face_) + ": " + bad_what_);
+  return detail::byteError(path_, bad_byte_, bad_what_);
 }
 
 bool MappedMesh::corners(size_t face, uint32_t (&v)[3]) const {
-  const char* f = data_ + face_offset_ + face * face_stride_;
-  if (uint8_t(f[0]) != 3) {
-    noteBadFace(face, "has " + std::to_string(uint8_t(f[0])) + " corners, the mapped reader needs triangles");
+  const uint64_t at = face_offset_ + face * face_stride_;
+  const char* f = data_ + at + list_offset_;
+  const int64_t n = count_bytes_ == 1 ? int64_t(uint8_t(f[0])) : loadInteger(f, count_bytes_, count_signed_);
+  if (n != 3) {
+    noteBad(at, "face " + std::to_string(face) + " has " + std::to_string(n) + " corners, the mapped reader needs triangles");
     return false;
   }
-  std::memcpy(v, f + 1, 12);
-  for (int c = 0; c < 3; ++c)
-    if (v[c] >= vertex_count_) {
-      noteBadFace(face, "vertex index " + std::to_string(v[c]) + " out of range (" + std::to_string(vertex_count_) +
-                            " vertices)");
+  f += count_bytes_;
+  for (int c = 0; c < 3; ++c) {
+    int64_t index;
+    if (index_bytes_ == 4) {
+      uint32_t u;
+      std::memcpy(&u, f + 4 * c, 4);
+      index = index_signed_ ? int64_t(int32_t(u)) : int64_t(u);
+    } else {
+      index = loadInteger(f + index_bytes_ * c, index_bytes_, index_signed_);
+    }
+    if (index < 0 || uint64_t(index) >= vertex_count_) {
+      noteBad(at, "face " + std::to_string(face) + ": vertex index " + std::to_string(index) + " out of range (" +
+                      std::to_string(vertex_count_) + " vertices)");
       return false;
     }
+    v[c] = uint32_t(index);
+  }
   return true;
 }
 
+Vec3d MappedMesh::position(uint32_t v) const {
+  const char* p = data_ + vertex_offset_ + size_t(v) * vertex_stride_;
+  if (coord_double_) {
+    Vec3d out;
+    for (int a = 0; a < 3; ++a) std::memcpy(&out[a], p + coord_offset_[a], 8);
+    return out;
+  }
+  return {loadFloat(p + coord_offset_[0]), loadFloat(p + coord_offset_[1]), loadFloat(p + coord_offset_[2])};
+}
+
+void MappedMesh::copyCoordinates(uint32_t v, char* out) const {
+  const char* p = data_ + vertex_offset_ + size_t(v) * vertex_stride_;
+  const size_t bytes = size_t(coordinateBytes());
+  for (int a = 0; a < 3; ++a) std::memcpy(out + bytes * size_t(a), p + coord_offset_[a], bytes);
+}
+
+void MappedMesh::decodeStl(size_t first, size_t count, Triangle* out) const {
+  for (size_t i = 0; i < count; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const char* p = data_ + detail::stl::cornerOffset(first + i, c);
+      out[i][c] = {loadFloat(p), loadFloat(p + 4), loadFloat(p + 8)};
+    }
+}
+
 void MappedMesh::triangles(size_t first, size_t count, Triangle* out) const {
-  const char* faces = data_ + face_offset_;
   populateFaces(first, count);
   if (!is_ply_) {
-    for (size_t i = 0; i < count; ++i) {
-      const char* f = faces + (first + i) * 50 + 12;
-      for (int c = 0; c < 3; ++c)
-        out[i][c] = {loadFloat(f + 12 * c), loadFloat(f + 12 * c + 4), loadFloat(f + 12 * c + 8)};
-    }
+    decodeStl(first, count, out);
   } else {
-    const char* vertices = data_ + vertex_offset_;
     for (size_t i = 0; i < count; ++i) {
       uint32_t v[3];
       if (!corners(first + i, v)) {
         out[i] = {};
         continue;
       }
-      for (int c = 0; c < 3; ++c) {
-        const char* p = vertices + size_t(v[c]) * vertex_stride_;
-        if (coord_double_) {
-          for (int a = 0; a < 3; ++a) std::memcpy(&out[i][c][a], p + coord_offset_[a], 8);
-        } else {
-          out[i][c] = {loadFloat(p + coord_offset_[0]), loadFloat(p + coord_offset_[1]), loadFloat(p + coord_offset_[2])};
-        }
-      }
+      for (int c = 0; c < 3; ++c) out[i][c] = position(v[c]);
     }
   }
   releaseFaces(first, count);
 }
 
 std::optional<Aabb> MappedMesh::knownBounds() const {
-  if (is_ply_) return std::nullopt;
-  struct Partial {
-    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    bool finite = true;
-  };
-  PerThread<Partial> partial;
-  const char* faces = data_ + face_offset_;
-  forEachRange(0, face_count_, kBoundsGrain, [&](size_t lo, size_t hi) {
-    populateFaces(lo, hi - lo);
-    Partial& p = partial.local();
-    for (size_t i = lo; i < hi; ++i) {
-      const char* f = faces + i * 50 + 12;
-      for (int k = 0; k < 9; ++k) {
-        const float v = loadFloat(f + 4 * k);
-        p.finite &= std::isfinite(v);
-        p.lo[k % 3] = std::min(p.lo[k % 3], v);
-        p.hi[k % 3] = std::max(p.hi[k % 3], v);
+  PerThread<PartialBounds> partial;
+  if (!is_ply_) {
+    forEachRange(0, face_count_, kBoundsGrain, [&](size_t lo, size_t hi) {
+      populateFaces(lo, hi - lo);
+      PartialBounds& p = partial.local();
+      for (size_t i = lo; i < hi; ++i) {
+        const char* f = data_ + detail::stl::cornerOffset(i, 0);
+        for (int k = 0; k < 9; ++k) {
+          const float v = loadFloat(f + 4 * k);
+          if (!std::isfinite(v)) p.bad = std::min(p.bad, i);
+          p.lo[k % 3] = std::min(p.lo[k % 3], v);
+          p.hi[k % 3] = std::max(p.hi[k % 3], v);
+        }
       }
-    }
-    releaseFaces(lo, hi - lo);
-  });
+      releaseFaces(lo, hi - lo);
+    });
+  } else {
+    forEachRange(0, vertex_count_, kBoundsGrain, [&](size_t lo, size_t hi) {
+      PartialBounds& p = partial.local();
+      for (size_t i = lo; i < hi; ++i) {
+        const Vec3d v = position(uint32_t(i));
+        for (int a = 0; a < 3; ++a) {
+          if (!std::isfinite(v[a])) p.bad = std::min(p.bad, i);
+          p.dlo[a] = std::min(p.dlo[a], v[a]);
+          p.dhi[a] = std::max(p.dhi[a], v[a]);
+        }
+      }
+      releaseVertices(lo, hi - 1);
+    });
+  }
   Aabb box;
-  for (const Partial& p : partial) {
-    if (!p.finite) return std::nullopt;
-    box.add(Vec3d{p.lo[0], p.lo[1], p.lo[2]});
-    box.add(Vec3d{p.hi[0], p.hi[1], p.hi[2]});
+  size_t bad = SIZE_MAX;
+  for (const PartialBounds& p : partial) {
+    bad = std::min(bad, p.bad);
+    box.add(Vec3d{std::min<double>(p.lo[0], p.dlo[0]), std::min<double>(p.lo[1], p.dlo[1]), std::min<double>(p.lo[2], p.dlo[2])});
+    box.add(Vec3d{std::max<double>(p.hi[0], p.dhi[0]), std::max<double>(p.hi[1], p.dhi[1]), std::max<double>(p.hi[2], p.dhi[2])});
   }
-  return box;
-}
-
-void MappedMesh::faceCorners(size_t first, size_t count, std::array<uint32_t, 3>* out) const {
-  for (size_t i = 0; i < count; ++i) {
-    uint32_t v[3];
-    if (corners(first + i, v)) out[i] = {v[0], v[1], v[2]};
-    else out[i] = {UINT32_MAX, UINT32_MAX, UINT32_MAX};
-  }
-  releaseFaces(first, count);
-}
-
-void MappedMesh::vertexBlock(size_t first, size_t count, std::array<float, 3>* out) const {
-  MI_ASSERT(is_ply_ && !coord_double_ && first + count <= vertex_count_);
-  const char* vertices = data_ + vertex_offset_;
-  const size_t page = pageSize();
-  // Copied in runs whose pages are dropped as soon as they are copied: the block in the
-  // caller's buffer and its mapped pages are never resident together.
-  constexpr size_t kRunVertices = size_t(1) << 16;
-  for (size_t run = 0; run < count; run += kRunVertices) {
-    const size_t n = std::min(kRunVertices, count - run);
-    for (size_t i = run; i < run + n; ++i) {
-      const char* p = vertices + (first + i) * vertex_stride_;
-      out[i] = {loadFloat(p + coord_offset_[0]), loadFloat(p + coord_offset_[1]), loadFloat(p + coord_offset_[2])};
-    }
-    const size_t lo = (vertex_offset_ + (first + run) * vertex_stride_) & ~(kFaultAroundBytes - 1);
-    const size_t hi =
-        std::min(size_, (vertex_offset_ + (first + run + n) * vertex_stride_ + page - 1) & ~(page - 1));
-    ::madvise(const_cast<char*>(data_) + lo, hi - lo, MADV_DONTNEED);
-  }
+  if (bad == SIZE_MAX) return box;
+  if (is_ply_) noteBad(vertex_offset_ + bad * vertex_stride_, "non-finite coordinate in vertex " + std::to_string(bad));
+  return std::nullopt;
 }
 
 void MappedMesh::populateFaces(size_t first, size_t count) const {
@@ -317,28 +305,28 @@ void MappedMesh::populateFaces(size_t first, size_t count) const {
   if (hi > lo) ::madvise(const_cast<char*>(data_) + lo, hi - lo, MADV_POPULATE_READ);
 }
 
+void MappedMesh::release(size_t lo, size_t hi) const {
+  // A read fault maps the whole fault-around window holding the page, so the faults of this
+  // range may have mapped pages of its neighbours (which those may already have dropped):
+  // dropping the enclosing windows leaves none of them behind. A worker still reading a
+  // neighbour faults a page back in, which costs a page-cache lookup, never a wrong read (nor
+  // a disk read: the pages stay in the page cache). The same holds for a resident vertex array
+  // sharing a window with the faces: its pages there are faulted back in.
+  lo &= ~(kFaultAroundBytes - 1);
+  hi = std::min(size_, (hi + kFaultAroundBytes - 1) & ~(kFaultAroundBytes - 1));
+  if (hi > lo) ::madvise(const_cast<char*>(data_) + lo, hi - lo, MADV_DONTNEED);
+}
+
 void MappedMesh::releaseFaces(size_t first, size_t count) const {
-  // Drop the pages of this batch. A read fault maps the whole fault-around window holding the
-  // page, so the faults of this batch may have mapped pages of its neighbours (which those may
-  // already have dropped): dropping the enclosing windows leaves none of them behind. A worker
-  // still reading a neighbour faults a page back in, which costs a page-cache lookup, never a
-  // wrong read.
-  const size_t lo = (face_offset_ + first * face_stride_) & ~(kFaultAroundBytes - 1);
-  const size_t hi =
-      std::min(size_, (face_offset_ + (first + count) * face_stride_ + kFaultAroundBytes - 1) & ~(kFaultAroundBytes - 1));
-  const size_t page = pageSize();
-  const size_t vertex_end = vertex_offset_ + vertex_bytes_;
-  // Keep the vertex array's pages when it shares a page with the faces.
-  size_t from = lo, to = hi;
-  if (vertex_bytes_ && vertex_offset_ < face_offset_ && from < vertex_end) from = (vertex_end + page - 1) & ~(page - 1);
-  if (vertex_bytes_ && vertex_offset_ > face_offset_ && to > vertex_offset_) to = vertex_offset_ & ~(page - 1);
-  if (to > from) ::madvise(const_cast<char*>(data_) + from, to - from, MADV_DONTNEED);
+  release(face_offset_ + first * face_stride_, face_offset_ + (first + count) * face_stride_);
+}
+
+void MappedMesh::releaseVertices(size_t first, size_t last) const {
+  release(vertex_offset_ + first * vertex_stride_, vertex_offset_ + (last + 1) * vertex_stride_);
 }
 
 uint64_t MappedMesh::residentWindowBytes(uint64_t batch_faces) const {
   return batch_faces * face_stride_ + 2 * kFaultAroundBytes;
 }
-
-void MappedMesh::releasePages() const { ::madvise(const_cast<char*>(data_), size_, MADV_DONTNEED); }
 
 }  // namespace mi::ooc

@@ -1,5 +1,6 @@
 #include "mi/ooc/spill_slab_store.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -54,16 +55,6 @@ size_t buildPath(char* out, size_t size, const char* dir, uint32_t slab, int fam
   return size_t(p - out);
 }
 
-// dir + "/" + name, async-signal-safe.
-void joinPath(char* out, size_t size, const char* dir, const char* name) {
-  char* p = out;
-  char* end = out + size - 1;
-  for (const char* d = dir; *d && p < end; ++d) *p++ = *d;
-  if (p < end) *p++ = '/';
-  for (const char* d = name; *d && p < end; ++d) *p++ = *d;
-  *p = '\0';
-}
-
 void onSignal(int signo) {
   if (!g_cancel.exchange(true)) return;  // first signal: let the run unwind and clean up
   char path[PATH_MAX + 64];
@@ -75,8 +66,6 @@ void onSignal(int signo) {
         buildPath(path, sizeof path, slot.dir, s, f);
         ::unlink(path);
       }
-    joinPath(path, sizeof path, slot.dir, SpillManager::kFacesFileName);
-    ::unlink(path);
     ::rmdir(slot.dir);
   }
   ::_exit(128 + signo);
@@ -125,15 +114,28 @@ Status SpillManager::append(uint32_t slab, Axis family, std::string_view frame) 
       if (slot.used.load() && dir_ == slot.dir)
         slot.slab_bound.store(std::max(slot.slab_bound.load(), slab + 1));
   }
-  const uint64_t after = on_disk_.fetch_add(frame.size()) + frame.size();
+  MI_RETURN_IF_ERROR(chargeDisk(frame.size()));
+  return appendToFile(filePath(slab, family), frame);
+}
+
+Status SpillManager::chargeDisk(uint64_t bytes) {
+  const uint64_t after = on_disk_.fetch_add(bytes) + bytes;
   if (cap_ != 0 && after > cap_)
     return {StatusCode::kNoSpace, "spill directory " + dir_ + " is full: " + formatByteSize(after) +
                                       " would pass the cap of " + formatByteSize(cap_)};
   uint64_t peak = peak_on_disk_.load();
   while (after > peak && !peak_on_disk_.compare_exchange_weak(peak, after)) {
   }
-  written_ += frame.size();
-  return appendToFile(filePath(slab, family), frame);
+  written_ += bytes;
+  return Status::ok();
+}
+
+void SpillManager::releaseDisk(uint64_t bytes) { on_disk_ -= std::min<uint64_t>(on_disk_.load(), bytes); }
+
+Status SpillManager::createUnnamedFile(int& fd) const {
+  fd = ::open(dir_.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
+  if (fd < 0) return ioError("spill directory " + dir_ + ": cannot create an unnamed file: " + std::strerror(errno));
+  return Status::ok();
 }
 
 Status SpillManager::takeFile(uint32_t slab, Axis family, std::string& bytes) {
@@ -157,7 +159,6 @@ void SpillManager::removeAll() {
   for (size_t i = 0; i < exists_.size(); ++i)
     if (exists_[i]) ::unlink(filePath(uint32_t(i / kAxisCount), Axis(i % kAxisCount)).c_str());
   exists_.clear();
-  ::unlink(facesPath().c_str());
   ::rmdir(dir_.c_str());
   for (SignalSlot& slot : g_slots)
     if (slot.used.load() && dir_ == slot.dir) {

@@ -8,12 +8,10 @@
 
 #include "mi/ooc/mesh_reader.h"
 #include "reader_detail.h"
+#include "stl_layout.h"
 
 namespace mi::ooc::detail {
 namespace {
-
-constexpr uint64_t kBinaryHeaderBytes = 84;  // 80-byte free-form header + uint32 count
-constexpr uint64_t kBinaryRecordBytes = 50;  // normal, 3 corners (12 float32) + uint16 attribute
 
 uint32_t loadLe32(const char* p) {
   uint32_t v;
@@ -65,30 +63,28 @@ Status tooManyVertices(std::string_view name) {
 }  // namespace
 
 bool hasBinaryStlSize(std::string_view bytes) {
-  if (bytes.size() < kBinaryHeaderBytes) return false;
-  return kBinaryHeaderBytes + kBinaryRecordBytes * loadLe32(bytes.data() + 80) == bytes.size();
+  return bytes.size() >= stl::kHeaderBytes && stl::hasSize(bytes.size(), stl::storedCount(bytes.data()));
 }
 
 Status parseStlBinary(std::string_view name, std::string_view bytes, IndexedMesh& out, ReadReport& report) {
   report.format = MeshFormat::kStl;
   report.variant = "binary";
-  if (bytes.size() < kBinaryHeaderBytes) {
+  if (bytes.size() < stl::kHeaderBytes) {
     return byteError(name, bytes.size(), "file too short for a binary STL (84-byte header)");
   }
-  const uint64_t count = loadLe32(bytes.data() + 80);
-  const uint64_t needed = kBinaryHeaderBytes + kBinaryRecordBytes * count;
+  const uint64_t count = stl::storedCount(bytes.data());
+  const uint64_t needed = stl::kHeaderBytes + stl::kRecordBytes * count;
   if (needed != bytes.size()) {
-    return byteError(name, 80, "binary STL declares " + std::to_string(count) + " triangles (" +
+    return byteError(name, stl::kCountOffset, "binary STL declares " + std::to_string(count) + " triangles (" +
                                    std::to_string(needed) + " bytes) but the file has " +
                                    std::to_string(bytes.size()) + " bytes");
   }
   out.triangles.reserve(count);
   CornerWelder welder(out, count / 2);
   for (uint64_t t = 0; t < count; ++t) {
-    const uint64_t record = kBinaryHeaderBytes + kBinaryRecordBytes * t;
     TriangleIndices tri;
     for (int corner = 0; corner < 3; ++corner) {
-      const uint64_t at = record + 12 + 12 * corner;
+      const uint64_t at = stl::cornerOffset(t, corner);
       float p[3];
       for (int axis = 0; axis < 3; ++axis) p[axis] = std::bit_cast<float>(loadLe32(bytes.data() + at + 4 * axis));
       if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {

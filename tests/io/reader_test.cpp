@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "io_test_util.h"
+#include "mi/ooc/mapped_mesh.h"
 #include "mi/ooc/mesh_reader.h"
 #include "support/test_env.h"
 
@@ -240,6 +241,50 @@ TEST(TextReaders, LargeAsciiParsesQuickly) {
   EXPECT_EQ(mesh.positions.size(), n);
   EXPECT_EQ(mesh.triangles.size(), n - 2);
   EXPECT_LT(seconds, 5.0);
+}
+
+// The mapped reader takes any integer list type of an all-triangle face element, and float or
+// double coordinates, and decodes the triangles the in-RAM reader gives.
+TEST(MappedReader, IntegerFaceListTypesGiveTheInRamTriangles) {
+  const IndexedMesh cube = cubeMesh();
+  const std::pair<const char*, const char*> lists[] = {{"uchar", "int"},  {"uchar", "uint"},  {"int", "int"},
+                                                       {"ushort", "ushort"}, {"char", "uchar"}, {"short", "uint"}};
+  for (const char* coord : {"float", "double"})
+    for (const auto& [count, index] : lists) {
+      PlyBuild o;
+      o.coord_type = coord;
+      o.count_type = count;
+      o.index_type = index;
+      const std::string path = writeTempFile("list.ply", buildPly(cube, o));
+      std::unique_ptr<ooc::MappedMesh> mapped;
+      const Status status = ooc::MappedMesh::open(path, mapped);
+      ASSERT_TRUE(status.isOk()) << count << " " << index << ": " << status.toString();
+      const IndexedMesh in_ram = readOk(path);
+      ASSERT_EQ(mapped->triangleCount(), in_ram.triangles.size());
+      for (size_t f = 0; f < in_ram.triangles.size(); ++f) {
+        Triangle t;
+        mapped->triangles(f, 1, &t);
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(t[c], in_ram.positions[in_ram.triangles[f][c]]) << count << " " << index;
+      }
+      EXPECT_TRUE(mapped->status().isOk());
+    }
+}
+
+// One header parser: a malformed header line gets the same message, naming its line, from the
+// mapped reader and from the in-RAM reader.
+TEST(MappedReader, HeaderErrorNamesTheLineInBothReaders) {
+  std::string ply = buildPly(cubeMesh(), {});
+  const size_t at = ply.find("property float y");
+  ply.replace(at, 16, "property flaot y");
+  const std::string path = writeTempFile("bad_header.ply", ply);
+  std::unique_ptr<ooc::MappedMesh> mapped;
+  const Status from_map = ooc::MappedMesh::open(path, mapped);
+  IndexedMesh mesh;
+  const Status from_ram = ooc::readMesh(path, mesh);
+  EXPECT_EQ(from_map.code(), StatusCode::kParseError) << from_map.toString();
+  EXPECT_NE(from_map.message().find(path + ": line 6: unknown property type 'flaot'"), std::string::npos)
+      << from_map.message();
+  EXPECT_EQ(from_map.toString(), from_ram.toString());
 }
 
 }  // namespace

@@ -1,9 +1,10 @@
-// External dereferencing: an indexed PLY whose vertex array takes more than a quarter of the
-// budget is rewritten as coordinate triples in several vertex-block passes, and the run gives
-// the bytes of the run that keeps the vertex array resident.
+// Indexed PLY beyond the budget: the vertex window serves the faces of a scan-ordered file, the
+// bucketed join dereferences the others, and the run gives the bytes of the run that keeps the
+// vertex array resident, scan-ordered or shuffled.
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -12,8 +13,9 @@
 #include "mi/ooc/budget_resample.h"
 #include "mi/ooc/external_dereference.h"
 #include "mi/ooc/mapped_mesh.h"
-#include "mi/ooc/ram_budget.h"
 #include "mi/ooc/mesh_writer.h"
+#include "mi/ooc/ram_budget.h"
+#include "mi/ooc/windowed_mesh.h"
 #include "support/mesh_checks.h"
 #include "support/test_env.h"
 #include "support/test_meshes.h"
@@ -39,78 +41,104 @@ uint64_t budgetBeyondProcess(uint64_t bytes) {
   return estimateProcessBytes(tbb::this_task_arena::max_concurrency()) + bytes;
 }
 
-TEST(ExternalDereference, VertexBlocksGiveTheCornersOfTheIndexedFaces) {
+// A statue from tools/meshgen: patch by patch (scan order), or with its faces shuffled.
+std::string statue(const std::string& dir, const std::string& name, const std::string& flags) {
+  const std::string path = dir + "/" + name;
+  const std::string command = std::string(MI_MESHGEN_PATH) + " --statue -n 3000000 " + flags + " " + path + " 2>/dev/null";
+  EXPECT_EQ(std::system(command.c_str()), 0) << command;
+  return path;
+}
+
+TEST(WindowedMesh, WindowAndJoinGiveTheCornersOfTheResidentArray) {
   const std::string dir = test::tempDir();
-  const std::string input = dir + "/sphere.ply", stl = dir + "/faces.stl";
+  const std::string input = dir + "/sphere.ply";
   const IndexedMesh sphere = test::shuffleFaces(test::icosphere({0, 0, 0}, 1.0, 8), 3);
   ASSERT_TRUE(writeMesh(input, sphere, OutputFormat::kPlyBinary).isOk());
-  std::unique_ptr<MappedMesh> ply, faces;
+  std::unique_ptr<MappedMesh> ply;
   ASSERT_TRUE(MappedMesh::open(input, ply).isOk());
+  std::unique_ptr<SpillManager> spill;
+  ASSERT_TRUE(SpillManager::create(dir, 0, spill).isOk());
+  WindowedMesh::Options options;
+  options.window_vertices = 1000;
+  options.threads = tbb::this_task_arena::max_concurrency();
+  options.dereference.ram_bytes = OutlierJoin::minimumRamBytes(options.threads);  // several blocks of each kind
+  std::unique_ptr<WindowedMesh> view;
   DereferenceStats stats;
-  ASSERT_TRUE(dereferenceToStl(*ply, uint64_t(1) << 20, stl, stats).isOk());
-  EXPECT_EQ(stats.passes, int((sphere.positions.size() * 12 + (1 << 20) - 1) >> 20));
-  ASSERT_TRUE(MappedMesh::open(stl, faces).isOk());
-  ASSERT_EQ(faces->triangleCount(), sphere.triangles.size());
+  const Status status = WindowedMesh::open(*ply, *spill, options, view, stats);
+  ASSERT_TRUE(status.isOk()) << status.toString();
+  EXPECT_GT(stats.outlier_faces, sphere.triangles.size() * 9 / 10);  // shuffled: almost all
+  EXPECT_GE(stats.vertex_blocks, 2u);
+  EXPECT_GE(stats.face_blocks, 2u);
+  EXPECT_GT(stats.bytes_written, stats.outlier_faces * 36);
   std::vector<Triangle> a(sphere.triangles.size()), b(sphere.triangles.size());
   ply->triangles(0, a.size(), a.data());
-  faces->triangles(0, b.size(), b.data());
+  // Unaligned ranges, as the discretizer asks for them.
+  for (size_t first = 0; first < b.size(); first += 5000) view->triangles(first, std::min<size_t>(5000, b.size() - first), b.data() + first);
   for (size_t i = 0; i < a.size(); ++i)
     for (int c = 0; c < 3; ++c)
       ASSERT_TRUE(a[i][c].x == b[i][c].x && a[i][c].y == b[i][c].y && a[i][c].z == b[i][c].z) << "face " << i;
 }
 
-TEST(ExternalDereference, SmallBudgetDereferencesAndGivesTheSameMesh) {
+TEST(WindowedMesh, ScanOrderedAndShuffledStatuesSpillAndGiveTheInMemoryBytes) {
   MI_SKIP_UNDER_SANITIZER();
   const std::string dir = test::tempDir();
-  const std::string input = dir + "/sphere.ply", shuffled = dir + "/shuffled.ply";
-  const IndexedMesh sphere = test::icosphere({0, 0, 0}, 1.0, 8);  // 655362 vertices: 7.5 MiB
-  ASSERT_TRUE(writeMesh(input, sphere, OutputFormat::kPlyBinary).isOk());
-  ASSERT_TRUE(writeMesh(shuffled, test::shuffleFaces(sphere, 7), OutputFormat::kPlyBinary).isOk());
+  // 1.5M vertices of 15 bytes (x, y, z, red, green, blue): 22 MB, past a quarter of the budget.
+  const std::string scan = statue(dir, "statue.ply", ""), shuffled = statue(dir, "shuffled.ply", "--shuffle");
   BudgetOptions options;
   options.tmp_dir = dir;
   options.max_ram_bytes = uint64_t(1) << 30;
   BudgetStats resident_stats, stats;
-  MemoryMeshSink resident, dereferenced, dereferenced_shuffled;
-  ASSERT_TRUE(resampleFileWithinBudget(input, cells(2e6), options, resident, resident_stats).isOk());
-  EXPECT_EQ(resident_stats.dereference.passes, 0);
+  MemoryMeshSink resident, windowed, windowed_shuffled;
+  ASSERT_TRUE(resampleFileWithinBudget(scan, cells(1e6), options, resident, resident_stats).isOk());
+  EXPECT_EQ(resident_stats.dereferenced_vertex_bytes, 0u);
+  EXPECT_TRUE(test::isWatertightManifoldOriented(resident.mesh));
 
-  options.max_ram_bytes = budgetBeyondProcess(uint64_t(28) << 20);
-  const Status status = resampleFileWithinBudget(input, cells(2e6), options, dereferenced, stats);
+  options.max_ram_bytes = budgetBeyondProcess(uint64_t(56) << 20);
+  options.slabs = 6;  // the intercepts spill too
+  Status status = resampleFileWithinBudget(scan, cells(1e6), options, windowed, stats);
   ASSERT_TRUE(status.isOk()) << status.toString();
-  EXPECT_GE(stats.dereference.passes, 1);
-  test::expectIdenticalMeshes(dereferenced.mesh, resident.mesh);
-  EXPECT_TRUE(test::isWatertightManifoldOriented(dereferenced.mesh));
+  EXPECT_GT(stats.dereferenced_vertex_bytes, 0u);
+  EXPECT_GT(stats.dereference.bytes_written, 0u);
+  // Scan order: only the faces on patch borders reach outside the window.
+  EXPECT_GT(stats.dereference.outlier_faces, 0u);
+  EXPECT_LT(stats.dereference.outlier_faces, stats.resample.input_triangles / 20);
+  test::expectIdenticalMeshes(windowed.mesh, resident.mesh);
 
-  ASSERT_TRUE(resampleFileWithinBudget(shuffled, cells(2e6), options, dereferenced_shuffled, stats).isOk());
-  EXPECT_GE(stats.dereference.passes, 1);
-  test::expectIdenticalMeshes(dereferenced_shuffled.mesh, resident.mesh);
+  options.max_ram_bytes = budgetBeyondProcess(uint64_t(56) << 20);  // the process has grown
+  status = resampleFileWithinBudget(shuffled, cells(1e6), options, windowed_shuffled, stats);
+  ASSERT_TRUE(status.isOk()) << status.toString();
+  EXPECT_GT(stats.dereference.outlier_faces, stats.resample.input_triangles / 2);
+  test::expectIdenticalMeshes(windowed_shuffled.mesh, resident.mesh);
   EXPECT_EQ(filesIn(dir), 0u) << "spill directory left behind";
 }
 
-TEST(ExternalDereference, BadVertexIndexNamesTheFaceAndLeavesNoFiles) {
+TEST(WindowedMesh, BadVertexIndexNamesTheFileByteAndFaceAndLeavesNoFiles) {
   const std::string dir = test::tempDir();
   const std::string input = dir + "/bad.ply";
   const IndexedMesh sphere = test::icosphere({0, 0, 0}, 1.0, 8);
   ASSERT_TRUE(writeMesh(input, sphere, OutputFormat::kPlyBinary).isOk());
   // Face 1000's first index points past the vertex array (faces are 13 bytes at the end).
   const uint64_t size = std::filesystem::file_size(input);
-  const uint64_t at = size - (sphere.triangles.size() - 1000) * 13 + 1;
+  const uint64_t face = size - (sphere.triangles.size() - 1000) * 13;
   {
     std::fstream f(input, std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(std::streamoff(at));
+    f.seekp(std::streamoff(face + 1));
     const uint32_t bad = 0x7fffffff;
     f.write(reinterpret_cast<const char*>(&bad), 4);
   }
   BudgetOptions options;
   options.tmp_dir = dir;
-  options.max_ram_bytes = budgetBeyondProcess(uint64_t(28) << 20);
-  BudgetStats stats;
-  MemoryMeshSink sink;
-  const Status status = resampleFileWithinBudget(input, cells(2e6), options, sink, stats);
-  ASSERT_EQ(status.code(), StatusCode::kParseError) << status.toString();
-  EXPECT_NE(status.message().find(input), std::string::npos) << status.message();
-  EXPECT_NE(status.message().find("face 1000"), std::string::npos) << status.message();
-  EXPECT_EQ(filesIn(dir), 0u) << "spill directory left behind";
+  for (const uint64_t budget : {budgetBeyondProcess(uint64_t(28) << 20), uint64_t(1) << 30}) {  // windowed, resident
+    options.max_ram_bytes = budget;
+    BudgetStats stats;
+    MemoryMeshSink sink;
+    const Status status = resampleFileWithinBudget(input, cells(1e6), options, sink, stats);
+    ASSERT_EQ(status.code(), StatusCode::kParseError) << status.toString();
+    EXPECT_NE(status.message().find(input + ": byte " + std::to_string(face) + ": face 1000: vertex index 2147483647"),
+              std::string::npos)
+        << status.message();
+    EXPECT_EQ(filesIn(dir), 0u) << "spill directory left behind";
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -74,6 +75,28 @@ TEST(MaxRam, IndexedPlyStaysUnderTheBudget) {
   ASSERT_EQ(c.exit_code, 0);
   EXPECT_LE(c.peak_rss_bytes, budget);
   EXPECT_TRUE(std::filesystem::exists(output));
+}
+
+// A statue (tools/meshgen) whose vertex array is past a quarter of the budget and whose file
+// is past the budget: served through vertex windows with the outlier faces dereferenced,
+// scan-ordered and shuffled, the process stays under --max-ram.
+TEST(MaxRam, WindowedIndexedPlyStaysUnderTheBudget) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string dir = test::tempDir();
+  const uint64_t budget = uint64_t(64) << 20;
+  for (const std::string flags : {"", "--shuffle"}) {
+    const std::string input = dir + "/statue.ply", output = dir + "/out.ply";
+    const std::string command = std::string(MI_MESHGEN_PATH) + " --statue -n 4000000 " + flags + " " + input + " 2>/dev/null";
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    ASSERT_GT(std::filesystem::file_size(input), budget);
+    const Child c = runMimesh({"resample", input, "-o", output, "--cells", "2000000", "--max-ram", "64M", "--tmp-dir",
+                               dir, "-q", "--threads", "2"});
+    ASSERT_EQ(c.exit_code, 0) << flags;
+    EXPECT_LE(c.peak_rss_bytes, budget) << flags;
+    IndexedMesh out;
+    ASSERT_TRUE(ooc::readMesh(output, out).isOk());
+    EXPECT_TRUE(test::isWatertightManifoldOriented(out)) << flags;
+  }
 }
 
 }  // namespace

@@ -66,11 +66,15 @@ void addBudgetFigures(const ooc::BudgetStats& stats, nlohmann::json& report) {
                      {"peak_disk_bytes", stats.spill_peak_disk_bytes},
                      {"compression_ratio", spilled ? record_bytes / double(spill.encoded_bytes) : 0.0},
                      {"bytes_per_intercept", spilled ? double(spill.encoded_bytes) / double(spill.records_spilled) : 0.0}};
-  report["dereference"] = {{"passes", stats.dereference.passes},
-                           {"vertex_array_bytes", stats.dereferenced_vertex_bytes},
-                           {"block_vertices", stats.dereference.block_vertices},
-                           {"bytes", stats.dereference.bytes_written},
-                           {"seconds", stats.dereference.seconds}};
+  const ooc::DereferenceStats& d = stats.dereference;
+  report["dereference"] = {{"vertex_array_bytes", stats.dereferenced_vertex_bytes},
+                           {"window_vertices", d.window_vertices},
+                           {"outlier_faces", d.outlier_faces},
+                           {"vertex_blocks", d.vertex_blocks},
+                           {"face_blocks", d.face_blocks},
+                           {"bytes", d.bytes_written},
+                           {"seconds", d.seconds}};
+  report["disk_bytes_written"] = spill.encoded_bytes + d.bytes_written;
   report["warnings"] = stats.reader_warnings;
 }
 
@@ -141,12 +145,20 @@ std::string resampleSummary(const nlohmann::json& j) {
                     double(j["budget"]["spill_buffer_bytes"].get<uint64_t>()) / kMiB);
     s << line;
     const auto& d = j["dereference"];
-    if (d["passes"].get<int>() > 0) {
-      std::snprintf(line, sizeof line, "  dereference          %d pass(es), vertex array %.1f MiB, %.1f MiB written, %.3f s\n",
-                    d["passes"].get<int>(), double(d["vertex_array_bytes"].get<uint64_t>()) / kMiB,
-                    double(d["bytes"].get<uint64_t>()) / kMiB, d["seconds"].get<double>());
+    if (d["vertex_array_bytes"].get<uint64_t>() > 0) {
+      std::snprintf(line, sizeof line,
+                    "  dereference          vertex array %.1f MiB, window %llu vertices, %llu outlier faces "
+                    "(%llu vertex, %llu face blocks), %.1f MiB written, %.3f s\n",
+                    double(d["vertex_array_bytes"].get<uint64_t>()) / kMiB,
+                    (unsigned long long)d["window_vertices"].get<uint64_t>(),
+                    (unsigned long long)d["outlier_faces"].get<uint64_t>(),
+                    (unsigned long long)d["vertex_blocks"].get<uint64_t>(),
+                    (unsigned long long)d["face_blocks"].get<uint64_t>(), double(d["bytes"].get<uint64_t>()) / kMiB,
+                    d["seconds"].get<double>());
       s << line;
     }
+    std::snprintf(line, sizeof line, "  disk written         %.1f MiB\n", double(j["disk_bytes_written"].get<uint64_t>()) / kMiB);
+    s << line;
   }
   if (j.contains("topology")) {
     for (const char* which : {"input", "output"}) {

@@ -22,8 +22,9 @@ nlohmann::json resampleJson(const std::string& input, const std::string& output,
 /// (limit, reservations, whether the input was mapped), "spill" (intercepts spilled, files,
 /// encoded bytes with frame headers, compression ratio against the 16-byte records, bytes per
 /// spilled intercept; ratio and bytes per intercept are 0 when nothing was spilled),
-/// "dereference" (vertex-block passes; 0 passes when the input was not dereferenced) and
-/// "warnings" (the reader's).
+/// "dereference" (indexed PLY beyond the budget: vertex window, outlier faces, join blocks,
+/// bytes written; vertex_array_bytes is 0 when the vertex array stayed resident),
+/// "disk_bytes_written" (spill frames plus dereference files) and "warnings" (the reader's).
 void addBudgetFigures(const ooc::BudgetStats& stats, nlohmann::json& report);
 
 /// JSON object with every count of a topology report.

@@ -2,6 +2,7 @@
 // a memory-mapped file and a test fixture all satisfy it (cf. OpenVDB's MeshDataAdapter).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <optional>
 
@@ -27,6 +28,18 @@ class IndexedMeshView final : public MeshView {
   size_t triangleCount() const override { return mesh_.triangles.size(); }
   void triangles(size_t first, size_t count, Triangle* out) const override {
     for (size_t i = 0; i < count; ++i) out[i] = mesh_.triangle(first + i);
+  }
+  /// The bounds of every vertex, referenced by a triangle or not: the rule the mapped PLY
+  /// reader follows (bounds from its vertex array), so that a file gives the same grid read
+  /// into RAM or mapped. nullopt when a position is not finite (the scan then names the
+  /// triangle).
+  std::optional<Aabb> knownBounds() const override {
+    Aabb box;
+    for (const Vec3d& p : mesh_.positions) {
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return std::nullopt;
+      box.add(p);
+    }
+    return box;
   }
 
  private:

@@ -1,7 +1,7 @@
 // The resampling run of a mesh file under a RAM budget: the one pipeline behind `mimesh
 // resample`. Binary PLY and STL are mapped (MappedMesh; an indexed PLY whose vertex array takes
-// more than a quarter of the budget is first dereferenced into an STL spill file, see
-// external_dereference.h), other inputs are read into RAM; the
+// more than a quarter of the budget is served through vertex windows, the faces outside them
+// dereferenced first, see windowed_mesh.h), other inputs are read into RAM; the
 // slabs are planned from the budget; intercepts wait in a SpillSlabStore, which keeps them in
 // RAM when the budget allows (the in-memory run) and spills them otherwise. The output bytes
 // depend only on the input and the grid, never on the budget, the slab count or the threads.
@@ -49,7 +49,7 @@ struct BudgetStats {
   uint64_t reserved_peak_bytes = 0;
   uint64_t spill_buffer_bytes = 0;
   double estimated_records = 0;
-  DereferenceStats dereference;   ///< passes == 0 when the input was not dereferenced
+  DereferenceStats dereference;   ///< outlier_faces == 0 when nothing was dereferenced
   uint64_t dereferenced_vertex_bytes = 0;  ///< the vertex array that did not stay resident
   SpillStoreStats spill;
   uint64_t spill_files = 0;

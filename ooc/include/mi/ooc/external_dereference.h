@@ -1,43 +1,131 @@
-// External dereferencing of an indexed mesh whose vertex array does not fit the RAM budget
-// (after Lindstrom 2000, "Out-of-core simplification of large polygonal models", which turns
-// indexed faces into coordinate triples before streaming them).
+// External dereferencing of the faces of an indexed mesh that the resident vertex window does
+// not serve (windowed_mesh.h calls them outlier faces): a bucketed hash join with sequential
+// I/O only, after Lindstrom 2000 ("Out-of-core simplification of large polygonal models", which
+// turns indexed faces into coordinate triples before streaming them) and the partitioned joins
+// of external-memory databases.
 //
-// The faces are rewritten as a binary STL (the "dereferenced faces" spill file), which the
-// mapped reader then streams like any STL: no random access remains. The vertex array is
-// taken in blocks that fit the budget; each block costs one sequential pass over the faces,
-// which fills in the corners whose vertex lies in the block. Faces are read and written in
-// file order, so every pass is sequential on both files whatever the order of the vertices or
-// of the faces. Choice and cost: docs/memory_model.md.
+//   1. partition: each corner reference (outlier ordinal, corner, vertex) goes to the bucket
+//      file of its vertex block (addFace, called by the classification pass);
+//   2. resolve: per vertex block, the block is read from the mapped vertex array into RAM, its
+//      bucket is read front to back, and each corner becomes a resolved corner appended to the
+//      bucket file of its face block (a run of outlier ordinals);
+//   3. regroup: per face block, its resolved corners are scattered into the block's triangle
+//      records in RAM, written at their place in the dereferenced-faces file.
+// Every file is written by appends and read front to back once, whatever the order of the
+// faces or of the vertices; the files are unnamed (SpillManager::createUnnamedFile), so nothing
+// is left behind on any exit.
+//
+// Records, little-endian, packed (P = payload bytes per vertex, C = coordinate bytes, 4 or 8):
+//   corner reference  uint64: (3 * ordinal + corner) << 28 | vertex offset in its block
+//   resolved corner   uint32 corner slot in its face block, C x 3 coordinates, P payload bytes
+//   triangle          C x 3 coordinates of corners 0, 1, 2, then their P payload bytes each
+// The coordinates are the input's stored bytes, so a dereferenced face decodes to exactly the
+// triangle the resident vertex array gives.
+//
+// Vertex attributes: a per-vertex payload of P opaque bytes (DereferenceOptions::payload_bytes
+// and ::payload) travels with the coordinates of each corner; P = 0 when the input has no
+// attributes or they are not wanted. Nothing here interprets it.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
-#include <string>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <vector>
 
+#include "mi/parallel.h"
 #include "mi/ooc/mapped_mesh.h"
+#include "mi/ooc/spill_slab_store.h"
 #include "mi/status.h"
 
 namespace mi::ooc {
 
 struct DereferenceStats {
-  int passes = 0;              ///< vertex blocks, one pass over the faces each
-  uint64_t block_vertices = 0;
-  uint64_t bytes_written = 0;  ///< to the STL, all passes
-  double seconds = 0;
+  uint64_t window_vertices = 0;  ///< vertices of the resident window (the vertex count: no window)
+  uint64_t outlier_faces = 0;    ///< faces the window does not serve, dereferenced by the join
+  uint64_t vertex_blocks = 0;
+  uint64_t face_blocks = 0;
+  uint64_t bytes_written = 0;  ///< to disk: references, resolved corners and triangles
+  double seconds = 0;          ///< classification and join
 };
 
-/// Bytes of RAM a dereferencing pass holds besides the vertex block: per worker thread a
-/// batch of faces and their STL records.
-uint64_t estimateDereferenceBufferBytes(int threads);
+struct DereferenceOptions {
+  uint64_t ram_bytes = 0;  ///< RAM the join may hold at once (vertex or face block and buffers)
+  uint32_t payload_bytes = 0;
+  /// Writes the payload_bytes of vertex `v` to `out`; required when payload_bytes > 0.
+  std::function<void(uint32_t v, char* out)> payload;
+};
 
-/// Writes the faces of `mesh` (an indexed PLY with hasFloatVertices()) as a binary STL at
-/// `path`, in file order, with zero normals and the float coordinates of the PLY exactly.
-/// `block_bytes` bounds the vertex block held in RAM (12 bytes per vertex); at least one
-/// vertex. Parallel over faces; the file's bytes do not depend on the thread count.
-///
-/// Failures: kUnsupported when `mesh` is not such a PLY or has 2^32 faces or more; kNoSpace
-/// (full disk) or kIoError naming `path` when it cannot be written (the caller removes it);
-/// the kParseError of mesh.status() when a face is not a triangle of existing vertices.
-Status dereferenceToStl(const MappedMesh& mesh, uint64_t block_bytes, const std::string& path,
-                        DereferenceStats& stats);
+/// The dereferenced faces: triangle records in outlier order, in an unnamed spill file mapped
+/// read-only. triangle() is thread-safe; release() drops the pages of records read.
+class DereferencedFaces {
+ public:
+  ~DereferencedFaces();
+  DereferencedFaces(const DereferencedFaces&) = delete;
+  DereferencedFaces& operator=(const DereferencedFaces&) = delete;
+
+  uint64_t recordBytes() const { return record_bytes_; }
+  /// Corners of outlier `ordinal`.
+  Triangle triangle(uint64_t ordinal) const;
+  /// The P payload bytes of corner `corner` of outlier `ordinal`.
+  const char* payload(uint64_t ordinal, int corner) const;
+  /// Drops the pages of records [first, last].
+  void release(uint64_t first, uint64_t last) const;
+
+ private:
+  friend class OutlierJoin;
+  DereferencedFaces() = default;
+  const char* data_ = nullptr;
+  size_t size_ = 0;
+  int fd_ = -1;
+  int coordinate_bytes_ = 4;
+  uint32_t payload_bytes_ = 0;
+  uint64_t record_bytes_ = 0;
+};
+
+class OutlierJoin {
+ public:
+  /// `mesh` is an indexed PLY; `spill` holds the files and charges them to its disk cap.
+  /// Call create(), which makes the bucket files.
+  static Status create(const MappedMesh& mesh, SpillManager& spill, DereferenceOptions options, int threads,
+                       std::unique_ptr<OutlierJoin>& out);
+  ~OutlierJoin();
+  OutlierJoin(const OutlierJoin&) = delete;
+  OutlierJoin& operator=(const OutlierJoin&) = delete;
+
+  /// RAM the join holds at most for `threads` workers besides what options.ram_bytes bounds:
+  /// per worker one buffer per bucket, for the fewest buckets the smallest blocks allow.
+  static uint64_t minimumRamBytes(int threads);
+
+  /// Phase 1: the corners `v` of outlier face `ordinal` (ordinals dense from 0). Thread-safe.
+  Status addFace(uint64_t ordinal, const uint32_t (&v)[3]);
+  /// Phases 2 and 3 for `outliers` faces (every ordinal below it added). The join's files
+  /// are closed when it returns; the result owns its own.
+  Status finish(uint64_t outliers, std::unique_ptr<DereferencedFaces>& out, DereferenceStats& stats);
+
+ private:
+  struct Bucket;
+  Status flush(Bucket& bucket, const char* data, size_t bytes);
+  void noteError(Status status);
+  Status resolve(uint64_t face_block_faces, std::vector<std::unique_ptr<Bucket>>& face_buckets);
+  Status regroup(uint64_t outliers, uint64_t face_block_faces, std::vector<std::unique_ptr<Bucket>>& face_buckets,
+                 DereferencedFaces& faces);
+  Status newBuckets(size_t count, std::vector<std::unique_ptr<Bucket>>& out);
+  OutlierJoin(const MappedMesh& mesh, SpillManager& spill, DereferenceOptions options, int threads);
+
+  const MappedMesh& mesh_;
+  SpillManager& spill_;
+  DereferenceOptions options_;
+  int threads_;
+  uint64_t vertex_block_ = 0;  ///< vertices per block
+  uint64_t corner_bytes_ = 0, triangle_bytes_ = 0;
+  uint64_t bucket_buffer_bytes_ = 0;
+  std::vector<std::unique_ptr<Bucket>> vertex_buckets_;
+  PerThread<std::vector<std::vector<uint64_t>>> references_;  ///< per worker, per vertex block
+  std::atomic<uint64_t> written_{0};
+  Status error_;
+  std::mutex error_mutex_;
+};
 
 }  // namespace mi::ooc

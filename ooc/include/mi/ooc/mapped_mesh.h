@@ -1,15 +1,13 @@
-// A MeshView over a memory-mapped binary PLY or binary STL file: faces are decoded straight
-// from the mapping, front to back, and the pages of every batch are dropped from the process
-// (madvise MADV_DONTNEED) once decoded, so resident input pages stay within a window per
-// worker instead of growing to the file size.
+// A memory-mapped binary PLY or binary STL file: faces are decoded straight from the mapping,
+// front to back, and the pages of every batch are dropped from the process (madvise
+// MADV_DONTNEED) once decoded, so resident input pages stay within a window per worker instead
+// of growing to the file size.
 //
-// Indexed PLY: the vertex array is read at random and stays resident; its size is reported by
-// vertexBytes() so the caller can charge it to the RAM budget. When it does not fit, the
-// caller dereferences the faces into a binary STL first (external_dereference.h) and maps
-// that instead; see docs/memory_model.md.
+// As a MeshView it serves an STL, or an indexed PLY whose whole vertex array may stay resident.
+// An indexed PLY under a budget is served by WindowedMesh (windowed_mesh.h), which uses the
+// face and vertex accessors below; see docs/memory_model.md.
 #pragma once
 
-#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -23,66 +21,70 @@ namespace mi::ooc {
 
 class MappedMesh final : public MeshView {
  public:
-  /// Maps `path`. Handles binary little-endian PLY whose faces are all triangles (a list with
-  /// a 1-byte count and 4-byte indices, checked through the file size; other fixed-size
-  /// properties and elements are skipped) with float or double x, y, z, and binary STL.
-  /// Fails with kUnsupported for any other file (the caller then reads it with readMesh),
-  /// kIoError naming the path when it cannot be opened or mapped, kParseError for a header
-  /// that promises more bytes than the file has.
+  /// Maps `path`. Handles binary little-endian PLY whose faces are all triangles (an integer
+  /// list, e.g. `list uchar int`, `list uchar uint`, `list int int`, checked through the file
+  /// size; other fixed-size properties and elements are skipped) with float or double x, y, z,
+  /// and binary STL. The PLY header is parsed by the in-RAM reader's parser, so a malformed
+  /// header fails here with the same kParseError naming its line. Fails with kUnsupported for
+  /// any other file (the caller then reads it with readMesh), kIoError naming the path when it
+  /// cannot be opened or mapped.
   static Status open(const std::string& path, std::unique_ptr<MappedMesh>& out);
   ~MappedMesh() override;
   MappedMesh(const MappedMesh&) = delete;
   MappedMesh& operator=(const MappedMesh&) = delete;
 
   size_t triangleCount() const override { return face_count_; }
-  /// STL: the bounds of the face records' float corners in one parallel pass over the file,
-  /// without decoding triangles (the same values the generic scan finds); nullopt for PLY and
-  /// when a corner is not finite, so the generic scan names the triangle.
+  /// STL: the bounds of the face records' float corners; PLY: the bounds of the vertex array,
+  /// referenced or not (the rule every reader follows, docs/memory_model.md). One parallel pass
+  /// without decoding triangles. nullopt when a coordinate is not finite: for STL the generic
+  /// scan then names the triangle; for PLY status() names the vertex.
   std::optional<Aabb> knownBounds() const override;
   /// Decodes faces [first, first + count) and releases their pages. Thread-safe. A face that
   /// is not a triangle or references a missing vertex yields a degenerate triangle and sets
   /// status() (the first such face by index wins, so the message is deterministic).
   void triangles(size_t first, size_t count, Triangle* out) const override;
 
-  /// kOk, or kParseError naming the file, byte offset and face of the first bad face seen.
+  /// kOk, or kParseError naming the file, byte offset and face (or vertex) of the first bad
+  /// one seen.
   Status status() const;
 
-  /// Bytes of the vertex array (0 for STL): resident while faces are decoded.
-  uint64_t vertexBytes() const { return vertex_bytes_; }
-  /// Bytes of one face record in the file.
-  uint64_t faceStride() const { return face_stride_; }
+  bool isPly() const { return is_ply_; }
+  /// Bytes of the vertex array (0 for STL).
+  uint64_t vertexBytes() const { return vertex_count_ * vertex_stride_; }
   /// Most face pages one worker holds resident while it decodes a batch of `batch_faces`:
   /// the batch plus a fault-around window on either side.
   uint64_t residentWindowBytes(uint64_t batch_faces) const;
   uint64_t fileBytes() const { return size_; }
   /// "ply" or "stl".
-  const char* formatName() const { return vertex_bytes_ || is_ply_ ? "ply" : "stl"; }
-  /// Drops every resident page of the mapping (after a pass that read the vertex array).
-  void releasePages() const;
+  const char* formatName() const { return is_ply_ ? "ply" : "stl"; }
 
-  // Access for external dereferencing (external_dereference.h) of an indexed PLY.
+  // Indexed PLY access (preconditions: isPly()). All thread-safe.
   size_t vertexCount() const { return vertex_count_; }
-  /// True for a PLY with float x, y, z (the precision a dereferenced STL keeps exactly).
-  bool hasFloatVertices() const { return is_ply_ && !coord_double_; }
-  /// Vertex indices of faces [first, first + count) into `out`, then releases their pages as
-  /// triangles() does. A bad face (as in triangles()) yields three UINT32_MAX and sets status().
-  /// Precondition: a PLY. Thread-safe.
-  void faceCorners(size_t first, size_t count, std::array<uint32_t, 3>* out) const;
-  /// Positions of vertices [first, first + count) into `out`, then releases their pages.
-  /// Precondition: hasFloatVertices() and first + count <= vertexCount(). Thread-safe.
-  void vertexBlock(size_t first, size_t count, std::array<float, 3>* out) const;
+  uint64_t vertexStride() const { return vertex_stride_; }
+  /// Bytes of one stored coordinate: 4 (float) or 8 (double).
+  int coordinateBytes() const { return coord_double_ ? 8 : 4; }
+  /// The corners of face `face`; false (and status() set) when it is not a triangle of
+  /// existing vertices.
+  bool corners(size_t face, uint32_t (&v)[3]) const;
+  /// The position of vertex `v` (< vertexCount()), exactly as stored.
+  Vec3d position(uint32_t v) const;
+  /// Copies the stored x, y, z of vertex `v` (3 * coordinateBytes() bytes) to `out`.
+  void copyCoordinates(uint32_t v, char* out) const;
+  /// Maps the page-cache pages of faces [first, first + count) before they are decoded.
+  void populateFaces(size_t first, size_t count) const;
+  /// Drops the face pages of faces [first, first + count) (see the window rule in the .cpp).
+  void releaseFaces(size_t first, size_t count) const;
+  /// Drops the pages of vertices [first, last] (with their fault-around windows).
+  void releaseVertices(size_t first, size_t last) const;
 
  private:
   MappedMesh() = default;
   Status parsePly(const std::string& path);
   Status parseStl(const std::string& path);
-  void noteBadFace(size_t face, const std::string& what) const;
-  /// Indices of a PLY face; false (and status() set) when it is not a valid triangle.
-  bool corners(size_t face, uint32_t (&v)[3]) const;
-  /// Drops the face pages of a decoded batch (see the window rule in mapped_mesh.cpp).
-  /// Maps the page-cache pages of a batch before it is decoded.
-  void populateFaces(size_t first, size_t count) const;
-  void releaseFaces(size_t first, size_t count) const;
+  void noteBad(uint64_t byte, const std::string& what) const;
+  void decodeStl(size_t first, size_t count, Triangle* out) const;
+  /// Drops the pages of bytes [lo, hi) of the file with their fault-around windows.
+  void release(size_t lo, size_t hi) const;
 
   std::string path_;
   const char* data_ = nullptr;
@@ -90,11 +92,16 @@ class MappedMesh final : public MeshView {
   bool is_ply_ = false;
   size_t face_count_ = 0, vertex_count_ = 0;
   size_t face_offset_ = 0, face_stride_ = 0;
-  size_t vertex_offset_ = 0, vertex_stride_ = 0, vertex_bytes_ = 0;
+  // Face record: the list's count and indices at list_offset_ inside the record.
+  size_t list_offset_ = 0;
+  int count_bytes_ = 1, index_bytes_ = 4;
+  bool count_signed_ = false, index_signed_ = true;
+  size_t vertex_offset_ = 0, vertex_stride_ = 0;
   int coord_offset_[3] = {0, 0, 0};
   bool coord_double_ = false;
   mutable std::mutex error_mutex_;
-  mutable size_t bad_face_ = SIZE_MAX;
+  // The first bad face or vertex by byte offset, so the message does not depend on threads.
+  mutable uint64_t bad_byte_ = UINT64_MAX;
   mutable std::string bad_what_;
   mutable std::atomic<bool> has_error_{false};
 };

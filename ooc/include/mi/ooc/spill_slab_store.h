@@ -37,10 +37,15 @@ class SpillManager {
   /// Path of the spill file of (slab, family); names are fixed so the signal handler can
   /// rebuild them without allocating.
   std::string filePath(uint32_t slab, Axis family) const;
-  /// Path of the dereferenced faces of an indexed input (external_dereference.h), removed
-  /// with the directory like the spill files.
-  std::string facesPath() const { return dir_ + "/" + kFacesFileName; }
-  static constexpr const char* kFacesFileName = "faces.stl";
+  /// An unnamed file in the spill directory (O_TMPFILE), for the dereference of an indexed
+  /// input (external_dereference.h): it has no name to clean up, and the kernel frees its
+  /// blocks when the descriptor is closed, also when the process dies. kIoError naming the
+  /// directory when the file system cannot make one.
+  Status createUnnamedFile(int& fd) const;
+  /// Charges `bytes` about to be written to the disk cap (kNoSpace beyond it, as a full disk)
+  /// and to bytesWritten(); releaseDisk() gives them back when their file is gone. Thread-safe.
+  Status chargeDisk(uint64_t bytes);
+  void releaseDisk(uint64_t bytes);
 
   /// Appends a frame to the file of (slab, family), charging it to the disk cap. Thread-safe
   /// across different files; a caller serializes appends to one file.
