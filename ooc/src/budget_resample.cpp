@@ -157,7 +157,8 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   std::string input_what;
   Status status = MappedMesh::open(input, mapped);
   if (status.isOk() && mapped->isPly()) {
-    const WindowPlan window = planWindow(*mapped, limit - std::min(limit, process_bytes), threads);
+    WindowPlan window = planWindow(*mapped, limit - std::min(limit, process_bytes), threads);
+    window.options.dereference.cancel = options.cancel;
     stats.mapped = true;
     input_bytes = window.input_bytes;
     input_what = "mapped input: " + (window.resident ? "vertex array " + formatByteSize(mapped->vertexBytes())
@@ -198,7 +199,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   setStage(progress, RunProgress::kScan, view->triangleCount());
   auto start = std::chrono::steady_clock::now();
   Aabb bounds;
-  status = scanBounds(counted, bounds);
+  status = scanBounds(counted, bounds, options.cancel);
   if (mapped) MI_RETURN_IF_ERROR(mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
   GridSpec grid;
@@ -209,7 +210,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   // before anything is discretized; then slabs and spill buffers share what is left.
   setStage(progress, RunProgress::kPlan, 0);
   LayerLoad load;
-  estimateLayerLoad(*view, grid, load);
+  MI_RETURN_IF_ERROR(estimateLayerLoad(*view, grid, load, options.cancel));
   stats.estimated_records = load.total;
   const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads);
   const uint64_t output_bytes = estimateOutputBytes(grid);
@@ -259,7 +260,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     SpillSlabStore store(grid, plan, *manager, spill_buffer);
     CountingStore counting_store(store, progress, plan.slabCount());
     setStage(progress, RunProgress::kDiscretize, view->triangleCount());
-    status = resample(counted, grid, plan, counting_store, sink, stats.resample, options.inside);
+    status = resample(counted, grid, plan, counting_store, sink, stats.resample, options.inside, options.cancel);
     stats.resample.seconds.scan = scan_seconds;
     stats.spill = store.stats();
   }

@@ -57,12 +57,13 @@ Status readAll(const SpillManager& spill, int fd, char* data, size_t bytes, uint
 }
 
 // Reads the whole bucket file `fd` of `size` bytes in chunks of whole records and calls
-// body(records, count) on each.
+// body(records, count) on each; kCancelled between chunks once `cancel` is requested.
 template <class Body>
-Status forEachChunk(const SpillManager& spill, int fd, uint64_t size, uint64_t record_bytes, std::vector<char>& chunk,
-                    Body&& body) {
+Status forEachChunk(const SpillManager& spill, const CancelToken* cancel, int fd, uint64_t size, uint64_t record_bytes,
+                    std::vector<char>& chunk, Body&& body) {
   const uint64_t chunk_records = std::max<uint64_t>(1, kReadChunkBytes / record_bytes);
   for (uint64_t at = 0; at < size; at += chunk_records * record_bytes) {
+    MI_RETURN_IF_ERROR(checkCancel(cancel));
     const uint64_t bytes = std::min(size - at, chunk_records * record_bytes);
     chunk.resize(bytes);
     MI_RETURN_IF_ERROR(readAll(spill, fd, chunk.data(), bytes, at));
@@ -227,7 +228,7 @@ Status OutlierJoin::resolve(uint64_t face_block, std::vector<std::unique_ptr<Buc
       }
       mesh_.releaseVertices(first + lo, first + hi - 1);
     });
-    MI_RETURN_IF_ERROR(forEachChunk(spill_, refs.fd, refs.size.load(), sizeof(uint64_t), chunk, [&](const char* data,
+    MI_RETURN_IF_ERROR(forEachChunk(spill_, options_.cancel, refs.fd, refs.size.load(), sizeof(uint64_t), chunk, [&](const char* data,
                                                                                                       uint64_t n) {
       forEachRange(0, n, kRecordGrain, [&](size_t lo, size_t hi) {
         auto& local = buffers.local();
@@ -274,7 +275,7 @@ Status OutlierJoin::regroup(uint64_t outliers, uint64_t face_block, std::vector<
     const uint64_t first = uint64_t(fb) * face_block, count = std::min(face_block, outliers - first);
     records.resize(count * triangle_bytes_);
     Bucket& corners = *face_buckets[fb];
-    MI_RETURN_IF_ERROR(forEachChunk(spill_, corners.fd, corners.size.load(), corner_bytes_, chunk, [&](const char* data,
+    MI_RETURN_IF_ERROR(forEachChunk(spill_, options_.cancel, corners.fd, corners.size.load(), corner_bytes_, chunk, [&](const char* data,
                                                                                                       uint64_t n) {
       forEachRange(0, n, kRecordGrain, [&](size_t lo, size_t hi) {
         for (size_t i = lo; i < hi; ++i) {

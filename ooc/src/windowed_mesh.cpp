@@ -48,6 +48,7 @@ Status WindowedMesh::open(const MappedMesh& mesh, SpillManager& spill, const Opt
     std::unique_ptr<OutlierJoin> join;
     MI_RETURN_IF_ERROR(OutlierJoin::create(mesh, spill, options.dereference, options.threads, join));
     uint64_t outliers = 0;
+    view->cancel_ = options.dereference.cancel;
     MI_RETURN_IF_ERROR(view->classify(*join, outliers));
     MI_RETURN_IF_ERROR(join->finish(outliers, view->outliers_, stats));
   }
@@ -83,6 +84,7 @@ Status WindowedMesh::classify(OutlierJoin& join, uint64_t& outliers) {
     return std::pair{first, std::min(faces, first + kWindowBatchFaces)};
   };
   for (size_t chunk = 0; chunk < batches; chunk += kChunkBatches) {
+    MI_RETURN_IF_ERROR(checkCancel(cancel_));
     const size_t end = std::min(batches, chunk + kChunkBatches);
     // Count: place each batch's window and count the faces outside it.
     forEachRange(chunk, end, 8, [&](size_t lo, size_t hi) {

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "mi/parallel.h"
+#include "mi/cancel.h"
 #include "mi/ooc/mapped_mesh.h"
 #include "mi/ooc/spill_slab_store.h"
 #include "mi/status.h"
@@ -55,6 +56,9 @@ struct DereferenceOptions {
   uint32_t payload_bytes = 0;
   /// Writes the payload_bytes of vertex `v` to `out`; required when payload_bytes > 0.
   std::function<void(uint32_t v, char* out)> payload;
+  /// Checked per chunk of work (may be null): the classification and the join then return
+  /// kCancelled.
+  const CancelToken* cancel = nullptr;
 };
 
 /// The dereferenced faces: triangle records in outlier order, in an unnamed spill file mapped

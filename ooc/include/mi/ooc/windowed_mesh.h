@@ -80,6 +80,7 @@ class WindowedMesh final : public MeshView {
   std::vector<uint32_t> window_first_;      ///< per batch
   std::vector<uint64_t> outliers_before_;   ///< per batch: outliers in the batches before it
   std::unique_ptr<DereferencedFaces> outliers_;
+  const CancelToken* cancel_ = nullptr;
 };
 
 }  // namespace mi::ooc
