@@ -50,7 +50,8 @@ bool removeFile(const fs::path& p) {
   return fs::remove(p, ec);
 }
 
-// Spill files are "s<slab>-<x|y|z>.spill"; a dereferenced input is "faces.stl".
+// Spill files are "s<slab>-<x|y|z>.spill"; "faces.stl" is the dereferenced input of runs
+// before the dereference files became unnamed (O_TMPFILE).
 bool isSpillName(std::string_view name) {
   if (name == "faces.stl") return true;
   if (name.size() < 10 || name[0] != 's' || !endsWith(name, ".spill")) return false;
