@@ -1,15 +1,11 @@
 #include "mi/line_rule.h"
 
 #include <algorithm>
-#include <vector>
 
-#include "mi/parallel.h"
 
 namespace mi {
 
 namespace {
-
-constexpr size_t kLineGrain = 4096;
 
 bool isInside(InsideRule rule, int64_t w) { return rule == InsideRule::kNonZero ? w != 0 : (w & 1) != 0; }
 
@@ -45,28 +41,13 @@ int32_t windingChange(std::span<const Intercept> line) {
 
 void applyInsideRule(InsideRule rule, std::span<int32_t> winding, std::span<const int32_t> total,
                      FamilyTable& table) {
-  const uint32_t lines = table.lineCount();
-  std::vector<uint32_t> kept(lines, 0);
-  forEachRange(0, lines, kLineGrain, [&](size_t lo, size_t hi) {
-    for (size_t l = lo; l < hi; ++l) {
-      Intercept* b = table.values.data() + table.offsets[l];
-      Intercept* e = table.values.data() + table.offsets[l + 1];
-      const int32_t start = winding.empty() ? 0 : winding[l];
-      const int32_t change = windingChange({b, e});
-      if (!winding.empty()) winding[l] = start + change;
-      const bool balanced = isBalanced(rule, total.empty() ? change : total[l]);
-      kept[l] = uint32_t((balanced ? rewriteLine(rule, start, b, e) : e) - b);
-    }
+  rewriteLines(table, [&](uint32_t l, Intercept* b, Intercept* e) {
+    const int32_t start = winding.empty() ? 0 : winding[l];
+    const int32_t change = windingChange({b, e});
+    if (!winding.empty()) winding[l] = start + change;
+    const bool balanced = isBalanced(rule, total.empty() ? change : total[l]);
+    return balanced ? rewriteLine(rule, start, b, e) : e;
   });
-  uint32_t write = 0;
-  for (uint32_t l = 0; l < lines; ++l) {
-    const uint32_t read = table.offsets[l];
-    table.offsets[l] = write;
-    if (kept[l] && read != write) std::copy_n(table.values.begin() + read, kept[l], table.values.begin() + write);
-    write += kept[l];
-  }
-  table.offsets[lines] = write;
-  table.values.resize(write);
 }
 
 }  // namespace mi

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -26,6 +27,11 @@ struct FamilyTable {
 /// cell edge with discordant signs, repeatedly, until no such pair remains (the paper's
 /// "removal", Figure 2). Works in place; returns the new end.
 Intercept* removeDiscordantPairs(Intercept* begin, Intercept* end);
+
+/// Rewrites each line of `table` in place, in parallel: `rewrite(line, begin, end)` returns
+/// the line's new end. The lines that shrank are then closed up in line order, so the result
+/// does not depend on threads; when none shrank nothing moves.
+void rewriteLines(FamilyTable& table, const std::function<Intercept*(uint32_t, Intercept*, Intercept*)>& rewrite);
 
 /// Builds a family table from unsorted records (consumed): counting sort by line, sort along
 /// each line, then removal.
