@@ -76,5 +76,24 @@ TEST(MaxRam, IndexedPlyStaysUnderTheBudget) {
   EXPECT_TRUE(std::filesystem::exists(output));
 }
 
+// A large output from a small input: a high resolution under a tight budget plans hundreds of
+// slabs, and neither the discretizer's buffers (once one per slab and thread) nor the layers
+// a slab holds while it is reconstructed may push the peak past the budget.
+TEST(MaxRam, HighResolutionOutputStaysUnderTheBudget) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string dir = test::tempDir();
+  const std::string input = dir + "/sphere.ply", output = dir + "/out.ply", json = dir + "/run.json";
+  ASSERT_TRUE(ooc::writeMesh(input, test::icosphere({0, 0, 0}, 1.0, 4), ooc::OutputFormat::kPlyBinary).isOk());
+  const uint64_t budget = uint64_t(40) << 20;
+  const Child c = runMimesh({"resample", input, "-o", output, "--resolution", "500", "--max-ram", "40M", "--tmp-dir",
+                             dir, "-q", "--threads", "2", "--json", json});
+  ASSERT_EQ(c.exit_code, 0);
+  EXPECT_LE(c.peak_rss_bytes, budget);
+  IndexedMesh out;
+  ASSERT_TRUE(ooc::readMesh(output, out).isOk());
+  EXPECT_GT(out.triangles.size(), size_t(1500000));
+  EXPECT_TRUE(test::isWatertightManifoldOriented(out));
+}
+
 }  // namespace
 }  // namespace mi
