@@ -40,17 +40,26 @@ class PartReader {
     return fd_ < 0 ? osError(path_, "open", errno) : Status::ok();
   }
 
-  /// Calls `visit(record)` for each of the `count` records of type T in the file.
+  /// Calls `visit(records, n)` for consecutive blocks of the `count` records of type T in the file.
   template <class T, class Visit>
-  Status forEach(uint64_t count, Visit&& visit) {
+  Status forEachBlock(uint64_t count, Visit&& visit) {
     std::vector<T> block(std::max<size_t>(1, kBufferBytes / sizeof(T)));
     while (count > 0) {
       const size_t n = static_cast<size_t>(std::min<uint64_t>(count, block.size()));
       MI_RETURN_IF_ERROR(readExactly(block.data(), n * sizeof(T)));
-      for (size_t i = 0; i < n; ++i) MI_RETURN_IF_ERROR(visit(block[i]));
+      MI_RETURN_IF_ERROR(visit(block.data(), n));
       count -= n;
     }
     return Status::ok();
+  }
+
+  /// Calls `visit(record)` for each of the `count` records of type T in the file.
+  template <class T, class Visit>
+  Status forEach(uint64_t count, Visit&& visit) {
+    return forEachBlock<T>(count, [&](const T* records, size_t n) {
+      for (size_t i = 0; i < n; ++i) MI_RETURN_IF_ERROR(visit(records[i]));
+      return Status::ok();
+    });
   }
 
  private:
@@ -71,16 +80,22 @@ class PartReader {
   int fd_ = -1;
 };
 
-void appendLe32(std::string& out, uint32_t v) {
+void storeLe32(char* out, uint32_t v) {
   if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap32(v);
-  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+  std::memcpy(out, &v, sizeof v);
 }
-void appendLe64(std::string& out, uint64_t v) {
+void storeLe64(char* out, uint64_t v) {
   if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap64(v);
-  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+  std::memcpy(out, &v, sizeof v);
 }
+// Room for `bytes` more at the end of `out`, returned for the caller to fill.
+char* extend(std::string& out, size_t bytes) {
+  const size_t at = out.size();
+  out.resize(at + bytes);
+  return out.data() + at;
+}
+void appendLe32(std::string& out, uint32_t v) { storeLe32(extend(out, sizeof v), v); }
 void appendFloat(std::string& out, float v) { appendLe32(out, std::bit_cast<uint32_t>(v)); }
-void appendDouble(std::string& out, double v) { appendLe64(out, std::bit_cast<uint64_t>(v)); }
 
 /// Shortest text that reads back as exactly `v`.
 void appendNumber(std::string& out, double v) {
@@ -263,21 +278,29 @@ std::string plyHeader(const char* encoding, const char* coordinate_type, const P
   return h;
 }
 
+// Binary PLY is written a block of records at a time: the bulk of a large output.
 Status writePlyBinary(const Parts& parts, bool use_double, std::string& buf, auto&& flush) {
   buf += plyHeader("binary_little_endian", use_double ? "double" : "float", parts);
-  MI_RETURN_IF_ERROR(parts.vertices.forEach<Vec3d>(parts.vertex_count, [&](const Vec3d& p) {
-    for (int axis = 0; axis < 3; ++axis) {
-      if (use_double) {
-        appendDouble(buf, p[axis]);
-      } else {
-        appendFloat(buf, static_cast<float>(p[axis]));
+  MI_RETURN_IF_ERROR(parts.vertices.forEachBlock<Vec3d>(parts.vertex_count, [&](const Vec3d* p, size_t n) {
+    char* out = extend(buf, n * 3 * (use_double ? 8 : 4));
+    for (size_t i = 0; i < n; ++i)
+      for (int axis = 0; axis < 3; ++axis) {
+        if (use_double) {
+          storeLe64(out, std::bit_cast<uint64_t>(p[i][axis]));
+          out += 8;
+        } else {
+          storeLe32(out, std::bit_cast<uint32_t>(static_cast<float>(p[i][axis])));
+          out += 4;
+        }
       }
-    }
     return flush();
   }));
-  return parts.triangles.forEach<StoredTriangle>(parts.triangle_count, [&](const StoredTriangle& t) {
-    buf += '\3';
-    for (uint32_t v : t.v) appendLe32(buf, v);
+  return parts.triangles.forEachBlock<StoredTriangle>(parts.triangle_count, [&](const StoredTriangle* t, size_t n) {
+    char* out = extend(buf, n * 13);
+    for (size_t i = 0; i < n; ++i, out += 13) {
+      out[0] = '\3';
+      for (int k = 0; k < 3; ++k) storeLe32(out + 1 + 4 * k, t[i].v[k]);
+    }
     return flush();
   });
 }
