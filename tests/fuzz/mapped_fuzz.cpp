@@ -5,7 +5,6 @@
 // status() naming the path, never as a crash or a read outside the mapping.
 #include <unistd.h>
 
-#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -50,13 +49,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const size_t n = std::min(kBatch, mesh->triangleCount() - first);
     mesh->triangles(first, n, triangles.data());
   }
-  if (mesh->hasFloatVertices()) {
-    std::vector<std::array<uint32_t, 3>> corners(kBatch);
-    for (size_t first = 0; first < mesh->triangleCount(); first += kBatch)
-      mesh->faceCorners(first, std::min(kBatch, mesh->triangleCount() - first), corners.data());
-    std::vector<std::array<float, 3>> block(kBatch);
-    for (size_t first = 0; first < mesh->vertexCount(); first += kBatch)
-      mesh->vertexBlock(first, std::min(kBatch, mesh->vertexCount() - first), block.data());
+  if (mesh->isPly()) {
+    for (size_t f = 0; f < mesh->triangleCount(); ++f) {
+      uint32_t v[3];
+      if (mesh->corners(f, v)) (void)mesh->position(v[0]);
+    }
   }
   const mi::Status status = mesh->status();
   require(status.isOk() || (status.code() == mi::StatusCode::kParseError && named(status)), status);

@@ -77,7 +77,6 @@ TEST(StaleTemporaries, SpillManagerRemovesSpillDirectoriesOfDeadProcesses) {
   fs::create_directories(stale);
   touch(stale / "s0-x.spill");
   touch(stale / "s12-z.spill");
-  touch(stale / SpillManager::kFacesFileName);
   const fs::path foreign = spillDirectoryPath(tmp.string(), deadPid(), 3);
   fs::create_directories(foreign);
   touch(foreign / "s0-y.spill");
