@@ -79,11 +79,15 @@ void addBudgetFigures(const ooc::BudgetStats& stats, nlohmann::json& report) {
                      {"peak_disk_bytes", stats.spill_peak_disk_bytes},
                      {"compression_ratio", spilled ? record_bytes / double(spill.encoded_bytes) : 0.0},
                      {"bytes_per_intercept", spilled ? double(spill.encoded_bytes) / double(spill.records_spilled) : 0.0}};
-  report["dereference"] = {{"passes", stats.dereference.passes},
-                           {"vertex_array_bytes", stats.dereferenced_vertex_bytes},
-                           {"block_vertices", stats.dereference.block_vertices},
-                           {"bytes", stats.dereference.bytes_written},
-                           {"seconds", stats.dereference.seconds}};
+  const ooc::DereferenceStats& d = stats.dereference;
+  report["dereference"] = {{"vertex_array_bytes", stats.dereferenced_vertex_bytes},
+                           {"window_vertices", d.window_vertices},
+                           {"outlier_faces", d.outlier_faces},
+                           {"vertex_blocks", d.vertex_blocks},
+                           {"face_blocks", d.face_blocks},
+                           {"bytes", d.bytes_written},
+                           {"seconds", d.seconds}};
+  report["disk_bytes_written"] = spill.encoded_bytes + d.bytes_written;
   for (const std::string& w : stats.reader_warnings) report["warnings"].push_back(w);
 }
 
@@ -166,8 +170,12 @@ std::string resampleSummary(const nlohmann::json& j) {
     else
       memory += "; every intercept stayed in RAM, nothing spilled";
     const auto& d = j["dereference"];
-    if (d["passes"].get<int>() > 0)
-      memory += fmt::format("; faces dereferenced in {} pass(es), {} written", d["passes"].get<int>(), bytes(u64(d, "bytes")));
+    if (u64(d, "vertex_array_bytes") > 0)
+      memory += fmt::format("; vertex array of {} read through a window of {} vertices, {} outlier faces joined "
+                            "out of core",
+                            bytes(u64(d, "vertex_array_bytes")), count(u64(d, "window_vertices")),
+                            count(u64(d, "outlier_faces")));
+    memory += fmt::format("; {} written to disk", bytes(u64(j, "disk_bytes_written")));
   }
   s += "  memory      " + memory + "\n";
 
