@@ -24,6 +24,8 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 
 Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel) {
   if (mesh.triangleCount() == 0) return invalidArgument("the input has no triangles");
+  // Known bounds skip the pass below and its per-batch checks.
+  MI_RETURN_IF_ERROR(checkCancel(cancel));
   if (auto known = mesh.knownBounds()) {
     bounds = *known;
     return Status::ok();
