@@ -174,7 +174,7 @@ void addResampleCommand(CLI::App& app) {
   cmd->add_option("--json", args->json, "Also write the run's figures to this JSON file");
   cmd->add_flag("-q,--quiet", args->quiet, "No summary and no progress line on stderr");
   cmd->add_flag("--progress", args->progress,
-                "RunProgress on stderr even when it is not a terminal (a line per second; on a terminal the line "
+                "Progress on stderr even when it is not a terminal (a line per second; on a terminal the line "
                 "is always drawn unless -q)");
   cmd->add_option("--inside", args->inside,
                   "Inside rule along grid lines: nonzero (default: overlapping sheets merge) or evenodd (ignores "

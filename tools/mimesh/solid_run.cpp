@@ -41,7 +41,7 @@ void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
       ->check(CLI::PositiveNumber);
   cmd.add_option("--json", args.json, "Also write the run's figures to this JSON file");
   cmd.add_flag("-q,--quiet", args.quiet, "No summary and no progress line on stderr");
-  cmd.add_flag("--progress", args.progress, "RunProgress on stderr even when it is not a terminal (a line per second)");
+  cmd.add_flag("--progress", args.progress, "Progress on stderr even when it is not a terminal (a line per second)");
 }
 
 Status writeSolid(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, const SolidArgs& args,
