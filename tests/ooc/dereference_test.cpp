@@ -128,7 +128,7 @@ TEST(WindowedMesh, BadVertexIndexNamesTheFileByteAndFaceAndLeavesNoFiles) {
   }
   BudgetOptions options;
   options.tmp_dir = dir;
-  for (const uint64_t budget : {budgetBeyondProcess(uint64_t(28) << 20), uint64_t(1) << 30}) {  // windowed, resident
+  for (const uint64_t budget : {budgetBeyondProcess(uint64_t(40) << 20), uint64_t(1) << 30}) {  // windowed, resident
     options.max_ram_bytes = budget;
     BudgetStats stats;
     MemoryMeshSink sink;
