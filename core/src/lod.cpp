@@ -11,6 +11,7 @@
 #include "mi/line_rule.h"
 #include "mi/mesh_slab_source.h"
 #include "mi/pipeline.h"
+#include "mi/progress_view.h"
 
 namespace mi {
 
@@ -154,7 +155,8 @@ std::string lodOutputPath(const std::string& path, int level) {
 }
 
 Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPlan& plan, SlabStore& store,
-                       std::span<MeshSink* const> sinks, PyramidStats& stats, const CancelToken* cancel) {
+                       std::span<MeshSink* const> sinks, PyramidStats& stats, const CancelToken* cancel,
+                       RunProgress* progress) {
   if (sinks.empty() || sinks.size() > size_t(kMaxLodLevels))
     return invalidArgument("a pyramid has 1 to " + std::to_string(kMaxLodLevels) + " levels, not " +
                            std::to_string(sinks.size()));
@@ -162,8 +164,10 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
 
   // The discretization pass of the fine grid; its records are then taken from the store
   // directly, before removal, instead of through MeshSlabSource::slab().
-  MeshSlabSource source(mesh, fine, plan, store, InsideRule::kNonZero, cancel);
+  const ProgressMeshView counted(mesh, progress);
+  MeshSlabSource source(counted, fine, plan, store, InsideRule::kNonZero, cancel);
   auto start = std::chrono::steady_clock::now();
+  beginStage(progress, RunStage::kDiscretize, mesh.triangleCount());
   MI_RETURN_IF_ERROR(source.discretize());
   stats.discretize_seconds = secondsSince(start);
   stats.intercepts_found = source.interceptsFound();
@@ -173,6 +177,8 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
     levels.push_back(std::make_unique<LevelBuilder>(fine, int(l), plan.slabCount(), InsideRule::kNonZero,
                                                     source.zLineWindings(), *sinks[l], cancel));
 
+  // Every level reconstructs as the slabs arrive: the stage's work is the slabs.
+  beginStage(progress, RunStage::kReconstruct, uint64_t(plan.slabCount()));
   for (int s = 0; s < plan.slabCount(); ++s) {
     for (int f = 0; f < kAxisCount; ++f) {
       MI_RETURN_IF_ERROR(checkCancel(cancel));
@@ -182,6 +188,7 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
     }
     const bool last = s + 1 == plan.slabCount();
     for (auto& level : levels) MI_RETURN_IF_ERROR(level->emitComplete(plan.end(s), last));
+    advanceStage(progress, 1);
   }
   stats.levels.clear();
   for (const auto& level : levels) stats.levels.push_back(level->stats());
@@ -192,9 +199,7 @@ Status resamplePyramidInMemory(const MeshView& mesh, const GridOptions& options,
                                std::span<MeshSink* const> sinks, PyramidStats& stats, const CancelToken* cancel) {
   const auto start = std::chrono::steady_clock::now();
   GridSpec grid;
-  Aabb bounds;
-  MI_RETURN_IF_ERROR(scanBounds(mesh, bounds, cancel));
-  MI_RETURN_IF_ERROR(makeGrid(bounds, options, grid));
+  MI_RETURN_IF_ERROR(scanGrid(mesh, options, grid, cancel));
   const double scan_seconds = secondsSince(start);
   const SlabPlan plan(grid, slab_count);
   MemorySlabStore store(plan.slabCount());

@@ -5,8 +5,10 @@
 #include <cmath>
 #include <string>
 
+#include "mi/grid_sizing.h"
 #include "mi/mesh_slab_source.h"
 #include "mi/parallel.h"
+#include "mi/progress_view.h"
 
 namespace mi {
 
@@ -22,6 +24,8 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 
 Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel) {
   if (mesh.triangleCount() == 0) return invalidArgument("the input has no triangles");
+  // Known bounds skip the pass below and its per-batch checks.
+  MI_RETURN_IF_ERROR(checkCancel(cancel));
   if (auto known = mesh.knownBounds()) {
     bounds = *known;
     return Status::ok();
@@ -52,16 +56,23 @@ Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel)
   return Status::ok();
 }
 
-Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid) {
+Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid, const CancelToken* cancel,
+                GridOptions* resolved) {
   Aabb bounds;
-  MI_RETURN_IF_ERROR(scanBounds(mesh, bounds));
-  return makeGrid(bounds, options, grid);
+  MI_RETURN_IF_ERROR(scanBounds(mesh, bounds, cancel));
+  GridOptions sized;
+  MI_RETURN_IF_ERROR(resolveGridSizing(mesh, bounds, options, sized));
+  if (resolved) *resolved = sized;
+  return makeGrid(bounds, sized, grid);
 }
 
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
-                        ReconstructStats& stats, StageSeconds& seconds, const CancelToken* cancel) {
+                        ReconstructStats& stats, StageSeconds& seconds, const CancelToken* cancel,
+                        RunProgress* progress) {
   ReconstructOptions options;
   options.cancel = cancel;
+  options.progress = progress;
+  beginStage(progress, RunStage::kReconstruct, SlabReconstructor::progressUnits(grid));
   SlabReconstructor reconstructor(grid, sink, options);
   for (int s = 0; s < plan.slabCount(); ++s) {
     MI_RETURN_IF_ERROR(checkCancel(cancel));
@@ -78,30 +89,38 @@ Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan
 }
 
 Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
-                MeshSink& sink, ResampleStats& stats, InsideRule inside, const CancelToken* cancel) {
+                MeshSink& sink, ResampleStats& stats, InsideRule inside, const CancelToken* cancel,
+                RunProgress* progress) {
   stats.input_triangles = mesh.triangleCount();
   stats.grid = grid;
   stats.slabs = plan.slabCount();
   stats.inside = inside;
-  MeshSlabSource source(mesh, grid, plan, store, inside, cancel);
+  const ProgressMeshView counted(mesh, progress);
+  MeshSlabSource source(counted, grid, plan, store, inside, cancel);
   const auto start = std::chrono::steady_clock::now();
+  beginStage(progress, RunStage::kDiscretize, mesh.triangleCount());
   MI_RETURN_IF_ERROR(source.discretize());
   stats.seconds.discretize = secondsSince(start);
-  MI_RETURN_IF_ERROR(reconstructSlabs(source, grid, plan, sink, stats.reconstruct, stats.seconds, cancel));
+  MI_RETURN_IF_ERROR(
+      reconstructSlabs(source, grid, plan, sink, stats.reconstruct, stats.seconds, cancel, progress));
   stats.intercepts_found = source.interceptsFound();
   stats.intercepts_kept = source.interceptsKept();
   return Status::ok();
 }
 
 Status resampleInMemory(const MeshView& mesh, const GridOptions& options, int slab_count, MeshSink& sink,
-                        ResampleStats& stats) {
+                        ResampleStats& stats, RunProgress* progress) {
+  if (progress) progress->plan({RunStage::kScan, RunStage::kDiscretize, RunStage::kReconstruct, RunStage::kCloseHoles});
   const auto start = std::chrono::steady_clock::now();
   GridSpec grid;
-  MI_RETURN_IF_ERROR(scanGrid(mesh, options, grid));
+  GridOptions sized;
+  beginStage(progress, RunStage::kScan, mesh.triangleCount());
+  MI_RETURN_IF_ERROR(scanGrid(ProgressMeshView(mesh, progress), options, grid, nullptr, &sized));
   const double scan_seconds = secondsSince(start);
   const SlabPlan plan(grid, slab_count);
   MemorySlabStore store(plan.slabCount());
-  MI_RETURN_IF_ERROR(resample(mesh, grid, plan, store, sink, stats));
+  stats.aimed_output_triangles = sized.output_triangles;
+  MI_RETURN_IF_ERROR(resample(mesh, grid, plan, store, sink, stats, InsideRule::kNonZero, nullptr, progress));
   stats.seconds.scan = scan_seconds;
   return Status::ok();
 }

@@ -7,12 +7,14 @@
 #include <memory>
 #include <utility>
 
+#include "mi/grid_sizing.h"
 #include "mi/ooc/external_dereference.h"
 #include "mi/ooc/mapped_mesh.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/ram_budget.h"
 #include "mi/ooc/slab_planner.h"
 #include "mi/ooc/windowed_mesh.h"
+#include "mi/progress_view.h"
 
 namespace mi::ooc {
 
@@ -30,53 +32,6 @@ constexpr uint64_t kMaxVertexArrayShare = 4;
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-// Counts the faces handed out, for the progress line.
-class CountingView final : public MeshView {
- public:
-  CountingView(const MeshView& inner, RunProgress* progress) : inner_(inner), progress_(progress) {}
-  size_t triangleCount() const override { return inner_.triangleCount(); }
-  void triangles(size_t first, size_t count, Triangle* out) const override {
-    inner_.triangles(first, count, out);
-    if (progress_) progress_->done += count;
-  }
-  std::optional<Aabb> knownBounds() const override { return inner_.knownBounds(); }
-
- private:
-  const MeshView& inner_;
-  RunProgress* progress_;
-};
-
-// Moves the progress to the reconstruct stage on the first take and counts sealed slabs.
-class CountingStore final : public SlabStore {
- public:
-  CountingStore(SlabStore& inner, RunProgress* progress, int slabs) : inner_(inner), progress_(progress), slabs_(slabs) {}
-  Status append(int slab, Axis family, std::vector<LineRecord>& records) override {
-    return inner_.append(slab, family, records);
-  }
-  Status take(int slab, Axis family, std::vector<LineRecord>& out) override {
-    if (progress_ && progress_->stage.load() != RunProgress::kReconstruct) {
-      progress_->total = uint64_t(slabs_);
-      progress_->done = 0;
-      progress_->stage = RunProgress::kReconstruct;
-    }
-    MI_RETURN_IF_ERROR(inner_.take(slab, family, out));
-    if (progress_ && family == Axis::kZ) ++progress_->done;
-    return Status::ok();
-  }
-
- private:
-  SlabStore& inner_;
-  RunProgress* progress_;
-  int slabs_;
-};
-
-void setStage(RunProgress* p, int stage, uint64_t total) {
-  if (!p) return;
-  p->done = 0;
-  p->total = total;
-  p->stage = stage;
 }
 
 Status tooSmall(uint64_t budget, uint64_t needed, const std::string& what) {
@@ -115,18 +70,6 @@ WindowPlan planWindow(const MappedMesh& mesh, uint64_t available, int threads) {
 }
 
 }  // namespace
-
-const char* runStageName(int stage) {
-  switch (stage) {
-    case RunProgress::kRead: return "read";
-    case RunProgress::kDereference: return "dereference";
-    case RunProgress::kScan: return "scan";
-    case RunProgress::kPlan: return "plan";
-    case RunProgress::kDiscretize: return "discretize";
-    case RunProgress::kReconstruct: return "reconstruct";
-    default: return "done";
-  }
-}
 
 Status resampleFileWithinBudget(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
                                 MeshSink& sink, BudgetStats& stats) {
@@ -169,7 +112,8 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
       return tooSmall(limit, process_bytes + input_bytes + kMinSpillBufferBytes,
                       "process " + formatByteSize(process_bytes) + ", " + input_what);
     if (!window.resident) {
-      setStage(progress, RunProgress::kDereference, 0);
+      if (progress) progress->plan({RunStage::kDereference});
+      beginStage(progress, RunStage::kDereference, 0);
       stats.dereferenced_vertex_bytes = mapped->vertexBytes();
     }
     MI_RETURN_IF_ERROR(WindowedMesh::open(*mapped, *manager, window.options, windowed, stats.dereference));
@@ -180,7 +124,8 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     input_what = "mapped input";
     view = mapped.get();
   } else if (status.code() == StatusCode::kUnsupported) {
-    setStage(progress, RunProgress::kRead, 0);
+    if (progress) progress->plan({RunStage::kRead});
+    beginStage(progress, RunStage::kRead, 0);
     const auto start = std::chrono::steady_clock::now();
     ReadReport read_report;
     MI_RETURN_IF_ERROR(readMesh(input, in_ram, &read_report));
@@ -195,20 +140,27 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   }
 
   // Scan: bounds and grid.
-  const CountingView counted(*view, progress);
-  setStage(progress, RunProgress::kScan, view->triangleCount());
+  if (progress) progress->plan({RunStage::kScan, RunStage::kPlan, RunStage::kDiscretize, RunStage::kReconstruct,
+                                RunStage::kCloseHoles});
+  const ProgressMeshView counted(*view, progress);
+  beginStage(progress, RunStage::kScan, view->triangleCount());
   auto start = std::chrono::steady_clock::now();
   Aabb bounds;
   status = scanBounds(counted, bounds, options.cancel);
   if (mapped) MI_RETURN_IF_ERROR(mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
+  GridOptions sized;
+  status = resolveGridSizing(*view, bounds, grid_options, sized);
+  if (mapped) MI_RETURN_IF_ERROR(mapped->status());
+  if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
+  stats.resample.aimed_output_triangles = sized.output_triangles;
   GridSpec grid;
-  MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
+  MI_RETURN_IF_ERROR(makeGrid(bounds, sized, grid));
   const double scan_seconds = secondsSince(start);
 
   // Plan. The fixed parts and the smallest slab give the smallest budget that works, checked
   // before anything is discretized; then slabs and spill buffers share what is left.
-  setStage(progress, RunProgress::kPlan, 0);
+  beginStage(progress, RunStage::kPlan, 0);
   LayerLoad load;
   MI_RETURN_IF_ERROR(estimateLayerLoad(*view, grid, load, options.cancel));
   stats.estimated_records = load.total;
@@ -258,9 +210,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
 
   {
     SpillSlabStore store(grid, plan, *manager, spill_buffer);
-    CountingStore counting_store(store, progress, plan.slabCount());
-    setStage(progress, RunProgress::kDiscretize, view->triangleCount());
-    status = resample(counted, grid, plan, counting_store, sink, stats.resample, options.inside, options.cancel);
+    status = resample(*view, grid, plan, store, sink, stats.resample, options.inside, options.cancel, progress);
     stats.resample.seconds.scan = scan_seconds;
     stats.spill = store.stats();
   }
@@ -268,7 +218,6 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   stats.spill_peak_disk_bytes = manager->peakBytesOnDisk();
   if (mapped) MI_RETURN_IF_ERROR(mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
-  setStage(progress, RunProgress::kDone, 0);
   return Status::ok();
 }
 
