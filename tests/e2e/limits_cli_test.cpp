@@ -16,18 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::path(tempDir()) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path freshDir(const std::string& name) { return test::freshTempDir(name); }
 
-size_t entries(const fs::path& dir) {
-  size_t n = 0;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
-  return n;
-}
+size_t entries(const fs::path& dir) { return test::entryCount(dir.string()); }
 
 std::string repeat(const std::string& s, size_t n) {
   std::string out;

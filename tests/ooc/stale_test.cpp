@@ -32,18 +32,9 @@ long deadPid() {
 
 void touch(const fs::path& p) { std::ofstream(p) << "x"; }
 
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::path(test::tempDir()) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path freshDir(const std::string& name) { return test::freshTempDir(name); }
 
-size_t entries(const fs::path& dir) {
-  size_t n = 0;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
-  return n;
-}
+size_t entries(const fs::path& dir) { return test::entryCount(dir.string()); }
 
 TEST(StaleTemporaries, DeadProcessesAreGoneLiveOnesAreNot) {
   EXPECT_TRUE(processIsGone(deadPid()));

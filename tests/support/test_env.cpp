@@ -35,4 +35,17 @@ std::string tempDir() {
   return dir;
 }
 
+std::string freshTempDir(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::path(tempDir()) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+size_t entryCount(const std::string& dir) {
+  size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++n;
+  return n;
+}
+
 }  // namespace mi::test

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <optional>
+#include <cstddef>
 #include <string>
 
 namespace mi::test {
@@ -15,6 +16,10 @@ std::string fixturePath(const std::string& name);
 
 /// A fresh, empty temporary directory for this test process, removed when it exits.
 std::string tempDir();
+/// tempDir()/name, emptied and created anew.
+std::string freshTempDir(const std::string& name);
+/// Entries directly inside `dir` (files and folders).
+size_t entryCount(const std::string& dir);
 
 }  // namespace mi::test
 
