@@ -119,7 +119,7 @@ struct Inputs {
 // Long runs of every mode (several seconds each), one output directory each.
 std::vector<std::vector<std::string>> longRuns(const Inputs& in, const std::string& out) {
   return {
-      {"resample", in.a, "-o", out, "--resolution", "2000", "--max-ram", "64M", "-q"},
+      {"resample", in.a, "-o", out, "--resolution", "2000", "--max-ram", "256M", "-q"},
       {"resample", in.a, "-o", out, "--resolution", "1000", "--lods", "3", "-q"},
       {"boolean", "union", in.a, in.b, "-o", out, "--resolution", "1500", "--max-ram", "128M", "-q"},
       {"csg", in.scene, "-o", out, "--resolution", "1500", "--slabs", "64", "-q"},
