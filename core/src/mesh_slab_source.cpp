@@ -107,6 +107,9 @@ Status MeshSlabSource::discretize() {
     s.batch.resize(hi - lo);
     mesh_.triangles(lo, hi - lo, s.batch.data());
     for (const Triangle& tri : s.batch) {
+      // A batch is a fixed count of faces but its cost grows with the faces' size in cells
+      // (a coarse mesh on a fine grid crosses thousands of lines per face): check per face.
+      if (cancel_ && cancel_->requested()) return;
       s.hits.clear();
       discretizeTriangle(grid_, tri, s.hits);
       for (const LineHit& hit : s.hits) {
