@@ -33,6 +33,10 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
+# One mesh across the ranks of an MPI job (dist/, docs/distributed.md): the mimesh binary links
+# MPI when it is found and initializes it only when mpirun started it.
+find_package(MPI COMPONENTS CXX QUIET)
+option(MI_WITH_MPI "Build the MPI runs of mimesh resample (dist/)" ${MPI_CXX_FOUND})
 
 add_library(mi_warnings INTERFACE)
 target_compile_options(mi_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
@@ -56,6 +60,10 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(ooc)
+if(MI_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  add_subdirectory(dist)
+endif()
 add_subdirectory(api)
 add_subdirectory(tools)
 if(MI_BUILD_PYTHON)

@@ -142,13 +142,20 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   // Scan: bounds and grid.
   if (progress) progress->plan({RunStage::kScan, RunStage::kPlan, RunStage::kDiscretize, RunStage::kReconstruct,
                                 RunStage::kCloseHoles});
-  const ProgressMeshView counted(*view, progress);
-  beginStage(progress, RunStage::kScan, view->triangleCount());
+  // A rank discretizes its range of the faces; the grid is sized from the whole view.
+  SlabRanks* ranks = options.ranks;
+  const auto [first_face, face_count] = ranks ? ranks->faceRange(view->triangleCount())
+                                              : std::pair<size_t, size_t>(0, view->triangleCount());
+  const FaceRangeView faces(*view, first_face, face_count);
+  const ProgressMeshView counted(faces, progress);
+  beginStage(progress, RunStage::kScan, faces.triangleCount());
   auto start = std::chrono::steady_clock::now();
   Aabb bounds;
-  status = scanBounds(counted, bounds, options.cancel);
+  // A rank without faces (fewer faces than ranks) brings empty bounds.
+  status = ranks && face_count == 0 ? Status::ok() : scanBounds(counted, bounds, options.cancel);
   if (mapped) MI_RETURN_IF_ERROR(mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
+  if (ranks) MI_RETURN_IF_ERROR(ranks->reduceBounds(bounds));
   GridOptions sized;
   status = resolveGridSizing(*view, bounds, grid_options, sized);
   if (mapped) MI_RETURN_IF_ERROR(mapped->status());
@@ -162,25 +169,29 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   // before anything is discretized; then slabs and spill buffers share what is left.
   beginStage(progress, RunStage::kPlan, 0);
   LayerLoad load;
-  MI_RETURN_IF_ERROR(estimateLayerLoad(*view, grid, load, options.cancel));
+  MI_RETURN_IF_ERROR(estimateLayerLoad(faces, grid, load, options.cancel));
+  if (ranks) MI_RETURN_IF_ERROR(ranks->reduceLoad(load));
   stats.estimated_records = load.total;
   const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads);
   const uint64_t output_bytes = estimateOutputBytes(grid);
   uint64_t one_layer_bytes = 0;
   SlabPlan plan;
   (void)planSlabs(grid, load, UINT64_MAX, options.safety, plan, one_layer_bytes);
-  const uint64_t fixed = process_bytes + input_bytes + discretize_bytes + output_bytes;
+  const uint64_t message_bytes = ranks ? ranks->messageBytes() : 0;
+  const uint64_t fixed = process_bytes + input_bytes + discretize_bytes + output_bytes + message_bytes;
   const uint64_t smallest = fixed + one_layer_bytes + kMinSpillBufferBytes;
   if (smallest > limit)
     return tooSmall(limit, smallest,
                     "process " + formatByteSize(process_bytes) + ", " + input_what + ", discretizer " +
                         formatByteSize(discretize_bytes) + ", output " + formatByteSize(output_bytes) +
+                        (ranks ? ", message buffers " + formatByteSize(message_bytes) : std::string()) +
                         ", thinnest slab " + formatByteSize(one_layer_bytes));
-  Reservation process, input_pages, discretize_buffers, output_buffers;
+  Reservation process, input_pages, discretize_buffers, output_buffers, message_buffers;
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kProcess, process_bytes, process));
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kInputPages, input_bytes, input_pages));
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kDiscretize, discretize_bytes, discretize_buffers));
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kOutput, output_bytes, output_buffers));
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kMessages, message_bytes, message_buffers));
 
   const uint64_t left = budget.availableBytes();
   const uint64_t all_records_bytes = uint64_t(load.total * options.safety) * sizeof(LineRecord);
@@ -195,6 +206,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     uint64_t needed = 0;
     MI_RETURN_IF_ERROR(planSlabs(grid, load, std::max(slab_budget, one_layer_bytes), options.safety, plan, needed));
   }
+  if (ranks) MI_RETURN_IF_ERROR(ranks->agreePlan(grid, plan));
   for (int s = 0; s < plan.slabCount(); ++s)
     slab_bytes = std::max(slab_bytes, estimateSlabBytes(grid, plan.end(s) - plan.begin(s),
                                                         uint64_t(slabRecords(load, plan.begin(s), plan.end(s), options.safety))));
@@ -210,7 +222,9 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
 
   {
     SpillSlabStore store(grid, plan, *manager, spill_buffer);
-    status = resample(*view, grid, plan, store, sink, stats.resample, options.inside, options.cancel, progress);
+    status = ranks ? ranks->resample(faces, grid, plan, store, sink, stats.resample, options.inside, options.cancel,
+                                     progress)
+                   : resample(faces, grid, plan, store, sink, stats.resample, options.inside, options.cancel, progress);
     stats.resample.seconds.scan = scan_seconds;
     stats.spill = store.stats();
   }

@@ -96,6 +96,7 @@ const char* memoryTagName(MemoryTag tag) {
     case MemoryTag::kSpillBuffers: return "spill buffers";
     case MemoryTag::kSlab: return "slab tables";
     case MemoryTag::kOutput: return "output";
+    case MemoryTag::kMessages: return "message buffers";
   }
   return "?";
 }

@@ -2,3 +2,7 @@ add_executable(mimesh main.cpp cli_options.cpp progress_line.cpp resample_comman
   check_command.cpp pyramid_run.cpp boolean_command.cpp csg_command.cpp csg_scene.cpp solid_run.cpp interrupt.cpp)
 target_link_libraries(mimesh PRIVATE mi_ooc mi_core CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt mi_warnings)
 target_include_directories(mimesh PRIVATE ${MI_GENERATED_INCLUDE_DIR})  # mi/version.h
+if(MI_WITH_MPI)
+  target_link_libraries(mimesh PRIVATE mi_dist)
+  target_compile_definitions(mimesh PRIVATE MI_WITH_MPI=1)
+endif()

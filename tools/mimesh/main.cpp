@@ -10,8 +10,19 @@
 #include "commands.h"
 #include "interrupt.h"
 #include "mi/version.h"
+#if MI_WITH_MPI
+#include "mi/dist/mpi_session.h"
+#endif
 
 int main(int argc, char** argv) {
+#if MI_WITH_MPI
+  // Under mpirun every rank runs the command (docs/distributed.md); alone, MPI stays untouched.
+  mi::dist::MpiSession mpi(argc, argv);
+  if (mi::dist::MpiSession::active() && (argc < 2 || std::string(argv[1]) != "resample")) {
+    if (mi::dist::MpiSession::worldRank() == 0) std::fputs("mimesh: only `resample` runs across MPI ranks\n", stderr);
+    return 2;
+  }
+#endif
   CLI::App app{"mimesh: Marching Intersections resampling of triangle meshes"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "mimesh " MIMESH_VERSION);
@@ -35,6 +46,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mimesh: internal error: %s\n", e.what());
     return 1;
   }
-  if (const int signo = mi::cli::interruptSignal()) return 128 + signo;
+  if (const int signo = mi::cli::interruptSignal()) {
+#if MI_WITH_MPI
+    mpi.abandon();  // the other ranks may be waiting for this one
+#endif
+    return 128 + signo;
+  }
   return mi::cli::exitCode();
 }

@@ -21,6 +21,10 @@
 #include "progress_line.h"
 #include "pyramid_run.h"
 #include "run_report.h"
+#if MI_WITH_MPI
+#include "mi/dist/mpi_session.h"
+#include "mi/dist/mpi_slab_ranks.h"
+#endif
 
 namespace mi::cli {
 
@@ -59,6 +63,34 @@ Status gridOptions(const ResampleArgs& a, GridOptions& o) {
   return Status::ok();
 }
 
+// Under mpirun every rank runs the command; only rank 0 writes the output and reports.
+bool isReportingRank() {
+#if MI_WITH_MPI
+  return dist::MpiSession::worldRank() == 0;
+#else
+  return true;
+#endif
+}
+
+#if MI_WITH_MPI
+nlohmann::json ranksJson(const std::vector<dist::RankFigures>& figures) {
+  nlohmann::json ranks = nlohmann::json::array();
+  for (const dist::RankFigures& f : figures)
+    ranks.push_back({{"rank", f.rank},
+                     {"faces", f.faces},
+                     {"slabs", {f.first_slab, f.end_slab}},
+                     {"records_sent", f.records_sent},
+                     {"record_bytes_sent", f.record_bytes_sent},
+                     {"slab_bytes_sent", f.slab_bytes_sent},
+                     {"messages", f.messages},
+                     {"peak_rss_bytes", f.peak_rss_bytes},
+                     {"seconds", {{"discretize", f.discretize_seconds},
+                                  {"exchange", f.exchange_seconds},
+                                  {"seal_send", f.seal_send_seconds}}}});
+  return ranks;
+}
+#endif
+
 Status runResample(const ResampleArgs& a) {
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(gridOptions(a, grid_options));
@@ -76,12 +108,22 @@ Status runResample(const ResampleArgs& a) {
   }
 
   ooc::BudgetOptions budget;
+#if MI_WITH_MPI
+  std::unique_ptr<dist::MpiSlabRanks> ranks;
+  if (dist::MpiSession::active()) {
+    if (a.target_faces > 0 || a.topology)
+      return invalidArgument("--target-faces and --topology do not run across MPI ranks (run them without mpirun)");
+    ranks = std::make_unique<dist::MpiSlabRanks>(&interruptToken());
+    budget.ranks = ranks.get();
+  }
+#endif
+  const bool writes = isReportingRank();
   if (!a.max_ram.empty()) MI_RETURN_IF_ERROR(ooc::parseByteSize(a.max_ram, budget.max_ram_bytes));
   budget.tmp_dir = a.tmp_dir;
   budget.threads = a.threads;
   budget.slabs = a.slabs;
   budget.inside = inside;
-  ProgressLine line(ProgressLine::modeFor(a.quiet, a.progress));
+  ProgressLine line(ProgressLine::modeFor(a.quiet || !writes, a.progress && writes));
   RunProgress& progress = line.progress();
   if (a.target_faces > 0) progress.planLast({RunStage::kSimplify});
   progress.planLast({RunStage::kWrite});
@@ -89,14 +131,19 @@ Status runResample(const ResampleArgs& a) {
   budget.cancel = &interruptToken();
 
   // No temporary file is made before the input is known to be readable (a FIFO is refused).
-  MI_RETURN_IF_ERROR(ooc::checkRegularInput(a.input));
+  Status run = ooc::checkRegularInput(a.input);
   std::unique_ptr<ooc::MeshFileWriter> writer;
-  MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(a.output, format, writer, budget.cancel));
-  // With --target-faces the output stays in RAM for the simplifier, then goes to the writer.
+  if (run.isOk() && writes) run = ooc::MeshFileWriter::open(a.output, format, writer, budget.cancel);
+  // With --target-faces the output stays in RAM for the simplifier, then goes to the writer;
+  // the ranks other than 0 give no output.
   MemoryMeshSink in_ram;
-  MeshSink& sink = a.target_faces > 0 ? static_cast<MeshSink&>(in_ram) : *writer;
+  MeshSink& sink = a.target_faces > 0 || !writes ? static_cast<MeshSink&>(in_ram) : *writer;
   ooc::BudgetStats budget_stats;
-  MI_RETURN_IF_ERROR(ooc::resampleFileWithinBudget(a.input, grid_options, budget, sink, budget_stats));
+  if (run.isOk()) run = ooc::resampleFileWithinBudget(a.input, grid_options, budget, sink, budget_stats);
+  // Every rank learns whether all succeeded before rank 0 makes the output appear.
+  if (budget.ranks) run = budget.ranks->finish(run);
+  MI_RETURN_IF_ERROR(run);
+  if (!writes) return Status::ok();
   const ResampleStats& stats = budget_stats.resample;
   const double read_seconds = budget_stats.read_seconds;
   SimplifyReport simplified;
@@ -118,6 +165,9 @@ Status runResample(const ResampleArgs& a) {
 
   nlohmann::json report = resampleJson(a.input, a.output, read_seconds, write_seconds, stats);
   addBudgetFigures(budget_stats, report);
+#if MI_WITH_MPI
+  if (ranks) report["ranks"] = ranksJson(ranks->figures());
+#endif
   if (a.target_faces > 0)
     report["simplify"] = {{"target_triangles", a.target_faces},
                           {"output_triangles", simplified.output_triangles},
@@ -145,7 +195,8 @@ Status runResample(const ResampleArgs& a) {
 }  // namespace
 
 void reportFailure(const Status& status) {
-  std::fprintf(stderr, "mimesh: %s\n", status.toString().c_str());
+  // One message for the job: the ranks agreed on the failure (slab_ranks.h), rank 0 tells it.
+  if (isReportingRank()) std::fprintf(stderr, "mimesh: %s\n", status.toString().c_str());
   g_exit_code = status.code() == StatusCode::kInvalidArgument ? 2 : 1;
 }
 

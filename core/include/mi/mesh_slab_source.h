@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "mi/cancel.h"
@@ -38,6 +39,15 @@ class MeshSlabSource final : public SlabSource {
   /// Winding change of each whole Z line (line y * nodes[0] + x), known after discretize();
   /// for sources that seal the records themselves (lod.h).
   std::span<const int32_t> zLineWindings() const { return z_total_; }
+  /// For a source that discretized only part of the faces and seals only a contiguous run of
+  /// the slabs (a run split over ranks, ooc/slab_ranks.h): `total` becomes the winding change
+  /// of each whole Z line, all parts together, and `carried` the winding each Z line carries
+  /// into the first slab sealed here (the slabs before it, all parts together). Call after
+  /// discretize(), before slab(); both hold one value per Z line.
+  void setZLineWindings(std::vector<int32_t> total, std::vector<int32_t> carried) {
+    z_total_ = std::move(total);
+    z_winding_ = std::move(carried);
+  }
 
  private:
   const MeshView& mesh_;

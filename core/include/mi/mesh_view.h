@@ -46,4 +46,19 @@ class IndexedMeshView final : public MeshView {
   const IndexedMesh& mesh_;
 };
 
+/// Triangles [first, first + count) of another view, numbered from 0: the faces one rank of a
+/// run split over processes discretizes (ooc/slab_ranks.h). Known bounds stay the whole view's,
+/// so that every rank fits the grid to the same bounds.
+class FaceRangeView final : public MeshView {
+ public:
+  FaceRangeView(const MeshView& whole, size_t first, size_t count) : whole_(whole), first_(first), count_(count) {}
+  size_t triangleCount() const override { return count_; }
+  void triangles(size_t first, size_t count, Triangle* out) const override { whole_.triangles(first_ + first, count, out); }
+  std::optional<Aabb> knownBounds() const override { return whole_.knownBounds(); }
+
+ private:
+  const MeshView& whole_;
+  size_t first_, count_;
+};
+
 }  // namespace mi

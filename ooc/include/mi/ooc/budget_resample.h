@@ -15,6 +15,7 @@
 #include "mi/grid.h"
 #include "mi/mesh_sink.h"
 #include "mi/ooc/external_dereference.h"
+#include "mi/ooc/slab_ranks.h"
 #include "mi/ooc/spill_slab_store.h"
 #include "mi/pipeline.h"
 #include "mi/progress.h"
@@ -32,6 +33,10 @@ struct BudgetOptions {
   RunProgress* progress = nullptr;  ///< the run's stages are planned and published here
   InsideRule inside = InsideRule::kNonZero;  ///< how lines are sealed (line_rule.h)
   const CancelToken* cancel = nullptr;       ///< every stage stops with kCancelled once requested
+  /// Null: this process runs alone. Else one rank of a run split over processes
+  /// (slab_ranks.h): it discretizes its range of the faces, and only rank 0's sink receives the
+  /// output. Must outlive the call.
+  SlabRanks* ranks = nullptr;
 };
 
 struct BudgetStats {

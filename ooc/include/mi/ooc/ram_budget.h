@@ -38,6 +38,7 @@ enum class MemoryTag {
   kSpillBuffers,  ///< records waiting in the spill store before they are flushed
   kSlab,          ///< the intercept tables of the slab being sealed and reconstructed
   kOutput,        ///< writer buffers and the reconstructor's shared-plane vertex ids
+  kMessages,      ///< message buffers of a run split over ranks (slab_ranks.h)
 };
 
 const char* memoryTagName(MemoryTag tag);

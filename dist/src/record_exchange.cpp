@@ -1,0 +1,136 @@
+#include "record_exchange.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "mpi_wait.h"
+
+namespace mi::dist::detail {
+
+namespace {
+
+constexpr int kExchangeTag = 1;
+
+// Each message: this header, then `count` records of one (slab, family).
+struct ChunkHeader {
+  uint32_t slab;
+  uint32_t family;
+  uint32_t count;
+  uint32_t last;  ///< the sender's stream to this rank ends with this message
+};
+static_assert(sizeof(ChunkHeader) == 16 && sizeof(LineRecord) == 16);
+
+constexpr size_t kMessageBytes = sizeof(ChunkHeader) + kExchangeRecords * sizeof(LineRecord);
+
+// The records this rank sends to one owner, (slab, family) after (slab, family), each taken
+// from the store only when the previous one is sent.
+class Outgoing {
+ public:
+  Outgoing(SlabStore& store, int first_slab, int end_slab) : store_(store), next_(first_slab * kAxisCount),
+                                                              end_(end_slab * kAxisCount) {
+    advance();
+  }
+
+  // Fills `message` with the next chunk; the header says whether it is the last.
+  void next(std::vector<unsigned char>& message) {
+    ChunkHeader header{uint32_t(route_ / kAxisCount), uint32_t(route_ % kAxisCount), 0, 0};
+    header.count = uint32_t(std::min<size_t>(kExchangeRecords, records_.size() - at_));
+    message.resize(sizeof header + header.count * sizeof(LineRecord));
+    std::memcpy(message.data() + sizeof header, records_.data() + at_, header.count * sizeof(LineRecord));
+    at_ += header.count;
+    advance();
+    header.last = at_ == records_.size() ? 1 : 0;
+    std::memcpy(message.data(), &header, sizeof header);
+  }
+
+  const Status& status() const { return status_; }
+
+ private:
+  // Takes (slab, family) pairs until one has records left to send, or none is left.
+  void advance() {
+    while (at_ == records_.size() && next_ < end_ && status_.isOk()) {
+      records_.clear();
+      records_.shrink_to_fit();
+      at_ = 0;
+      route_ = next_++;
+      status_ = store_.take(route_ / kAxisCount, Axis(route_ % kAxisCount), records_);
+    }
+    if (!status_.isOk()) {
+      records_.clear();
+      at_ = 0;
+    }
+  }
+
+  SlabStore& store_;
+  int next_, end_;
+  int route_ = 0;
+  std::vector<LineRecord> records_;
+  size_t at_ = 0;
+  Status status_;
+};
+
+}  // namespace
+
+uint64_t exchangeBufferBytes() { return 2 * kMessageBytes; }
+
+Status OwnedWindingStore::append(int slab, Axis family, std::vector<LineRecord>& records) {
+  if (family == Axis::kZ && slab >= first_ && slab < end_) {
+    std::lock_guard lock(mutex_);
+    for (const LineRecord& r : records) z_sums_[r.line] += isEntering(r.intercept) ? 1 : -1;
+  }
+  return inner_.append(slab, family, records);
+}
+
+Status exchangeRecords(MPI_Comm comm, const SlabOwners& owners, SlabStore& store, const CancelToken* cancel,
+                       Traffic& traffic) {
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &ranks);
+  Status local;
+  std::vector<unsigned char> sending, receiving(kMessageBytes);
+  std::vector<LineRecord> received;
+  for (int round = 1; round < ranks; ++round) {
+    const int to = (rank + round) % ranks, from = (rank - round + ranks) % ranks;
+    Outgoing outgoing(store, owners.first(to), owners.first(to + 1));
+    bool sent_all = false, received_all = false;
+    while (!sent_all || !received_all) {
+      MPI_Request requests[2];
+      MPI_Status statuses[2];
+      int n = 0;
+      if (!received_all)
+        MPI_Irecv(receiving.data(), int(receiving.size()), MPI_BYTE, from, kExchangeTag, comm, &requests[n++]);
+      ChunkHeader header{};
+      if (!sent_all) {
+        outgoing.next(sending);
+        std::memcpy(&header, sending.data(), sizeof header);
+        MPI_Isend(sending.data(), int(sending.size()), MPI_BYTE, to, kExchangeTag, comm, &requests[n++]);
+        traffic.records_sent += header.count;
+        traffic.record_bytes_sent += sending.size();
+        ++traffic.messages;
+      }
+      MI_RETURN_IF_ERROR(waitAll({requests, size_t(n)}, statuses, cancel));
+      if (!received_all) {
+        int bytes = 0;
+        MPI_Get_count(&statuses[0], MPI_BYTE, &bytes);
+        ChunkHeader in;
+        if (size_t(bytes) < sizeof in) return ioError("rank " + std::to_string(from) + " sent a truncated record message");
+        std::memcpy(&in, receiving.data(), sizeof in);
+        if (in.count > kExchangeRecords || size_t(bytes) != sizeof in + in.count * sizeof(LineRecord) ||
+            (in.count > 0 && (int(in.slab) >= owners.slabCount() || owners.ownerOf(int(in.slab)) != rank ||
+                              in.family >= kAxisCount)))
+          return ioError("rank " + std::to_string(from) + " sent a malformed record message");
+        if (local.isOk() && in.count > 0) {
+          received.resize(in.count);
+          std::memcpy(received.data(), receiving.data() + sizeof in, in.count * sizeof(LineRecord));
+          local = store.append(int(in.slab), Axis(in.family), received);
+        }
+        received_all = in.last != 0;
+      }
+      if (!sent_all) sent_all = header.last != 0;
+    }
+    if (local.isOk()) local = outgoing.status();
+  }
+  return local;
+}
+
+}  // namespace mi::dist::detail
