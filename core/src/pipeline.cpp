@@ -22,7 +22,7 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel) {
+Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel, size_t first_index) {
   if (mesh.triangleCount() == 0) return invalidArgument("the input has no triangles");
   // Known bounds skip the pass below and its per-batch checks.
   MI_RETURN_IF_ERROR(checkCancel(cancel));
@@ -52,7 +52,8 @@ Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel)
     bounds.add(p.box);
     bad = std::min(bad, p.bad);
   }
-  if (bad != SIZE_MAX) return invalidArgument("triangle " + std::to_string(bad) + " has a non-finite coordinate");
+  if (bad != SIZE_MAX)
+    return invalidArgument("triangle " + std::to_string(first_index + bad) + " has a non-finite coordinate");
   return Status::ok();
 }
 

@@ -102,7 +102,7 @@ Status MpiSlabRanks::agreePlan(const GridSpec& grid, SlabPlan& plan) {
 
 uint64_t MpiSlabRanks::messageBytes() const { return detail::exchangeBufferBytes() + kMpiTransportBytes; }
 
-Status MpiSlabRanks::resample(const MeshView& faces, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
+Status MpiSlabRanks::resample(const MeshView& faces, const GridSpec& grid, const SlabPlan& plan, ooc::SpillSlabStore& store,
                               MeshSink& sink, ResampleStats& stats, InsideRule inside, const CancelToken* cancel,
                               RunProgress* progress) {
   const detail::SlabOwners owners(plan.slabCount(), ranks_);
@@ -170,6 +170,7 @@ Status MpiSlabRanks::resample(const MeshView& faces, const GridSpec& grid, const
   mine.record_bytes_sent = traffic.record_bytes_sent;
   mine.slab_bytes_sent = traffic.slab_bytes_sent;
   mine.messages = traffic.messages;
+  mine.records_spilled = store.stats().records_spilled;
   mine.peak_rss_bytes = peakRssBytes();
   static_assert(std::is_trivially_copyable_v<RankFigures>);
   if (rank_ == 0) figures_.resize(size_t(ranks_));

@@ -152,7 +152,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   auto start = std::chrono::steady_clock::now();
   Aabb bounds;
   // A rank without faces (fewer faces than ranks) brings empty bounds.
-  status = ranks && face_count == 0 ? Status::ok() : scanBounds(counted, bounds, options.cancel);
+  status = ranks && face_count == 0 ? Status::ok() : scanBounds(counted, bounds, options.cancel, first_face);
   if (mapped) MI_RETURN_IF_ERROR(mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
   if (ranks) MI_RETURN_IF_ERROR(ranks->reduceBounds(bounds));
@@ -206,10 +206,21 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     uint64_t needed = 0;
     MI_RETURN_IF_ERROR(planSlabs(grid, load, std::max(slab_budget, one_layer_bytes), options.safety, plan, needed));
   }
-  if (ranks) MI_RETURN_IF_ERROR(ranks->agreePlan(grid, plan));
-  for (int s = 0; s < plan.slabCount(); ++s)
-    slab_bytes = std::max(slab_bytes, estimateSlabBytes(grid, plan.end(s) - plan.begin(s),
-                                                        uint64_t(slabRecords(load, plan.begin(s), plan.end(s), options.safety))));
+  auto largestSlabBytes = [&](const SlabPlan& p) {
+    uint64_t largest = 0;
+    for (int s = 0; s < p.slabCount(); ++s)
+      largest = std::max(largest, estimateSlabBytes(grid, p.end(s) - p.begin(s),
+                                                    uint64_t(slabRecords(load, p.begin(s), p.end(s), options.safety))));
+    return largest;
+  };
+  if (ranks) {
+    // Each rank seals the slabs it owns: a slab for every rank when that takes no more RAM.
+    const SlabPlan per_rank(grid, ranks->rankCount());
+    if (options.slabs == 0 && plan.slabCount() < per_rank.slabCount() && largestSlabBytes(per_rank) <= largestSlabBytes(plan))
+      plan = per_rank;
+    MI_RETURN_IF_ERROR(ranks->agreePlan(grid, plan));
+  }
+  slab_bytes = largestSlabBytes(plan);
   Reservation slab_tables, spill_buffers;
   if (slab_bytes + kMinSpillBufferBytes > left)
     return tooSmall(limit, fixed + slab_bytes + kMinSpillBufferBytes,

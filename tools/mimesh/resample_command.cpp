@@ -83,6 +83,7 @@ nlohmann::json ranksJson(const std::vector<dist::RankFigures>& figures) {
                      {"record_bytes_sent", f.record_bytes_sent},
                      {"slab_bytes_sent", f.slab_bytes_sent},
                      {"messages", f.messages},
+                     {"records_spilled", f.records_spilled},
                      {"peak_rss_bytes", f.peak_rss_bytes},
                      {"seconds", {{"discretize", f.discretize_seconds},
                                   {"exchange", f.exchange_seconds},

@@ -38,9 +38,10 @@ struct ResampleStats {
 };
 
 /// Scan stage: bounds of the input's triangles (or the view's known bounds). Fails on an
-/// empty input or a non-finite coordinate, naming the triangle; kCancelled once `cancel` is
-/// requested (checked per batch of faces, as in every stage below).
-Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel = nullptr);
+/// empty input or a non-finite coordinate, naming the triangle (numbered from `first_index`:
+/// a view of part of the faces names them as the whole input does); kCancelled once `cancel`
+/// is requested (checked per batch of faces, as in every stage below).
+Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel = nullptr, size_t first_index = 0);
 
 /// Scan stage with the grid: scanBounds, the sizing resolved from the input when it depends on
 /// it (grid_sizing.h; the options used are stored in `resolved` when given), then makeGrid.

@@ -22,6 +22,7 @@ struct RankFigures {
   uint64_t record_bytes_sent = 0;   ///< the messages that carried them (16 B per record and message)
   uint64_t slab_bytes_sent = 0;     ///< sealed slab tables sent to rank 0
   uint64_t messages = 0;
+  uint64_t records_spilled = 0;     ///< by its spill store (its faces' records, then its slabs')
   uint64_t peak_rss_bytes = 0;      ///< at the end of its part of the run
   double discretize_seconds = 0, exchange_seconds = 0, seal_send_seconds = 0;
 };
@@ -39,7 +40,7 @@ class MpiSlabRanks final : public ooc::SlabRanks {
   Status reduceLoad(ooc::LayerLoad& load) override;
   Status agreePlan(const GridSpec& grid, SlabPlan& plan) override;
   uint64_t messageBytes() const override;
-  Status resample(const MeshView& faces, const GridSpec& grid, const SlabPlan& plan, SlabStore& store, MeshSink& sink,
+  Status resample(const MeshView& faces, const GridSpec& grid, const SlabPlan& plan, ooc::SpillSlabStore& store, MeshSink& sink,
                   ResampleStats& stats, InsideRule inside, const CancelToken* cancel, RunProgress* progress) override;
   Status finish(const Status& local) override;
 

@@ -22,10 +22,10 @@
 #include "mi/mesh_sink.h"
 #include "mi/mesh_view.h"
 #include "mi/ooc/slab_planner.h"
+#include "mi/ooc/spill_slab_store.h"
 #include "mi/pipeline.h"
 #include "mi/progress.h"
 #include "mi/slab.h"
-#include "mi/slab_store.h"
 #include "mi/status.h"
 
 namespace mi::ooc {
@@ -59,7 +59,7 @@ class SlabRanks {
   /// discretized into `store` (every slab), the records of each slab sent to its owner, each
   /// owner sealing its slabs, rank 0 reconstructing them all in order into `sink` (the sink of
   /// the other ranks receives nothing). `stats` is complete on rank 0.
-  virtual Status resample(const MeshView& faces, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
+  virtual Status resample(const MeshView& faces, const GridSpec& grid, const SlabPlan& plan, SpillSlabStore& store,
                           MeshSink& sink, ResampleStats& stats, InsideRule inside, const CancelToken* cancel,
                           RunProgress* progress) = 0;
 

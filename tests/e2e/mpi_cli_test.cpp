@@ -1,0 +1,126 @@
+// One mesh across MPI ranks (docs/distributed.md), through `mpirun mimesh resample` on this
+// machine: the output bytes are those of the single-process run for 1, 2 and 3 ranks, spilling
+// or not; every rank stays within --max-ram; a rank that cannot read its range of the faces
+// fails the whole job with one message, no output and no temporary file.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli_run.h"
+#include "support/test_env.h"
+
+namespace mi::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr uint64_t kMiB = uint64_t(1) << 20;
+
+// mpirun -np R, oversubscribing the machine's cores (CI has two); as root, which CI is.
+std::vector<std::string> mpirun(int ranks) {
+  std::vector<std::string> launcher{MI_MPIRUN, "--oversubscribe", "-np", std::to_string(ranks)};
+  if (::geteuid() == 0) launcher.push_back("--allow-run-as-root");
+  return launcher;
+}
+
+// A closed blob with holes and an overlapping sheet, as binary STL (mapped, no vertex array:
+// every rank reads only its faces), generated once.
+const std::string& blob() {
+  static const std::string path = [] {
+    const std::string p = tempDir() + "/blob.stl";
+    const std::string command = std::string(MI_MESHGEN_PATH) + " -n 60000 --holes 2 --sheets 1 --stl '" + p + "' 2>/dev/null";
+    EXPECT_EQ(std::system(command.c_str()), 0);
+    return p;
+  }();
+  return path;
+}
+
+nlohmann::json readJson(const std::string& path) { return nlohmann::json::parse(readFileBytes(path)); }
+
+const std::vector<std::string> kGrid{"--resolution", "400", "--threads", "1"};
+
+// The run without MPI, under a budget that makes it spill (the bytes do not depend on it).
+std::string singleProcessBytes() {
+  static const std::string bytes = [] {
+    const std::string out = tempDir() + "/single.ply", json = tempDir() + "/single.json";
+    std::vector<std::string> args{"resample", blob(), "-o", out, "-q", "--max-ram", "48M", "--slabs", "12", "--json", json};
+    args.insert(args.end(), kGrid.begin(), kGrid.end());
+    const CliResult r = runMimesh(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_GT(readJson(json)["spill"]["intercepts_spilled"].get<uint64_t>(), 0u);
+    return readFileBytes(out);
+  }();
+  return bytes;
+}
+
+TEST(Mpi, RanksGiveTheSingleProcessBytesWithAndWithoutABudget) {
+  ASSERT_FALSE(singleProcessBytes().empty());
+  for (const bool budgeted : {true, false})
+    for (int ranks = 1; ranks <= 3; ++ranks) {
+      const std::string label = std::to_string(ranks) + (budgeted ? " ranks under --max-ram" : " ranks");
+      const fs::path dir = freshTempDir("mpi-" + std::to_string(ranks) + (budgeted ? "-budget" : ""));
+      const std::string out = (dir / "out.ply").string(), json = (dir / "run.json").string();
+      std::vector<std::string> args{"resample", blob(), "-o", out, "-q", "--json", json, "--tmp-dir", dir.string()};
+      args.insert(args.end(), kGrid.begin(), kGrid.end());
+      // Each rank is a process of its own with MPI's buffers: 64M where one process takes 48M.
+      const uint64_t budget = 64 * kMiB;
+      if (budgeted) args.insert(args.end(), {"--max-ram", "64M", "--slabs", "12"});
+      const CliResult r = runMimeshUnder(mpirun(ranks), args);
+      ASSERT_EQ(r.exit_code, 0) << label << ": " << r.err;
+      EXPECT_TRUE(readFileBytes(out) == singleProcessBytes()) << label;
+      const nlohmann::json report = readJson(json);
+      ASSERT_EQ(report["ranks"].size(), size_t(ranks)) << label;
+      uint64_t faces = 0;
+      for (const auto& rank : report["ranks"]) {
+        faces += rank["faces"].get<uint64_t>();
+        if (budgeted) {
+          EXPECT_LE(rank["peak_rss_bytes"].get<uint64_t>(), budget) << label << ", rank " << rank["rank"];
+        }
+        // Every rank owns slabs, and sends the records of the others' slabs, only those.
+        EXPECT_LT(rank["slabs"][0].get<int>(), rank["slabs"][1].get<int>()) << label;
+        if (ranks > 1) {
+          EXPECT_GT(rank["records_sent"].get<uint64_t>(), 0u) << label;
+        } else {
+          EXPECT_EQ(rank["records_sent"].get<uint64_t>(), 0u) << label;
+        }
+      }
+      EXPECT_EQ(faces, report["input_triangles"].get<uint64_t>()) << label;
+      EXPECT_EQ(entryCount(dir.string()), 2u) << label << ": only the output and its report are left";
+    }
+}
+
+TEST(Mpi, ARankThatCannotReadItsFacesFailsTheJobCleanly) {
+  // A non-finite coordinate in the middle rank's range of faces: only rank 1 of 3 meets it.
+  std::string bytes = readFileBytes(blob());
+  uint32_t faces = 0;
+  std::memcpy(&faces, bytes.data() + 80, 4);
+  const uint32_t bad = faces / 2;
+  const float nan = std::nanf("");
+  std::memcpy(bytes.data() + 84 + 50 * size_t(bad) + 12, &nan, 4);
+  const fs::path dir = freshTempDir("mpi-bad-range");
+  const std::string input = (dir / "bad.stl").string(), out = (dir / "out.ply").string();
+  writeFileBytes(input, bytes);
+  const fs::path tmp = freshTempDir("mpi-bad-range-tmp");
+  std::vector<std::string> args{"resample", input, "-o", out, "--tmp-dir", tmp.string()};
+  args.insert(args.end(), kGrid.begin(), kGrid.end());
+  const CliResult r = runMimeshUnder(mpirun(3), args);
+  EXPECT_NE(r.exit_code, 0);
+  // One message, from rank 0, naming the rank, the file and the face.
+  size_t messages = 0;
+  for (size_t at = r.err.find("mimesh: "); at != std::string::npos; at = r.err.find("mimesh: ", at + 1)) ++messages;
+  EXPECT_EQ(messages, 1u) << r.err;
+  EXPECT_NE(r.err.find("rank 1: " + input + ": triangle " + std::to_string(bad) + " has a non-finite"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(entryCount(dir.string()), 1u) << "no output, no temporary beside it";
+  EXPECT_EQ(entryCount(tmp.string()), 0u) << "no spill directory of any rank";
+}
+
+}  // namespace
+}  // namespace mi::test
