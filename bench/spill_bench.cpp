@@ -36,7 +36,9 @@ const Records& xRecords() {
     MemorySlabStore store(1);
     MeshSlabSource source(view, grid, plan, store);
     (void)source.discretize();
-    (void)store.take(0, Axis::kX, out.records);
+    RecordBatch batch;
+    (void)store.take(0, Axis::kX, batch);
+    out.records = std::move(batch.records);
     out.key = {0, Axis::kX, LineLayout(grid, 0, grid.cells(2)).lineCount(Axis::kX)};
     return out;
   }();

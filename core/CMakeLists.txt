@@ -2,6 +2,7 @@
 add_library(mi_core
   src/status.cpp
   src/types.cpp
+  src/vertex_attributes.cpp
   src/grid.cpp
   src/discretize.cpp
   src/slab.cpp

@@ -33,7 +33,7 @@ struct Projected {
 
 // Scan conversion of one triangle against the lines parallel to axis w.
 void scanFamily(const GridSpec& grid, const std::array<GridPoint, 3>& tri, int w,
-                std::vector<LineHit>& out) {
+                std::vector<LineHit>& out, std::vector<HitWeights>* weights) {
   // (u, v, w) is a cyclic permutation of (x, y, z), so the u-v orientation is the sign of the
   // normal's w component.
   const int u_axis = (w + 1) % 3, v_axis = (w + 2) % 3;
@@ -131,6 +131,11 @@ void scanFamily(const GridSpec& grid, const std::array<GridPoint, 3>& tri, int w
       }
       hit.intercept = makeIntercept(uint32_t(edge), frac, entering);
       out.push_back(hit);
+      // weight[i] / area is corner i's barycentric coordinate (all share area's sign).
+      if (weights) {
+        const double a = double(area);
+        weights->push_back({double(weight[0]) / a, double(weight[1]) / a, double(weight[2]) / a});
+      }
     }
   }
 }
@@ -138,11 +143,12 @@ void scanFamily(const GridSpec& grid, const std::array<GridPoint, 3>& tri, int w
 }  // namespace
 
 void discretizeTriangle(const GridSpec& grid, const std::array<GridPoint, 3>& tri,
-                        std::vector<LineHit>& out) {
-  for (int w = 0; w < 3; ++w) scanFamily(grid, tri, w, out);
+                        std::vector<LineHit>& out, std::vector<HitWeights>* weights) {
+  for (int w = 0; w < 3; ++w) scanFamily(grid, tri, w, out, weights);
 }
 
-void discretizeTriangle(const GridSpec& grid, const Triangle& world, std::vector<LineHit>& out) {
+void discretizeTriangle(const GridSpec& grid, const Triangle& world, std::vector<LineHit>& out,
+                        std::vector<HitWeights>* weights) {
   const double inv_h = 1.0 / grid.cell_size;
   // Snapping moves a coordinate by at most half a grid-space unit; the margin also covers the
   // rounding of this estimate.
@@ -159,7 +165,7 @@ void discretizeTriangle(const GridSpec& grid, const Triangle& world, std::vector
   const bool x = spansNode(0), y = spansNode(1), z = spansNode(2);
   // A line of family w needs a node on both other axes.
   if (!((y && z) || (x && z) || (x && y))) return;
-  discretizeTriangle(grid, {grid.snap(world[0]), grid.snap(world[1]), grid.snap(world[2])}, out);
+  discretizeTriangle(grid, {grid.snap(world[0]), grid.snap(world[1]), grid.snap(world[2])}, out, weights);
 }
 
 }  // namespace mi

@@ -1,6 +1,7 @@
 #include "mi/line_rule.h"
 
 #include <algorithm>
+#include <cstring>
 #include <vector>
 
 #include "mi/parallel.h"
@@ -13,17 +14,22 @@ constexpr size_t kLineGrain = 4096;
 
 bool isInside(InsideRule rule, int64_t w) { return rule == InsideRule::kNonZero ? w != 0 : (w & 1) != 0; }
 
-// Keeps the intercepts where the inside state changes, signed by the state they lead into.
-Intercept* rewriteLine(InsideRule rule, int64_t w, Intercept* begin, Intercept* end) {
+// Keeps the intercepts where the inside state changes, signed by the state they lead into;
+// `payload` (null without attributes) follows its intercepts.
+Intercept* rewriteLine(InsideRule rule, int64_t w, Intercept* begin, Intercept* end, uint8_t* payload,
+                       uint32_t stride) {
   Intercept* out = begin;
   for (Intercept* it = begin; it != end; ++it) {
     const bool was_inside = isInside(rule, w);
     w += isEntering(*it) ? 1 : -1;
     const bool inside = isInside(rule, w);
-    if (inside != was_inside) *out++ = (*it & ~Intercept(1)) | Intercept(inside);
+    if (inside == was_inside) continue;
+    if (payload && out != it)
+      std::memcpy(payload + size_t(out - begin) * stride, payload + size_t(it - begin) * stride, stride);
+    *out++ = (*it & ~Intercept(1)) | Intercept(inside);
   }
   // Dropping intercepts can make a discordant pair on one edge adjacent: remove it as well.
-  return removeDiscordantPairs(begin, out);
+  return removeDiscordantPairs(begin, out, payload, stride);
 }
 
 }  // namespace
@@ -55,18 +61,11 @@ void applyInsideRule(InsideRule rule, std::span<int32_t> winding, std::span<cons
       const int32_t change = windingChange({b, e});
       if (!winding.empty()) winding[l] = start + change;
       const bool balanced = isBalanced(rule, total.empty() ? change : total[l]);
-      kept[l] = uint32_t((balanced ? rewriteLine(rule, start, b, e) : e) - b);
+      uint8_t* payload = table.stride ? table.payload.data() + size_t(table.offsets[l]) * table.stride : nullptr;
+      kept[l] = uint32_t((balanced ? rewriteLine(rule, start, b, e, payload, table.stride) : e) - b);
     }
   });
-  uint32_t write = 0;
-  for (uint32_t l = 0; l < lines; ++l) {
-    const uint32_t read = table.offsets[l];
-    table.offsets[l] = write;
-    if (kept[l] && read != write) std::copy_n(table.values.begin() + read, kept[l], table.values.begin() + write);
-    write += kept[l];
-  }
-  table.offsets[lines] = write;
-  table.values.resize(write);
+  compactLines(kept, table);
 }
 
 }  // namespace mi

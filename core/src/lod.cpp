@@ -26,13 +26,15 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 class LevelBuilder {
  public:
   // `fine_windings`: the winding change of each whole fine Z line (MeshSlabSource).
+  // `stride`: attribute payload bytes per record.
   LevelBuilder(const GridSpec& fine, int level, int slab_count, InsideRule rule,
-               std::span<const int32_t> fine_windings, MeshSink& sink)
+               std::span<const int32_t> fine_windings, uint32_t stride, MeshSink& sink)
       : fine_(fine),
         level_(level),
         grid_(coarsenGrid(fine, level)),
         plan_(grid_, slab_count),
         rule_(rule),
+        stride_(stride),
         reconstructor_(grid_, sink),
         pending_(size_t(plan_.slabCount())) {
     stats_.grid = grid_;
@@ -51,18 +53,26 @@ class LevelBuilder {
 
   // Adds the records of fine slab `slab` of `fine_plan`, family `family`. The bottom plane of a
   // slab after the first repeats the previous slab's top plane, so it is skipped.
-  void add(const SlabPlan& fine_plan, int slab, Axis family, const std::vector<LineRecord>& records) {
+  void add(const SlabPlan& fine_plan, int slab, Axis family, const RecordBatch& records) {
     const auto start = std::chrono::steady_clock::now();
     const int32_t begin = fine_plan.begin(slab);
     const int32_t nx = fine_.nodes[0], ny = fine_.nodes[1];
     const int32_t mask = (int32_t(1) << level_) - 1;
-    for (const LineRecord& r : records) {
+    const uint32_t stride = stride_;
+    for (size_t i = 0; i < records.size(); ++i) {
+      const LineRecord& r = records.records[i];
+      const uint8_t* payload = records.payload.data() + i * stride;
+      auto keep = [&](int s, Axis f, uint32_t line, Intercept value) {
+        RecordBatch& batch = pending_[size_t(s)][size_t(f)];
+        batch.records.push_back({line, value});
+        batch.payload.insert(batch.payload.end(), payload, payload + stride);
+      };
       const Intercept coarse = coarsenIntercept(r.intercept, level_);
       if (family == Axis::kZ) {
         const int32_t x = int32_t(r.line % uint32_t(nx)), y = int32_t(r.line / uint32_t(nx));
         if ((x | y) & mask) continue;
         const int s = plan_.slabOfLayer(int32_t(interceptEdge(coarse)));
-        pending_[size_t(s)][2].push_back({layout(s).zLine(x >> level_, y >> level_), coarse});
+        keep(s, Axis::kZ, layout(s).zLine(x >> level_, y >> level_), coarse);
         continue;
       }
       const int32_t across = family == Axis::kX ? ny : nx;
@@ -73,8 +83,7 @@ class LevelBuilder {
       const int32_t cz = z >> level_;
       auto push = [&](int s) {
         const LineLayout l = layout(s);
-        const uint32_t line = family == Axis::kX ? l.xLine(a >> level_, cz) : l.yLine(a >> level_, cz);
-        pending_[size_t(s)][size_t(family)].push_back({line, coarse});
+        keep(s, family, family == Axis::kX ? l.xLine(a >> level_, cz) : l.yLine(a >> level_, cz), coarse);
       };
       const int s = plan_.slabOfLayer(std::min(cz, grid_.cells(2) - 1));
       push(s);
@@ -95,7 +104,7 @@ class LevelBuilder {
       tables.end = plan_.end(next_);
       for (int f = 0; f < kAxisCount; ++f) {
         const uint32_t lines = l.lineCount(Axis(f));
-        buildFamilyTable(lines, std::move(pending_[size_t(next_)][size_t(f)]), tables.family[f]);
+        buildFamilyTable(lines, std::move(pending_[size_t(next_)][size_t(f)]), stride_, tables.family[f]);
         // The same sealing as MeshSlabSource::slab(), on this level's lines.
         if (f == int(Axis::kZ)) applyInsideRule(rule_, z_winding_, z_total_, tables.family[f]);
         else applyInsideRule(rule_, {}, {}, tables.family[f]);
@@ -121,9 +130,10 @@ class LevelBuilder {
   const GridSpec grid_;
   const SlabPlan plan_;
   const InsideRule rule_;
+  const uint32_t stride_;
   std::vector<int32_t> z_total_, z_winding_;  // per coarse Z line: whole-line and carried winding
   SlabReconstructor reconstructor_;
-  std::vector<std::array<std::vector<LineRecord>, kAxisCount>> pending_;
+  std::vector<std::array<RecordBatch, kAxisCount>> pending_;
   int next_ = 0;
   LodLevelStats stats_;
 };
@@ -168,14 +178,18 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
   stats.discretize_seconds = secondsSince(start);
   stats.intercepts_found = source.interceptsFound();
 
+  const AttributeLayout& attributes = source.attributeLayout();
+  if (!attributes.empty())
+    for (MeshSink* sink : sinks) MI_RETURN_IF_ERROR(sink->setAttributeLayout(attributes));
   std::vector<std::unique_ptr<LevelBuilder>> levels;
   for (size_t l = 0; l < sinks.size(); ++l)
     levels.push_back(std::make_unique<LevelBuilder>(fine, int(l), plan.slabCount(), InsideRule::kNonZero,
-                                                    source.zLineWindings(), *sinks[l]));
+                                                    source.zLineWindings(), attributes.stride(),
+                                                    *sinks[l]));
 
   for (int s = 0; s < plan.slabCount(); ++s) {
     for (int f = 0; f < kAxisCount; ++f) {
-      std::vector<LineRecord> records;
+      RecordBatch records;
       MI_RETURN_IF_ERROR(store.take(s, Axis(f), records));
       for (auto& level : levels) level->add(plan, s, Axis(f), records);
     }

@@ -16,11 +16,15 @@ constexpr size_t kTriangleGrain = 8192;
 constexpr size_t kThreadRecords = size_t(1) << 17;
 constexpr size_t kMinFlushRecords = 1024;
 
-// Per-thread discretization scratch: the current batch, its hits, and records per slab.
+// Per-thread discretization scratch: the current batch (and its corners' attributes), its
+// hits (and their barycentric weights), and records per slab.
 struct DiscretizeScratch {
   std::vector<Triangle> batch;
+  std::vector<uint8_t> corners;
   std::vector<LineHit> hits;
-  std::vector<std::array<std::vector<LineRecord>, kAxisCount>> records;
+  std::vector<HitWeights> weights;
+  std::vector<uint8_t> value;  // the interpolated attributes of one hit
+  std::vector<std::array<RecordBatch, kAxisCount>> records;
   std::vector<int32_t> z_winding;  // signs summed per Z line
   uint64_t found = 0;
   Status status;
@@ -74,20 +78,35 @@ Status MeshSlabSource::discretize() {
         if (s.records[slab][f].size() > limit) s.status = store_.append(int(slab), Axis(f), s.records[slab][f]);
   };
 
+  const AttributeLayout& layout = mesh_.attributeLayout();
+  const uint32_t stride = layout.stride();
   forEachRange(0, mesh_.triangleCount(), kTriangleGrain, [&](size_t lo, size_t hi) {
     DiscretizeScratch& s = scratch.local();
     if (!s.status.isOk()) return;
     s.batch.resize(hi - lo);
     mesh_.triangles(lo, hi - lo, s.batch.data());
-    for (const Triangle& tri : s.batch) {
+    if (stride) {
+      s.corners.resize(s.batch.size() * 3 * stride);
+      s.value.resize(stride);
+      mesh_.cornerAttributes(lo, hi - lo, s.corners.data());
+    }
+    for (size_t t = 0; t < s.batch.size(); ++t) {
       s.hits.clear();
-      discretizeTriangle(grid_, tri, s.hits);
-      for (const LineHit& hit : s.hits) {
+      s.weights.clear();
+      discretizeTriangle(grid_, s.batch[t], s.hits, stride ? &s.weights : nullptr);
+      for (size_t h = 0; h < s.hits.size(); ++h) {
+        const LineHit& hit = s.hits[h];
         ++s.found;
         if (hit.axis == Axis::kZ)
           s.z_winding[size_t(hit.b) * size_t(grid_.nodes[0]) + size_t(hit.a)] += isEntering(hit.intercept) ? 1 : -1;
+        if (stride) {
+          const uint8_t* corner = s.corners.data() + t * 3 * stride;
+          interpolateAttributes(layout, {corner, corner + stride, corner + 2 * stride}, s.weights[h], s.value.data());
+        }
         router.route(hit, [&](int slab, uint32_t line) {
-          s.records[size_t(slab)][size_t(hit.axis)].push_back({line, hit.intercept});
+          RecordBatch& batch = s.records[size_t(slab)][size_t(hit.axis)];
+          batch.records.push_back({line, hit.intercept});
+          if (stride) batch.payload.insert(batch.payload.end(), s.value.begin(), s.value.end());
         });
       }
     }
@@ -111,10 +130,10 @@ Status MeshSlabSource::slab(int slab, SlabTables& out) {
   out.begin = plan_.begin(slab);
   out.end = plan_.end(slab);
   for (int f = 0; f < kAxisCount; ++f) {
-    std::vector<LineRecord> records;
+    RecordBatch records;
     MI_RETURN_IF_ERROR(store_.take(slab, Axis(f), records));
     const uint32_t lines = layout.lineCount(Axis(f));
-    buildFamilyTable(lines, std::move(records), out.family[f]);
+    buildFamilyTable(lines, std::move(records), mesh_.attributeLayout().stride(), out.family[f]);
     if (f == int(Axis::kZ)) applyInsideRule(rule_, z_winding_, z_total_, out.family[f]);
     else applyInsideRule(rule_, {}, {}, out.family[f]);
     // The top plane's X/Y intercepts are also the next slab's bottom plane: count them there.

@@ -60,6 +60,7 @@ Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid
 
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
                         ReconstructStats& stats, StageSeconds& seconds) {
+  if (!source.attributeLayout().empty()) MI_RETURN_IF_ERROR(sink.setAttributeLayout(source.attributeLayout()));
   SlabReconstructor reconstructor(grid, sink);
   for (int s = 0; s < plan.slabCount(); ++s) {
     auto start = std::chrono::steady_clock::now();

@@ -240,6 +240,14 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
     }
   };
 
+  // The intercept's attributes (interpolated on its triangle) go with its vertex.
+  const uint32_t stride = xt.stride;
+  auto addVertex = [&](uint32_t ordinal) {
+    if (!stride) return sink_.addVertex(position(ordinal));
+    const int f = ordinal >= builder.base(2) ? 2 : ordinal >= builder.base(1) ? 1 : 0;
+    return sink_.addAttributedVertex(position(ordinal), slab.family[f].attributes(ordinal - builder.base(f)));
+  };
+
   const uint32_t x_top = xt.offsets[uint32_t(layers) * uint32_t(ny)];
   const uint32_t y_top = yt.offsets[uint32_t(layers) * uint32_t(nx)];
   auto onTopPlane = [&](uint32_t ordinal) {
@@ -283,7 +291,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
         uint32_t& id = vertex[out.corners[t + c]];
         if (id == kNoVertex) {
           id = uint32_t(stats_.vertices++);
-          MI_RETURN_IF_ERROR(sink_.addVertex(position(out.corners[t + c])));
+          MI_RETURN_IF_ERROR(addVertex(out.corners[t + c]));
         }
         ids[c] = id;
       }

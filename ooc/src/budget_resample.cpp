@@ -43,20 +43,30 @@ class CountingView final : public MeshView {
     if (progress_) progress_->done += count;
   }
   std::optional<Aabb> knownBounds() const override { return inner_.knownBounds(); }
+  const AttributeLayout& attributeLayout() const override { return inner_.attributeLayout(); }
+  void cornerAttributes(size_t first, size_t count, uint8_t* out) const override {
+    inner_.cornerAttributes(first, count, out);
+  }
 
  private:
   const MeshView& inner_;
   RunProgress* progress_;
 };
 
+// Whether a mapped input's vertices hold properties besides x, y, z. The mapped reader does
+// not decode them, so a run that keeps attributes reads such a file into RAM instead.
+bool hasVertexProperties(const MappedMesh& mesh) {
+  if (mesh.vertexCount() == 0) return false;
+  const uint64_t coordinates = mesh.hasFloatVertices() ? 3 * sizeof(float) : 3 * sizeof(double);
+  return mesh.vertexBytes() / mesh.vertexCount() > coordinates;
+}
+
 // Moves the progress to the reconstruct stage on the first take and counts sealed slabs.
 class CountingStore final : public SlabStore {
  public:
   CountingStore(SlabStore& inner, RunProgress* progress, int slabs) : inner_(inner), progress_(progress), slabs_(slabs) {}
-  Status append(int slab, Axis family, std::vector<LineRecord>& records) override {
-    return inner_.append(slab, family, records);
-  }
-  Status take(int slab, Axis family, std::vector<LineRecord>& out) override {
+  Status append(int slab, Axis family, RecordBatch& records) override { return inner_.append(slab, family, records); }
+  Status take(int slab, Axis family, RecordBatch& out) override {
     if (progress_ && progress_->stage.load() != RunProgress::kReconstruct) {
       progress_->total = uint64_t(slabs_);
       progress_->done = 0;
@@ -129,6 +139,15 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   uint64_t input_bytes = 0;
   std::string input_what;
   Status status = MappedMesh::open(input, mapped);
+  if (status.isOk() && options.attributes.mode != AttributeSelection::Mode::kNone) {
+    if (hasVertexProperties(*mapped)) {
+      mapped.reset();
+      status = Status(StatusCode::kUnsupported, input + ": vertex attributes are read into RAM");
+    } else {
+      VertexAttributes none;  // a named selection must name properties the input has
+      MI_RETURN_IF_ERROR(selectAttributes(options.attributes, input, none));
+    }
+  }
   // The vertex array would crowd out the slabs (or not fit at all): stream coordinate triples
   // instead (docs/memory_model.md). Below the smallest budget that could dereference, the
   // check after planning names the size that runs with the array resident.
@@ -158,9 +177,11 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     const auto start = std::chrono::steady_clock::now();
     ReadReport read_report;
     MI_RETURN_IF_ERROR(readMesh(input, in_ram, &read_report));
+    MI_RETURN_IF_ERROR(selectAttributes(options.attributes, input, in_ram.attributes));
     stats.read_seconds = secondsSince(start);
     stats.reader_warnings = std::move(read_report.warnings);
-    input_bytes = in_ram.positions.capacity() * sizeof(Vec3d) + in_ram.triangles.capacity() * sizeof(TriangleIndices);
+    input_bytes = in_ram.positions.capacity() * sizeof(Vec3d) + in_ram.triangles.capacity() * sizeof(TriangleIndices) +
+                  in_ram.attributes.values.capacity();
     input_what = "input read into RAM (not binary PLY/STL)";
     in_ram_view = std::make_unique<IndexedMeshView>(in_ram);
     view = in_ram_view.get();
@@ -186,11 +207,13 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   LayerLoad load;
   estimateLayerLoad(*view, grid, load);
   stats.estimated_records = load.total;
-  const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads);
+  const uint32_t attribute_bytes = view->attributeLayout().stride();
+  stats.attributes = view->attributeLayout();
+  const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads, attribute_bytes);
   const uint64_t output_bytes = estimateOutputBytes(grid);
   uint64_t one_layer_bytes = 0;
   SlabPlan plan;
-  (void)planSlabs(grid, load, UINT64_MAX, options.safety, plan, one_layer_bytes);
+  (void)planSlabs(grid, load, UINT64_MAX, options.safety, plan, one_layer_bytes, attribute_bytes);
   const uint64_t fixed = process_bytes + input_bytes + discretize_bytes + output_bytes;
   const uint64_t smallest = fixed + one_layer_bytes + kMinSpillBufferBytes;
   if (smallest > limit)
@@ -205,7 +228,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kOutput, output_bytes, output_buffers));
 
   const uint64_t left = budget.availableBytes();
-  const uint64_t all_records_bytes = uint64_t(load.total * options.safety) * sizeof(LineRecord);
+  const uint64_t all_records_bytes = uint64_t(load.total * options.safety) * (sizeof(LineRecord) + attribute_bytes);
   uint64_t slab_bytes = 0;
   if (options.slabs > 0) {
     plan = SlabPlan(grid, options.slabs);
@@ -215,11 +238,13 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     const uint64_t keep_all = left > spill_need ? left - spill_need : 0;
     const uint64_t slab_budget = std::max(keep_all, (left - kMinSpillBufferBytes) / 2);
     uint64_t needed = 0;
-    MI_RETURN_IF_ERROR(planSlabs(grid, load, std::max(slab_budget, one_layer_bytes), options.safety, plan, needed));
+    MI_RETURN_IF_ERROR(
+        planSlabs(grid, load, std::max(slab_budget, one_layer_bytes), options.safety, plan, needed, attribute_bytes));
   }
   for (int s = 0; s < plan.slabCount(); ++s)
     slab_bytes = std::max(slab_bytes, estimateSlabBytes(grid, plan.end(s) - plan.begin(s),
-                                                        uint64_t(slabRecords(load, plan.begin(s), plan.end(s), options.safety))));
+                                                        uint64_t(slabRecords(load, plan.begin(s), plan.end(s), options.safety)),
+                                                        attribute_bytes));
   Reservation slab_tables, spill_buffers;
   if (slab_bytes + kMinSpillBufferBytes > left)
     return tooSmall(limit, fixed + slab_bytes + kMinSpillBufferBytes,
@@ -231,7 +256,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   stats.reserved_peak_bytes = budget.peakReservedBytes();
 
   {
-    SpillSlabStore store(grid, plan, *manager, spill_buffer);
+    SpillSlabStore store(grid, plan, *manager, spill_buffer, attribute_bytes);
     CountingStore counting_store(store, progress, plan.slabCount());
     setStage(progress, RunProgress::kDiscretize, view->triangleCount());
     status = resample(counted, grid, plan, counting_store, sink, stats.resample, options.inside);

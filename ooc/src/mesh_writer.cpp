@@ -53,6 +53,26 @@ class PartReader {
     return Status::ok();
   }
 
+  /// Calls `visit(position, attributes)` for each of the `count` vertex records: a Vec3d
+  /// followed by `stride` attribute bytes.
+  template <class Visit>
+  Status forEachVertex(uint64_t count, uint32_t stride, Visit&& visit) {
+    if (stride == 0) return forEach<Vec3d>(count, [&](const Vec3d& p) { return visit(p, nullptr); });
+    const size_t record = sizeof(Vec3d) + stride;
+    std::vector<uint8_t> block(std::max<size_t>(1, kBufferBytes / record) * record);
+    while (count > 0) {
+      const size_t n = static_cast<size_t>(std::min<uint64_t>(count, block.size() / record));
+      MI_RETURN_IF_ERROR(readExactly(block.data(), n * record));
+      for (size_t i = 0; i < n; ++i) {
+        Vec3d p;
+        std::memcpy(&p, block.data() + i * record, sizeof p);
+        MI_RETURN_IF_ERROR(visit(p, block.data() + i * record + sizeof p));
+      }
+      count -= n;
+    }
+    return Status::ok();
+  }
+
  private:
   Status readExactly(void* dst, size_t bytes) {
     char* p = static_cast<char*>(dst);
@@ -93,6 +113,55 @@ void appendNumber(std::string& out, uint64_t v) {
   const auto result = std::to_chars(text, text + sizeof text, v);
   out.append(text, result.ptr);
 }
+
+/// One vertex's attributes in a binary little-endian PLY.
+void appendAttributesLe(std::string& out, const AttributeLayout& layout, const uint8_t* values) {
+  for (const AttributeProperty& prop : layout.properties()) {
+    const uint32_t size = attributeTypeSize(prop.type);
+    uint8_t bytes[8];
+    std::memcpy(bytes, values + prop.offset, size);
+    if constexpr (std::endian::native == std::endian::big) std::reverse(bytes, bytes + size);
+    out.append(reinterpret_cast<const char*>(bytes), size);
+  }
+}
+
+/// One vertex's attributes as text: integers exactly, floats as the shortest text that reads
+/// back as the stored value.
+void appendAttributesText(std::string& out, const AttributeLayout& layout, const uint8_t* values) {
+  for (const AttributeProperty& prop : layout.properties()) {
+    out += ' ';
+    const double v = attributeValue(prop, values);
+    if (prop.type == AttributeType::kFloat32) {
+      char text[32];
+      out.append(text, std::to_chars(text, text + sizeof text, float(v)).ptr);
+    } else if (isFloatAttribute(prop.type)) {
+      appendNumber(out, v);
+    } else {
+      char text[24];
+      out.append(text, std::to_chars(text, text + sizeof text, int64_t(v)).ptr);
+    }
+  }
+}
+
+/// The colour of an OBJ vertex ("v x y z r g b", components in [0, 1]) when the layout has
+/// red, green and blue: integer colours are scaled by their type's maximum.
+struct ObjColour {
+  int channel[3] = {-1, -1, -1};
+  explicit ObjColour(const AttributeLayout& layout) {
+    static constexpr const char* kNames[3] = {"red", "green", "blue"};
+    for (int c = 0; c < 3; ++c) channel[c] = layout.find(kNames[c]);
+    if (channel[0] < 0 || channel[1] < 0 || channel[2] < 0) channel[0] = -1;
+  }
+  bool present() const { return channel[0] >= 0; }
+  void append(std::string& out, const AttributeLayout& layout, const uint8_t* values) const {
+    for (int c = 0; c < 3; ++c) {
+      const AttributeProperty& prop = layout.properties()[size_t(channel[c])];
+      const double scale = prop.type == AttributeType::kUint8 ? 255.0 : prop.type == AttributeType::kUint16 ? 65535.0 : 1.0;
+      out += ' ';
+      appendNumber(out, attributeValue(prop, values) / scale);
+    }
+  }
+};
 
 struct StoredTriangle {
   uint32_t v[3];
@@ -204,13 +273,27 @@ void MeshFileWriter::removeTemporaries() {
   triangles_.reset();
 }
 
+Status MeshFileWriter::setAttributeLayout(const AttributeLayout& layout) {
+  if (!error_.isOk()) return error_;
+  if (vertex_count_ > 0 || finished_) return invalidArgument(path_ + ": setAttributeLayout after the first vertex");
+  attributes_ = layout;
+  return Status::ok();
+}
+
 Status MeshFileWriter::addVertex(const Vec3d& p) {
+  if (attributes_.empty()) return addAttributedVertex(p, nullptr);
+  const std::vector<uint8_t> zero(attributes_.stride(), 0);
+  return addAttributedVertex(p, zero.data());
+}
+
+Status MeshFileWriter::addAttributedVertex(const Vec3d& p, const uint8_t* attributes) {
   if (!error_.isOk()) return error_;
   if (finished_) return invalidArgument(path_ + ": addVertex after finish()");
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
     return fail(invalidArgument(path_ + ": vertex " + std::to_string(vertex_count_) + " is not finite"));
   }
   Status status = vertices_->append(&p, sizeof p);
+  if (status.isOk() && !attributes_.empty()) status = vertices_->append(attributes, attributes_.stride());
   if (!status.isOk()) return fail(std::move(status));
   ++vertex_count_;
   bounds_.add(p);
@@ -251,6 +334,7 @@ struct Parts {
   PartReader& triangles;
   uint64_t vertex_count;
   uint64_t triangle_count;
+  const AttributeLayout& attributes;
 };
 
 std::string plyHeader(const char* encoding, const char* coordinate_type, const Parts& parts) {
@@ -258,6 +342,8 @@ std::string plyHeader(const char* encoding, const char* coordinate_type, const P
   std::string h = std::string("ply\nformat ") + encoding + " 1.0\ncomment generated by mimesh\n";
   h += "element vertex " + std::to_string(parts.vertex_count) + "\n";
   for (const char* axis : {"x", "y", "z"}) h += std::string("property ") + coordinate_type + " " + axis + "\n";
+  for (const AttributeProperty& prop : parts.attributes.properties())
+    h += std::string("property ") + attributeTypeName(prop.type) + " " + prop.name + "\n";
   h += "element face " + std::to_string(parts.triangle_count) + "\n";
   h += std::string("property list uchar ") + index_type + " vertex_indices\nend_header\n";
   return h;
@@ -265,7 +351,8 @@ std::string plyHeader(const char* encoding, const char* coordinate_type, const P
 
 Status writePlyBinary(const Parts& parts, bool use_double, std::string& buf, auto&& flush) {
   buf += plyHeader("binary_little_endian", use_double ? "double" : "float", parts);
-  MI_RETURN_IF_ERROR(parts.vertices.forEach<Vec3d>(parts.vertex_count, [&](const Vec3d& p) {
+  const uint32_t stride = parts.attributes.stride();
+  MI_RETURN_IF_ERROR(parts.vertices.forEachVertex(parts.vertex_count, stride, [&](const Vec3d& p, const uint8_t* a) {
     for (int axis = 0; axis < 3; ++axis) {
       if (use_double) {
         appendDouble(buf, p[axis]);
@@ -273,6 +360,7 @@ Status writePlyBinary(const Parts& parts, bool use_double, std::string& buf, aut
         appendFloat(buf, static_cast<float>(p[axis]));
       }
     }
+    if (stride) appendAttributesLe(buf, parts.attributes, a);
     return flush();
   }));
   return parts.triangles.forEach<StoredTriangle>(parts.triangle_count, [&](const StoredTriangle& t) {
@@ -284,12 +372,17 @@ Status writePlyBinary(const Parts& parts, bool use_double, std::string& buf, aut
 
 Status writeText(const Parts& parts, bool obj, std::string& buf, auto&& flush) {
   buf += obj ? std::string("# generated by mimesh\n") : plyHeader("ascii", "double", parts);
-  MI_RETURN_IF_ERROR(parts.vertices.forEach<Vec3d>(parts.vertex_count, [&](const Vec3d& p) {
+  const uint32_t stride = parts.attributes.stride();
+  const ObjColour colour(parts.attributes);
+  MI_RETURN_IF_ERROR(parts.vertices.forEachVertex(parts.vertex_count, stride, [&](const Vec3d& p, const uint8_t* a) {
     if (obj) buf += "v ";
     for (int axis = 0; axis < 3; ++axis) {
       appendNumber(buf, p[axis]);
-      buf += axis < 2 ? ' ' : '\n';
+      if (axis < 2) buf += ' ';
     }
+    if (stride && !obj) appendAttributesText(buf, parts.attributes, a);
+    if (obj && colour.present()) colour.append(buf, parts.attributes, a);
+    buf += '\n';
     return flush();
   }));
   const uint64_t base = obj ? 1 : 0;  // OBJ counts vertices from 1
@@ -311,7 +404,8 @@ Status writeStl(const std::string& path, const Parts& parts, std::string& buf, a
   }
   std::vector<float> corners;
   corners.reserve(3 * parts.vertex_count);
-  MI_RETURN_IF_ERROR(parts.vertices.forEach<Vec3d>(parts.vertex_count, [&](const Vec3d& p) {
+  MI_RETURN_IF_ERROR(parts.vertices.forEachVertex(parts.vertex_count, parts.attributes.stride(),
+                                                  [&](const Vec3d& p, const uint8_t*) {
     for (int axis = 0; axis < 3; ++axis) corners.push_back(static_cast<float>(p[axis]));
     return Status::ok();
   }));
@@ -344,7 +438,7 @@ Status MeshFileWriter::assemble() {
   PartReader triangle_reader(triangles_->path());
   MI_RETURN_IF_ERROR(vertex_reader.open());
   MI_RETURN_IF_ERROR(triangle_reader.open());
-  const Parts parts{vertex_reader, triangle_reader, vertex_count_, triangle_count_};
+  const Parts parts{vertex_reader, triangle_reader, vertex_count_, triangle_count_, attributes_};
 
   std::unique_ptr<PartFile> out;
   MI_RETURN_IF_ERROR(PartFile::create(tmp_path_, out));
@@ -369,7 +463,11 @@ Status MeshFileWriter::assemble() {
 Status writeMesh(const std::string& path, const IndexedMesh& mesh, OutputFormat format) {
   std::unique_ptr<MeshFileWriter> writer;
   MI_RETURN_IF_ERROR(MeshFileWriter::open(path, format, writer));
-  for (const Vec3d& p : mesh.positions) MI_RETURN_IF_ERROR(writer->addVertex(p));
+  const bool attributed = !mesh.attributes.empty();
+  if (attributed) MI_RETURN_IF_ERROR(writer->setAttributeLayout(mesh.attributes.layout));
+  for (size_t v = 0; v < mesh.positions.size(); ++v)
+    MI_RETURN_IF_ERROR(attributed ? writer->addAttributedVertex(mesh.positions[v], mesh.attributes.vertex(v))
+                                  : writer->addVertex(mesh.positions[v]));
   for (const TriangleIndices& t : mesh.triangles) MI_RETURN_IF_ERROR(writer->addTriangle(t[0], t[1], t[2]));
   return writer->finish();
 }

@@ -1,4 +1,6 @@
 // Wavefront OBJ reader: only `v` and `f` matter; other statements are recognised and skipped.
+// Vertex colours, the common extension "v x y z r g b", are kept as float red, green, blue
+// (in the file's own scale) when every vertex has them.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -33,6 +35,7 @@ Status parseObj(std::string_view name, std::string_view bytes, IndexedMesh& out,
   // Positive indices may refer forward; the largest one is checked once all `v` are known.
   int64_t max_index = -1;
   uint64_t max_index_line = 0;
+  VertexAttributes colours;  // emptied for good at the first vertex without a colour
   std::string_view tok;
   while (cursor.remaining() > 0) {
     if (!cursor.lineToken(tok)) {
@@ -52,6 +55,22 @@ Status parseObj(std::string_view name, std::string_view bytes, IndexedMesh& out,
       }
       if (out.positions.size() == kMaxVertices) {
         return lineError(name, line, "more than 2^32-1 vertices (uint32 indices)");
+      }
+      // Three more numbers are a colour; one is the homogeneous weight, which MI ignores.
+      float rgb[3];
+      int numbers = 0;
+      for (double value = 0; numbers < 4 && cursor.lineToken(tok) && parseDouble(tok, value); ++numbers)
+        if (numbers < 3) rgb[numbers] = float(value);
+      if (out.positions.empty() && numbers == 3)
+        for (const char* channel : {"red", "green", "blue"}) colours.layout.add(channel, AttributeType::kFloat32);
+      if (!colours.empty() && numbers != 3) {
+        report.warnings.push_back(std::string(name) + ": line " + std::to_string(line) +
+                                  ": vertex without a colour; the vertex colours are ignored");
+        colours = VertexAttributes();
+      }
+      if (!colours.empty()) {
+        const auto* bytes = reinterpret_cast<const uint8_t*>(rgb);
+        colours.values.insert(colours.values.end(), bytes, bytes + sizeof rgb);
       }
       out.positions.push_back(p);
     } else if (tok == "f") {
@@ -96,6 +115,7 @@ Status parseObj(std::string_view name, std::string_view bytes, IndexedMesh& out,
     return lineError(name, max_index_line, "face index " + std::to_string(max_index + 1) + " out of range (" +
                                                std::to_string(out.positions.size()) + " vertices)");
   }
+  out.attributes = std::move(colours);
   return Status::ok();
 }
 

@@ -53,8 +53,12 @@ size_t plyTypeSize(PlyType t) {
 
 bool isFloatType(PlyType t) { return t == PlyType::kFloat32 || t == PlyType::kFloat64; }
 
-/// What the reader does with a property: keep a coordinate, keep face indices, or skip it.
-enum class Role : uint8_t { kSkip, kX, kY, kZ, kIndices };
+/// What the reader does with a property: keep a coordinate, keep face indices, keep a vertex
+/// attribute (vertex_attributes.h), or skip it.
+enum class Role : uint8_t { kSkip, kX, kY, kZ, kIndices, kAttribute };
+
+// PlyType and AttributeType list the same types in the same order.
+AttributeType attributeType(PlyType t) { return static_cast<AttributeType>(t); }
 
 struct PlyProperty {
   std::string name;
@@ -152,8 +156,9 @@ Status parseHeader(std::string_view name, std::string_view bytes, PlyHeader& hea
   return Status::ok();
 }
 
-/// Marks the coordinate and index properties; fails when the mesh cannot be found.
-Status assignRoles(std::string_view name, PlyHeader& header, uint64_t& vertex_count) {
+/// Marks the coordinate, index and attribute properties (every other scalar vertex property is
+/// an attribute, added to `attributes` in file order); fails when the mesh cannot be found.
+Status assignRoles(std::string_view name, PlyHeader& header, uint64_t& vertex_count, AttributeLayout& attributes) {
   bool have_vertex = false;
   for (PlyElement& element : header.elements) {
     if (element.name == "vertex" && !have_vertex) {
@@ -172,6 +177,11 @@ Status assignRoles(std::string_view name, PlyHeader& header, uint64_t& vertex_co
         if (!found) {
           return lineError(name, element.line, std::string("vertex element has no '") + axis_names[axis] + "' property");
         }
+      }
+      for (PlyProperty& prop : element.props) {
+        if (prop.is_list || prop.role != Role::kSkip) continue;
+        prop.role = Role::kAttribute;
+        attributes.add(prop.name, attributeType(prop.type));
       }
       if (element.count > kMaxVertices) {
         return lineError(name, element.line, std::to_string(element.count) +
@@ -255,6 +265,14 @@ class BinarySource {
     value = loadAs<int64_t>(data_ + last_, t, swap_);
     return true;
   }
+  /// One attribute value, stored in native byte order.
+  bool readAttribute(const AttributeProperty& prop, uint8_t* vertex) {
+    const size_t size = plyTypeSize(PlyType(prop.type));
+    if (!take(size)) return false;
+    std::memcpy(vertex + prop.offset, data_ + last_, size);
+    if (swap_) std::reverse(vertex + prop.offset, vertex + prop.offset + size);
+    return true;
+  }
   bool skip(PlyType t, uint64_t n) {
     const size_t size = plyTypeSize(t);
     if (n > (size_ - pos_) / size) return take(size_ - pos_ + 1);
@@ -304,6 +322,19 @@ class AsciiSource {
     if (parseInt64(token_, value)) return true;
     bad_ = true;
     return false;
+  }
+  /// One attribute value: integers parsed exactly (and clamped to their type), floats rounded.
+  bool readAttribute(const AttributeProperty& prop, uint8_t* vertex) {
+    if (!next()) return false;
+    int64_t integer = 0;
+    double value = 0;
+    if (!isFloatAttribute(prop.type) && parseInt64(token_, integer)) value = double(integer);
+    else if (!parseDouble(token_, value)) {
+      bad_ = true;
+      return false;
+    }
+    storeAttributeValue(prop, value, vertex);
+    return true;
   }
   bool skip(PlyType, uint64_t n) {
     for (uint64_t i = 0; i < n; ++i) {
@@ -360,6 +391,8 @@ Status parseElement(const PlyElement& element, uint64_t vertex_count, Source& sr
   const bool is_face = std::any_of(element.props.begin(), element.props.end(),
                                    [](const PlyProperty& p) { return p.role == Role::kIndices; });
   if (is_vertex) out.positions.reserve(element.count);
+  const uint32_t stride = is_vertex ? out.attributes.layout.stride() : 0;
+  if (stride) out.attributes.values.reserve(element.count * stride);
   if (is_face) {
     const uint64_t plausible = src.remaining() / minItemBytes(element, Source::kAscii, /*valid_faces=*/true);
     out.triangles.reserve(out.triangles.size() + std::min(element.count, plausible));
@@ -367,9 +400,15 @@ Status parseElement(const PlyElement& element, uint64_t vertex_count, Source& sr
   for (uint64_t item = 0; item < element.count; ++item) {
     const size_t item_start = src.position();
     Vec3d p;
+    if (stride) out.attributes.values.resize(out.attributes.values.size() + stride);
+    uint8_t* values = stride ? out.attributes.values.data() + out.attributes.values.size() - stride : nullptr;
+    size_t attribute = 0;  // the next attribute property of the vertex element
     for (const PlyProperty& prop : element.props) {
       if (!prop.is_list) {
-        if (prop.role == Role::kSkip) {
+        if (prop.role == Role::kAttribute) {
+          if (!src.readAttribute(out.attributes.layout.properties()[attribute++], values))
+            return src.failTruncated(element.name);
+        } else if (prop.role == Role::kSkip) {
           if (!src.skip(prop.type, 1)) return src.failTruncated(element.name);
         } else {
           double value;
@@ -440,7 +479,7 @@ Status parsePly(std::string_view name, std::string_view bytes, IndexedMesh& out,
   MI_RETURN_IF_ERROR(parseHeader(name, bytes, header));
   report.variant = header.format;
   uint64_t vertex_count = 0;
-  MI_RETURN_IF_ERROR(assignRoles(name, header, vertex_count));
+  MI_RETURN_IF_ERROR(assignRoles(name, header, vertex_count, out.attributes.layout));
   if (header.format == "ascii") {
     AsciiSource src(name, bytes, header.body_offset, header.body_line);
     return parseBody(name, header, vertex_count, true, src, out, report);

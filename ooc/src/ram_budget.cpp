@@ -169,18 +169,22 @@ uint64_t estimateProcessBytes(int threads) {
   return std::max<uint64_t>(resident, 4 * kMiB) + 2 * kMiB + uint64_t(std::max(threads, 1)) * kMiB / 2;
 }
 
-uint64_t estimateDiscretizeBytes(const GridSpec& grid, int threads) {
-  // Per thread: a batch of 8192 triangles (72 B each as doubles), about 2^17 buffered records
-  // (16 B, the flush limit of mesh_slab_source.cpp plus one batch's hits) and a Z-line sum.
+uint64_t estimateDiscretizeBytes(const GridSpec& grid, int threads, uint32_t attribute_bytes) {
+  // Per thread: a batch of 8192 triangles (72 B each as doubles, plus three corners'
+  // attributes), about 2^17 buffered records (16 B and their attributes, the flush limit of
+  // mesh_slab_source.cpp plus one batch's hits) and a Z-line sum.
   const uint64_t z_lines = uint64_t(grid.nodes[0]) * uint64_t(grid.nodes[1]);
-  return uint64_t(std::max(threads, 1)) * (8192 * 72 + (uint64_t(1) << 17) * 16 * 5 / 4 + z_lines * 4);
+  const uint64_t batch = 8192 * (72 + 3 * uint64_t(attribute_bytes));
+  const uint64_t records = (uint64_t(1) << 17) * (16 + uint64_t(attribute_bytes)) * 5 / 4;
+  return uint64_t(std::max(threads, 1)) * (batch + records + z_lines * 4);
 }
 
-uint64_t estimateSlabBytes(const GridSpec& grid, int32_t layers, uint64_t intercepts) {
+uint64_t estimateSlabBytes(const GridSpec& grid, int32_t layers, uint64_t intercepts, uint32_t attribute_bytes) {
   const uint64_t nx = uint64_t(grid.nodes[0]), ny = uint64_t(grid.nodes[1]);
   const uint64_t planes = uint64_t(layers) + 1;
   const uint64_t lines = planes * (nx + ny) + nx * ny;
-  return intercepts * kSlabBytesPerIntercept + lines * kSlabBytesPerLine;
+  // Attributes: once with the records read back, once in the tables being built.
+  return intercepts * (kSlabBytesPerIntercept + 2 * uint64_t(attribute_bytes)) + lines * kSlabBytesPerLine;
 }
 
 uint64_t estimateOutputBytes(const GridSpec& grid) {

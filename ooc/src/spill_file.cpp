@@ -43,7 +43,8 @@ bool getVarint(const char*& p, const char* end, uint64_t& v) {
 }
 
 // Header layout (little-endian): magic u32, version u16, family u8, flags u8, slab u32,
-// reserved u32, record count u64, payload bytes u64, compressed bytes u64, checksum u64.
+// attribute bytes per record u32, record count u64, payload bytes u64, compressed bytes u64,
+// checksum u64.
 constexpr size_t kChecksumOffset = 40;
 
 uint64_t frameChecksum(const char* header, const char* compressed, size_t compressed_bytes) {
@@ -67,16 +68,26 @@ Status osError(const std::string& path, const char* what, int err) {
   return ioError(message);
 }
 
-// Decodes one payload: a varint with the structure stream's size, the structure stream, then
-// four bytes of position per record.
-bool decodePayload(std::string_view payload, uint64_t count, uint32_t line_count, std::vector<LineRecord>& out) {
+// Decodes one payload: a varint with the structure stream's size, the structure stream, four
+// bytes of position per record, then `stride` byte planes of attributes (to `attributes`).
+bool decodePayload(std::string_view payload, uint64_t count, const SpillKey& key, std::vector<LineRecord>& out,
+                   std::vector<uint8_t>* attributes) {
+  const uint32_t line_count = key.line_count;
   const char* p = payload.data();
   const char* end = p + payload.size();
   uint64_t structure_bytes = 0;
   if (!getVarint(p, end, structure_bytes) || structure_bytes > uint64_t(end - p)) return false;
   const char* s_end = p + structure_bytes;
   const char* frac = s_end;
-  if (uint64_t(end - frac) != count * 4) return false;
+  if (uint64_t(end - frac) != count * (4 + uint64_t(key.stride))) return false;
+  if (key.stride) {
+    const char* planes = frac + count * 4;
+    const size_t base = attributes->size();
+    attributes->resize(base + count * key.stride);
+    uint8_t* dst = attributes->data() + base;
+    for (uint32_t j = 0; j < key.stride; ++j)
+      for (uint64_t i = 0; i < count; ++i) dst[i * key.stride + j] = uint8_t(planes[j * count + i]);
+  }
   uint64_t next_line = 0, decoded = 0;
   while (p != s_end) {
     uint64_t line_delta = 0, run = 0;
@@ -106,11 +117,27 @@ SpillFrameEncoder::SpillFrameEncoder(int zstd_level) : cctx_(ZSTD_createCCtx()),
 
 SpillFrameEncoder::~SpillFrameEncoder() { ZSTD_freeCCtx(static_cast<ZSTD_CCtx*>(cctx_)); }
 
-Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> records, std::string& frame) {
-  MI_ASSERT(!records.empty());
-  std::sort(records.begin(), records.end(), [](const LineRecord& a, const LineRecord& b) {
+Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> records, std::span<uint8_t> payload_in,
+                                 std::string& frame) {
+  MI_ASSERT(!records.empty() && payload_in.size() == records.size() * key.stride);
+  auto before = [](const LineRecord& a, const LineRecord& b) {
     return a.line != b.line ? a.line < b.line : a.intercept < b.intercept;
-  });
+  };
+  const size_t stride = key.stride;
+  if (stride == 0) {
+    std::sort(records.begin(), records.end(), before);
+  } else {
+    // Sorted through a permutation so each record's attributes follow it.
+    order_.resize(records.size());
+    for (uint32_t i = 0; i < order_.size(); ++i) order_[i] = i;
+    std::sort(order_.begin(), order_.end(), [&](uint32_t a, uint32_t b) { return before(records[a], records[b]); });
+    sorted_.assign(records.begin(), records.end());
+    attributes_.assign(payload_in.begin(), payload_in.end());
+    for (size_t i = 0; i < order_.size(); ++i) {
+      records[i] = sorted_[order_[i]];
+      std::memcpy(payload_in.data() + i * stride, attributes_.data() + order_[i] * stride, stride);
+    }
+  }
   // Structure stream first (it compresses well), positions after (they barely do).
   std::string& structure = payload_;
   structure.clear();
@@ -133,10 +160,17 @@ Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> reco
     i = j;
   }
   std::string payload;
-  payload.reserve(10 + structure.size() + fracs_.size());
+  payload.reserve(10 + structure.size() + fracs_.size() + payload_in.size());
   putVarint(payload, structure.size());
   payload += structure;
   payload += fracs_;
+  // Byte planes: the same byte of every record's attributes together, since neighbouring
+  // records along a line have similar attributes.
+  const size_t count = records.size();
+  const size_t planes_at = payload.size();
+  payload.resize(planes_at + payload_in.size());
+  for (size_t j = 0; j < stride; ++j)
+    for (size_t i = 0; i < count; ++i) payload[planes_at + j * count + i] = char(payload_in[i * stride + j]);
 
   frame.resize(kSpillHeaderBytes + ZSTD_compressBound(payload.size()));
   const size_t compressed = ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(cctx_), frame.data() + kSpillHeaderBytes,
@@ -149,7 +183,7 @@ Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> reco
   h[6] = char(key.family);
   h[7] = 0;
   putU32(h + 8, key.slab);
-  putU32(h + 12, 0);
+  putU32(h + 12, key.stride);
   putU64(h + 16, records.size());
   putU64(h + 24, payload.size());
   putU64(h + 32, compressed);
@@ -158,7 +192,8 @@ Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> reco
 }
 
 Status decodeSpillFile(std::string_view name, std::string_view bytes, const SpillKey& key, uint64_t expected_records,
-                       std::vector<LineRecord>& out) {
+                       std::vector<LineRecord>& out, std::vector<uint8_t>* attributes) {
+  MI_ASSERT(key.stride == 0 || attributes);
   uint64_t total = 0;
   std::string payload;
   size_t at = 0;
@@ -177,15 +212,23 @@ Status decodeSpillFile(std::string_view name, std::string_view bytes, const Spil
       return corrupt(name, at, "checksum mismatch");
     if (uint8_t(h[6]) != uint8_t(key.family) || getU32(h + 8) != key.slab)
       return corrupt(name, at, "frame belongs to another slab or family");
-    // Checked before allocating: a record takes at least five payload bytes.
-    if (count == 0 || payload_bytes < count * 5 || payload_bytes > count * 20 + 16)
+    if (getU32(h + 12) != key.stride)
+      return corrupt(name, at, "frame holds " + std::to_string(getU32(h + 12)) + " attribute bytes per record, not " +
+                                   std::to_string(key.stride));
+    // Checked before allocating: a record takes at least five payload bytes besides its
+    // attributes. No buffer holds 2^40 records, and below that the products cannot overflow.
+    const uint64_t per_record = 5 + uint64_t(key.stride);
+    if (count == 0 || count > (uint64_t(1) << 40) || payload_bytes < count * per_record ||
+        payload_bytes > count * (per_record + 15) + 16)
       return corrupt(name, at, "implausible record count or payload size");
     payload.resize(payload_bytes);
     const size_t got = ZSTD_decompress(payload.data(), payload.size(), h + kSpillHeaderBytes, compressed);
     if (ZSTD_isError(got) || got != payload_bytes) return corrupt(name, at, "zstd frame does not decode");
     const size_t before = out.size();
-    if (!decodePayload(payload, count, key.line_count, out)) {
+    const size_t attributes_before = attributes ? attributes->size() : 0;
+    if (!decodePayload(payload, count, key, out, attributes)) {
       out.resize(before);
+      if (attributes) attributes->resize(attributes_before);
       return corrupt(name, at, "records do not decode");
     }
     total += count;

@@ -180,15 +180,15 @@ void SpillManager::installSignalCleanup() {
 bool SpillManager::cancelRequested() { return g_cancel.load(std::memory_order_relaxed); }
 
 struct SpillSlabStore::Bucket {
-  std::vector<LineRecord> records;
+  RecordBatch records;
   std::mutex file_mutex;  // one writer per file at a time
   uint64_t spilled = 0;
 };
 
 SpillSlabStore::SpillSlabStore(const GridSpec& grid, const SlabPlan& plan, SpillManager& manager,
-                               uint64_t buffer_bytes)
-    : grid_(grid), plan_(plan), manager_(manager),
-      buffer_records_(std::max<uint64_t>(buffer_bytes / sizeof(LineRecord), 1)) {
+                               uint64_t buffer_bytes, uint32_t attribute_stride)
+    : grid_(grid), plan_(plan), manager_(manager), stride_(attribute_stride),
+      buffer_records_(std::max<uint64_t>(buffer_bytes / (sizeof(LineRecord) + attribute_stride), 1)) {
   buckets_.resize(size_t(plan.slabCount()) * kAxisCount);
   for (auto& b : buckets_) b = std::make_unique<Bucket>();
 }
@@ -197,16 +197,15 @@ SpillSlabStore::~SpillSlabStore() = default;
 
 SpillKey SpillSlabStore::key(int slab, Axis family) const {
   const LineLayout layout(grid_, plan_.begin(slab), plan_.end(slab));
-  return {uint32_t(slab), family, layout.lineCount(family)};
+  return {uint32_t(slab), family, layout.lineCount(family), stride_};
 }
 
-Status SpillSlabStore::append(int slab, Axis family, std::vector<LineRecord>& records) {
+Status SpillSlabStore::append(int slab, Axis family, RecordBatch& records) {
   if (SpillManager::cancelRequested()) return {StatusCode::kCancelled, "interrupted"};
   std::unique_lock lock(mutex_);
   Bucket& b = *buckets_[size_t(slab) * kAxisCount + size_t(family)];
   buffered_records_ += records.size();
-  b.records.insert(b.records.end(), records.begin(), records.end());
-  records.clear();
+  b.records.append(records);
   while (buffered_records_ > buffer_records_) MI_RETURN_IF_ERROR(flushLargest(lock));
   return Status::ok();
 }
@@ -216,8 +215,8 @@ Status SpillSlabStore::flushLargest(std::unique_lock<std::mutex>& lock) {
   for (size_t i = 1; i < buckets_.size(); ++i)
     if (buckets_[i]->records.size() > buckets_[largest]->records.size()) largest = i;
   Bucket& b = *buckets_[largest];
-  std::vector<LineRecord> records;
-  records.swap(b.records);
+  RecordBatch records;
+  std::swap(records, b.records);
   buffered_records_ -= records.size();
   const int slab = int(largest / kAxisCount);
   const Axis family = Axis(largest % kAxisCount);
@@ -226,7 +225,7 @@ Status SpillSlabStore::flushLargest(std::unique_lock<std::mutex>& lock) {
   // Encoding and writing run outside the store's lock so that threads flush in parallel.
   thread_local SpillFrameEncoder encoder;
   thread_local std::string frame;
-  Status status = encoder.encode(spill_key, records, frame);
+  Status status = encoder.encode(spill_key, records.records, records.payload, frame);
   if (status.isOk()) {
     std::lock_guard file_lock(b.file_mutex);
     status = manager_.append(uint32_t(slab), family, frame);
@@ -243,7 +242,7 @@ Status SpillSlabStore::flushLargest(std::unique_lock<std::mutex>& lock) {
   return Status::ok();
 }
 
-Status SpillSlabStore::take(int slab, Axis family, std::vector<LineRecord>& out) {
+Status SpillSlabStore::take(int slab, Axis family, RecordBatch& out) {
   if (SpillManager::cancelRequested()) return {StatusCode::kCancelled, "interrupted"};
   Bucket& b = *buckets_[size_t(slab) * kAxisCount + size_t(family)];
   {
@@ -256,8 +255,10 @@ Status SpillSlabStore::take(int slab, Axis family, std::vector<LineRecord>& out)
   if (b.spilled == 0) return Status::ok();
   std::string bytes;
   MI_RETURN_IF_ERROR(manager_.takeFile(uint32_t(slab), family, bytes));
-  out.reserve(out.size() + b.spilled);
-  return decodeSpillFile(manager_.filePath(uint32_t(slab), family), bytes, key(slab, family), b.spilled, out);
+  out.records.reserve(out.size() + b.spilled);
+  out.payload.reserve((out.size() + b.spilled) * stride_);
+  return decodeSpillFile(manager_.filePath(uint32_t(slab), family), bytes, key(slab, family), b.spilled, out.records,
+                         &out.payload);
 }
 
 SpillStoreStats SpillSlabStore::stats() const {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <vector>
 
@@ -91,6 +92,12 @@ void expectWatertightManifoldOriented(const IndexedMesh& mesh) { EXPECT_TRUE(isW
       return ::testing::AssertionFailure() << "triangle " << t << " is {" << a[0] << ", " << a[1] << ", " << a[2]
                                            << "}, expected {" << e[0] << ", " << e[1] << ", " << e[2] << "}";
   }
+  if (!(actual.attributes.layout == expected.attributes.layout))
+    return ::testing::AssertionFailure() << "vertex attribute layouts differ";
+  const size_t stride = actual.attributes.layout.stride();
+  for (size_t v = 0; stride && v < actual.positions.size(); ++v)
+    if (std::memcmp(actual.attributes.vertex(v), expected.attributes.vertex(v), stride) != 0)
+      return ::testing::AssertionFailure() << "vertex " << v << " has other attribute bytes";
   return ::testing::AssertionSuccess();
 }
 

@@ -26,8 +26,8 @@ std::string describeTopology(const TopologyReport& report);
 /// EXPECT_TRUE(isWatertightManifoldOriented(mesh)); wrap in SCOPED_TRACE to locate the caller.
 void expectWatertightManifoldOriented(const IndexedMesh& mesh);
 
-/// Success when both meshes have bit-identical positions and identical triangles, in the same
-/// order; else a failure naming the sizes or the first difference.
+/// Success when both meshes have bit-identical positions, identical triangles, in the same
+/// order, and identical vertex attributes; else a failure naming the first difference.
 ::testing::AssertionResult areIdenticalMeshes(const IndexedMesh& actual, const IndexedMesh& expected);
 /// EXPECT_TRUE(areIdenticalMeshes(actual, expected)).
 void expectIdenticalMeshes(const IndexedMesh& actual, const IndexedMesh& expected);

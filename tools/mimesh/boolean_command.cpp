@@ -41,9 +41,11 @@ Status planWithinBudget(const BooleanArgs& args, const IndexedMesh (&meshes)[2],
   const int threads = args.solid.threads > 0 ? args.solid.threads : int(std::thread::hardware_concurrency());
   uint64_t fixed = ooc::estimateProcessBytes(threads) + ooc::estimateOutputBytes(grid);
   ooc::LayerLoad load;
+  uint32_t attribute_bytes = 0;  // the result's: each slab holds a child's records converted to it
+  for (const IndexedMesh& m : meshes) attribute_bytes += m.attributes.layout.stride();
   for (const IndexedMesh& m : meshes) {
     fixed += m.positions.size() * sizeof(Vec3d) + m.triangles.size() * sizeof(TriangleIndices) +
-             ooc::estimateDiscretizeBytes(grid, threads);
+             m.attributes.values.size() + ooc::estimateDiscretizeBytes(grid, threads, m.attributes.layout.stride());
     ooc::LayerLoad one;
     ooc::estimateLayerLoad(IndexedMeshView(m), grid, one);
     if (load.z_edges.empty()) {
@@ -63,7 +65,7 @@ Status planWithinBudget(const BooleanArgs& args, const IndexedMesh (&meshes)[2],
     plan = SlabPlan(grid, args.solid.slabs);
   } else {
     uint64_t needed = 0;
-    const Status planned = ooc::planSlabs(grid, load, left / 2, kBooleanSafety, plan, needed);
+    const Status planned = ooc::planSlabs(grid, load, left / 2, kBooleanSafety, plan, needed, attribute_bytes);
     if (!planned.isOk())
       return {StatusCode::kBudgetExceeded,
               "--max-ram " + ooc::formatByteSize(limit) + " is too small: the thinnest slab of both inputs needs " +
@@ -90,11 +92,14 @@ Status runBoolean(const BooleanArgs& args) {
   MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, std::nullopt, grid_options));
   const ThreadLimit threads(args.solid.threads);
 
+  AttributeSelection attributes;
+  MI_RETURN_IF_ERROR(AttributeSelection::parse(args.solid.attributes, attributes));
   IndexedMesh meshes[2];
   Aabb bounds;
   const std::string* paths[2] = {&args.a, &args.b};
   for (int i = 0; i < 2; ++i) {
     MI_RETURN_IF_ERROR(ooc::readMesh(*paths[i], meshes[i]));
+    MI_RETURN_IF_ERROR(selectAttributes(attributes, *paths[i], meshes[i].attributes));
     if (meshes[i].triangles.empty()) return invalidArgument(*paths[i] + ": the input has no triangles");
     bounds.add(meshes[i].bounds());
   }
@@ -120,7 +125,8 @@ Status runBoolean(const BooleanArgs& args) {
       std::string tmp = args.tmp_dir;
       if (tmp.empty()) tmp = std::getenv("TMPDIR") && *std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
       MI_RETURN_IF_ERROR(ooc::SpillManager::create(tmp, 0, managers[i]));
-      stores[i] = std::make_unique<ooc::SpillSlabStore>(grid, plan, *managers[i], spill_buffer_bytes);
+      stores[i] = std::make_unique<ooc::SpillSlabStore>(grid, plan, *managers[i], spill_buffer_bytes,
+                                                        meshes[i].attributes.layout.stride());
     }
     sources[i] = std::make_unique<MeshSlabSource>(*views[i], grid, plan, *stores[i]);
     const Status s = sources[i]->discretize();

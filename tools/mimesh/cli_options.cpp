@@ -35,6 +35,14 @@ void addFormatFlag(CLI::App& cmd, std::string& format) {
   cmd.add_option("--format", format, "Output format: ply (binary), ply-ascii, obj, stl (default: from extension)");
 }
 
+void addAttributesFlag(CLI::App& cmd, std::string& spec) {
+  cmd.add_option("--attributes", spec,
+                 "Vertex attributes carried to the output vertices, interpolated on the input triangles: all "
+                 "(default), none, or NAME,... (PLY vertex properties such as red,green,blue,alpha, nx,ny,nz, "
+                 "quality, intensity, confidence; OBJ vertex colours). PLY output keeps their names and types, "
+                 "OBJ keeps colours, STL none. Texture coordinates are not carried");
+}
+
 Status outputFormatFromFlag(const std::string& format, const std::string& output, ooc::OutputFormat& out) {
   if (format.empty()) return ooc::outputFormatFromPath(output, out);
   if (format == "ply") out = ooc::OutputFormat::kPlyBinary;

@@ -27,6 +27,9 @@ Status gridOptionsFromFlags(const GridFlags& flags, const std::optional<GridOpti
 /// Adds --format.
 void addFormatFlag(CLI::App& cmd, std::string& format);
 
+/// Adds --attributes all|none|NAME,... (vertex_attributes.h; default all).
+void addAttributesFlag(CLI::App& cmd, std::string& spec);
+
 /// The output format named by --format, or from the output path's extension when empty.
 Status outputFormatFromFlag(const std::string& format, const std::string& output, ooc::OutputFormat& out);
 

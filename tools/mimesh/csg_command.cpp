@@ -20,8 +20,10 @@ struct CsgArgs {
 
 Status runCsg(const CsgArgs& args) {
   const ThreadLimit threads(args.solid.threads);
+  AttributeSelection attributes;
+  MI_RETURN_IF_ERROR(AttributeSelection::parse(args.solid.attributes, attributes));
   CsgScene scene;
-  MI_RETURN_IF_ERROR(CsgScene::load(args.scene, scene));
+  MI_RETURN_IF_ERROR(CsgScene::load(args.scene, attributes, scene));
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, scene.gridOptions(), grid_options));
   Aabb bounds;

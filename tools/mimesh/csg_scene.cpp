@@ -19,9 +19,30 @@ using nlohmann::json;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Parsing context: the scene file for messages and its folder for mesh paths.
+// Normals transform by the inverse transpose of the linear part: component i of the new normal
+// is the dot product of column i of the inverse with the old one.
+void transformNormals(const Affine& to_world, VertexAttributes& attributes) {
+  const AttributeLayout& layout = attributes.layout;
+  if (layout.normal(0) < 0 || attributes.values.empty()) return;
+  const Affine inverse = to_world.inverse();
+  Vec3d columns[3];
+  for (int i = 0; i < 3; ++i) columns[i] = inverse.applyVector(Vec3d{double(i == 0), double(i == 1), double(i == 2)});
+  const size_t stride = layout.stride();
+  for (size_t v = 0; v < attributes.values.size() / stride; ++v) {
+    uint8_t* values = attributes.values.data() + v * stride;
+    Vec3d n;
+    for (int a = 0; a < 3; ++a) n[a] = attributeValue(layout.properties()[size_t(layout.normal(a))], values);
+    Vec3d m{dot(columns[0], n), dot(columns[1], n), dot(columns[2], n)};
+    const double len = length(m);
+    if (len > 0) m = m * (1.0 / len);
+    for (int a = 0; a < 3; ++a) storeAttributeValue(layout.properties()[size_t(layout.normal(a))], m[a], values);
+  }
+}
+
 struct Reader {
   std::string file;
   std::filesystem::path folder;
+  AttributeSelection attributes;
 
   Status fail(const std::string& where, const std::string& what) const {
     return parseError(file + ": " + (where.empty() ? "/" : where) + ": " + what);
@@ -174,7 +195,9 @@ struct Reader {
       const Status read = ooc::readMesh(p.string(), out.mesh);
       if (!read.isOk()) return Status(read.code(), file + ": " + where + "/mesh: " + read.message());
       if (out.mesh.triangles.empty()) return fail(where + "/mesh", p.string() + " has no triangles");
+      MI_RETURN_IF_ERROR(selectAttributes(attributes, p.string(), out.mesh.attributes));
       for (Vec3d& v : out.mesh.positions) v = out.to_world.applyPoint(v);
+      transformNormals(out.to_world, out.mesh.attributes);
       // A mirroring transform turns the surface inside out: restore outward orientation.
       if (out.to_world.determinant() < 0)
         for (TriangleIndices& t : out.mesh.triangles) std::swap(t[1], t[2]);
@@ -250,7 +273,7 @@ void countTriangles(const CsgNode& n, size_t& total) {
 
 }  // namespace
 
-Status CsgScene::load(const std::string& path, CsgScene& out) {
+Status CsgScene::load(const std::string& path, const AttributeSelection& attributes, CsgScene& out) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return ioError(path + ": cannot open the scene file");
   std::stringstream text;
@@ -261,7 +284,7 @@ Status CsgScene::load(const std::string& path, CsgScene& out) {
   } catch (const json::parse_error& e) {
     return parseError(path + ": byte " + std::to_string(e.byte) + ": malformed JSON");
   }
-  Reader reader{path, std::filesystem::path(path).parent_path()};
+  Reader reader{path, std::filesystem::path(path).parent_path(), attributes};
   if (!j.is_object() || !j.contains("root")) return reader.fail("", "expected an object with a \"root\" node");
   CsgScene scene;
   scene.path_ = path;

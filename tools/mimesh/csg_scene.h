@@ -37,7 +37,9 @@ class CsgScene {
   /// Parses the scene file and reads every mesh it names (paths relative to the scene's
   /// folder). Fails with kParseError naming the file and the JSON pointer of the bad node
   /// (or the byte offset of a JSON syntax error), kIoError/kParseError from the mesh readers.
-  static Status load(const std::string& path, CsgScene& out);
+  /// The meshes keep the vertex attributes `attributes` selects, their normals transformed
+  /// with them.
+  static Status load(const std::string& path, const AttributeSelection& attributes, CsgScene& out);
 
   /// World bounds of the root. kInvalidArgument when the root is unbounded (an implicit
   /// surface that no intersection or difference bounds).

@@ -39,6 +39,7 @@ Status runPyramid(const PyramidRequest& r) {
   auto start = std::chrono::steady_clock::now();
   IndexedMesh mesh;
   MI_RETURN_IF_ERROR(ooc::readMesh(r.input, mesh));
+  MI_RETURN_IF_ERROR(selectAttributes(r.attributes, r.input, mesh.attributes));
   const double read_seconds = secondsSince(start);
   const IndexedMeshView view(mesh);
   start = std::chrono::steady_clock::now();

@@ -17,6 +17,7 @@ struct PyramidRequest {
   int lods = 1;                 ///< levels written: output, then lodOutputPath(output, L)
   int lod_level = -1;           ///< >= 0: write only this level, by a separate run on its grid
   bool quiet = false;
+  AttributeSelection attributes;  ///< vertex attributes carried to every level
 };
 
 /// Reads the input into RAM and writes either the `lods` levels of the pyramid over the grid of

@@ -39,6 +39,7 @@ struct ResampleArgs {
   uint64_t target_faces = 0;     // simplify.h; 0 = no second stage
   std::string inside = "nonzero";  // line_rule.h
   bool topology = false;
+  std::string attributes = "all";  // vertex_attributes.h
 };
 
 Status readTopology(const std::string& path, TopologyReport& out) {
@@ -108,11 +109,14 @@ Status runResample(const ResampleArgs& a) {
   const ThreadLimit threads(a.threads);
   InsideRule inside;
   if (!parseInsideRule(a.inside, inside)) return invalidArgument("--inside must be nonzero or evenodd, not '" + a.inside + "'");
+  AttributeSelection attributes;
+  MI_RETURN_IF_ERROR(AttributeSelection::parse(a.attributes, attributes));
   if (a.lods > 1 || a.lod_level >= 0) {
     if (a.target_faces > 0) return invalidArgument("--target-faces cannot be combined with --lods or --lod-level");
     // The pyramid seals its levels with the default rule only (lod.h).
     if (inside != InsideRule::kNonZero) return invalidArgument("--inside evenodd cannot be combined with --lods or --lod-level");
-    return runPyramid({a.input, a.output, a.json, grid_options, format, a.slabs, a.lods, a.lod_level, a.quiet});
+    return runPyramid(
+        {a.input, a.output, a.json, grid_options, format, a.slabs, a.lods, a.lod_level, a.quiet, attributes});
   }
 
   ooc::BudgetOptions budget;
@@ -121,6 +125,7 @@ Status runResample(const ResampleArgs& a) {
   budget.threads = a.threads;
   budget.slabs = a.slabs;
   budget.inside = inside;
+  budget.attributes = attributes;
   ooc::RunProgress progress;
   budget.progress = &progress;
   ooc::SpillManager::installSignalCleanup();
@@ -205,6 +210,7 @@ void addResampleCommand(CLI::App& app) {
       ->expected(3)
       ->delimiter(',');
   addFormatFlag(*cmd, args->format);
+  addAttributesFlag(*cmd, args->attributes);
   cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--slabs", args->slabs, "Slabs the grid is cut into along Z (default: planned from --max-ram)")
       ->check(CLI::PositiveNumber);

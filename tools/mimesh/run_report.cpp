@@ -51,7 +51,8 @@ nlohmann::json resampleJson(const std::string& input, const std::string& output,
 
 void addBudgetFigures(const ooc::BudgetStats& stats, nlohmann::json& report) {
   const ooc::SpillStoreStats& spill = stats.spill;
-  const double record_bytes = double(spill.records_spilled) * sizeof(LineRecord);
+  // Records in RAM carry the run's attribute bytes besides the 16-byte record.
+  const double record_bytes = double(spill.records_spilled) * double(sizeof(LineRecord) + stats.attributes.stride());
   const bool spilled = spill.encoded_bytes > 0 && spill.records_spilled > 0;
   report["budget"] = {{"max_ram_bytes", stats.budget_bytes},
                       {"reserved_peak_bytes", stats.reserved_peak_bytes},
@@ -72,6 +73,10 @@ void addBudgetFigures(const ooc::BudgetStats& stats, nlohmann::json& report) {
                            {"bytes", stats.dereference.bytes_written},
                            {"seconds", stats.dereference.seconds}};
   report["warnings"] = stats.reader_warnings;
+  nlohmann::json attributes = nlohmann::json::array();
+  for (const AttributeProperty& p : stats.attributes.properties())
+    attributes.push_back({{"name", p.name}, {"type", attributeTypeName(p.type)}});
+  report["attributes"] = {{"properties", attributes}, {"bytes_per_vertex", stats.attributes.stride()}};
 }
 
 nlohmann::json topologyJson(const TopologyReport& t) {

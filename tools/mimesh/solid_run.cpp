@@ -18,6 +18,7 @@ void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
       ->check(CLI::PositiveNumber);
   cmd.add_option("--json", args.json, "Also write the run's figures to this JSON file");
   cmd.add_flag("-q,--quiet", args.quiet, "No summary on stderr");
+  addAttributesFlag(cmd, args.attributes);
 }
 
 Status writeSolid(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, const SolidArgs& args,

@@ -19,9 +19,11 @@ struct SolidArgs {
   int threads = 0;
   int slabs = 1;
   bool quiet = false;
+  std::string attributes = "all";  ///< --attributes of the mesh operands
 };
 
-/// Adds -o, --cells | --cell-size | --resolution, --format, --threads, --slabs, --json, -q.
+/// Adds -o, --cells | --cell-size | --resolution, --format, --threads, --slabs, --json, -q,
+/// --attributes.
 void addSolidOptions(CLI::App& cmd, SolidArgs& args);
 
 /// Reconstructs `source` slab by slab into args.output (nothing is left there on failure),

@@ -31,17 +31,24 @@ struct LineHit {
   Intercept intercept;
 };
 
+/// Barycentric weights of a hit's point on its (snapped) triangle, one per corner in the
+/// triangle's order: non-negative, summing to 1 up to rounding. For interpolating attributes.
+using HitWeights = std::array<double, 3>;
+
 /// Appends to `out` every intersection of the triangle (given in grid space) with the grid
 /// lines. `out` is caller-owned and only grows, so a per-thread vector reused across triangles
 /// keeps the hot loop free of allocations. Triangles with zero projected area along an axis
 /// produce no intercept on that axis' lines (their neighbours account for the crossing).
+/// When `weights` is not null, each hit's barycentric weights are appended to it as well
+/// (runs without attributes pass null and pay nothing).
 /// Precondition: the triangle lies inside the grid.
 void discretizeTriangle(const GridSpec& grid, const std::array<GridPoint, 3>& tri,
-                        std::vector<LineHit>& out);
+                        std::vector<LineHit>& out, std::vector<HitWeights>* weights = nullptr);
 
 /// The same for a triangle in world coordinates. Most triangles of a fine input meet no grid
 /// line; a conservative floating-point test on the projected bounding boxes skips them before
 /// snapping, so it decides nothing the exact path would decide differently.
-void discretizeTriangle(const GridSpec& grid, const Triangle& world, std::vector<LineHit>& out);
+void discretizeTriangle(const GridSpec& grid, const Triangle& world, std::vector<LineHit>& out,
+                        std::vector<HitWeights>* weights = nullptr);
 
 }  // namespace mi

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 namespace mi {
 
@@ -38,6 +39,32 @@ constexpr double interceptPosition(Intercept i) {
 struct LineRecord {
   uint32_t line;
   Intercept intercept;
+};
+
+/// Records with the vertex attributes of their intercepts (vertex_attributes.h): `payload`
+/// holds the run's attribute stride bytes per record, in record order, and stays empty when
+/// the run carries no attributes.
+struct RecordBatch {
+  std::vector<LineRecord> records;
+  std::vector<uint8_t> payload;
+
+  size_t size() const { return records.size(); }
+  bool empty() const { return records.empty(); }
+  void clear() {
+    records.clear();
+    payload.clear();
+  }
+  /// Moves `other`'s records (and payloads) to the end of this batch; `other` ends empty.
+  void append(RecordBatch& other) {
+    if (records.empty()) {
+      records.swap(other.records);
+      payload.swap(other.payload);
+    } else {
+      records.insert(records.end(), other.records.begin(), other.records.end());
+      payload.insert(payload.end(), other.payload.begin(), other.payload.end());
+    }
+    other.clear();
+  }
 };
 
 }  // namespace mi

@@ -11,25 +11,38 @@
 namespace mi {
 
 /// Intercepts of every line of one family: line l owns values[offsets[l] .. offsets[l + 1]),
-/// sorted along the line.
+/// sorted along the line. With vertex attributes (stride > 0), value i's attributes are
+/// payload[i * stride .. (i + 1) * stride); without, payload is empty.
 struct FamilyTable {
   std::vector<uint32_t> offsets;
   std::vector<Intercept> values;
+  uint32_t stride = 0;
+  std::vector<uint8_t> payload;
 
   uint32_t lineCount() const { return offsets.empty() ? 0 : uint32_t(offsets.size() - 1); }
   std::span<const Intercept> line(uint32_t l) const {
     return {values.data() + offsets[l], values.data() + offsets[l + 1]};
   }
+  const uint8_t* attributes(size_t value) const { return payload.data() + value * stride; }
 };
 
 /// Removes, along one sorted line, every pair of consecutive intercepts that lie on the same
 /// cell edge with discordant signs, repeatedly, until no such pair remains (the paper's
-/// "removal", Figure 2). Works in place; returns the new end.
-Intercept* removeDiscordantPairs(Intercept* begin, Intercept* end);
+/// "removal", Figure 2). Works in place; returns the new end. `payload`, when not null, holds
+/// `stride` bytes per intercept of [begin, end) and is compacted along with them.
+Intercept* removeDiscordantPairs(Intercept* begin, Intercept* end, uint8_t* payload = nullptr, uint32_t stride = 0);
 
-/// Builds a family table from unsorted records (consumed): counting sort by line, sort along
-/// each line, then removal.
-void buildFamilyTable(uint32_t line_count, std::vector<LineRecord>&& records, FamilyTable& out);
+/// Sorts one line along itself. Equal intercepts with different payloads (two surface points
+/// closer than the 2^-31-cell resolution) are ordered by their payload bytes, so which one
+/// survives removal does not depend on the order records arrived in.
+void sortLine(Intercept* begin, Intercept* end, uint8_t* payload, uint32_t stride);
+
+/// Keeps the first kept[l] values (and payloads) of each line l of `table`, in line order.
+void compactLines(std::span<const uint32_t> kept, FamilyTable& table);
+
+/// Builds a family table from unsorted records (consumed) carrying `stride` payload bytes
+/// each: counting sort by line, sort along each line (sortLine), then removal.
+void buildFamilyTable(uint32_t line_count, RecordBatch&& records, uint32_t stride, FamilyTable& out);
 
 /// The three family tables of one slab.
 struct SlabTables {

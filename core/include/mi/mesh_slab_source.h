@@ -28,6 +28,9 @@ class MeshSlabSource final : public SlabSource {
   /// knows whether the line is balanced (line_rule.h); that takes 4 bytes per Z line and thread.
   Status discretize();
   Status slab(int slab, SlabTables& out) override;
+  /// The mesh's attributes: every intercept carries their value at its point (the weights of
+  /// discretizeTriangle), with its record through the store.
+  const AttributeLayout& attributeLayout() const override { return mesh_.attributeLayout(); }
 
   uint64_t interceptsFound() const { return found_; }
   /// Slabs must be requested in order (the Z lines' winding is carried from one to the next).

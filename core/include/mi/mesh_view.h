@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <optional>
 
 #include "mi/types.h"
@@ -18,6 +20,16 @@ class MeshView {
   /// Bounds of the triangles when the view has a faster way to them than decoding every
   /// triangle (equal to what decoding would give); nullopt otherwise.
   virtual std::optional<Aabb> knownBounds() const { return std::nullopt; }
+
+  /// The per-vertex attributes the corners carry (vertex_attributes.h); empty when none.
+  virtual const AttributeLayout& attributeLayout() const {
+    static const AttributeLayout kNone;
+    return kNone;
+  }
+  /// Writes the attributes of the corners of triangles [first, first + count) to out, three
+  /// packed values per triangle (3 * attributeLayout().stride() bytes), in triangles()' corner
+  /// order. Only called when the layout is not empty. Safe to call concurrently.
+  virtual void cornerAttributes(size_t /*first*/, size_t /*count*/, uint8_t* /*out*/) const {}
 };
 
 /// A MeshView over an IndexedMesh held by the caller.
@@ -27,6 +39,15 @@ class IndexedMeshView final : public MeshView {
   size_t triangleCount() const override { return mesh_.triangles.size(); }
   void triangles(size_t first, size_t count, Triangle* out) const override {
     for (size_t i = 0; i < count; ++i) out[i] = mesh_.triangle(first + i);
+  }
+  const AttributeLayout& attributeLayout() const override { return mesh_.attributes.layout; }
+  void cornerAttributes(size_t first, size_t count, uint8_t* out) const override {
+    const size_t stride = mesh_.attributes.layout.stride();
+    for (size_t i = 0; i < count; ++i)
+      for (uint32_t v : mesh_.triangles[first + i]) {
+        std::memcpy(out, mesh_.attributes.vertex(v), stride);
+        out += stride;
+      }
   }
 
  private:

@@ -6,6 +6,7 @@
 
 #include "mi/intercept_table.h"
 #include "mi/status.h"
+#include "mi/vertex_attributes.h"
 
 namespace mi {
 
@@ -16,6 +17,13 @@ class SlabSource {
   /// intercepts sorted, with no discordant pair left on one cell edge. Slabs are requested in
   /// order, each once.
   virtual Status slab(int slab, SlabTables& out) = 0;
+  /// The vertex attributes its intercepts carry: the tables it fills have
+  /// attributeLayout().stride() payload bytes per intercept. Empty for sources without any
+  /// (analytic primitives, implicit functions).
+  virtual const AttributeLayout& attributeLayout() const {
+    static const AttributeLayout kNone;
+    return kNone;
+  }
 };
 
 }  // namespace mi

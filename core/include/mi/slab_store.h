@@ -15,11 +15,11 @@ namespace mi {
 class SlabStore {
  public:
   virtual ~SlabStore() = default;
-  /// Adds records of one line family to a slab; `records` may be consumed. Thread-safe.
-  virtual Status append(int slab, Axis family, std::vector<LineRecord>& records) = 0;
-  /// Moves every record of the slab's family into `out` (any order). Called once per slab
-  /// and family, after the last append.
-  virtual Status take(int slab, Axis family, std::vector<LineRecord>& out) = 0;
+  /// Adds records of one line family to a slab; `records` is left empty. Thread-safe.
+  virtual Status append(int slab, Axis family, RecordBatch& records) = 0;
+  /// Moves every record of the slab's family into `out` (any order, each payload with its
+  /// record). Called once per slab and family, after the last append.
+  virtual Status take(int slab, Axis family, RecordBatch& out) = 0;
 };
 
 /// The store of the in-memory run: every slab stays in RAM.
@@ -27,15 +27,12 @@ class MemorySlabStore final : public SlabStore {
  public:
   explicit MemorySlabStore(int slab_count) : slabs_(size_t(slab_count)) {}
 
-  Status append(int slab, Axis family, std::vector<LineRecord>& records) override {
+  Status append(int slab, Axis family, RecordBatch& records) override {
     std::lock_guard lock(mutex_);
-    auto& dst = slabs_[size_t(slab)][size_t(family)];
-    if (dst.empty()) dst.swap(records);
-    else dst.insert(dst.end(), records.begin(), records.end());
-    records.clear();
+    slabs_[size_t(slab)][size_t(family)].append(records);
     return Status::ok();
   }
-  Status take(int slab, Axis family, std::vector<LineRecord>& out) override {
+  Status take(int slab, Axis family, RecordBatch& out) override {
     std::lock_guard lock(mutex_);
     out = std::move(slabs_[size_t(slab)][size_t(family)]);
     slabs_[size_t(slab)][size_t(family)] = {};
@@ -44,7 +41,7 @@ class MemorySlabStore final : public SlabStore {
 
  private:
   std::mutex mutex_;
-  std::vector<std::array<std::vector<LineRecord>, kAxisCount>> slabs_;
+  std::vector<std::array<RecordBatch, kAxisCount>> slabs_;
 };
 
 }  // namespace mi

@@ -7,6 +7,8 @@
 #include <limits>
 #include <vector>
 
+#include "mi/vertex_attributes.h"
+
 namespace mi {
 
 struct Vec3d {
@@ -52,10 +54,12 @@ struct Aabb {
 using Triangle = std::array<Vec3d, 3>;
 using TriangleIndices = std::array<uint32_t, 3>;
 
-/// A triangle mesh held in RAM: shared vertex positions and triangles indexing them.
+/// A triangle mesh held in RAM: shared vertex positions and triangles indexing them, and
+/// optionally per-vertex attributes (empty, or one packed value per position).
 struct IndexedMesh {
   std::vector<Vec3d> positions;
   std::vector<TriangleIndices> triangles;
+  VertexAttributes attributes;
 
   Triangle triangle(size_t t) const {
     const TriangleIndices& f = triangles[t];

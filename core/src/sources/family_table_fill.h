@@ -11,13 +11,15 @@
 
 namespace mi::detail {
 
-/// Calls fill(line, values, scratch) for every line; fill appends that line's sorted
-/// intercepts to `values` and may keep state in the per-thread `scratch` (a Scratch).
+/// Calls fill(line, values, payload, scratch) for every line; fill appends that line's sorted
+/// intercepts to `values`, their attributes (`stride` bytes each; none when 0) to `payload`,
+/// and may keep state in the per-thread `scratch` (a Scratch).
 template <class Scratch, class Fill>
-void fillFamilyTable(uint32_t line_count, const Fill& fill, FamilyTable& out) {
+void fillFamilyTable(uint32_t line_count, uint32_t stride, const Fill& fill, FamilyTable& out) {
   constexpr uint32_t kBlockLines = 512;
   const uint32_t blocks = (line_count + kBlockLines - 1) / kBlockLines;
   std::vector<std::vector<Intercept>> block_values(blocks);
+  std::vector<std::vector<uint8_t>> block_payload(blocks);
   std::vector<uint32_t> counts(line_count, 0);
   PerThread<Scratch> scratch;
   forEachRange(0, blocks, 1, [&](size_t lo, size_t hi) {
@@ -27,7 +29,7 @@ void fillFamilyTable(uint32_t line_count, const Fill& fill, FamilyTable& out) {
       const uint32_t end = std::min(line_count, uint32_t(block + 1) * kBlockLines);
       for (uint32_t line = uint32_t(block) * kBlockLines; line < end; ++line) {
         const size_t before = values.size();
-        fill(line, values, s);
+        fill(line, values, block_payload[block], s);
         counts[line] = uint32_t(values.size() - before);
       }
     }
@@ -37,6 +39,10 @@ void fillFamilyTable(uint32_t line_count, const Fill& fill, FamilyTable& out) {
   out.values.clear();
   out.values.reserve(out.offsets[line_count]);
   for (const std::vector<Intercept>& v : block_values) out.values.insert(out.values.end(), v.begin(), v.end());
+  out.stride = stride;
+  out.payload.clear();
+  out.payload.reserve(size_t(out.offsets[line_count]) * stride);
+  for (const std::vector<uint8_t>& p : block_payload) out.payload.insert(out.payload.end(), p.begin(), p.end());
 }
 
 }  // namespace mi::detail

@@ -89,7 +89,7 @@ Status NodeFieldSource::slab(int slab, SlabTables& out) {
 
   for (int f = 0; f < kAxisCount; ++f) {
     const Axis family = Axis(f);
-    auto fill = [&](uint32_t l, std::vector<Intercept>& values, LineScratch& s) {
+    auto fill = [&](uint32_t l, std::vector<Intercept>& values, std::vector<uint8_t>& /*payload*/, LineScratch& s) {
       GridLine line{&grid_, family, 0, 0};
       int32_t first_edge = 0, last_edge = 0;  // edges [first, last) of the line in this slab
       switch (family) {
@@ -134,7 +134,7 @@ Status NodeFieldSource::slab(int slab, SlabTables& out) {
       for (size_t i = 0; i < s.flips.size(); ++i)
         values.push_back(interceptAt(s.flips[i].edge, s.positions[i], s.flips[i].entering));
     };
-    detail::fillFamilyTable<LineScratch>(layout.lineCount(family), fill, out.family[f]);
+    detail::fillFamilyTable<LineScratch>(layout.lineCount(family), 0, fill, out.family[f]);
   }
   return Status::ok();
 }

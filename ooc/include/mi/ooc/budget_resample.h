@@ -18,6 +18,7 @@
 #include "mi/ooc/spill_slab_store.h"
 #include "mi/pipeline.h"
 #include "mi/status.h"
+#include "mi/vertex_attributes.h"
 
 namespace mi::ooc {
 
@@ -39,6 +40,7 @@ struct BudgetOptions {
   double safety = 1.5;            ///< factor on the sampled intercept estimate of each slab
   RunProgress* progress = nullptr;
   InsideRule inside = InsideRule::kNonZero;  ///< how lines are sealed (line_rule.h)
+  AttributeSelection attributes;  ///< vertex attributes carried to the output (vertex_attributes.h)
 };
 
 struct BudgetStats {
@@ -54,6 +56,9 @@ struct BudgetStats {
   SpillStoreStats spill;
   uint64_t spill_files = 0;
   uint64_t spill_peak_disk_bytes = 0;
+  /// The attributes the output vertices carry (MeshSink::setAttributeLayout); empty when the
+  /// input has none or none were selected.
+  AttributeLayout attributes;
   /// Non-fatal findings of the reader (ReadReport::warnings) for the caller to show; a mapped
   /// input has none (the mapped reader only accepts files whose size matches the header).
   std::vector<std::string> reader_warnings;

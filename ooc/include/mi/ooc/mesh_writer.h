@@ -29,6 +29,9 @@ Status outputFormatFromPath(const std::string& path, OutputFormat& out);
 /// complete. If finish() is not reached or fails, every temporary file is removed and `path`
 /// is left untouched. The bytes written are a pure function of the calls made.
 ///
+/// Vertex attributes (setAttributeLayout) are written to PLY with their names and types, after
+/// x, y, z; OBJ keeps colours only (red, green, blue as "v x y z r g b" in [0, 1]); STL none.
+///
 /// Errors are sticky: after one call fails, every later call returns the same Status.
 /// kIoError or kNoSpace (disk full) name the file concerned; kInvalidArgument reports a
 /// non-finite vertex or a triangle referencing a vertex not yet added. Not thread-safe.
@@ -40,7 +43,11 @@ class MeshFileWriter final : public MeshSink {
   MeshFileWriter& operator=(const MeshFileWriter&) = delete;
   ~MeshFileWriter() override;  ///< removes every temporary file if finish() did not succeed
 
+  /// Before the first vertex; kInvalidArgument after it.
+  Status setAttributeLayout(const AttributeLayout& layout) override;
+  /// With a layout set, the vertex's attributes are all zero.
   Status addVertex(const Vec3d& position) override;
+  Status addAttributedVertex(const Vec3d& position, const uint8_t* attributes) override;
   Status addTriangle(uint32_t a, uint32_t b, uint32_t c) override;
 
   /// Writes the destination file. Binary PLY stores coordinates as float unless rounding to
@@ -62,6 +69,7 @@ class MeshFileWriter final : public MeshSink {
 
   std::string path_;
   OutputFormat format_;
+  AttributeLayout attributes_;
   std::string tmp_path_;
   std::unique_ptr<PartFile> vertices_;
   std::unique_ptr<PartFile> triangles_;

@@ -95,13 +95,15 @@ class RamBudget {
 uint64_t estimateProcessBytes(int threads);
 
 /// Working set of the discretizer: per thread a batch of triangles, its record buffers and
-/// one counter per Z line.
-uint64_t estimateDiscretizeBytes(const GridSpec& grid, int threads);
+/// one counter per Z line; with `attribute_bytes` per vertex, the batch's corner attributes
+/// and the records' payloads too.
+uint64_t estimateDiscretizeBytes(const GridSpec& grid, int threads, uint32_t attribute_bytes = 0);
 
 /// Bytes needed to seal and reconstruct one slab of `layers` cell layers holding
 /// `intercepts` intercept records (all three families): the records as read back (16 B),
-/// the sorted tables (8 B), the line offsets of the three families and the sort cursors.
-uint64_t estimateSlabBytes(const GridSpec& grid, int32_t layers, uint64_t intercepts);
+/// the sorted tables (8 B), the line offsets of the three families and the sort cursors;
+/// with `attribute_bytes` per record, their payload as read back and in the tables.
+uint64_t estimateSlabBytes(const GridSpec& grid, int32_t layers, uint64_t intercepts, uint32_t attribute_bytes = 0);
 
 /// Output side: the reconstructor's vertex ids of one shared plane and the writer's buffers.
 uint64_t estimateOutputBytes(const GridSpec& grid);

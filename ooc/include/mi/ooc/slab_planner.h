@@ -30,7 +30,8 @@ double slabRecords(const LayerLoad& load, int32_t begin, int32_t end, double saf
 /// The fewest near-equal slabs whose largest estimated working set (estimateSlabBytes with
 /// the loads times `safety`) is at most `slab_budget_bytes`. Fails with kBudgetExceeded when
 /// even one layer per slab does not fit; `needed_bytes` then holds what one-layer slabs need.
+/// `attribute_bytes`: the attribute payload of every record (estimateSlabBytes).
 Status planSlabs(const GridSpec& grid, const LayerLoad& load, uint64_t slab_budget_bytes, double safety,
-                 SlabPlan& out, uint64_t& needed_bytes);
+                 SlabPlan& out, uint64_t& needed_bytes, uint32_t attribute_bytes = 0);
 
 }  // namespace mi::ooc

@@ -78,19 +78,21 @@ struct SpillStoreStats {
   uint64_t records_in_ram = 0; ///< records never spilled (taken straight from the buffers)
 };
 
-/// A SlabStore that keeps at most `buffer_bytes` of records in RAM (16 B each) and spills
-/// the largest buffers beyond that. With a buffer as large as the whole run, nothing touches
-/// the disk and the store behaves as MemorySlabStore.
+/// A SlabStore that keeps at most `buffer_bytes` of records in RAM (16 B each, plus their
+/// attribute bytes) and spills the largest buffers beyond that. With a buffer as large as the
+/// whole run, nothing touches the disk and the store behaves as MemorySlabStore.
 class SpillSlabStore final : public SlabStore {
  public:
-  /// `manager` outlives the store. `grid` and `plan` give each family's line count for checks.
-  SpillSlabStore(const GridSpec& grid, const SlabPlan& plan, SpillManager& manager, uint64_t buffer_bytes);
+  /// `manager` outlives the store. `grid` and `plan` give each family's line count for checks;
+  /// `attribute_stride` is the attribute bytes of every record (0 without attributes).
+  SpillSlabStore(const GridSpec& grid, const SlabPlan& plan, SpillManager& manager, uint64_t buffer_bytes,
+                 uint32_t attribute_stride = 0);
   ~SpillSlabStore() override;
 
   /// Thread-safe. Fails with kNoSpace/kIoError from the manager, kCancelled after a signal.
-  Status append(int slab, Axis family, std::vector<LineRecord>& records) override;
+  Status append(int slab, Axis family, RecordBatch& records) override;
   /// Fails with kCorruption when a spill file does not read back exactly as written.
-  Status take(int slab, Axis family, std::vector<LineRecord>& out) override;
+  Status take(int slab, Axis family, RecordBatch& out) override;
 
   SpillStoreStats stats() const;
 
@@ -102,6 +104,7 @@ class SpillSlabStore final : public SlabStore {
   GridSpec grid_;
   SlabPlan plan_;
   SpillManager& manager_;
+  const uint32_t stride_;
   const uint64_t buffer_records_;
   mutable std::mutex mutex_;
   uint64_t buffered_records_ = 0;
