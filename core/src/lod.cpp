@@ -65,7 +65,7 @@ class LevelBuilder {
       auto keep = [&](int s, Axis f, uint32_t line, Intercept value) {
         RecordBatch& batch = pending_[size_t(s)][size_t(f)];
         batch.records.push_back({line, value});
-        batch.payload.insert(batch.payload.end(), payload, payload + stride);
+        if (stride) batch.payload.insert(batch.payload.end(), payload, payload + stride);
       };
       const Intercept coarse = coarsenIntercept(r.intercept, level_);
       if (family == Axis::kZ) {

@@ -83,13 +83,14 @@ Status MeshSlabSource::discretize() {
   forEachRange(0, mesh_.triangleCount(), kTriangleGrain, [&](size_t lo, size_t hi) {
     DiscretizeScratch& s = scratch.local();
     if (!s.status.isOk()) return;
-    s.batch.resize(hi - lo);
-    mesh_.triangles(lo, hi - lo, s.batch.data());
+    // Attributes first: a mapped view releases the batch's pages once it gave the triangles.
     if (stride) {
-      s.corners.resize(s.batch.size() * 3 * stride);
+      s.corners.resize((hi - lo) * 3 * stride);
       s.value.resize(stride);
       mesh_.cornerAttributes(lo, hi - lo, s.corners.data());
     }
+    s.batch.resize(hi - lo);
+    mesh_.triangles(lo, hi - lo, s.batch.data());
     for (size_t t = 0; t < s.batch.size(); ++t) {
       s.hits.clear();
       s.weights.clear();

@@ -53,14 +53,6 @@ class CountingView final : public MeshView {
   RunProgress* progress_;
 };
 
-// Whether a mapped input's vertices hold properties besides x, y, z. The mapped reader does
-// not decode them, so a run that keeps attributes reads such a file into RAM instead.
-bool hasVertexProperties(const MappedMesh& mesh) {
-  if (mesh.vertexCount() == 0) return false;
-  const uint64_t coordinates = mesh.hasFloatVertices() ? 3 * sizeof(float) : 3 * sizeof(double);
-  return mesh.vertexBytes() / mesh.vertexCount() > coordinates;
-}
-
 // Moves the progress to the reconstruct stage on the first take and counts sealed slabs.
 class CountingStore final : public SlabStore {
  public:
@@ -139,15 +131,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   uint64_t input_bytes = 0;
   std::string input_what;
   Status status = MappedMesh::open(input, mapped);
-  if (status.isOk() && options.attributes.mode != AttributeSelection::Mode::kNone) {
-    if (hasVertexProperties(*mapped)) {
-      mapped.reset();
-      status = Status(StatusCode::kUnsupported, input + ": vertex attributes are read into RAM");
-    } else {
-      VertexAttributes none;  // a named selection must name properties the input has
-      MI_RETURN_IF_ERROR(selectAttributes(options.attributes, input, none));
-    }
-  }
+  if (status.isOk()) MI_RETURN_IF_ERROR(mapped->keepAttributes(options.attributes));
   // The vertex array would crowd out the slabs (or not fit at all): stream coordinate triples
   // instead (docs/memory_model.md). Below the smallest budget that could dereference, the
   // check after planning names the size that runs with the array resident.
@@ -159,6 +143,9 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
       mapped->vertexBytes() > (limit - std::min(limit, process_bytes)) / kMaxVertexArrayShare &&
       dereference_buffers + kMinVertexBlockBytes <= limit) {
     const uint64_t buffers = dereference_buffers;
+    if (!mapped->attributeLayout().empty())
+      stats.reader_warnings.push_back(input + ": vertex attributes dropped: the vertex array does not fit the budget "
+                                      "and the dereferenced faces do not carry attributes yet");
     setStage(progress, RunProgress::kDereference, 0);
     const uint64_t vertex_array_bytes = mapped->vertexBytes();
     MI_RETURN_IF_ERROR(dereferenceToStl(*mapped, (limit - buffers) / 2, manager->facesPath(), stats.dereference));

@@ -31,6 +31,22 @@ size_t pageSize() {
   return page;
 }
 
+bool attributeTypeFromPly(std::string_view t, AttributeType& type) {
+  static constexpr std::pair<std::string_view, AttributeType> kTypes[] = {
+      {"char", AttributeType::kInt8},     {"int8", AttributeType::kInt8},       {"uchar", AttributeType::kUint8},
+      {"uint8", AttributeType::kUint8},   {"short", AttributeType::kInt16},     {"int16", AttributeType::kInt16},
+      {"ushort", AttributeType::kUint16}, {"uint16", AttributeType::kUint16},   {"int", AttributeType::kInt32},
+      {"int32", AttributeType::kInt32},   {"uint", AttributeType::kUint32},     {"uint32", AttributeType::kUint32},
+      {"float", AttributeType::kFloat32}, {"float32", AttributeType::kFloat32}, {"double", AttributeType::kFloat64},
+      {"float64", AttributeType::kFloat64}};
+  for (const auto& [name, value] : kTypes)
+    if (name == t) {
+      type = value;
+      return true;
+    }
+  return false;
+}
+
 int plyTypeBytes(std::string_view t) {
   if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
   if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
@@ -97,6 +113,7 @@ Status MappedMesh::parsePly(const std::string& path) {
     bool list_ok = false;  // the face list: first property, 1-byte count, 4-byte indices
     int coord[3] = {-1, -1, -1};
     int coord_bytes[3] = {0, 0, 0};
+    std::vector<std::pair<AttributeProperty, uint32_t>> scalars;  // every scalar, at its offset
   };
   std::vector<Element> elements;
   bool little = false;
@@ -131,11 +148,16 @@ Status MappedMesh::parsePly(const std::string& path) {
       words >> name;
       const int bytes = plyTypeBytes(type);
       if (bytes == 0) return unsupported("unknown property type " + type);
+      bool coordinate = false;
       for (int a = 0; a < 3; ++a)
-        if (name == std::string(1, char('x' + a))) {
+        if (name == std::string(1, char('x' + a)) && e.coord[a] < 0) {
           e.coord[a] = int(e.stride);
           e.coord_bytes[a] = (type == "float" || type == "float32") ? 4 : (type == "double" || type == "float64") ? 8 : 0;
+          coordinate = true;
         }
+      AttributeType attribute_type;
+      if (!coordinate && attributeTypeFromPly(type, attribute_type))
+        e.scalars.push_back({AttributeProperty{name, attribute_type, 0}, uint32_t(e.stride)});
       e.stride += uint64_t(bytes);
     }
   }
@@ -153,6 +175,10 @@ Status MappedMesh::parsePly(const std::string& path) {
       vertex_count_ = e.count;
       for (int a = 0; a < 3; ++a) coord_offset_[a] = e.coord[a];
       coord_double_ = e.coord_bytes[0] == 8;
+      for (const auto& [prop, at] : e.scalars) {
+        file_attributes_.layout.add(prop.name, prop.type);
+        file_offset_.push_back(at);
+      }
       have_vertex = true;
     } else if (e.name == "face") {
       if (!e.list_ok) return unsupported("face list is not 'uchar int' (or not first)");
@@ -246,6 +272,38 @@ void MappedMesh::triangles(size_t first, size_t count, Triangle* out) const {
     }
   }
   releaseFaces(first, count);
+}
+
+Status MappedMesh::keepAttributes(const AttributeSelection& selection) {
+  VertexAttributes kept = file_attributes_;
+  MI_RETURN_IF_ERROR(selectAttributes(selection, path_, kept));
+  attributes_ = kept.layout;
+  attribute_offset_.clear();
+  for (const AttributeProperty& p : attributes_.properties())
+    attribute_offset_.push_back(file_offset_[size_t(file_attributes_.layout.find(p.name))]);
+  return Status::ok();
+}
+
+void MappedMesh::cornerAttributes(size_t first, size_t count, uint8_t* out) const {
+  // Binary little-endian PLY: the bytes are the native values on the little-endian hosts
+  // mimesh builds for (the file's endianness is checked when it is opened).
+  const uint32_t stride = attributes_.stride();
+  const char* vertices = data_ + vertex_offset_;
+  for (size_t i = 0; i < count; ++i) {
+    uint32_t v[3];
+    const bool ok = corners(first + i, v);
+    for (int c = 0; c < 3; ++c, out += stride) {
+      if (!ok) {
+        std::memset(out, 0, stride);
+        continue;
+      }
+      const char* p = vertices + size_t(v[c]) * vertex_stride_;
+      for (size_t k = 0; k < attribute_offset_.size(); ++k) {
+        const AttributeProperty& prop = attributes_.properties()[k];
+        std::memcpy(out + prop.offset, p + attribute_offset_[k], attributeTypeSize(prop.type));
+      }
+    }
+  }
 }
 
 std::optional<Aabb> MappedMesh::knownBounds() const {

@@ -3,6 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <tuple>
@@ -223,6 +225,52 @@ TEST(Cli, SpilledRunReportsTheSpillAndMatchesTheInMemoryRun) {
   const TopologyReport topo = analyzeTopology(result);
   EXPECT_EQ(topo.components, 64);
   EXPECT_EQ(topo.euler, 2 * 64);
+}
+
+TEST(Cli, SpilledRunCarriesVertexColoursAndCountsThemInTheSpillFigures) {
+  // Colours linear in the position: interpolation reproduces them up to the two roundings.
+  auto colour = [](const Vec3d& p) { return std::array<double, 3>{60 + 40 * p.x, 60 + 40 * p.y, 60 + 60 * p.z}; };
+  IndexedMesh lattice = sphereLattice();
+  for (const char* c : {"red", "green", "blue"}) lattice.attributes.layout.add(c, AttributeType::kUint8);
+  for (const Vec3d& p : lattice.positions)
+    for (double c : colour(p)) lattice.attributes.values.push_back(uint8_t(std::lround(c)));
+  const std::string input = test::writeTempMesh("coloured_lattice.ply", lattice);
+  const std::string dir = test::tempDir();
+  const std::vector<std::string> common = {"resample", input, "--cells", "3000000", "--tmp-dir", dir, "-q"};
+  auto withOutput = [&](const std::string& name, std::vector<std::string> extra) {
+    std::vector<std::string> a = common;
+    a.insert(a.end(), {"-o", dir + "/" + name + ".ply", "--json", dir + "/" + name + ".json"});
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const int budget = smallestBudgetMiB(withOutput("spilled", {"--slabs", "8"}));
+  ASSERT_GT(budget, 0);
+  const test::CliResult spilled =
+      test::runMimesh(withOutput("spilled", {"--slabs", "8", "--max-ram", std::to_string(budget) + "M"}));
+  ASSERT_EQ(spilled.exit_code, 0) << spilled.err;
+  const test::CliResult memory = test::runMimesh(withOutput("memory", {"--threads", "1"}));
+  ASSERT_EQ(memory.exit_code, 0) << memory.err;
+
+  const nlohmann::json s = nlohmann::json::parse(test::readFileBytes(dir + "/spilled.json"));
+  EXPECT_EQ(s["attributes"]["bytes_per_vertex"].get<uint32_t>(), 3u);
+  const nlohmann::json& spill = s["spill"];
+  EXPECT_GT(spill["intercepts_spilled"].get<uint64_t>(), 0u) << s.dump(2);
+  // Records in RAM take 16 bytes plus their 3 attribute bytes.
+  EXPECT_NEAR(spill["bytes_per_intercept"].get<double>() * spill["compression_ratio"].get<double>(), 19.0, 1e-9);
+  const std::string bytes = test::readFileBytes(dir + "/spilled.ply");
+  ASSERT_FALSE(bytes.empty());
+  EXPECT_TRUE(bytes == test::readFileBytes(dir + "/memory.ply")) << "spilled output differs from the in-memory run";
+
+  IndexedMesh result;
+  ASSERT_TRUE(ooc::readMesh(dir + "/spilled.ply", result).isOk());
+  EXPECT_TRUE(test::isWatertightManifoldOriented(result));
+  ASSERT_TRUE(result.attributes.layout == lattice.attributes.layout);
+  double worst = 0;
+  for (size_t v = 0; v < result.positions.size(); ++v) {
+    const auto expected = colour(result.positions[v]);
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(result.attributes.vertex(v)[c] - expected[size_t(c)]));
+  }
+  EXPECT_LE(worst, 2.0);
 }
 
 TEST(Cli, ReaderWarningsArePrintedAndReported) {

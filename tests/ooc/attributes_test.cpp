@@ -8,6 +8,7 @@
 #include <random>
 
 #include "mi/intercept_table.h"
+#include "mi/lod.h"
 #include "mi/mesh_slab_source.h"
 #include "mi/ooc/budget_resample.h"
 #include "mi/ooc/mesh_reader.h"
@@ -70,6 +71,25 @@ TEST(Attributes, ColoursFollowTheSurfaceAndDoNotDependOnSlabsOrThreads) {
   test::expectIdenticalMeshes(resampleInRam(input, 1e5, 7), out);
   const ThreadLimit one(1);
   test::expectIdenticalMeshes(resampleInRam(input, 1e5, 3), out);
+}
+
+TEST(Attributes, PyramidLevelsCarryTheSameAttributesAsSeparateRuns) {
+  const IndexedMesh input = coloured(test::icosphere({0.02, 0.01, -0.03}, 1.0, 4));
+  const IndexedMeshView view(input);
+  MemoryMeshSink sinks[2];
+  MeshSink* sink_ptrs[2] = {&sinks[0], &sinks[1]};
+  PyramidStats stats;
+  ASSERT_TRUE(resamplePyramidInMemory(view, cells(1e5), 3, sink_ptrs, stats).isOk());
+  for (int level = 0; level < 2; ++level) {
+    const GridSpec grid = coarsenGrid(stats.levels[0].grid, level);
+    const SlabPlan plan(grid, 3);
+    MemorySlabStore store(plan.slabCount());
+    MemoryMeshSink separate;
+    ResampleStats separate_stats;
+    ASSERT_TRUE(resample(view, grid, plan, store, separate, separate_stats).isOk());
+    test::expectIdenticalMeshes(sinks[level].mesh, separate.mesh);
+    EXPECT_LE(worstColourError(sinks[level].mesh), 2.0);
+  }
 }
 
 TEST(Attributes, SpilledRecordsCarryTheirAttributesByteForByte) {

@@ -60,7 +60,8 @@ struct BudgetStats {
   /// input has none or none were selected.
   AttributeLayout attributes;
   /// Non-fatal findings of the reader (ReadReport::warnings) for the caller to show; a mapped
-  /// input has none (the mapped reader only accepts files whose size matches the header).
+  /// input has none (the mapped reader only accepts files whose size matches the header) but
+  /// the note that its attributes were dropped when it had to be dereferenced.
   std::vector<std::string> reader_warnings;
 };
 

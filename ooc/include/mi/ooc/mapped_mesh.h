@@ -15,6 +15,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "mi/mesh_view.h"
 #include "mi/status.h"
@@ -43,6 +44,16 @@ class MappedMesh final : public MeshView {
   /// is not a triangle or references a missing vertex yields a degenerate triangle and sets
   /// status() (the first such face by index wins, so the message is deterministic).
   void triangles(size_t first, size_t count, Triangle* out) const override;
+
+  /// PLY: the scalar vertex properties besides x, y, z that keepAttributes() kept (none until
+  /// it is called); STL: none.
+  const AttributeLayout& attributeLayout() const override { return attributes_; }
+  /// Copies each corner's kept properties from the vertex array, without releasing the face
+  /// pages (call it before triangles() for the same faces). A bad face gives zeros.
+  void cornerAttributes(size_t first, size_t count, uint8_t* out) const override;
+  /// Carries the vertex properties `selection` names (vertex_attributes.h); kInvalidArgument
+  /// when it names one the file does not have.
+  Status keepAttributes(const AttributeSelection& selection);
 
   /// kOk, or kParseError naming the file, byte offset and face of the first bad face seen.
   Status status() const;
@@ -93,6 +104,10 @@ class MappedMesh final : public MeshView {
   size_t vertex_offset_ = 0, vertex_stride_ = 0, vertex_bytes_ = 0;
   int coord_offset_[3] = {0, 0, 0};
   bool coord_double_ = false;
+  VertexAttributes file_attributes_;         ///< every vertex property besides x, y, z (layout only)
+  std::vector<uint32_t> file_offset_;        ///< of each of them in a vertex record
+  AttributeLayout attributes_;               ///< the kept ones
+  std::vector<uint32_t> attribute_offset_;   ///< of each kept one in a vertex record
   mutable std::mutex error_mutex_;
   mutable size_t bad_face_ = SIZE_MAX;
   mutable std::string bad_what_;
