@@ -1,6 +1,8 @@
 #include "mi/mesh_slab_source.h"
 
 #include <algorithm>
+#include <cstring>
+#include <utility>
 
 #include "mi/discretize.h"
 #include "mi/parallel.h"
@@ -11,24 +13,65 @@ namespace {
 
 constexpr size_t kTriangleGrain = 8192;
 // Per-thread records buffered before they go to the store: large enough to amortize the
-// store's lock, small enough to stay bounded per thread whatever the slab count (the
-// out-of-core run plans hundreds of slabs and budgets about 2^17 records per thread).
-constexpr size_t kThreadRecords = size_t(1) << 17;
-constexpr size_t kMinFlushRecords = 1024;
+// store's lock, and one buffer for all slabs, so that a thread holds the same 1.5 MiB whatever
+// the slab count (the out-of-core run plans up to thousands of slabs; a buffer per slab used to
+// grow with the count). The buffer, its copy grouped by route and one group stay under the
+// 2^17 records of 16 B (and their attribute bytes) per thread that ram_budget.cpp charges.
+constexpr size_t kThreadRecords = size_t(1) << 15;
 
-// Per-thread discretization scratch: the current batch (and its corners' attributes), its
-// hits (and their barycentric weights), and records per slab.
+// A record with the slab and family it goes to (route = slab * 3 + family).
+struct RoutedRecord {
+  uint32_t route;
+  uint32_t line;
+  Intercept intercept;
+};
+
+// Per-thread discretization scratch: the current batch (and its corners' attributes), its hits
+// (and their barycentric weights), and the routed records with their attributes (`payload`,
+// the run's stride bytes per record; empty without attributes).
 struct DiscretizeScratch {
   std::vector<Triangle> batch;
   std::vector<uint8_t> corners;
   std::vector<LineHit> hits;
   std::vector<HitWeights> weights;
   std::vector<uint8_t> value;  // the interpolated attributes of one hit
-  std::vector<std::array<RecordBatch, kAxisCount>> records;
+  std::vector<RoutedRecord> records;
+  std::vector<uint8_t> payload;
+  std::vector<uint32_t> route_counts;
+  std::vector<uint32_t> order;  // record indices grouped by route
+  RecordBatch group;            // one route's records, handed to the store
   std::vector<int32_t> z_winding;  // signs summed per Z line
   uint64_t found = 0;
   Status status;
 };
+
+// Hands a thread's records to the store, one append per route, after a counting sort by route.
+Status flushRecords(SlabStore& store, uint32_t stride, DiscretizeScratch& s) {
+  std::fill(s.route_counts.begin(), s.route_counts.end(), 0);
+  for (const RoutedRecord& r : s.records) ++s.route_counts[r.route];
+  uint32_t sum = 0;
+  for (uint32_t& c : s.route_counts) sum += std::exchange(c, sum);  // counts become starts
+  s.order.resize(s.records.size());
+  for (uint32_t i = 0; i < s.records.size(); ++i) s.order[s.route_counts[s.records[i].route]++] = i;
+  uint32_t begin = 0;
+  for (size_t route = 0; route < s.route_counts.size(); ++route) {
+    const uint32_t end = s.route_counts[route];
+    if (end == begin) continue;
+    s.group.records.resize(end - begin);
+    s.group.payload.resize(size_t(end - begin) * stride);
+    for (uint32_t k = begin; k < end; ++k) {
+      const uint32_t i = s.order[k];
+      s.group.records[k - begin] = {s.records[i].line, s.records[i].intercept};
+      if (stride)
+        std::memcpy(s.group.payload.data() + size_t(k - begin) * stride, s.payload.data() + size_t(i) * stride, stride);
+    }
+    MI_RETURN_IF_ERROR(store.append(int(route / kAxisCount), Axis(route % kAxisCount), s.group));
+    begin = end;
+  }
+  s.records.clear();
+  s.payload.clear();
+  return Status::ok();
+}
 
 class Router {
  public:
@@ -67,16 +110,11 @@ Status MeshSlabSource::discretize() {
   const size_t slabs = size_t(plan_.slabCount());
   PerThread<DiscretizeScratch> scratch([&] {
     DiscretizeScratch s;
-    s.records.resize(slabs);
+    s.records.reserve(kThreadRecords);
+    s.route_counts.assign(slabs * kAxisCount, 0);
     s.z_winding.assign(size_t(grid_.nodes[0]) * size_t(grid_.nodes[1]), 0);
     return s;
   });
-  const size_t flush_records = std::max(kMinFlushRecords, kThreadRecords / (slabs * kAxisCount));
-  auto flush = [&](DiscretizeScratch& s, size_t limit) {
-    for (size_t slab = 0; slab < slabs && s.status.isOk(); ++slab)
-      for (int f = 0; f < kAxisCount && s.status.isOk(); ++f)
-        if (s.records[slab][f].size() > limit) s.status = store_.append(int(slab), Axis(f), s.records[slab][f]);
-  };
 
   const AttributeLayout& layout = mesh_.attributeLayout();
   const uint32_t stride = layout.stride();
@@ -105,20 +143,22 @@ Status MeshSlabSource::discretize() {
           interpolateAttributes(layout, {corner, corner + stride, corner + 2 * stride}, s.weights[h], s.value.data());
         }
         router.route(hit, [&](int slab, uint32_t line) {
-          RecordBatch& batch = s.records[size_t(slab)][size_t(hit.axis)];
-          batch.records.push_back({line, hit.intercept});
-          if (stride) batch.payload.insert(batch.payload.end(), s.value.begin(), s.value.end());
+          s.records.push_back({uint32_t(slab) * kAxisCount + uint32_t(hit.axis), line, hit.intercept});
+          if (stride) s.payload.insert(s.payload.end(), s.value.begin(), s.value.end());
         });
       }
+      if (s.records.size() >= kThreadRecords) {
+        s.status = flushRecords(store_, stride, s);
+        if (!s.status.isOk()) return;
+      }
     }
-    flush(s, flush_records);
   });
 
   found_ = 0;
   z_total_.assign(size_t(grid_.nodes[0]) * size_t(grid_.nodes[1]), 0);
   z_winding_.assign(z_total_.size(), 0);
   for (DiscretizeScratch& s : scratch) {
-    if (s.status.isOk()) flush(s, 0);
+    if (s.status.isOk() && !s.records.empty()) s.status = flushRecords(store_, stride, s);
     MI_RETURN_IF_ERROR(s.status);
     found_ += s.found;
     for (size_t l = 0; l < z_total_.size(); ++l) z_total_[l] += s.z_winding[l];
