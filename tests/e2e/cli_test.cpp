@@ -229,7 +229,7 @@ TEST(Cli, SpilledRunReportsTheSpillAndMatchesTheInMemoryRun) {
 
 TEST(Cli, SpilledRunCarriesVertexColoursAndCountsThemInTheSpillFigures) {
   // Colours linear in the position: interpolation reproduces them up to the two roundings.
-  auto colour = [](const Vec3d& p) { return std::array<double, 3>{60 + 40 * p.x, 60 + 40 * p.y, 60 + 60 * p.z}; };
+  auto colour = [](const Vec3d& p) { return std::array<double, 3>{60 + 40 * p.x, 60 + 40 * p.y, 60 + 50 * p.z}; };
   IndexedMesh lattice = sphereLattice();
   for (const char* c : {"red", "green", "blue"}) lattice.attributes.layout.add(c, AttributeType::kUint8);
   for (const Vec3d& p : lattice.positions)
