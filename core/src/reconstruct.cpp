@@ -356,10 +356,10 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
   std::vector<uint8_t> has_noncanonical(static_cast<size_t>(layers), 0);
   int32_t built = 0;
   PerThread<std::vector<uint64_t>> z_occupied;
-  auto buildUpTo = [&](int32_t end) {
-    forEachRange(size_t(built), size_t(end), 1, [&](size_t lo, size_t hi) {
+  auto buildUpTo = [&](int32_t end) -> Status {
+    MI_RETURN_IF_ERROR(forEachRange(size_t(built), size_t(end), 1, options_.cancel, [&](size_t lo, size_t hi) {
       for (size_t l = lo; l < hi; ++l) builder.build(slab.begin + int32_t(l), z_lines[l], z_occupied.local(), outputs[l]);
-    });
+    }));
     for (int32_t l = built; l < end; ++l) {
       LayerOutput& out = outputs[size_t(l)];
       z_lines[size_t(l)] = {};
@@ -372,6 +372,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
           for (int id = 0; id < 12; ++id) mark(c, id);
     }
     built = end;
+    return Status::ok();
   };
 
   // Vertex numbers in order of first use, layer after layer, found in parallel: a layer owns
@@ -457,7 +458,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
 
   for (int32_t first = 0; first < layers;) {
     const int32_t last = std::min(layers, first + kChunkLayers);
-    buildUpTo(std::min(layers, last + 1));
+    MI_RETURN_IF_ERROR(buildUpTo(std::min(layers, last + 1)));
     if (first == 0 && options_.close_holes) {
       // Edges of the previous slab's top plane, kept until the non-canonical cells of this
       // slab's first layer were known.
@@ -481,7 +482,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
 
   if (options_.close_holes && slab.end == grid_.cells(2)) {
     const uint64_t before = stats_.holes.triangles;
-    MI_RETURN_IF_ERROR(holes_.close(sink_, stats_.holes));
+    MI_RETURN_IF_ERROR(holes_.close(sink_, stats_.holes, options_.cancel));
     stats_.triangles += stats_.holes.triangles - before;
   }
   return Status::ok();
