@@ -1,12 +1,19 @@
 #include "mi/intercept_table.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <numeric>
 
 #include "mi/parallel.h"
 
 namespace mi {
+
+namespace {
+
+constexpr size_t kLineGrain = 4096;
+
+}  // namespace
 
 Intercept* removeDiscordantPairs(Intercept* begin, Intercept* end, uint8_t* payload, uint32_t stride) {
   // The kept prefix acts as a stack: a new intercept cancels the top when both share an edge
@@ -50,9 +57,24 @@ void sortLine(Intercept* begin, Intercept* end, uint8_t* payload, uint32_t strid
   }
 }
 
-void compactLines(std::span<const uint32_t> kept, FamilyTable& table) {
-  const uint32_t lines = uint32_t(kept.size());
+void rewriteLines(FamilyTable& table,
+                  const std::function<Intercept*(uint32_t, Intercept*, Intercept*, uint8_t*)>& rewrite) {
+  const uint32_t lines = table.lineCount();
   const size_t stride = table.stride;
+  std::vector<uint32_t> kept(lines);
+  std::atomic<bool> shrank{false};
+  forEachRange(0, lines, kLineGrain, [&](size_t lo, size_t hi) {
+    bool any = false;
+    for (size_t l = lo; l < hi; ++l) {
+      Intercept* b = table.values.data() + table.offsets[l];
+      Intercept* e = table.values.data() + table.offsets[l + 1];
+      uint8_t* payload = stride ? table.payload.data() + size_t(table.offsets[l]) * stride : nullptr;
+      kept[l] = uint32_t((b == e ? e : rewrite(uint32_t(l), b, e, payload)) - b);
+      any = any || b + kept[l] != e;
+    }
+    if (any) shrank = true;
+  });
+  if (!shrank) return;
   uint32_t write = 0;
   for (uint32_t l = 0; l < lines; ++l) {
     const uint32_t read = table.offsets[l];
@@ -71,41 +93,32 @@ void compactLines(std::span<const uint32_t> kept, FamilyTable& table) {
 }
 
 void buildFamilyTable(uint32_t line_count, RecordBatch&& records, uint32_t stride, FamilyTable& out) {
+  // Counting sort by line: offsets[l + 1] counts line l - 1 first, becomes the start of line l
+  // after the prefix sum, and the end of line l (the start of l + 1) after the scatter.
   std::vector<uint32_t> offsets(size_t(line_count) + 1, 0);
-  for (const LineRecord& r : records.records) ++offsets[r.line + 1];
-  for (uint32_t l = 0; l < line_count; ++l) offsets[l + 1] += offsets[l];
-
-  std::vector<Intercept> values(records.size());
-  std::vector<uint8_t> payload(records.size() * stride);
-  {
-    std::vector<uint32_t> cursor(offsets.begin(), offsets.end() - 1);
+  for (const LineRecord& r : records.records)
+    if (r.line + 1 < line_count) ++offsets[r.line + 2];
+  for (uint32_t l = 1; l < line_count; ++l) offsets[l + 1] += offsets[l];
+  out.values.resize(records.size());
+  out.stride = stride;
+  out.payload.resize(records.size() * stride);
+  if (stride == 0) {
+    for (const LineRecord& r : records.records) out.values[offsets[r.line + 1]++] = r.intercept;
+  } else {
     for (size_t i = 0; i < records.size(); ++i) {
-      const uint32_t at = cursor[records.records[i].line]++;
-      values[at] = records.records[i].intercept;
-      if (stride) std::memcpy(payload.data() + size_t(at) * stride, records.payload.data() + i * stride, stride);
+      const uint32_t at = offsets[records.records[i].line + 1]++;
+      out.values[at] = records.records[i].intercept;
+      std::memcpy(out.payload.data() + size_t(at) * stride, records.payload.data() + i * stride, stride);
     }
   }
   records = RecordBatch();
-
-  // Sort and clean each line in parallel; lines are independent. Kept lengths are written to
-  // `kept` and compacted afterwards in line order, so the result does not depend on threads.
-  std::vector<uint32_t> kept(line_count, 0);
-  forEachRange(0, line_count, 4096, [&](size_t lo, size_t hi) {
-    for (size_t l = lo; l < hi; ++l) {
-      Intercept* b = values.data() + offsets[l];
-      Intercept* e = values.data() + offsets[l + 1];
-      if (b == e) continue;
-      uint8_t* p = stride ? payload.data() + size_t(offsets[l]) * stride : nullptr;
-      sortLine(b, e, p, stride);
-      kept[l] = uint32_t(removeDiscordantPairs(b, e, p, stride) - b);
-    }
-  });
-
   out.offsets = std::move(offsets);
-  out.values = std::move(values);
-  out.stride = stride;
-  out.payload = std::move(payload);
-  compactLines(kept, out);
+
+  // Sort and clean each line; lines are independent.
+  rewriteLines(out, [stride](uint32_t, Intercept* b, Intercept* e, uint8_t* payload) {
+    sortLine(b, e, payload, stride);
+    return removeDiscordantPairs(b, e, payload, stride);
+  });
   out.values.shrink_to_fit();
   out.payload.shrink_to_fit();
 }

@@ -2,15 +2,10 @@
 
 #include <algorithm>
 #include <cstring>
-#include <vector>
-
-#include "mi/parallel.h"
 
 namespace mi {
 
 namespace {
-
-constexpr size_t kLineGrain = 4096;
 
 bool isInside(InsideRule rule, int64_t w) { return rule == InsideRule::kNonZero ? w != 0 : (w & 1) != 0; }
 
@@ -51,21 +46,13 @@ int32_t windingChange(std::span<const Intercept> line) {
 
 void applyInsideRule(InsideRule rule, std::span<int32_t> winding, std::span<const int32_t> total,
                      FamilyTable& table) {
-  const uint32_t lines = table.lineCount();
-  std::vector<uint32_t> kept(lines, 0);
-  forEachRange(0, lines, kLineGrain, [&](size_t lo, size_t hi) {
-    for (size_t l = lo; l < hi; ++l) {
-      Intercept* b = table.values.data() + table.offsets[l];
-      Intercept* e = table.values.data() + table.offsets[l + 1];
-      const int32_t start = winding.empty() ? 0 : winding[l];
-      const int32_t change = windingChange({b, e});
-      if (!winding.empty()) winding[l] = start + change;
-      const bool balanced = isBalanced(rule, total.empty() ? change : total[l]);
-      uint8_t* payload = table.stride ? table.payload.data() + size_t(table.offsets[l]) * table.stride : nullptr;
-      kept[l] = uint32_t((balanced ? rewriteLine(rule, start, b, e, payload, table.stride) : e) - b);
-    }
+  rewriteLines(table, [&](uint32_t l, Intercept* b, Intercept* e, uint8_t* payload) {
+    const int32_t start = winding.empty() ? 0 : winding[l];
+    const int32_t change = windingChange({b, e});
+    if (!winding.empty()) winding[l] = start + change;
+    const bool balanced = isBalanced(rule, total.empty() ? change : total[l]);
+    return balanced ? rewriteLine(rule, start, b, e, payload, table.stride) : e;
   });
-  compactLines(kept, table);
 }
 
 }  // namespace mi

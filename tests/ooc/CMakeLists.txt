@@ -4,3 +4,7 @@ target_compile_definitions(ooc_rss_test PRIVATE MI_MIMESH_PATH="$<TARGET_FILE:mi
 add_dependencies(ooc_rss_test mimesh)
 mi_add_test(ooc_dereference_test dereference_test.cpp)
 mi_add_test(ooc_attributes_test attributes_test.cpp)
+target_compile_definitions(ooc_dereference_test PRIVATE MI_MESHGEN_PATH="$<TARGET_FILE:meshgen>")
+add_dependencies(ooc_dereference_test meshgen)
+target_compile_definitions(ooc_rss_test PRIVATE MI_MESHGEN_PATH="$<TARGET_FILE:meshgen>")
+add_dependencies(ooc_rss_test meshgen)

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -37,8 +38,13 @@ Intercept* removeDiscordantPairs(Intercept* begin, Intercept* end, uint8_t* payl
 /// survives removal does not depend on the order records arrived in.
 void sortLine(Intercept* begin, Intercept* end, uint8_t* payload, uint32_t stride);
 
-/// Keeps the first kept[l] values (and payloads) of each line l of `table`, in line order.
-void compactLines(std::span<const uint32_t> kept, FamilyTable& table);
+/// Rewrites each line of `table` in place, in parallel: `rewrite(line, begin, end, payload)`
+/// returns the line's new end; `payload` (null when table.stride is 0) holds the line's
+/// attributes, to be kept in step with its intercepts. The lines that shrank are then closed
+/// up in line order, payloads with them, so the result does not depend on threads; when none
+/// shrank nothing moves.
+void rewriteLines(FamilyTable& table,
+                  const std::function<Intercept*(uint32_t, Intercept*, Intercept*, uint8_t*)>& rewrite);
 
 /// Builds a family table from unsorted records (consumed) carrying `stride` payload bytes
 /// each: counting sort by line, sort along each line (sortLine), then removal.
