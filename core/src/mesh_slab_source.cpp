@@ -130,6 +130,9 @@ Status MeshSlabSource::discretize() {
     s.batch.resize(hi - lo);
     mesh_.triangles(lo, hi - lo, s.batch.data());
     for (size_t t = 0; t < s.batch.size(); ++t) {
+      // A batch is a fixed count of faces but its cost grows with the faces' size in cells
+      // (a coarse mesh on a fine grid crosses thousands of lines per face): check per face.
+      if (cancel_ && cancel_->requested()) return;
       s.hits.clear();
       s.weights.clear();
       discretizeTriangle(grid_, s.batch[t], s.hits, stride ? &s.weights : nullptr);

@@ -359,6 +359,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
   auto buildUpTo = [&](int32_t end) -> Status {
     MI_RETURN_IF_ERROR(forEachRange(size_t(built), size_t(end), 1, options_.cancel, [&](size_t lo, size_t hi) {
       for (size_t l = lo; l < hi; ++l) builder.build(slab.begin + int32_t(l), z_lines[l], z_occupied.local(), outputs[l]);
+      advanceStage(options_.progress, hi - lo);
     }));
     for (int32_t l = built; l < end; ++l) {
       LayerOutput& out = outputs[size_t(l)];
@@ -474,6 +475,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
     }
     number(first, last);
     for (int32_t l = first; l < last; ++l) MI_RETURN_IF_ERROR(emit(l));
+    advanceStage(options_.progress, uint64_t(last - first));
     first = last;
   }
 
@@ -482,7 +484,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
 
   if (options_.close_holes && slab.end == grid_.cells(2)) {
     const uint64_t before = stats_.holes.triangles;
-    MI_RETURN_IF_ERROR(holes_.close(sink_, stats_.holes, options_.cancel));
+    MI_RETURN_IF_ERROR(holes_.close(sink_, stats_.holes, options_.cancel, options_.progress));
     stats_.triangles += stats_.holes.triangles - before;
   }
   return Status::ok();

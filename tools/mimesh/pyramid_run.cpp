@@ -10,6 +10,7 @@
 #include "mi/ooc/mesh_reader.h"
 #include "mi/pipeline.h"
 #include "interrupt.h"
+#include "progress_line.h"
 #include "run_report.h"
 
 namespace mi::cli {
@@ -37,8 +38,12 @@ Status runPyramid(const PyramidRequest& r) {
     return invalidArgument("--lods must be 1 to " + std::to_string(kMaxLodLevels));
   if (r.lod_level >= kMaxLodLevels)
     return invalidArgument("--lod-level must be 0 to " + std::to_string(kMaxLodLevels - 1));
+  ProgressLine line(ProgressLine::modeFor(r.quiet, r.progress));
+  RunProgress& progress = line.progress();
+  progress.plan({RunStage::kRead, RunStage::kScan, RunStage::kDiscretize, RunStage::kReconstruct, RunStage::kWrite});
   auto start = std::chrono::steady_clock::now();
   IndexedMesh mesh;
+  progress.begin(RunStage::kRead, 0);
   MI_RETURN_IF_ERROR(ooc::readMesh(r.input, mesh));
   MI_RETURN_IF_ERROR(selectAttributes(r.attributes, r.input, mesh.attributes));
   const double read_seconds = secondsSince(start);
@@ -46,9 +51,8 @@ Status runPyramid(const PyramidRequest& r) {
   start = std::chrono::steady_clock::now();
   GridSpec fine;
   const CancelToken* cancel = &interruptToken();
-  Aabb bounds;
-  Status status = scanBounds(view, bounds, cancel);
-  if (status.isOk()) status = makeGrid(bounds, r.grid, fine);
+  progress.begin(RunStage::kScan, 0);
+  const Status status = scanGrid(view, r.grid, fine, cancel);
   if (!status.isOk()) return Status(status.code(), r.input + ": " + status.message());
   const double scan_seconds = secondsSince(start);
 
@@ -70,11 +74,11 @@ Status runPyramid(const PyramidRequest& r) {
     const GridSpec grid = coarsenGrid(fine, r.lod_level);
     const SlabPlan plan(grid, slabs);
     MemorySlabStore store(plan.slabCount());
-    MI_RETURN_IF_ERROR(resample(view, grid, plan, store, *sinks[0], level0, InsideRule::kNonZero, cancel));
+    MI_RETURN_IF_ERROR(resample(view, grid, plan, store, *sinks[0], level0, InsideRule::kNonZero, cancel, &progress));
   } else {
     const SlabPlan plan(fine, slabs);
     MemorySlabStore store(plan.slabCount());
-    MI_RETURN_IF_ERROR(resamplePyramid(view, fine, plan, store, sinks, pyramid, cancel));
+    MI_RETURN_IF_ERROR(resamplePyramid(view, fine, plan, store, sinks, pyramid, cancel, &progress));
     const LodLevelStats& l0 = pyramid.levels[0];
     level0.input_triangles = pyramid.input_triangles;
     level0.grid = l0.grid;
@@ -87,8 +91,10 @@ Status runPyramid(const PyramidRequest& r) {
   }
   level0.seconds.scan = scan_seconds;
   start = std::chrono::steady_clock::now();
+  progress.begin(RunStage::kWrite, 0);
   for (auto& w : writers) MI_RETURN_IF_ERROR(w->finish());
   const double write_seconds = secondsSince(start);
+  line.finish();
 
   nlohmann::json report = resampleJson(r.input, r.output, read_seconds, write_seconds, level0);
   if (r.lod_level >= 0) {

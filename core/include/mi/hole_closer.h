@@ -32,6 +32,7 @@
 #include "mi/cancel.h"
 #include "mi/loop_triangulation.h"
 #include "mi/mesh_sink.h"
+#include "mi/progress.h"
 #include "mi/status.h"
 #include "mi/types.h"
 
@@ -84,7 +85,8 @@ class HoleCloser {
   /// `sink` (vertex ids as given to addFaceEdge, all already in the sink). Deterministic: loops
   /// are taken in order of their smallest edge key. Clears the pending set; returns the first
   /// failing sink call, or kCancelled once `cancel` (may be null) is requested (checked per loop).
-  Status close(MeshSink& sink, HoleStats& stats, const CancelToken* cancel = nullptr);
+  /// Publishes a kCloseHoles stage to `progress` (boundary edges walked) when there is any hole.
+  Status close(MeshSink& sink, HoleStats& stats, const CancelToken* cancel = nullptr, RunProgress* progress = nullptr);
 
  private:
   struct Pending {

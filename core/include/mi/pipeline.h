@@ -12,6 +12,7 @@
 #include "mi/line_rule.h"
 #include "mi/mesh_sink.h"
 #include "mi/mesh_view.h"
+#include "mi/progress.h"
 #include "mi/reconstruct.h"
 #include "mi/slab.h"
 #include "mi/slab_source.h"
@@ -26,6 +27,8 @@ struct StageSeconds {
 struct ResampleStats {
   uint64_t input_triangles = 0;
   GridSpec grid;
+  /// Output triangles the grid was sized for when it was chosen from the input (0 otherwise).
+  uint64_t aimed_output_triangles = 0;
   int slabs = 0;
   InsideRule inside = InsideRule::kNonZero;  ///< the rule the run sealed its lines with
   uint64_t intercepts_found = 0;  ///< found by the discretizer
@@ -39,22 +42,25 @@ struct ResampleStats {
 /// requested (checked per batch of faces, as in every stage below).
 Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel = nullptr);
 
-/// Scan stage with the grid: scanBounds, then makeGrid over the bounds.
-Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid);
+/// Scan stage with the grid: scanBounds, the sizing resolved from the input when it depends on
+/// it (grid_sizing.h; the options used are stored in `resolved` when given), then makeGrid.
+Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid, const CancelToken* cancel = nullptr,
+                GridOptions* resolved = nullptr);
 
 /// Seal and reconstruct stages for any source: slabs in order into `sink`. Adds the time
 /// spent in the source to `seal_seconds` and in the reconstructor to `reconstruct_seconds`.
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
-                        ReconstructStats& stats, StageSeconds& seconds, const CancelToken* cancel = nullptr);
+                        ReconstructStats& stats, StageSeconds& seconds, const CancelToken* cancel = nullptr,
+                        RunProgress* progress = nullptr);
 
 /// Resamples a mesh on `grid` through `store`: discretize, then seal (with the inside rule
-/// `inside`, line_rule.h) and reconstruct.
+/// `inside`, line_rule.h) and reconstruct; the stages are published to `progress` when given.
 Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
                 MeshSink& sink, ResampleStats& stats, InsideRule inside = InsideRule::kNonZero,
-                const CancelToken* cancel = nullptr);
+                const CancelToken* cancel = nullptr, RunProgress* progress = nullptr);
 
 /// The in-memory run: scan, then the same pipeline with every slab kept in a MemorySlabStore.
 Status resampleInMemory(const MeshView& mesh, const GridOptions& options, int slab_count, MeshSink& sink,
-                        ResampleStats& stats);
+                        ResampleStats& stats, RunProgress* progress = nullptr);
 
 }  // namespace mi

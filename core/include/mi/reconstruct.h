@@ -22,6 +22,7 @@
 #include "mi/hole_closer.h"
 #include "mi/intercept_table.h"
 #include "mi/mesh_sink.h"
+#include "mi/progress.h"
 
 namespace mi {
 
@@ -43,6 +44,9 @@ struct ReconstructOptions {
   /// When requested, addSlab() stops with kCancelled (checked per layer of cells and per
   /// hole loop). May be null; must outlive the reconstructor.
   const CancelToken* cancel = nullptr;
+  /// Advanced as cell layers are triangulated (progressUnits in all) and, in its own stage,
+  /// as hole boundary edges are walked; may be null.
+  RunProgress* progress = nullptr;
 };
 
 /// Walks slabs in order and streams their triangles into a sink. Holds, between slabs, only
@@ -50,6 +54,10 @@ struct ReconstructOptions {
 class SlabReconstructor {
  public:
   SlabReconstructor(const GridSpec& grid, MeshSink& sink, ReconstructOptions options = {});
+
+  /// Work units of a whole run on `grid` for the reconstruct stage of a RunProgress: each cell
+  /// layer counts once when it is triangulated and once when it is emitted.
+  static uint64_t progressUnits(const GridSpec& grid) { return 2 * uint64_t(grid.cells(2)); }
 
   /// Triangulates the cells of one slab. Slabs must be given in order, each once; the first
   /// failing sink call is returned and ends the run. The slab that ends at the grid's last
