@@ -60,7 +60,8 @@ WindowPlan planWindow(const MappedMesh& mesh, uint64_t available, int threads) {
       plan.resident ? mesh.vertexCount()
                     : std::max<uint64_t>(1, share / uint64_t(threads) / std::max<uint64_t>(mesh.vertexStride(), 1));
   const uint64_t index_bytes = plan.resident ? 0 : WindowedMesh::indexBytes(mesh.triangleCount());
-  const uint64_t per_worker = WindowedMesh::residentBytesPerWorker(mesh, plan.options.window_vertices, kBatchFaces, 0);
+  const uint64_t per_worker = WindowedMesh::residentBytesPerWorker(mesh, plan.options.window_vertices, kBatchFaces,
+                                                                    mesh.attributeLayout().stride());
   plan.input_bytes = (plan.resident ? mesh.vertexBytes() : index_bytes) + uint64_t(threads) * per_worker;
   // The join runs before the discretizer: it may use what the run's later stages will take.
   const uint64_t left =
@@ -103,9 +104,6 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   if (status.isOk() && mapped->isPly()) {
     WindowPlan window = planWindow(*mapped, limit - std::min(limit, process_bytes), threads);
     window.options.dereference.cancel = options.cancel;
-    if (!window.resident && !mapped->attributeLayout().empty())
-      stats.reader_warnings.push_back(input + ": vertex attributes dropped: the vertex array does not fit the budget "
-                                      "and the dereferenced faces do not carry attributes yet");
     stats.mapped = true;
     input_bytes = window.input_bytes;
     input_what = "mapped input: " + (window.resident ? "vertex array " + formatByteSize(mapped->vertexBytes())

@@ -266,23 +266,26 @@ Status MappedMesh::keepAttributes(const AttributeSelection& selection) {
   return Status::ok();
 }
 
-void MappedMesh::cornerAttributes(size_t first, size_t count, uint8_t* out) const {
+void MappedMesh::copyAttributes(uint32_t v, uint8_t* out) const {
   // Binary little-endian PLY: the bytes are the native values on the little-endian hosts
   // mimesh builds for (the file's endianness is checked when it is opened).
+  const char* p = data_ + vertex_offset_ + size_t(v) * vertex_stride_;
+  for (size_t k = 0; k < attribute_offset_.size(); ++k) {
+    const AttributeProperty& prop = attributes_.properties()[k];
+    std::memcpy(out + prop.offset, p + attribute_offset_[k], attributeTypeSize(prop.type));
+  }
+}
+
+void MappedMesh::cornerAttributes(size_t first, size_t count, uint8_t* out) const {
   const uint32_t stride = attributes_.stride();
-  const char* vertices = data_ + vertex_offset_;
   for (size_t i = 0; i < count; ++i) {
     uint32_t v[3];
     const bool ok = corners(first + i, v);
     for (int c = 0; c < 3; ++c, out += stride) {
-      if (!ok) {
+      if (ok) {
+        copyAttributes(v[c], out);
+      } else {
         std::memset(out, 0, stride);
-        continue;
-      }
-      const char* p = vertices + size_t(v[c]) * vertex_stride_;
-      for (size_t k = 0; k < attribute_offset_.size(); ++k) {
-        const AttributeProperty& prop = attributes_.properties()[k];
-        std::memcpy(out + prop.offset, p + attribute_offset_[k], attributeTypeSize(prop.type));
       }
     }
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstring>
 #include <mutex>
 
 #include "mi/parallel.h"
@@ -45,8 +46,13 @@ Status WindowedMesh::open(const MappedMesh& mesh, SpillManager& spill, const Opt
   stats = DereferenceStats();
   stats.window_vertices = view->window_;
   if (!view->resident_) {
+    // The kept attributes travel through the join as each corner's payload.
+    DereferenceOptions dereference = options.dereference;
+    dereference.payload_bytes = mesh.attributeLayout().stride();
+    if (dereference.payload_bytes)
+      dereference.payload = [&mesh](uint32_t v, char* out) { mesh.copyAttributes(v, reinterpret_cast<uint8_t*>(out)); };
     std::unique_ptr<OutlierJoin> join;
-    MI_RETURN_IF_ERROR(OutlierJoin::create(mesh, spill, options.dereference, options.threads, join));
+    MI_RETURN_IF_ERROR(OutlierJoin::create(mesh, spill, std::move(dereference), options.threads, join));
     uint64_t outliers = 0;
     view->cancel_ = options.dereference.cancel;
     MI_RETURN_IF_ERROR(view->classify(*join, outliers));
@@ -139,50 +145,76 @@ uint64_t WindowedMesh::outliersBefore(size_t face) const {
   return n;
 }
 
+void WindowedMesh::releaseSpan(VertexSpan& span) const {
+  if (span.lo <= span.hi) mesh_.releaseVertices(span.lo, span.hi);
+  span = VertexSpan();
+}
+
+template <class Served, class Dereferenced>
+std::pair<uint64_t, uint64_t> WindowedMesh::walk(size_t first, size_t count, VertexSpan& span, Served&& served,
+                                                 Dereferenced&& dereferenced) const {
+  size_t batch = first / kWindowBatchFaces;
+  uint64_t ordinal = outliers_before_[batch] + outliersBefore(first);
+  const uint64_t first_ordinal = ordinal;
+  for (size_t i = 0; i < count; ++i) {
+    const size_t f = first + i;
+    if (f % kWindowBatchFaces == 0) batch = f / kWindowBatchFaces;
+    uint32_t v[3];
+    // A bad face stops open() (classification reads every face), so every face has corners.
+    if (!mesh_.corners(f, v)) continue;
+    if (!inWindow(v, window_first_[batch])) {
+      dereferenced(i, ordinal++);
+      continue;
+    }
+    // The span is dropped whenever it would grow past W, so a worker never holds more than
+    // one window's pages.
+    const uint64_t lo = std::min({span.lo, uint64_t(v[0]), uint64_t(v[1]), uint64_t(v[2])});
+    const uint64_t hi = std::max({span.hi, uint64_t(v[0]), uint64_t(v[1]), uint64_t(v[2])});
+    if (span.lo <= span.hi && hi - lo >= window_) {
+      releaseSpan(span);
+      span.lo = std::min({v[0], v[1], v[2]});
+      span.hi = std::max({v[0], v[1], v[2]});
+    } else {
+      span.lo = lo;
+      span.hi = hi;
+    }
+    served(i, v);
+  }
+  return {first_ordinal, ordinal};
+}
+
 void WindowedMesh::triangles(size_t first, size_t count, Triangle* out) const {
   if (resident_) {
     mesh_.triangles(first, count, out);
     return;
   }
   mesh_.populateFaces(first, count);
-  size_t batch = first / kWindowBatchFaces;
-  uint64_t ordinal = outliers_before_[batch] + outliersBefore(first);
-  const uint64_t first_ordinal = ordinal;
-  // The span of window vertices this call has mapped; dropped whenever it would grow past W,
-  // so a worker never holds more than one window's pages.
-  uint64_t span_lo = UINT64_MAX, span_hi = 0;
-  auto dropSpan = [&] {
-    if (span_lo <= span_hi) mesh_.releaseVertices(span_lo, span_hi);
-    span_lo = UINT64_MAX;
-    span_hi = 0;
-  };
-  for (size_t i = 0; i < count; ++i) {
-    const size_t f = first + i;
-    if (f % kWindowBatchFaces == 0) batch = f / kWindowBatchFaces;
-    uint32_t v[3];
-    if (!mesh_.corners(f, v)) {  // classification has seen every face: never taken
-      out[i] = {};
-      continue;
-    }
-    if (!inWindow(v, window_first_[batch])) {
-      out[i] = outliers_->triangle(ordinal++);
-      continue;
-    }
-    const uint64_t lo = std::min({span_lo, uint64_t(v[0]), uint64_t(v[1]), uint64_t(v[2])});
-    const uint64_t hi = std::max({span_hi, uint64_t(v[0]), uint64_t(v[1]), uint64_t(v[2])});
-    if (span_lo <= span_hi && hi - lo >= window_) {
-      dropSpan();
-      span_lo = std::min({v[0], v[1], v[2]});
-      span_hi = std::max({v[0], v[1], v[2]});
-    } else {
-      span_lo = lo;
-      span_hi = hi;
-    }
-    for (int c = 0; c < 3; ++c) out[i][c] = mesh_.position(v[c]);
-  }
-  dropSpan();
-  if (ordinal > first_ordinal) outliers_->release(first_ordinal, ordinal - 1);
+  VertexSpan span;
+  const auto [lo, end] = walk(
+      first, count, span,
+      [&](size_t i, const uint32_t(&v)[3]) {
+        for (int c = 0; c < 3; ++c) out[i][c] = mesh_.position(v[c]);
+      },
+      [&](size_t i, uint64_t ordinal) { out[i] = outliers_->triangle(ordinal); });
+  releaseSpan(span);
+  if (end > lo) outliers_->release(lo, end - 1);
   mesh_.releaseFaces(first, count);
+}
+
+void WindowedMesh::cornerAttributes(size_t first, size_t count, uint8_t* out) const {
+  const uint32_t stride = mesh_.attributeLayout().stride();
+  if (resident_ || stride == 0) {
+    mesh_.cornerAttributes(first, count, out);
+    return;
+  }
+  mesh_.populateFaces(first, count);
+  VertexSpan span;
+  walk(
+      first, count, span,
+      [&](size_t i, const uint32_t(&v)[3]) {
+        for (int c = 0; c < 3; ++c) mesh_.copyAttributes(v[c], out + (3 * i + size_t(c)) * stride);
+      },
+      [&](size_t i, uint64_t ordinal) { std::memcpy(out + 3 * i * stride, outliers_->payload(ordinal, 0), 3 * stride); });
 }
 
 }  // namespace mi::ooc

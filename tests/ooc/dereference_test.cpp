@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -16,6 +18,7 @@
 #include "mi/ooc/mesh_writer.h"
 #include "mi/ooc/ram_budget.h"
 #include "mi/ooc/windowed_mesh.h"
+#include "mi/parallel.h"
 #include "support/mesh_checks.h"
 #include "support/test_env.h"
 #include "support/test_meshes.h"
@@ -49,34 +52,84 @@ std::string statue(const std::string& dir, const std::string& name, const std::s
   return path;
 }
 
-TEST(WindowedMesh, WindowAndJoinGiveTheCornersOfTheResidentArray) {
+// Adds uchar red, green, blue and a float confidence (7 bytes, unaligned) from each vertex's
+// position, so every vertex's payload differs.
+IndexedMesh withAttributes(IndexedMesh mesh) {
+  for (const char* c : {"red", "green", "blue"}) mesh.attributes.layout.add(c, AttributeType::kUint8);
+  mesh.attributes.layout.add("confidence", AttributeType::kFloat32);
+  for (const Vec3d& p : mesh.positions) {
+    for (double c : {p.x, p.y, p.z}) mesh.attributes.values.push_back(uint8_t(std::lround(127.5 + 127 * c)));
+    const float confidence = float(p.x * 3 + p.y * 5 + p.z * 7);
+    const auto* bytes = reinterpret_cast<const uint8_t*>(&confidence);
+    mesh.attributes.values.insert(mesh.attributes.values.end(), bytes, bytes + sizeof confidence);
+  }
+  return mesh;
+}
+
+TEST(WindowedMesh, WindowAndJoinGiveTheCornersAndAttributesOfTheResidentArray) {
   const std::string dir = test::tempDir();
-  const std::string input = dir + "/sphere.ply";
-  const IndexedMesh sphere = test::shuffleFaces(test::icosphere({0, 0, 0}, 1.0, 8), 3);
-  ASSERT_TRUE(writeMesh(input, sphere, OutputFormat::kPlyBinary).isOk());
-  std::unique_ptr<MappedMesh> ply;
-  ASSERT_TRUE(MappedMesh::open(input, ply).isOk());
-  std::unique_ptr<SpillManager> spill;
-  ASSERT_TRUE(SpillManager::create(dir, 0, spill).isOk());
-  WindowedMesh::Options options;
-  options.window_vertices = 1000;
-  options.threads = tbb::this_task_arena::max_concurrency();
-  options.dereference.ram_bytes = OutlierJoin::minimumRamBytes(options.threads);  // several blocks of each kind
-  std::unique_ptr<WindowedMesh> view;
-  DereferenceStats stats;
-  const Status status = WindowedMesh::open(*ply, *spill, options, view, stats);
-  ASSERT_TRUE(status.isOk()) << status.toString();
-  EXPECT_GT(stats.outlier_faces, sphere.triangles.size() * 9 / 10);  // shuffled: almost all
-  EXPECT_GE(stats.vertex_blocks, 2u);
-  EXPECT_GE(stats.face_blocks, 2u);
-  EXPECT_GT(stats.bytes_written, stats.outlier_faces * 36);
-  std::vector<Triangle> a(sphere.triangles.size()), b(sphere.triangles.size());
-  ply->triangles(0, a.size(), a.data());
-  // Unaligned ranges, as the discretizer asks for them.
-  for (size_t first = 0; first < b.size(); first += 5000) view->triangles(first, std::min<size_t>(5000, b.size() - first), b.data() + first);
-  for (size_t i = 0; i < a.size(); ++i)
-    for (int c = 0; c < 3; ++c)
-      ASSERT_TRUE(a[i][c].x == b[i][c].x && a[i][c].y == b[i][c].y && a[i][c].z == b[i][c].z) << "face " << i;
+  // Vertices ring by ring and faces in order of their lowest vertex: consecutive faces reference
+  // nearby vertices, as in a scan-ordered file, and the window serves most of them (the others:
+  // batches that reach a third ring); shuffled, almost all go through the join.
+  IndexedMesh in_order = withAttributes(test::uvSphere({0, 0, 0}, 1.0, 300, 200));
+  std::stable_sort(in_order.triangles.begin(), in_order.triangles.end(), [](const TriangleIndices& a, const TriangleIndices& b) {
+    return std::min({a[0], a[1], a[2]}) < std::min({b[0], b[1], b[2]});
+  });
+  for (const bool shuffled : {true, false}) {
+    SCOPED_TRACE(shuffled ? "shuffled" : "in order");
+    const IndexedMesh sphere = shuffled ? test::shuffleFaces(in_order, 3) : in_order;
+    const std::string input = dir + (shuffled ? "/shuffled.ply" : "/sphere.ply");
+    ASSERT_TRUE(writeMesh(input, sphere, OutputFormat::kPlyBinary).isOk());
+    std::unique_ptr<MappedMesh> ply;
+    ASSERT_TRUE(MappedMesh::open(input, ply).isOk());
+    ASSERT_TRUE(ply->keepAttributes(AttributeSelection()).isOk());
+    const uint32_t stride = ply->attributeLayout().stride();
+    ASSERT_EQ(stride, 7u);
+    std::vector<Triangle> a(sphere.triangles.size());
+    std::vector<uint8_t> a_attributes(a.size() * 3 * stride);
+    ply->cornerAttributes(0, a.size(), a_attributes.data());
+    ply->triangles(0, a.size(), a.data());
+    std::unique_ptr<SpillManager> spill;
+    ASSERT_TRUE(SpillManager::create(dir, 0, spill).isOk());
+    // The join's workers append to its buckets in any order: one and all threads give the same.
+    for (const int threads : {1, tbb::this_task_arena::max_concurrency()}) {
+      SCOPED_TRACE(threads);
+      const ThreadLimit limit(threads);
+      WindowedMesh::Options options;
+      options.window_vertices = 500;  // less than the three rings a batch of faces may reach
+      options.threads = threads;
+      options.dereference.ram_bytes = uint64_t(1) << 20;  // several blocks of each kind
+      std::unique_ptr<WindowedMesh> view;
+      DereferenceStats stats;
+      const Status status = WindowedMesh::open(*ply, *spill, options, view, stats);
+      ASSERT_TRUE(status.isOk()) << status.toString();
+      if (shuffled) {
+        EXPECT_GT(stats.outlier_faces, sphere.triangles.size() * 9 / 10);
+        EXPECT_GE(stats.face_blocks, 2u);
+      } else {
+        EXPECT_GT(stats.outlier_faces, 0u);
+        EXPECT_LT(stats.outlier_faces, sphere.triangles.size() / 2);  // both paths serve many
+      }
+      EXPECT_GE(stats.vertex_blocks, 2u);
+      // 36 bytes of coordinates and 21 of attributes per dereferenced face, besides the buckets.
+      EXPECT_GT(stats.bytes_written, stats.outlier_faces * (36 + 3 * stride));
+      ASSERT_TRUE(view->attributeLayout() == ply->attributeLayout());
+      std::vector<Triangle> b(a.size());
+      std::vector<uint8_t> b_attributes(a_attributes.size());
+      // Unaligned ranges, attributes first, as the discretizer asks for them.
+      for (size_t first = 0; first < b.size(); first += 5000) {
+        const size_t count = std::min<size_t>(5000, b.size() - first);
+        view->cornerAttributes(first, count, b_attributes.data() + first * 3 * stride);
+        view->triangles(first, count, b.data() + first);
+      }
+      for (size_t i = 0; i < a.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+          ASSERT_TRUE(a[i][c].x == b[i][c].x && a[i][c].y == b[i][c].y && a[i][c].z == b[i][c].z) << "face " << i;
+      for (size_t i = 0; i < a.size(); ++i)
+        ASSERT_EQ(std::memcmp(a_attributes.data() + i * 3 * stride, b_attributes.data() + i * 3 * stride, 3 * stride), 0)
+            << "attributes of face " << i;
+    }
+  }
 }
 
 TEST(WindowedMesh, ScanOrderedAndShuffledStatuesSpillAndGiveTheInMemoryBytes) {
@@ -92,6 +145,8 @@ TEST(WindowedMesh, ScanOrderedAndShuffledStatuesSpillAndGiveTheInMemoryBytes) {
   ASSERT_TRUE(resampleFileWithinBudget(scan, cells(1e6), options, resident, resident_stats).isOk());
   EXPECT_EQ(resident_stats.dereferenced_vertex_bytes, 0u);
   EXPECT_TRUE(test::isWatertightManifoldOriented(resident.mesh));
+  // The colours reach the output (compared byte for byte below, whatever path served a face).
+  ASSERT_EQ(resident.mesh.attributes.layout.stride(), 3u);
 
   options.max_ram_bytes = budgetBeyondProcess(uint64_t(56) << 20);
   options.slabs = 6;  // the intercepts spill too
@@ -102,6 +157,7 @@ TEST(WindowedMesh, ScanOrderedAndShuffledStatuesSpillAndGiveTheInMemoryBytes) {
   // Scan order: only the faces on patch borders reach outside the window.
   EXPECT_GT(stats.dereference.outlier_faces, 0u);
   EXPECT_LT(stats.dereference.outlier_faces, stats.resample.input_triangles / 20);
+  EXPECT_TRUE(stats.reader_warnings.empty());
   test::expectIdenticalMeshes(windowed.mesh, resident.mesh);
 
   options.max_ram_bytes = budgetBeyondProcess(uint64_t(56) << 20);  // the process has grown

@@ -81,6 +81,8 @@ class MappedMesh final : public MeshView {
   Vec3d position(uint32_t v) const;
   /// Copies the stored x, y, z of vertex `v` (3 * coordinateBytes() bytes) to `out`.
   void copyCoordinates(uint32_t v, char* out) const;
+  /// Copies the kept properties of vertex `v`, packed (attributeLayout().stride() bytes), to `out`.
+  void copyAttributes(uint32_t v, uint8_t* out) const;
   /// Maps the page-cache pages of faces [first, first + count) before they are decoded.
   void populateFaces(size_t first, size_t count) const;
   /// Drops the face pages of faces [first, first + count) (see the window rule in the .cpp).

@@ -8,8 +8,9 @@
 // three corners lie in its batch's window is decoded from the mapped vertex array, whose pages
 // are dropped behind each worker (at most W vertices' pages resident per worker); the others,
 // the outlier faces, are dereferenced by the join into coordinate triples, which the view reads
-// at their place in face order. Which path a face takes depends on W, never the triangle it
-// gives: both give the stored coordinates exactly, so outputs do not depend on the budget.
+// at their place in face order, with the corners' vertex attributes the join carried beside the
+// coordinates. Which path a face takes depends on W, never the triangle or the attributes it
+// gives: both give the stored bytes exactly, so outputs do not depend on the budget.
 //
 // A scan-ordered file has few outliers (faces on patch borders). A batch with fewer than half
 // of its faces in its window gets no window at all: its faces would read the window's pages at
@@ -20,6 +21,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "mi/mesh_view.h"
@@ -52,14 +54,12 @@ class WindowedMesh final : public MeshView {
   void triangles(size_t first, size_t count, Triangle* out) const override;
   /// The bounds of the vertex array (MappedMesh::knownBounds).
   std::optional<Aabb> knownBounds() const override { return mesh_.knownBounds(); }
-  /// The mapped mesh's kept vertex attributes while its vertex array is resident; none through
-  /// a window (the dereferenced faces do not carry them: budget_resample.cpp warns).
-  const AttributeLayout& attributeLayout() const override {
-    return resident_ ? mesh_.attributeLayout() : MeshView::attributeLayout();
-  }
-  void cornerAttributes(size_t first, size_t count, uint8_t* out) const override {
-    if (resident_) mesh_.cornerAttributes(first, count, out);
-  }
+  /// The mapped mesh's kept vertex attributes (MappedMesh::keepAttributes, called before open()).
+  const AttributeLayout& attributeLayout() const override { return mesh_.attributeLayout(); }
+  /// The corners' attributes, from the window or from the payload the join carried beside the
+  /// coordinates: the same bytes either way. Leaves the last pages it mapped for triangles(),
+  /// called next for the same faces, to release.
+  void cornerAttributes(size_t first, size_t count, uint8_t* out) const override;
 
   /// RAM of the per-batch index (window starts, outlier counts) of a file of `faces` faces.
   static uint64_t indexBytes(uint64_t faces);
@@ -81,6 +81,16 @@ class WindowedMesh final : public MeshView {
   static constexpr uint32_t kNoWindow = UINT32_MAX;
   /// Outlier faces among [batch start, face) of the batch holding `face`.
   uint64_t outliersBefore(size_t face) const;
+  /// The vertices [lo, hi] whose pages a walk has mapped (empty when lo > hi).
+  struct VertexSpan {
+    uint64_t lo = UINT64_MAX, hi = 0;
+  };
+  /// Visits faces [first, first + count) in order: served(i, v) for a face its batch's window
+  /// serves, dereferenced(i, ordinal) for an outlier; returns [first, end) of the ordinals seen.
+  template <class Served, class Dereferenced>
+  std::pair<uint64_t, uint64_t> walk(size_t first, size_t count, VertexSpan& span, Served&& served,
+                                     Dereferenced&& dereferenced) const;
+  void releaseSpan(VertexSpan& span) const;
 
   const MappedMesh& mesh_;
   uint32_t window_ = 0;  ///< W (when not resident)
