@@ -1,11 +1,15 @@
 #include "mi/loop_triangulation.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <queue>
 #include <unordered_map>
 #include <utility>
+
+#include "mi/exact_predicates.h"
+#include "mi/self_intersection.h"
 
 namespace mi {
 
@@ -67,8 +71,9 @@ std::optional<std::pair<CornerPair, CornerPair>> repeatedDiagonals(std::span<con
   return std::nullopt;
 }
 
-bool minimumAreaTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
-                        std::vector<std::array<uint32_t, 3>>& out) {
+template <class Rule>
+bool minimumAreaTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const Rule& rule,
+                              std::vector<std::array<uint32_t, 3>>& out) {
   const size_t n = ids.size();
   // cost[i * n + j]: least area of a triangulation of the sub-polygon i..j closed by chord (i, j).
   std::vector<double> cost(n * n, kInfinity);
@@ -179,6 +184,235 @@ bool greedyTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p
   return true;
 }
 
+
+// A loop projected onto a plane: corner k at (u[k], v[k]). The 2D predicates are exact for
+// these (rounded) coordinates; the patch built on them is checked again in 3D before use.
+struct Projection {
+  std::vector<double> u, v;
+  int turn = 1;  // +1: the loop runs counter-clockwise in (u, v); -1: clockwise
+
+  int orient(uint32_t a, uint32_t b, uint32_t c) const { return turn * orient2d(u[a], v[a], u[b], v[b], u[c], v[c]); }
+  bool between(uint32_t p, uint32_t s, uint32_t e) const {
+    return std::min(u[s], u[e]) <= u[p] && u[p] <= std::max(u[s], u[e]) && std::min(v[s], v[e]) <= v[p] &&
+           v[p] <= std::max(v[s], v[e]);
+  }
+  // Whether closed segments (a, b) and (c, d) have a common point.
+  bool segmentsMeet(uint32_t a, uint32_t b, uint32_t c, uint32_t d) const {
+    const int abc = orient(a, b, c), abd = orient(a, b, d), cda = orient(c, d, a), cdb = orient(c, d, b);
+    if (abc * abd > 0 || cda * cdb > 0) return false;
+    if (abc != 0 || abd != 0 || cda != 0 || cdb != 0) return true;
+    return between(c, a, b) || between(d, a, b) || between(a, c, d) || between(b, c, d);
+  }
+};
+
+// The loop projected along `normal` when the projection is a simple polygon: no two edges
+// meet except consecutive ones at their common corner, and no corner turns straight back.
+// Edges are swept in order of their lowest u, so only edges overlapping in u are compared.
+std::optional<Projection> simpleProjection(std::span<const Vec3d> p, const Vec3d& normal) {
+  const uint32_t n = uint32_t(p.size());
+  const Vec3d helper = std::abs(normal.x) < 0.9 * length(normal) ? Vec3d{1, 0, 0} : Vec3d{0, 1, 0};
+  const Vec3d eu = cross(normal, helper), ev = cross(normal, eu);
+  Projection q;
+  q.u.resize(n), q.v.resize(n);
+  for (uint32_t k = 0; k < n; ++k) q.u[k] = dot(p[k], eu), q.v[k] = dot(p[k], ev);
+  double twice_area = 0;
+  for (uint32_t k = 0; k < n; ++k) twice_area += q.u[k] * q.v[(k + 1) % n] - q.u[(k + 1) % n] * q.v[k];
+  if (!(twice_area != 0)) return std::nullopt;
+  q.turn = twice_area > 0 ? 1 : -1;
+  std::vector<uint32_t> order(n);
+  for (uint32_t k = 0; k < n; ++k) order[k] = k;
+  auto lowU = [&](uint32_t e) { return std::min(q.u[e], q.u[(e + 1) % n]); };
+  auto highU = [&](uint32_t e) { return std::max(q.u[e], q.u[(e + 1) % n]); };
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return lowU(a) != lowU(b) ? lowU(a) < lowU(b) : a < b; });
+  for (uint32_t i = 0; i < n; ++i) {
+    const uint32_t e = order[i], e_end = (e + 1) % n;
+    for (uint32_t j = i + 1; j < n && lowU(order[j]) <= highU(e); ++j) {
+      const uint32_t f = order[j], f_end = (f + 1) % n;
+      if (f_end == e || e_end == f) {
+        // Consecutive edges share one corner; they must not fold back onto each other.
+        const uint32_t corner = f_end == e ? e : f, before = (corner + n - 1) % n, after = (corner + 1) % n;
+        if (q.orient(before, corner, after) == 0 && (q.between(before, corner, after) || q.between(after, before, corner)))
+          return std::nullopt;
+        continue;
+      }
+      if (q.segmentsMeet(e, e_end, f, f_end)) return std::nullopt;
+    }
+  }
+  return q;
+}
+
+// The diagonals of the projected polygon: chords (i, j) inside it that meet its boundary only
+// at i and j (O'Rourke, "Computational Geometry in C", 1.6), and that `rule` allows.
+class ProjectedRule {
+ public:
+  ProjectedRule(const Projection& q, const DiagonalRule& rule) : n_(uint32_t(q.u.size())), inside_(size_t(n_) * n_, 0) {
+    for (uint32_t i = 0; i < n_; ++i)
+      for (uint32_t j = i + 2; j < n_; ++j)
+        if (!(i == 0 && j == n_ - 1) && rule.allowed(i, j) && isDiagonal(q, i, j)) inside_[i * n_ + j] = 1;
+  }
+  bool allowed(size_t i, size_t j) const {
+    if ((i + 1) % n_ == j || (j + 1) % n_ == i) return true;
+    return inside_[std::min(i, j) * n_ + std::max(i, j)] != 0;
+  }
+
+ private:
+  bool inCone(const Projection& q, uint32_t i, uint32_t j) const {
+    const uint32_t before = (i + n_ - 1) % n_, after = (i + 1) % n_;
+    if (q.orient(before, i, after) > 0) return q.orient(i, j, before) > 0 && q.orient(j, i, after) > 0;
+    return !(q.orient(i, j, after) >= 0 && q.orient(j, i, before) >= 0);
+  }
+  bool isDiagonal(const Projection& q, uint32_t i, uint32_t j) const {
+    if (!inCone(q, i, j) || !inCone(q, j, i)) return false;
+    for (uint32_t k = 0; k < n_; ++k) {
+      const uint32_t l = (k + 1) % n_;
+      if (k != i && k != j && q.orient(i, j, k) == 0 && q.between(k, i, j)) return false;  // through a corner
+      if (k == i || k == j || l == i || l == j) continue;
+      if (std::max(q.u[k], q.u[l]) < std::min(q.u[i], q.u[j]) || std::min(q.u[k], q.u[l]) > std::max(q.u[i], q.u[j]) ||
+          std::max(q.v[k], q.v[l]) < std::min(q.v[i], q.v[j]) || std::min(q.v[k], q.v[l]) > std::max(q.v[i], q.v[j]))
+        continue;
+      if (q.segmentsMeet(i, j, k, l)) return false;
+    }
+    return true;
+  }
+
+  uint32_t n_;
+  std::vector<uint8_t> inside_;
+};
+
+// Ear clipping of a simple projected polygon, for loops too long for the O(n^3) search: ears
+// cut smallest (3D) area first, ties the lowest corner, from a heap refreshed where the ring
+// changes. An ear is a convex corner whose triangle holds no other corner; only corners that
+// are not strictly convex can be in it, and corners only ever become convex, so that list
+// shrinks as the loop is cut. Fails where the rule's banned diagonals leave no ear.
+bool projectedEars(std::span<const Vec3d> p, const Projection& q, const DiagonalRule& rule,
+                   std::vector<std::array<uint32_t, 3>>& out) {
+  const uint32_t n = uint32_t(p.size());
+  std::vector<uint32_t> prev(n), next(n), stamp(n, 0), pending;
+  std::vector<uint8_t> convex(n), removed(n, 0);
+  for (uint32_t k = 0; k < n; ++k) prev[k] = (k + n - 1) % n, next[k] = (k + 1) % n;
+  auto refreshConvex = [&](uint32_t b) { convex[b] = q.orient(prev[b], b, next[b]) > 0; };
+  for (uint32_t k = 0; k < n; ++k) {
+    refreshConvex(k);
+    if (!convex[k]) pending.push_back(k);
+  }
+  auto isEar = [&](uint32_t b) {
+    const uint32_t a = prev[b], c = next[b];
+    if (!convex[b] || !rule.allowed(a, c)) return false;
+    for (uint32_t r : pending)
+      if (r != a && r != c && q.orient(a, b, r) >= 0 && q.orient(b, c, r) >= 0 && q.orient(c, a, r) >= 0) return false;
+    return true;
+  };
+  struct Ear {
+    double area;
+    uint32_t corner, stamp;
+    bool operator>(const Ear& o) const { return area != o.area ? area > o.area : corner > o.corner; }
+  };
+  std::priority_queue<Ear, std::vector<Ear>, std::greater<Ear>> heap;
+  auto push = [&](uint32_t b) {
+    if (isEar(b)) heap.push({triangleArea(p[prev[b]], p[b], p[next[b]]), b, stamp[b]});
+  };
+  for (uint32_t k = 0; k < n; ++k) push(k);
+  const size_t start = out.size();
+  uint32_t left = n, any = 0;
+  bool rescanned = false;
+  while (left > 3) {
+    if (heap.empty()) {
+      // An ear also appears where a corner inside it turned convex: look once more.
+      if (rescanned) {
+        out.resize(start);
+        return false;
+      }
+      rescanned = true;
+      for (uint32_t k = 0; k < n; ++k)
+        if (!removed[k]) ++stamp[k], push(k);
+      continue;
+    }
+    const Ear ear = heap.top();
+    heap.pop();
+    const uint32_t b = ear.corner;
+    if (ear.stamp != stamp[b] || removed[b]) continue;
+    const uint32_t a = prev[b], c = next[b];
+    out.push_back({a, b, c});
+    next[a] = c, prev[c] = a;
+    removed[b] = 1;
+    ++stamp[a], ++stamp[c];
+    refreshConvex(a);
+    refreshConvex(c);
+    std::erase_if(pending, [&](uint32_t r) { return removed[r] || convex[r]; });
+    push(a);
+    push(c);
+    rescanned = false;
+    any = a;
+    --left;
+  }
+  std::array<uint32_t, 3> last = {any, next[any], next[next[any]]};
+  std::rotate(last.begin(), std::min_element(last.begin(), last.end()), last.end());
+  out.push_back(last);
+  return true;
+}
+
+// Whether two triangles of a patch that share no corner id meet (they would be a
+// self-intersection of the output). Boxes swept along x first: most pairs are far apart.
+bool patchCrossesItself(std::span<const uint32_t> ids, std::span<const Vec3d> p,
+                        std::span<const std::array<uint32_t, 3>> triangles) {
+  std::vector<Aabb> boxes(triangles.size());
+  std::vector<uint32_t> order(triangles.size());
+  for (size_t i = 0; i < triangles.size(); ++i) {
+    for (uint32_t c : triangles[i]) boxes[i].add(p[c]);
+    order[i] = uint32_t(i);
+  }
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return boxes[a].min.x < boxes[b].min.x; });
+  for (size_t oi = 0; oi < order.size(); ++oi) {
+    const auto& t = triangles[order[oi]];
+    const Aabb& x = boxes[order[oi]];
+    for (size_t oj = oi + 1; oj < order.size() && boxes[order[oj]].min.x <= x.max.x; ++oj) {
+      const auto& u = triangles[order[oj]];
+      const Aabb& y = boxes[order[oj]];
+      if (x.max.y < y.min.y || y.max.y < x.min.y || x.max.z < y.min.z || y.max.z < x.min.z) continue;
+      bool shared = false;
+      for (uint32_t a : t)
+        for (uint32_t b : u) shared |= ids[a] == ids[b];
+      if (!shared && trianglesIntersect({p[t[0]], p[t[1]], p[t[2]]}, {p[u[0]], p[u[1]], p[u[2]]})) return true;
+    }
+  }
+  return false;
+}
+
+// A patch that projects one to one onto a plane cannot cross itself, however far from planar
+// its loop is. The loop is projected along its Newell normal, then along the three axes; on
+// the first projection that is a simple polygon it is triangulated with diagonals of that
+// polygon (minimum area for loops up to kProjectedExactCorners, ears up to kProjectedCorners), and the patch
+// is kept if it does not cross itself in 3D (the projection is rounded; the check is exact).
+// Loops through a vertex twice (pinched) are not simple in any projection.
+constexpr size_t kProjectedExactCorners = 200;
+constexpr size_t kProjectedCorners = 8192;  // ear clipping takes O(n r), r the reflex corners
+
+bool projectedTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
+                            std::vector<std::array<uint32_t, 3>>& out) {
+  const uint32_t n = uint32_t(ids.size());
+  if (n > kProjectedCorners) return false;
+  {
+    std::vector<uint32_t> sorted(ids.begin(), ids.end());
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return false;
+  }
+  Vec3d newell{};
+  for (uint32_t k = 0; k < n; ++k) newell = newell + cross(p[k], p[(k + 1) % n]);
+  std::vector<std::array<uint32_t, 3>> patch;
+  for (const Vec3d& normal : {newell, Vec3d{1, 0, 0}, Vec3d{0, 1, 0}, Vec3d{0, 0, 1}}) {
+    if (!(length(normal) > 0)) continue;
+    const std::optional<Projection> q = simpleProjection(p, normal);
+    if (!q) continue;
+    patch.clear();
+    const bool done = n <= kProjectedExactCorners ? minimumAreaTriangulation(ids, p, ProjectedRule(*q, rule), patch)
+                                                  : projectedEars(p, *q, rule, patch);
+    if (done && !patchCrossesItself(ids, p, patch)) {
+      out.insert(out.end(), patch.begin(), patch.end());
+      return true;
+    }
+  }
+  return false;
+}
 }  // namespace
 
 bool triangulateLoop(std::span<const uint32_t> ids, std::span<const Vec3d> positions,
@@ -190,12 +424,23 @@ bool triangulateLoop(std::span<const uint32_t> ids, std::span<const Vec3d> posit
   // closing diagonals are edges already), the passages may take diagonals of their own: as
   // long as no two passages join the same vertex, every edge keeps two triangles and each
   // passage still fills its own gap between the fans around the vertex, so it stays manifold.
+  // A patch that crosses itself is replaced by one that cannot, where the loop projects one to
+  // one onto a plane (projectedTriangulation). Only then: a flat patch fills the hole's plane
+  // and may meet the surface beyond the hole more often than the patch it replaces.
+  const size_t start = out.size();
   for (bool tips_at_repeats : {true, false}) {
     const DiagonalRule rule(ids, existing, tips_at_repeats);
     int budget = kExactPasses;
     const bool done = ids.size() <= kExactTriangulationCorners ? exactTriangulation(ids, positions, rule, budget, out)
                                                                : greedyTriangulation(ids, positions, rule, out);
-    if (done) return true;
+    if (!done) continue;
+    if (!patchCrossesItself(ids, positions, std::span(out).subspan(start))) return true;
+    std::vector<std::array<uint32_t, 3>> projected;
+    if (projectedTriangulation(ids, positions, rule, projected)) {
+      out.resize(start);
+      out.insert(out.end(), projected.begin(), projected.end());
+    }
+    return true;
   }
   return false;
 }

@@ -121,7 +121,9 @@ def test_a_cancelled_run_raises_and_leaves_no_output(tmp_path):
 
 
 def test_a_run_cancelled_while_it_goes_stops_early(tmp_path):
-    """The second report comes 50 ms into the run: cancelling there stops the stages."""
+    """Cancelling at the second progress report stops the stages: the run uses a fraction of
+    the CPU of the same run left to finish (CPU of all threads, so the machine's load does not
+    decide it)."""
     calls = []
 
     def stop_later(stage, fraction):
@@ -130,15 +132,15 @@ def test_a_run_cancelled_while_it_goes_stops_early(tmp_path):
             raise KeyboardInterrupt
 
     out = tmp_path / "out.ply"
-    start = time.monotonic()
+    start = time.process_time()
     with pytest.raises(KeyboardInterrupt):
-        mimesh.resample_file(SAMPLE, str(out), cells=4e6, tmp_dir=str(tmp_path), progress=stop_later)
-    cancelled = time.monotonic() - start
+        mimesh.resample_file(SAMPLE, str(out), cells=2e7, tmp_dir=str(tmp_path), progress=stop_later)
+    cancelled = time.process_time() - start
     assert not out.exists()
     assert list(tmp_path.iterdir()) == []
-    start = time.monotonic()
-    mimesh.resample_file(SAMPLE, str(out), cells=4e6, tmp_dir=str(tmp_path))
-    full = time.monotonic() - start
+    start = time.process_time()
+    mimesh.resample_file(SAMPLE, str(out), cells=2e7, tmp_dir=str(tmp_path))
+    full = time.process_time() - start
     assert cancelled < 0.5 * full, (cancelled, full)
 
 

@@ -13,6 +13,7 @@
 #include "mi/mesh_topology.h"
 #include "mi/parallel.h"
 #include "mi/pipeline.h"
+#include "mi/self_intersection.h"
 #include "support/defect_meshes.h"
 #include "support/resample_run.h"
 #include "support/mesh_checks.h"
@@ -136,6 +137,39 @@ TEST(LoopTriangulation, GreedyFallbackIsNearLinearAndClosesTheLoopExactly) {
     if (!loop_edge) EXPECT_EQ(directed.count(uint64_t(b) << 32 | a), 1u) << "diagonal " << a << "-" << b << " open";
   }
   for (size_t k = 0; k < n; ++k) EXPECT_EQ(directed.count(uint64_t(k) << 32 | (k + 1) % n), 1u) << "loop edge " << k;
+}
+
+// Loops that wander far out of their plane (a star in the xy plane, heaved along z by up to
+// twice its radius) but are simple seen along z: their minimum-area or greedy patches can
+// fold over themselves, the patches returned never do, at every length (exact search, greedy
+// fallback) and whatever the ring's wobble; each is still a disk along the loop.
+TEST(LoopTriangulation, LoopsSimpleAlongAnAxisGetPatchesThatDoNotCrossThemselves) {
+  uint32_t seed = 12345;
+  auto random = [&] { return double(seed = seed * 1664525u + 1013904223u) / 4294967296.0; };
+  for (size_t n : {8, 12, 20, 40, 64, 96, 150, 300, 1000}) {
+    for (int trial = 0; trial < 12; ++trial) {
+      const int lobes = 2 + int(random() * 5), waves = 1 + int(random() * 7);
+      const double dent = 0.2 + 0.6 * random(), heave = 0.3 + 1.7 * random(), phase = 6.28 * random();
+      std::vector<uint32_t> ids(n);
+      std::vector<Vec3d> p(n);
+      for (size_t k = 0; k < n; ++k) {
+        const double a = 6.283185307179586 * double(k) / double(n);
+        const double r = 1 - dent * 0.5 * (1 + std::cos(lobes * a));
+        ids[k] = uint32_t(3 * k + 7);
+        p[k] = {r * std::cos(a), r * std::sin(a), heave * std::sin(waves * a + phase)};
+      }
+      std::vector<std::array<uint32_t, 3>> tris;
+      ASSERT_TRUE(triangulateLoop(ids, p, nullptr, tris)) << n << " corners, trial " << trial;
+      ASSERT_EQ(tris.size(), n - 2);
+      expectEveryEdgeOnceOrTwice(ids, tris, {});
+      for (const auto& t : tris) EXPECT_TRUE(t[0] < t[1] ? (t[1] < t[2] || t[2] < t[0]) : (t[1] < t[2] && t[2] < t[0]))
+                                     << "triangle against the loop's direction";
+      IndexedMesh patch;
+      patch.positions = p;
+      for (const auto& t : tris) patch.triangles.push_back({t[0], t[1], t[2]});
+      EXPECT_EQ(findSelfIntersections(patch, VertexSharing::kIndex).pairs, 0u) << n << " corners, trial " << trial;
+    }
+  }
 }
 
 TEST(LoopTriangulation, RejectsLoopsWithoutAValidTriangulation) {
