@@ -1,7 +1,7 @@
 #include "mi/line_rule.h"
 
 #include <algorithm>
-
+#include <cstring>
 
 namespace mi {
 
@@ -9,17 +9,22 @@ namespace {
 
 bool isInside(InsideRule rule, int64_t w) { return rule == InsideRule::kNonZero ? w != 0 : (w & 1) != 0; }
 
-// Keeps the intercepts where the inside state changes, signed by the state they lead into.
-Intercept* rewriteLine(InsideRule rule, int64_t w, Intercept* begin, Intercept* end) {
+// Keeps the intercepts where the inside state changes, signed by the state they lead into;
+// `payload` (null without attributes) follows its intercepts.
+Intercept* rewriteLine(InsideRule rule, int64_t w, Intercept* begin, Intercept* end, uint8_t* payload,
+                       uint32_t stride) {
   Intercept* out = begin;
   for (Intercept* it = begin; it != end; ++it) {
     const bool was_inside = isInside(rule, w);
     w += isEntering(*it) ? 1 : -1;
     const bool inside = isInside(rule, w);
-    if (inside != was_inside) *out++ = (*it & ~Intercept(1)) | Intercept(inside);
+    if (inside == was_inside) continue;
+    if (payload && out != it)
+      std::memcpy(payload + size_t(out - begin) * stride, payload + size_t(it - begin) * stride, stride);
+    *out++ = (*it & ~Intercept(1)) | Intercept(inside);
   }
   // Dropping intercepts can make a discordant pair on one edge adjacent: remove it as well.
-  return removeDiscordantPairs(begin, out);
+  return removeDiscordantPairs(begin, out, payload, stride);
 }
 
 }  // namespace
@@ -41,12 +46,12 @@ int32_t windingChange(std::span<const Intercept> line) {
 
 void applyInsideRule(InsideRule rule, std::span<int32_t> winding, std::span<const int32_t> total,
                      FamilyTable& table) {
-  rewriteLines(table, [&](uint32_t l, Intercept* b, Intercept* e) {
+  rewriteLines(table, [&](uint32_t l, Intercept* b, Intercept* e, uint8_t* payload) {
     const int32_t start = winding.empty() ? 0 : winding[l];
     const int32_t change = windingChange({b, e});
     if (!winding.empty()) winding[l] = start + change;
     const bool balanced = isBalanced(rule, total.empty() ? change : total[l]);
-    return balanced ? rewriteLine(rule, start, b, e) : e;
+    return balanced ? rewriteLine(rule, start, b, e, payload, table.stride) : e;
   });
 }
 

@@ -100,7 +100,9 @@ Status MpiSlabRanks::agreePlan(const GridSpec& grid, SlabPlan& plan) {
   return Status::ok();
 }
 
-uint64_t MpiSlabRanks::messageBytes() const { return detail::exchangeBufferBytes() + kMpiTransportBytes; }
+uint64_t MpiSlabRanks::messageBytes(uint32_t attribute_bytes) const {
+  return detail::exchangeBufferBytes(attribute_bytes) + kMpiTransportBytes;
+}
 
 Status MpiSlabRanks::resample(const MeshView& faces, const GridSpec& grid, const SlabPlan& plan, ooc::SpillSlabStore& store,
                               MeshSink& sink, ResampleStats& stats, InsideRule inside, const CancelToken* cancel,
@@ -129,7 +131,8 @@ Status MpiSlabRanks::resample(const MeshView& faces, const GridSpec& grid, const
   // Route the records to the owners of their slabs.
   start = std::chrono::steady_clock::now();
   detail::Traffic traffic;
-  const Status exchanged = detail::exchangeRecords(comm_, owners, owned, cancel, traffic);
+  const Status exchanged =
+      detail::exchangeRecords(comm_, owners, owned, faces.attributeLayout().stride(), cancel, traffic);
   if (exchanged.code() == StatusCode::kCancelled) return exchanged;
   MI_RETURN_IF_ERROR(agreeOn(exchanged));
 

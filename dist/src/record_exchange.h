@@ -40,8 +40,8 @@ class OwnedWindingStore final : public SlabStore {
   OwnedWindingStore(SlabStore& inner, int first_owned, int end_owned, size_t z_lines)
       : inner_(inner), first_(first_owned), end_(end_owned), z_sums_(z_lines, 0) {}
 
-  Status append(int slab, Axis family, std::vector<LineRecord>& records) override;
-  Status take(int slab, Axis family, std::vector<LineRecord>& out) override { return inner_.take(slab, family, out); }
+  Status append(int slab, Axis family, RecordBatch& records) override;
+  Status take(int slab, Axis family, RecordBatch& out) override { return inner_.take(slab, family, out); }
 
   /// Winding change of each Z line over the owned slabs, all ranks' records appended so far.
   std::vector<int32_t>& zSums() { return z_sums_; }
@@ -61,17 +61,18 @@ struct Traffic {
   uint64_t messages = 0;
 };
 
-/// Records per exchange message: the rank's two message buffers take 2 x 16 B x this.
+/// Records per exchange message: the rank's two message buffers take this many records with
+/// their payloads (`stride` attribute bytes each) twice.
 inline constexpr uint64_t kExchangeRecords = uint64_t(1) << 15;
-uint64_t exchangeBufferBytes();
+uint64_t exchangeBufferBytes(uint32_t stride);
 
 /// Moves every record of `store` whose slab another rank owns to that rank's store, in R - 1
 /// pairwise rounds (round j: to rank + j, from rank - j), each a stream of messages of at most
-/// kExchangeRecords records; a rank holds one (slab, family) taken from its store and two
+/// kExchangeRecords records (with their `stride` payload bytes each); a rank holds one (slab, family) taken from its store and two
 /// message buffers at a time. A local failure (a spill file that does not read back, a full
 /// disk) ends this rank's sending early and drops what it still receives, so the peers never
 /// wait; it is returned at the end. kCancelled at once when `cancel` is requested.
-Status exchangeRecords(MPI_Comm comm, const SlabOwners& owners, SlabStore& store, const CancelToken* cancel,
-                       Traffic& traffic);
+Status exchangeRecords(MPI_Comm comm, const SlabOwners& owners, SlabStore& store, uint32_t stride,
+                       const CancelToken* cancel, Traffic& traffic);
 
 }  // namespace mi::dist::detail

@@ -15,6 +15,7 @@ struct SlabHeader {
   int64_t code = 0, message_bytes = 0;
   int64_t begin = 0, end = 0;
   int64_t offsets[kAxisCount] = {}, values[kAxisCount] = {};
+  int64_t stride[kAxisCount] = {}, payload[kAxisCount] = {};
 };
 
 template <class T>
@@ -53,12 +54,15 @@ Status sendOwnedSlabs(MPI_Comm comm, const SlabOwners& owners, SlabSource& sourc
     for (int f = 0; f < kAxisCount; ++f) {
       header.offsets[f] = int64_t(tables.family[f].offsets.size());
       header.values[f] = int64_t(tables.family[f].values.size());
+      header.stride[f] = tables.family[f].stride;
+      header.payload[f] = int64_t(tables.family[f].payload.size());
     }
     MI_RETURN_IF_ERROR(sendBytes(comm, 0, kSlabTag, &header, sizeof header, cancel));
     traffic.slab_bytes_sent += sizeof header;
     for (const FamilyTable& t : tables.family) {
       MI_RETURN_IF_ERROR(sendVector(comm, t.offsets, cancel, traffic.slab_bytes_sent));
       MI_RETURN_IF_ERROR(sendVector(comm, t.values, cancel, traffic.slab_bytes_sent));
+      MI_RETURN_IF_ERROR(sendVector(comm, t.payload, cancel, traffic.slab_bytes_sent));
     }
     ++traffic.messages;
   }
@@ -80,6 +84,8 @@ Status RankedSlabSource::receive(int slab, SlabTables& out) {
   for (int f = 0; f < kAxisCount; ++f) {
     MI_RETURN_IF_ERROR(recvVector(comm_, from, header.offsets[f], out.family[f].offsets, cancel_));
     MI_RETURN_IF_ERROR(recvVector(comm_, from, header.values[f], out.family[f].values, cancel_));
+    out.family[f].stride = uint32_t(header.stride[f]);
+    MI_RETURN_IF_ERROR(recvVector(comm_, from, header.payload[f], out.family[f].payload, cancel_));
   }
   return Status::ok();
 }

@@ -28,6 +28,7 @@ class RankedSlabSource final : public SlabSource {
 
   /// A failure sent by the slab's owner comes back as "rank N: <its message>".
   Status slab(int slab, SlabTables& out) override;
+  const AttributeLayout& attributeLayout() const override { return own_.attributeLayout(); }
 
   /// After the reconstruction stopped early: receives and drops the slabs the other ranks
   /// still send, so that none of them waits for ever.

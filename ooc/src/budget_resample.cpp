@@ -60,7 +60,8 @@ WindowPlan planWindow(const MappedMesh& mesh, uint64_t available, int threads) {
       plan.resident ? mesh.vertexCount()
                     : std::max<uint64_t>(1, share / uint64_t(threads) / std::max<uint64_t>(mesh.vertexStride(), 1));
   const uint64_t index_bytes = plan.resident ? 0 : WindowedMesh::indexBytes(mesh.triangleCount());
-  const uint64_t per_worker = WindowedMesh::residentBytesPerWorker(mesh, plan.options.window_vertices, kBatchFaces, 0);
+  const uint64_t per_worker = WindowedMesh::residentBytesPerWorker(mesh, plan.options.window_vertices, kBatchFaces,
+                                                                    mesh.attributeLayout().stride());
   plan.input_bytes = (plan.resident ? mesh.vertexBytes() : index_bytes) + uint64_t(threads) * per_worker;
   // The join runs before the discretizer: it may use what the run's later stages will take.
   const uint64_t left =
@@ -99,6 +100,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   uint64_t input_bytes = 0;
   std::string input_what;
   Status status = MappedMesh::open(input, mapped);
+  if (status.isOk()) MI_RETURN_IF_ERROR(mapped->keepAttributes(options.attributes));
   if (status.isOk() && mapped->isPly()) {
     WindowPlan window = planWindow(*mapped, limit - std::min(limit, process_bytes), threads);
     window.options.dereference.cancel = options.cancel;
@@ -129,9 +131,11 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     const auto start = std::chrono::steady_clock::now();
     ReadReport read_report;
     MI_RETURN_IF_ERROR(readMesh(input, in_ram, &read_report));
+    MI_RETURN_IF_ERROR(selectAttributes(options.attributes, input, in_ram.attributes));
     stats.read_seconds = secondsSince(start);
     stats.reader_warnings = std::move(read_report.warnings);
-    input_bytes = in_ram.positions.capacity() * sizeof(Vec3d) + in_ram.triangles.capacity() * sizeof(TriangleIndices);
+    input_bytes = in_ram.positions.capacity() * sizeof(Vec3d) + in_ram.triangles.capacity() * sizeof(TriangleIndices) +
+                  in_ram.attributes.values.capacity();
     input_what = "input read into RAM (not binary PLY/STL)";
     in_ram_view = std::make_unique<IndexedMeshView>(in_ram);
     view = in_ram_view.get();
@@ -172,12 +176,14 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   MI_RETURN_IF_ERROR(estimateLayerLoad(faces, grid, load, options.cancel));
   if (ranks) MI_RETURN_IF_ERROR(ranks->reduceLoad(load));
   stats.estimated_records = load.total;
-  const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads);
+  const uint32_t attribute_bytes = view->attributeLayout().stride();
+  stats.attributes = view->attributeLayout();
+  const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads, attribute_bytes);
   const uint64_t output_bytes = estimateOutputBytes(grid);
   uint64_t one_layer_bytes = 0;
   SlabPlan plan;
-  (void)planSlabs(grid, load, UINT64_MAX, options.safety, plan, one_layer_bytes);
-  const uint64_t message_bytes = ranks ? ranks->messageBytes() : 0;
+  (void)planSlabs(grid, load, UINT64_MAX, options.safety, plan, one_layer_bytes, attribute_bytes);
+  const uint64_t message_bytes = ranks ? ranks->messageBytes(attribute_bytes) : 0;
   const uint64_t fixed = process_bytes + input_bytes + discretize_bytes + output_bytes + message_bytes;
   const uint64_t smallest = fixed + one_layer_bytes + kMinSpillBufferBytes;
   if (smallest > limit)
@@ -194,7 +200,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kMessages, message_bytes, message_buffers));
 
   const uint64_t left = budget.availableBytes();
-  const uint64_t all_records_bytes = uint64_t(load.total * options.safety) * sizeof(LineRecord);
+  const uint64_t all_records_bytes = uint64_t(load.total * options.safety) * (sizeof(LineRecord) + attribute_bytes);
   uint64_t slab_bytes = 0;
   if (options.slabs > 0) {
     plan = SlabPlan(grid, options.slabs);
@@ -204,13 +210,15 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     const uint64_t keep_all = left > spill_need ? left - spill_need : 0;
     const uint64_t slab_budget = std::max(keep_all, (left - kMinSpillBufferBytes) / 2);
     uint64_t needed = 0;
-    MI_RETURN_IF_ERROR(planSlabs(grid, load, std::max(slab_budget, one_layer_bytes), options.safety, plan, needed));
+    MI_RETURN_IF_ERROR(
+        planSlabs(grid, load, std::max(slab_budget, one_layer_bytes), options.safety, plan, needed, attribute_bytes));
   }
   auto largestSlabBytes = [&](const SlabPlan& p) {
     uint64_t largest = 0;
     for (int s = 0; s < p.slabCount(); ++s)
       largest = std::max(largest, estimateSlabBytes(grid, p.end(s) - p.begin(s),
-                                                    uint64_t(slabRecords(load, p.begin(s), p.end(s), options.safety))));
+                                                    uint64_t(slabRecords(load, p.begin(s), p.end(s), options.safety)),
+                                                    attribute_bytes));
     return largest;
   };
   if (ranks) {
@@ -232,7 +240,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   stats.reserved_peak_bytes = budget.peakReservedBytes();
 
   {
-    SpillSlabStore store(grid, plan, *manager, spill_buffer);
+    SpillSlabStore store(grid, plan, *manager, spill_buffer, attribute_bytes);
     status = ranks ? ranks->resample(faces, grid, plan, store, sink, stats.resample, options.inside, options.cancel,
                                      progress)
                    : resample(faces, grid, plan, store, sink, stats.resample, options.inside, options.cancel, progress);

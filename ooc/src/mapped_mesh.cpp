@@ -103,7 +103,7 @@ Status MappedMesh::parsePly(const std::string& path) {
   detail::PlyHeader header;
   MI_RETURN_IF_ERROR(detail::parseHeader(path, head, header));
   uint64_t vertex_count = 0;
-  MI_RETURN_IF_ERROR(detail::assignRoles(path, header, vertex_count));
+  MI_RETURN_IF_ERROR(detail::assignRoles(path, header, vertex_count, file_attributes_.layout));
   if (header.format != "binary_little_endian") return unsupported("not binary little-endian PLY");
 
   uint64_t offset = header.body_offset;
@@ -127,7 +127,9 @@ Status MappedMesh::parsePly(const std::string& path) {
         continue;
       }
       if (prop.is_list) return unsupported("element " + e.name + " has a list property");
-      if (prop.role != detail::Role::kSkip) {
+      if (prop.role == detail::Role::kAttribute) {
+        file_offset_.push_back(uint32_t(stride));
+      } else if (prop.role != detail::Role::kSkip) {
         const int axis = int(prop.role) - int(detail::Role::kX);
         coord_offset_[axis] = int(stride);
         coord_bytes[axis] = prop.type == detail::PlyType::kFloat32 ? 4 : prop.type == detail::PlyType::kFloat64 ? 8 : 0;
@@ -252,6 +254,41 @@ void MappedMesh::triangles(size_t first, size_t count, Triangle* out) const {
     }
   }
   releaseFaces(first, count);
+}
+
+Status MappedMesh::keepAttributes(const AttributeSelection& selection) {
+  VertexAttributes kept = file_attributes_;
+  MI_RETURN_IF_ERROR(selectAttributes(selection, path_, kept));
+  attributes_ = kept.layout;
+  attribute_offset_.clear();
+  for (const AttributeProperty& p : attributes_.properties())
+    attribute_offset_.push_back(file_offset_[size_t(file_attributes_.layout.find(p.name))]);
+  return Status::ok();
+}
+
+void MappedMesh::copyAttributes(uint32_t v, uint8_t* out) const {
+  // Binary little-endian PLY: the bytes are the native values on the little-endian hosts
+  // mimesh builds for (the file's endianness is checked when it is opened).
+  const char* p = data_ + vertex_offset_ + size_t(v) * vertex_stride_;
+  for (size_t k = 0; k < attribute_offset_.size(); ++k) {
+    const AttributeProperty& prop = attributes_.properties()[k];
+    std::memcpy(out + prop.offset, p + attribute_offset_[k], attributeTypeSize(prop.type));
+  }
+}
+
+void MappedMesh::cornerAttributes(size_t first, size_t count, uint8_t* out) const {
+  const uint32_t stride = attributes_.stride();
+  for (size_t i = 0; i < count; ++i) {
+    uint32_t v[3];
+    const bool ok = corners(first + i, v);
+    for (int c = 0; c < 3; ++c, out += stride) {
+      if (ok) {
+        copyAttributes(v[c], out);
+      } else {
+        std::memset(out, 0, stride);
+      }
+    }
+  }
 }
 
 std::optional<Aabb> MappedMesh::knownBounds() const {

@@ -33,7 +33,10 @@ CliResult runMimeshUnder(const std::vector<std::string>& launcher, const std::ve
   static int counter = 0;
   const std::string err_path = tempDir() + "/stderr-" + std::to_string(counter++) + ".txt";
   std::string command;
-  for (const std::string& w : launcher) command += shellQuote(w) + " ";
+  for (const std::string& w : launcher) {
+    command += shellQuote(w);
+    command += ' ';
+  }
   command += shellQuote(MI_MIMESH_BINARY);
   for (const std::string& a : args) command += " " + shellQuote(a);
   command += " >/dev/null 2>" + shellQuote(err_path) + " </dev/null";

@@ -18,6 +18,7 @@ struct PyramidRequest {
   int lod_level = -1;           ///< >= 0: write only this level, by a separate run on its grid
   bool quiet = false;
   bool progress = false;        ///< --progress: a progress line even when stderr is no terminal
+  AttributeSelection attributes;  ///< vertex attributes carried to every level
 };
 
 /// Reads the input into RAM and writes either the `lods` levels of the pyramid over the grid of

@@ -16,6 +16,10 @@ class ProgressMeshView final : public MeshView {
     advanceStage(progress_, count);
   }
   std::optional<Aabb> knownBounds() const override { return inner_.knownBounds(); }
+  const AttributeLayout& attributeLayout() const override { return inner_.attributeLayout(); }
+  void cornerAttributes(size_t first, size_t count, uint8_t* out) const override {
+    inner_.cornerAttributes(first, count, out);
+  }
 
  private:
   const MeshView& inner_;

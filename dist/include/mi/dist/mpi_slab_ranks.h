@@ -39,7 +39,7 @@ class MpiSlabRanks final : public ooc::SlabRanks {
   Status reduceBounds(Aabb& bounds) override;
   Status reduceLoad(ooc::LayerLoad& load) override;
   Status agreePlan(const GridSpec& grid, SlabPlan& plan) override;
-  uint64_t messageBytes() const override;
+  uint64_t messageBytes(uint32_t attribute_bytes) const override;
   Status resample(const MeshView& faces, const GridSpec& grid, const SlabPlan& plan, ooc::SpillSlabStore& store, MeshSink& sink,
                   ResampleStats& stats, InsideRule inside, const CancelToken* cancel, RunProgress* progress) override;
   Status finish(const Status& local) override;

@@ -52,8 +52,9 @@ class SlabRanks {
   virtual Status reduceLoad(LayerLoad& load) = 0;
   /// Replaces `plan` by rank 0's, so that every rank cuts the grid alike.
   virtual Status agreePlan(const GridSpec& grid, SlabPlan& plan) = 0;
-  /// RAM the rank's message buffers take during the run, to reserve before the slabs are planned.
-  virtual uint64_t messageBytes() const = 0;
+  /// RAM the rank's message buffers take during the run, to reserve before the slabs are
+  /// planned, when every record carries `attribute_bytes` of vertex attributes.
+  virtual uint64_t messageBytes(uint32_t attribute_bytes) const = 0;
 
   /// The resampling pipeline of pipeline.h across the ranks: `faces` (this rank's range)
   /// discretized into `store` (every slab), the records of each slab sent to its owner, each
