@@ -1,15 +1,22 @@
 // One mesh across MPI ranks (docs/distributed.md), through `mpirun mimesh resample` on this
 // machine: the output bytes are those of the single-process run for 1, 2 and 3 ranks, spilling
-// or not; every rank stays within --max-ram; a rank that cannot read its range of the faces
-// fails the whole job with one message, no output and no temporary file.
+// or not, attributes included; every rank stays within --max-ram; a rank that cannot read its
+// range of the faces fails the whole job with one message, no output and no temporary file; a
+// killed rank ends the job without output, and the next run removes what it left.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli_run.h"
@@ -120,6 +127,77 @@ TEST(Mpi, ARankThatCannotReadItsFacesFailsTheJobCleanly) {
       << r.err;
   EXPECT_EQ(entryCount(dir.string()), 1u) << "no output, no temporary beside it";
   EXPECT_EQ(entryCount(tmp.string()), 0u) << "no spill directory of any rank";
+}
+
+TEST(Mpi, AttributesCrossRanksWithTheirRecords) {
+  const std::string input = tempDir() + "/colored.ply";
+  const std::string command = std::string(MI_MESHGEN_PATH) + " -n 30000 --colors --holes 1 '" + input + "' 2>/dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const std::string single = tempDir() + "/colored-single.ply", ranked = tempDir() + "/colored-ranked.ply";
+  ASSERT_EQ(runMimesh({"resample", input, "-o", single, "--resolution", "200", "-q"}).exit_code, 0);
+  const CliResult r =
+      runMimeshUnder(mpirun(2), {"resample", input, "-o", ranked, "--resolution", "200", "--slabs", "6", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string bytes = readFileBytes(single);
+  EXPECT_NE(bytes.find("property uchar red"), std::string::npos);
+  EXPECT_TRUE(readFileBytes(ranked) == bytes);
+}
+
+// The pid of the mimesh process that is rank `rank` of a running job (its environment says).
+pid_t rankPid(int rank) {
+  const std::string wanted = "OMPI_COMM_WORLD_RANK=" + std::to_string(rank);
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::error_code error;
+    if (fs::read_symlink(entry.path() / "exe", error) != fs::path(MI_MIMESH_BINARY)) continue;
+    std::ifstream in(entry.path() / "environ", std::ios::binary);
+    std::stringstream environ;
+    environ << in.rdbuf();
+    std::string variable;
+    while (std::getline(environ, variable, '\0'))
+      if (variable == wanted) return pid_t(std::stoi(name));
+  }
+  return -1;
+}
+
+TEST(Mpi, AKilledRankEndsTheJobAndTheNextRunRemovesItsTemporaries) {
+  const fs::path out_dir = freshTempDir("mpi-killed-out"), tmp = freshTempDir("mpi-killed-tmp");
+  std::vector<std::string> words = mpirun(3);
+  words.insert(words.end(), {MI_MIMESH_BINARY, "resample", blob(), "-o", (out_dir / "out.ply").string(), "--resolution",
+                             "1200", "--threads", "1", "--tmp-dir", tmp.string(), "-q"});
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  const pid_t job = ::fork();
+  ASSERT_GE(job, 0);
+  if (job == 0) {
+    ::freopen("/dev/null", "w", stderr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  // Once every rank has its spill directory, kill rank 2 without a chance to clean up.
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  while (entryCount(tmp.string()) < 3 && elapsed() < 20) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const pid_t ranks[3] = {rankPid(0), rankPid(1), rankPid(2)};
+  ASSERT_GT(ranks[2], 0) << "rank 2 not found";
+  ::kill(ranks[2], SIGKILL);
+  int status = 0;
+  while (::waitpid(job, &status, WNOHANG) == 0 && elapsed() < 60)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_LT(elapsed(), 60) << "the job did not end after a rank was killed";
+  EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  // mpirun ends the other ranks (SIGTERM: they clean up; SIGKILL after a delay: they cannot).
+  for (const pid_t pid : ranks)
+    while (pid > 0 && ::kill(pid, 0) == 0 && elapsed() < 60) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_FALSE(fs::exists(out_dir / "out.ply"));
+
+  const std::string next = (out_dir / "next.ply").string();
+  const CliResult r = runMimesh({"resample", blob(), "-o", next, "--resolution", "100", "--tmp-dir", tmp.string(), "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(entryCount(out_dir.string()), 1u) << "only the next run's output";
+  EXPECT_EQ(entryCount(tmp.string()), 0u) << "the spill directories of every rank are gone";
 }
 
 }  // namespace
