@@ -12,6 +12,7 @@ void addCompareCommand(CLI::App& app);
 void addCheckCommand(CLI::App& app);
 void addBooleanCommand(CLI::App& app);
 void addCsgCommand(CLI::App& app);
+void addBatchCommand(CLI::App& app);
 
 /// Prints a failed Status as "mimesh: <message>" and remembers the exit code.
 void reportFailure(const Status& status);

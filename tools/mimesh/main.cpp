@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   mi::cli::addCheckCommand(app);
   mi::cli::addBooleanCommand(app);
   mi::cli::addCsgCommand(app);
+  mi::cli::addBatchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

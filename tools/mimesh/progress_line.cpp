@@ -67,7 +67,7 @@ ProgressLine::Mode ProgressLine::modeFor(bool quiet, bool forced) {
   return forced ? Mode::kLog : Mode::kOff;
 }
 
-ProgressLine::ProgressLine(Mode mode) : mode_(mode) {
+ProgressLine::ProgressLine(Mode mode, std::optional<BatchPosition> batch) : mode_(mode), batch_(std::move(batch)) {
   if (mode_ != Mode::kOff) thread_ = std::thread([this] { loop(); });
 }
 
@@ -85,6 +85,10 @@ void ProgressLine::loop() {
   auto drawn = run_start - std::chrono::hours(1);
   uint32_t entered = 0, shown_mask = 0;
   const double period = mode_ == Mode::kTerminal ? kTerminalPeriod : kLogPeriod;
+  const std::string head =
+      batch_ ? fmt::format("mimesh batch {}/{}  {} ", batch_->done, batch_->total, batch_->name) : "mimesh ";
+  // In a batch the clock is the batch's.
+  const double elapsed_before = batch_ ? std::chrono::duration<double>(run_start - batch_->start).count() : 0.0;
   auto emit = [&](const std::string& line) {
     if (mode_ == Mode::kTerminal) std::fprintf(stderr, "\r\033[K%s", line.c_str());
     else std::fprintf(stderr, "%s\n", line.c_str());
@@ -95,7 +99,8 @@ void ProgressLine::loop() {
     const RunProgress::Snapshot p = progress_.snapshot();
     if (p.stage < 0) continue;
     const auto now = Clock::now();
-    const double elapsed = std::chrono::duration<double>(now - run_start).count();
+    const double run_elapsed = std::chrono::duration<double>(now - run_start).count();
+    const double elapsed = elapsed_before + run_elapsed;
     const bool new_stage = p.entered != entered;
     if (new_stage) {
       entered = p.entered;
@@ -103,7 +108,7 @@ void ProgressLine::loop() {
       // Stages that began and ended between two polls still get their line.
       for (int i = 0; i < p.stage; ++i)
         if ((p.entered_mask >> i & 1) && !(shown_mask >> i & 1))
-          emit(fmt::format("mimesh [{}/{}] {} done  elapsed {}", i + 1, p.stages, runStageName(progress_.planned(i)),
+          emit(fmt::format("{}[{}/{}] {} done  elapsed {}", head, i + 1, p.stages, runStageName(progress_.planned(i)),
                            clock(elapsed)));
       shown_mask = p.entered_mask;
     }
@@ -112,9 +117,11 @@ void ProgressLine::loop() {
 
     const double fraction = p.total > 0 ? std::min(1.0, double(p.done) / double(p.total)) : 0.0;
     const double stage_seconds = std::chrono::duration<double>(now - stage_start).count();
-    std::string line = fmt::format("mimesh [{}/{}] {}", p.stage + 1, p.stages, runStageName(p.current));
+    std::string line = fmt::format("{}[{}/{}] {}", head, p.stage + 1, p.stages, runStageName(p.current));
     if (p.total > 0) line += fmt::format(" {:3.0f}%", 100 * fraction);
-    if (p.total > 0 && stage_seconds >= kRateWarmup && p.done > 0) {
+    if (batch_) {
+      if (batch_->seconds_run > 0) line += fmt::format("  {:.1f}M faces/s", double(batch_->faces_run) / batch_->seconds_run / 1e6);
+    } else if (p.total > 0 && stage_seconds >= kRateWarmup && p.done > 0) {
       const std::string r = rate(p.current, double(p.done) / stage_seconds);
       if (!r.empty()) line += "  " + r;
     }
@@ -128,8 +135,17 @@ void ProgressLine::loop() {
       else if (i == p.stage) behind += w * fraction;
     }
     const double done_share = all > 0 ? behind / all : 0;
-    if (elapsed >= kEtaWarmupSeconds && done_share >= kEtaWarmupFraction)
+    if (batch_) {
+      // The batch's input bytes stand for its work: seconds per byte so far, this mesh's share
+      // included, times the bytes still ahead.
+      const double bytes_behind = double(batch_->bytes_run) + done_share * double(batch_->bytes_current);
+      const double bytes_ahead = double(batch_->bytes_after) + (1 - done_share) * double(batch_->bytes_current);
+      const double seconds_behind = batch_->seconds_run + run_elapsed;
+      if (seconds_behind >= kEtaWarmupSeconds && bytes_behind >= kEtaWarmupFraction * (bytes_behind + bytes_ahead))
+        line += "  ETA " + clock(seconds_behind / bytes_behind * bytes_ahead);
+    } else if (elapsed >= kEtaWarmupSeconds && done_share >= kEtaWarmupFraction) {
       line += "  ETA " + clock(elapsed * (1 - done_share) / done_share);
+    }
     emit(line);
   }
 }

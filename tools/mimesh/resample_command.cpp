@@ -9,6 +9,7 @@
 
 #include "cli_options.h"
 #include "commands.h"
+#include "resample_command.h"
 #include "mi/ooc/budget_resample.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/ram_budget.h"
@@ -21,27 +22,13 @@
 #include "progress_line.h"
 #include "pyramid_run.h"
 #include "run_report.h"
+#include "mi/version.h"
 
 namespace mi::cli {
 
 namespace {
 
 int g_exit_code = 0;
-
-struct ResampleArgs {
-  std::string input, output, json, format;
-  GridFlags grid;
-  std::vector<double> shift;
-  std::vector<double> anchor;
-  int threads = 0;
-  int slabs = 0;
-  std::string max_ram, tmp_dir;
-  bool quiet = false, progress = false;
-  int lods = 1, lod_level = -1;  // pyramid_run.h
-  uint64_t target_faces = 0;     // simplify.h; 0 = no second stage
-  std::string inside = "nonzero";  // line_rule.h
-  bool topology = false;
-};
 
 Status readTopology(const std::string& path, TopologyReport& out) {
   IndexedMesh mesh;
@@ -59,7 +46,9 @@ Status gridOptions(const ResampleArgs& a, GridOptions& o) {
   return Status::ok();
 }
 
-Status runResample(const ResampleArgs& a) {
+}  // namespace
+
+Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(gridOptions(a, grid_options));
   ooc::OutputFormat format;
@@ -81,8 +70,8 @@ Status runResample(const ResampleArgs& a) {
   budget.threads = a.threads;
   budget.slabs = a.slabs;
   budget.inside = inside;
-  ProgressLine line(ProgressLine::modeFor(a.quiet, a.progress));
-  RunProgress& progress = line.progress();
+  ProgressLine line(ProgressLine::modeFor(a.quiet || hooks.progress, a.progress));
+  RunProgress& progress = hooks.progress ? *hooks.progress : line.progress();
   if (a.target_faces > 0) progress.planLast({RunStage::kSimplify});
   progress.planLast({RunStage::kWrite});
   budget.progress = &progress;
@@ -133,16 +122,16 @@ Status runResample(const ResampleArgs& a) {
     MI_RETURN_IF_ERROR(readTopology(a.output, output_topology));
     report["topology"] = {{"input", topologyJson(input_topology)}, {"output", topologyJson(output_topology)}};
   }
+  if (hooks.report_extra) report.update(*hooks.report_extra);
   if (!a.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(a.json, report));
   if (!a.quiet) std::fputs(resampleSummary(report).c_str(), stderr);
   if (!a.quiet && a.target_faces > 0)
     std::fprintf(stderr, "  simplified           %llu triangles (target %llu, %d attempt(s)%s)\n",
                  (unsigned long long)simplified.output_triangles, (unsigned long long)a.target_faces,
                  simplified.attempts, simplified.kept_input ? ", kept MI's output" : "");
+  if (hooks.report) *hooks.report = std::move(report);
   return Status::ok();
 }
-
-}  // namespace
 
 void reportFailure(const Status& status) {
   std::fprintf(stderr, "mimesh: %s\n", status.toString().c_str());
@@ -153,35 +142,64 @@ int exitCode() { return g_exit_code; }
 
 void setExitCode(int code) { g_exit_code = code; }
 
+void addResampleOptions(CLI::App& cmd, ResampleArgs& args) {
+  addGridFlags(cmd, args.grid);
+  cmd.add_option("--grid-shift", args.shift, "Move the grid origin by -SX,-SY,-SZ cells, each in [0,1)")
+      ->expected(3)
+      ->delimiter(',');
+  cmd.add_option("--grid-anchor", args.anchor, "Make grid nodes pass through the world point X,Y,Z")
+      ->expected(3)
+      ->delimiter(',');
+  addFormatFlag(cmd, args.format);
+  cmd.add_option("--threads", args.threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  cmd.add_option("--slabs", args.slabs, "Slabs the grid is cut into along Z (default: planned from --max-ram)")
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--max-ram", args.max_ram, "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory)");
+  cmd.add_option("--tmp-dir", args.tmp_dir, "Directory for spill files (default: $TMPDIR or /tmp)");
+  cmd.add_option("--inside", args.inside,
+                 "Inside rule along grid lines: nonzero (default: overlapping sheets merge) or evenodd (ignores "
+                 "face orientation, for inputs whose orientation cannot be trusted)");
+  cmd.add_flag("--topology", args.topology,
+               "Also report components, genus and defects of the input and the output (reads both whole "
+               "into RAM after the run, outside --max-ram)");
+  cmd.add_option("--target-faces", args.target_faces,
+                 "Simplify the output to about T triangles, keeping it closed and manifold (output held in RAM)")
+      ->check(CLI::PositiveNumber);
+}
+
+Status outputOptionsJson(const ResampleArgs& a, nlohmann::json& out) {
+  GridOptions grid;
+  MI_RETURN_IF_ERROR(gridOptions(a, grid));
+  ooc::OutputFormat format;
+  MI_RETURN_IF_ERROR(outputFormatFromFlag(a.format, a.output, format));
+  InsideRule inside;
+  if (!parseInsideRule(a.inside, inside)) return invalidArgument("--inside must be nonzero or evenodd, not '" + a.inside + "'");
+  // Named as the flags name them, in the order of the enums (grid.h, mesh_writer.h).
+  constexpr const char* kSizing[] = {"cells", "cell-size", "resolution", "output-triangles", "from-input"};
+  constexpr const char* kFormat[] = {"ply", "ply-ascii", "obj", "stl"};
+  out = {{"grid_sizing", kSizing[int(grid.sizing)]},
+         {"grid_value", grid.sizing == GridOptions::Sizing::kFromInput ? 0.0 : grid.value},
+         {"grid_shift", {grid.shift.x, grid.shift.y, grid.shift.z}},
+         {"grid_anchor", grid.anchor ? nlohmann::json{grid.anchor->x, grid.anchor->y, grid.anchor->z} : nlohmann::json()},
+         {"format", kFormat[int(format)]},
+         {"inside", insideRuleName(inside)},
+         {"target_faces", a.target_faces},
+         {"topology", a.topology},
+         {"mimesh_version", MIMESH_VERSION}};
+  return Status::ok();
+}
+
 void addResampleCommand(CLI::App& app) {
   auto args = std::make_shared<ResampleArgs>();
   CLI::App* cmd = app.add_subcommand("resample", "Resample a triangle mesh into a watertight, manifold mesh");
   cmd->add_option("input", args->input, "Input mesh (PLY, OBJ, STL, OFF; .gz/.zst accepted)")->required();
   cmd->add_option("-o,--output", args->output, "Output mesh (.ply binary, .obj, .stl)")->required();
-  addGridFlags(*cmd, args->grid);
-  cmd->add_option("--grid-shift", args->shift, "Move the grid origin by -SX,-SY,-SZ cells, each in [0,1)")
-      ->expected(3)
-      ->delimiter(',');
-  cmd->add_option("--grid-anchor", args->anchor, "Make grid nodes pass through the world point X,Y,Z")
-      ->expected(3)
-      ->delimiter(',');
-  addFormatFlag(*cmd, args->format);
-  cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--slabs", args->slabs, "Slabs the grid is cut into along Z (default: planned from --max-ram)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--max-ram", args->max_ram, "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory)");
-  cmd->add_option("--tmp-dir", args->tmp_dir, "Directory for spill files (default: $TMPDIR or /tmp)");
+  addResampleOptions(*cmd, *args);
   cmd->add_option("--json", args->json, "Also write the run's figures to this JSON file");
   cmd->add_flag("-q,--quiet", args->quiet, "No summary and no progress line on stderr");
   cmd->add_flag("--progress", args->progress,
                 "Progress on stderr even when it is not a terminal (a line per second; on a terminal the line "
                 "is always drawn unless -q)");
-  cmd->add_option("--inside", args->inside,
-                  "Inside rule along grid lines: nonzero (default: overlapping sheets merge) or evenodd (ignores "
-                  "face orientation, for inputs whose orientation cannot be trusted)");
-  cmd->add_flag("--topology", args->topology,
-                "Also report components, genus and defects of the input and the output (reads both whole "
-                "into RAM after the run, outside --max-ram)");
   cmd->add_option("--lods", args->lods,
                   "Write K levels from one discretization: OUT, then OUT_lod1, OUT_lod2, ... (suffix before the "
                   "extension), level L on a grid 2^L times coarser per axis (in RAM)")
@@ -189,9 +207,6 @@ void addResampleCommand(CLI::App& app) {
   cmd->add_option("--lod-level", args->lod_level,
                   "Write only level L of that pyramid, from its own discretization (to check a --lods run)")
       ->check(CLI::Range(0, 7));
-  cmd->add_option("--target-faces", args->target_faces,
-                  "Simplify the output to about T triangles, keeping it closed and manifold (output held in RAM)")
-      ->check(CLI::PositiveNumber);
   cmd->footer(
       "Grid: without --cells, --resolution or --cell-size the grid is chosen from the input so that the\n"
       "output has about a quarter of the input's triangles (at least 2,000, or the input's count when it\n"

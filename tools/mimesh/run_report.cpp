@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -16,9 +17,18 @@
 namespace mi::cli {
 
 uint64_t peakRssBytes() {
+  // VmHWM, which resetPeakRss() restarts; getrusage's figure also keeps the peak that threads
+  // ended since then had seen.
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return uint64_t(std::strtoull(line.c_str() + 6, nullptr, 10)) * 1024;
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return uint64_t(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
+}
+
+void resetPeakRss() {
+  std::ofstream("/proc/self/clear_refs") << "5";  // Linux >= 4.0: VmHWM = the current RSS
 }
 
 nlohmann::json resampleJson(const std::string& input, const std::string& output, double read_seconds,
@@ -205,28 +215,32 @@ std::string resampleSummary(const nlohmann::json& j) {
   return s;
 }
 
-Status writeJsonFile(const std::string& path, const nlohmann::json& report) {
+Status writeTextFile(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    // Every report names the version that wrote it (mi/version.h, from project(VERSION)).
-    nlohmann::json stamped = report;
-    stamped["mimesh_version"] = MIMESH_VERSION;
-    out << stamped.dump(2) << '\n';
+    out << text;
     out.flush();
     if (!out) {
       std::error_code ec;
       std::filesystem::remove(tmp, ec);
-      return ioError(path + ": cannot write the JSON report");
+      return ioError(path + ": cannot write the file");
     }
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::filesystem::remove(tmp, ec);
-    return ioError(path + ": cannot write the JSON report: " + ec.message());
+    return ioError(path + ": cannot write the file: " + ec.message());
   }
   return Status::ok();
+}
+
+Status writeJsonFile(const std::string& path, const nlohmann::json& report) {
+  // Every report names the version that wrote it (mi/version.h, from project(VERSION)).
+  nlohmann::json stamped = report;
+  stamped["mimesh_version"] = MIMESH_VERSION;
+  return writeTextFile(path, stamped.dump(2) + "\n");
 }
 
 }  // namespace mi::cli

@@ -11,8 +11,11 @@
 
 namespace mi::cli {
 
-/// Peak resident set size of this process so far, in bytes (getrusage).
+/// Peak resident set size of this process so far, or since resetPeakRss(), in bytes.
 uint64_t peakRssBytes();
+/// Starts a new peak at the current resident set size (a batch's figure per mesh); nothing
+/// where the system cannot (the peak then stays the process's).
+void resetPeakRss();
 
 /// JSON object with every figure of a resampling run.
 nlohmann::json resampleJson(const std::string& input, const std::string& output, double read_seconds,
@@ -32,6 +35,9 @@ nlohmann::json topologyJson(const TopologyReport& t);
 
 /// The human summary of the same figures (with those of addBudgetFigures when present).
 std::string resampleSummary(const nlohmann::json& report);
+
+/// Writes `text` to `path` through a temporary file renamed when complete (kIoError naming it).
+Status writeTextFile(const std::string& path, const std::string& text);
 
 /// Writes `report` to `path` (pretty-printed), through a temporary file renamed when complete.
 Status writeJsonFile(const std::string& path, const nlohmann::json& report);
