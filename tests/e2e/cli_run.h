@@ -1,6 +1,8 @@
 // Runs the built mimesh binary from tests (its path comes from the build: MI_MIMESH_BINARY).
 #pragma once
 
+#include <sys/types.h>
+
 #include <string>
 #include <vector>
 
@@ -19,6 +21,13 @@ CliResult runMimesh(const std::vector<std::string>& args);
 /// Runs `mimesh args...` on a pseudo-terminal (its stdin, stdout and stderr) and returns all
 /// the terminal received, as a user would see it, in `err`.
 CliResult runMimeshInTerminal(const std::vector<std::string>& args);
+
+/// Starts `mimesh args...` with TMPDIR=tmp, stdout and stderr discarded; returns its pid.
+pid_t spawnMimesh(const std::vector<std::string>& args, const std::string& tmp);
+
+/// Exit status of a spawned child (128 + signal when killed by one), or -1 after `limit` wall
+/// seconds (the child is then killed). `cpu`, when given, receives the child's CPU seconds.
+int waitExit(pid_t pid, double limit, double* cpu = nullptr);
 
 /// Whole content of a file ("" when absent).
 std::string readFileBytes(const std::string& path);

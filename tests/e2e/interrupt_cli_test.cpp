@@ -25,8 +25,6 @@
 #include "support/test_env.h"
 #include "support/test_meshes.h"
 
-extern char** environ;
-
 namespace mi::test {
 namespace {
 
@@ -47,29 +45,6 @@ std::vector<std::string> names(const fs::path& dir) {
   return out;
 }
 
-// mimesh with TMPDIR=tmp, stdout and stderr discarded.
-pid_t spawnMimesh(const std::vector<std::string>& args, const fs::path& tmp) {
-  std::vector<std::string> argv_s{MI_MIMESH_BINARY};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::vector<std::string> env_s{"TMPDIR=" + tmp.string()};
-  for (char** e = environ; *e; ++e)
-    if (std::string_view(*e).rfind("TMPDIR=", 0) != 0) env_s.push_back(*e);
-  std::vector<char*> env;
-  for (std::string& e : env_s) env.push_back(e.data());
-  env.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), env.data()), 0);
-  posix_spawn_file_actions_destroy(&actions);
-  return pid;
-}
-
 // CPU seconds (user + system, all threads) a live child has used so far.
 double cpuSeconds(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
@@ -80,28 +55,6 @@ double cpuSeconds(pid_t pid) {
   for (int i = 3; i <= 15 && fields >> field; ++i)
     if (i == 14 || i == 15) ticks += std::stod(field);  // utime, stime
   return ticks / double(::sysconf(_SC_CLK_TCK));
-}
-
-// Exit status (128 + signal when killed by one), or -1 after `limit` wall seconds (the child
-// is then killed). `cpu`, when given, receives the child's total CPU seconds.
-int waitExit(pid_t pid, double limit, double* cpu = nullptr) {
-  const auto start = Clock::now();
-  for (;;) {
-    int status = 0;
-    rusage usage{};
-    if (::wait4(pid, &status, WNOHANG, &usage) == pid) {
-      if (cpu)
-        *cpu = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-               1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    }
-    if (std::chrono::duration<double>(Clock::now() - start).count() > limit) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
 }
 
 struct Inputs {

@@ -76,7 +76,7 @@ Status runBatch(BatchArgs& b) {
       ++not_run;
       continue;
     }
-    position.name = item.relative;
+    position.name = item.input;
     const bool will_run = !doneReport(item, options);
     if (will_run) {
       position.bytes_current = item.input_bytes;

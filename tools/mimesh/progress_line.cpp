@@ -39,6 +39,12 @@ double stageWeight(RunStage s) {
   return 1;
 }
 
+// A batch of small meshes goes at thousands of faces a second, a large scan at millions.
+std::string faceRate(double per_second) {
+  if (per_second >= 1e6) return fmt::format("{:.1f}M faces/s", per_second / 1e6);
+  return per_second >= 1e3 ? fmt::format("{:.1f}k faces/s", per_second / 1e3) : fmt::format("{:.0f} faces/s", per_second);
+}
+
 std::string rate(RunStage s, double per_second) {
   switch (s) {
     case RunStage::kDiscretize:
@@ -86,7 +92,7 @@ void ProgressLine::loop() {
   uint32_t entered = 0, shown_mask = 0;
   const double period = mode_ == Mode::kTerminal ? kTerminalPeriod : kLogPeriod;
   const std::string head =
-      batch_ ? fmt::format("mimesh batch {}/{}  {} ", batch_->done, batch_->total, batch_->name) : "mimesh ";
+      batch_ ? fmt::format("mimesh batch {}/{} done  {} ", batch_->done, batch_->total, batch_->name) : "mimesh ";
   // In a batch the clock is the batch's.
   const double elapsed_before = batch_ ? std::chrono::duration<double>(run_start - batch_->start).count() : 0.0;
   auto emit = [&](const std::string& line) {
@@ -120,7 +126,7 @@ void ProgressLine::loop() {
     std::string line = fmt::format("{}[{}/{}] {}", head, p.stage + 1, p.stages, runStageName(p.current));
     if (p.total > 0) line += fmt::format(" {:3.0f}%", 100 * fraction);
     if (batch_) {
-      if (batch_->seconds_run > 0) line += fmt::format("  {:.1f}M faces/s", double(batch_->faces_run) / batch_->seconds_run / 1e6);
+      if (batch_->seconds_run > 0) line += "  " + faceRate(double(batch_->faces_run) / batch_->seconds_run);
     } else if (p.total > 0 && stage_seconds >= kRateWarmup && p.done > 0) {
       const std::string r = rate(p.current, double(p.done) / stage_seconds);
       if (!r.empty()) line += "  " + r;
