@@ -8,7 +8,7 @@ import sys
 binary = sys.argv[1]
 print("| subcommand | option | value | what, default and unit |")
 print("|---|---|---|---|")
-for cmd in ["resample", "boolean", "csg", "check", "compare"]:
+for cmd in ["resample", "batch", "boolean", "csg", "check", "compare"]:
     text = subprocess.run([binary, cmd, "--help"], capture_output=True, text=True).stdout
     options = text.split("Options:", 1)[1].split("\n\n", 1)[0] if "Options:" in text else ""
     rows, current = [], None

@@ -145,6 +145,7 @@ void addBatchCommand(CLI::App& app) {
                   "summary.json and summary.csv")
       ->required();
   addResampleOptions(*cmd, args->resample);
+  cmd->get_option("--format")->description("Output format: ply (binary, the default), ply-ascii, obj, stl");
   cmd->add_option("--shard", args->shard,
                   "Run only shard I of N (0-based) of the list, largest meshes first: one per job of a scheduler's array");
   cmd->add_flag("-q,--quiet", args->quiet, "No line per mesh, no summary and no progress line on stderr");
