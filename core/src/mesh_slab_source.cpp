@@ -1,6 +1,7 @@
 #include "mi/mesh_slab_source.h"
 
 #include <algorithm>
+#include <cstring>
 #include <utility>
 
 #include "mi/discretize.h"
@@ -15,7 +16,7 @@ constexpr size_t kTriangleGrain = 8192;
 // store's lock, and one buffer for all slabs, so that a thread holds the same 1.5 MiB whatever
 // the slab count (the out-of-core run plans up to thousands of slabs; a buffer per slab used to
 // grow with the count). The buffer, its copy grouped by route and one group stay under the
-// 2^17 records of 16 B per thread that ram_budget.cpp charges.
+// 2^17 records of 16 B (and their attribute bytes) per thread that ram_budget.cpp charges.
 constexpr size_t kThreadRecords = size_t(1) << 15;
 
 // A record with the slab and family it goes to (route = slab * 3 + family).
@@ -25,36 +26,50 @@ struct RoutedRecord {
   Intercept intercept;
 };
 
-// Per-thread discretization scratch: the current batch, its hits, and the routed records.
+// Per-thread discretization scratch: the current batch (and its corners' attributes), its hits
+// (and their barycentric weights), and the routed records with their attributes (`payload`,
+// the run's stride bytes per record; empty without attributes).
 struct DiscretizeScratch {
   std::vector<Triangle> batch;
+  std::vector<uint8_t> corners;
   std::vector<LineHit> hits;
+  std::vector<HitWeights> weights;
+  std::vector<uint8_t> value;  // the interpolated attributes of one hit
   std::vector<RoutedRecord> records;
+  std::vector<uint8_t> payload;
   std::vector<uint32_t> route_counts;
-  std::vector<LineRecord> sorted;  // records grouped by route, handed to the store
-  std::vector<LineRecord> group;
+  std::vector<uint32_t> order;  // record indices grouped by route
+  RecordBatch group;            // one route's records, handed to the store
   std::vector<int32_t> z_winding;  // signs summed per Z line
   uint64_t found = 0;
   Status status;
 };
 
 // Hands a thread's records to the store, one append per route, after a counting sort by route.
-Status flushRecords(SlabStore& store, DiscretizeScratch& s) {
+Status flushRecords(SlabStore& store, uint32_t stride, DiscretizeScratch& s) {
   std::fill(s.route_counts.begin(), s.route_counts.end(), 0);
   for (const RoutedRecord& r : s.records) ++s.route_counts[r.route];
   uint32_t sum = 0;
   for (uint32_t& c : s.route_counts) sum += std::exchange(c, sum);  // counts become starts
-  s.sorted.resize(s.records.size());
-  for (const RoutedRecord& r : s.records) s.sorted[s.route_counts[r.route]++] = {r.line, r.intercept};
-  s.records.clear();
+  s.order.resize(s.records.size());
+  for (uint32_t i = 0; i < s.records.size(); ++i) s.order[s.route_counts[s.records[i].route]++] = i;
   uint32_t begin = 0;
   for (size_t route = 0; route < s.route_counts.size(); ++route) {
     const uint32_t end = s.route_counts[route];
     if (end == begin) continue;
-    s.group.assign(s.sorted.begin() + begin, s.sorted.begin() + end);
+    s.group.records.resize(end - begin);
+    s.group.payload.resize(size_t(end - begin) * stride);
+    for (uint32_t k = begin; k < end; ++k) {
+      const uint32_t i = s.order[k];
+      s.group.records[k - begin] = {s.records[i].line, s.records[i].intercept};
+      if (stride)
+        std::memcpy(s.group.payload.data() + size_t(k - begin) * stride, s.payload.data() + size_t(i) * stride, stride);
+    }
     MI_RETURN_IF_ERROR(store.append(int(route / kAxisCount), Axis(route % kAxisCount), s.group));
     begin = end;
   }
+  s.records.clear();
+  s.payload.clear();
   return Status::ok();
 }
 
@@ -101,27 +116,42 @@ Status MeshSlabSource::discretize() {
     return s;
   });
 
+  const AttributeLayout& layout = mesh_.attributeLayout();
+  const uint32_t stride = layout.stride();
   const Status run = forEachRange(0, mesh_.triangleCount(), kTriangleGrain, cancel_, [&](size_t lo, size_t hi) {
     DiscretizeScratch& s = scratch.local();
     if (!s.status.isOk()) return;
+    // Attributes first: a mapped view releases the batch's pages once it gave the triangles.
+    if (stride) {
+      s.corners.resize((hi - lo) * 3 * stride);
+      s.value.resize(stride);
+      mesh_.cornerAttributes(lo, hi - lo, s.corners.data());
+    }
     s.batch.resize(hi - lo);
     mesh_.triangles(lo, hi - lo, s.batch.data());
-    for (const Triangle& tri : s.batch) {
+    for (size_t t = 0; t < s.batch.size(); ++t) {
       // A batch is a fixed count of faces but its cost grows with the faces' size in cells
       // (a coarse mesh on a fine grid crosses thousands of lines per face): check per face.
       if (cancel_ && cancel_->requested()) return;
       s.hits.clear();
-      discretizeTriangle(grid_, tri, s.hits);
-      for (const LineHit& hit : s.hits) {
+      s.weights.clear();
+      discretizeTriangle(grid_, s.batch[t], s.hits, stride ? &s.weights : nullptr);
+      for (size_t h = 0; h < s.hits.size(); ++h) {
+        const LineHit& hit = s.hits[h];
         ++s.found;
         if (hit.axis == Axis::kZ)
           s.z_winding[size_t(hit.b) * size_t(grid_.nodes[0]) + size_t(hit.a)] += isEntering(hit.intercept) ? 1 : -1;
+        if (stride) {
+          const uint8_t* corner = s.corners.data() + t * 3 * stride;
+          interpolateAttributes(layout, {corner, corner + stride, corner + 2 * stride}, s.weights[h], s.value.data());
+        }
         router.route(hit, [&](int slab, uint32_t line) {
           s.records.push_back({uint32_t(slab) * kAxisCount + uint32_t(hit.axis), line, hit.intercept});
+          if (stride) s.payload.insert(s.payload.end(), s.value.begin(), s.value.end());
         });
       }
       if (s.records.size() >= kThreadRecords) {
-        s.status = flushRecords(store_, s);
+        s.status = flushRecords(store_, stride, s);
         if (!s.status.isOk()) return;
       }
     }
@@ -132,7 +162,7 @@ Status MeshSlabSource::discretize() {
   z_total_.assign(size_t(grid_.nodes[0]) * size_t(grid_.nodes[1]), 0);
   z_winding_.assign(z_total_.size(), 0);
   for (DiscretizeScratch& s : scratch) {
-    if (s.status.isOk() && !s.records.empty()) s.status = flushRecords(store_, s);
+    if (s.status.isOk() && !s.records.empty()) s.status = flushRecords(store_, stride, s);
     MI_RETURN_IF_ERROR(s.status);
     found_ += s.found;
     for (size_t l = 0; l < z_total_.size(); ++l) z_total_[l] += s.z_winding[l];
@@ -146,10 +176,10 @@ Status MeshSlabSource::slab(int slab, SlabTables& out) {
   out.end = plan_.end(slab);
   for (int f = 0; f < kAxisCount; ++f) {
     MI_RETURN_IF_ERROR(checkCancel(cancel_));
-    std::vector<LineRecord> records;
+    RecordBatch records;
     MI_RETURN_IF_ERROR(store_.take(slab, Axis(f), records));
     const uint32_t lines = layout.lineCount(Axis(f));
-    buildFamilyTable(lines, std::move(records), out.family[f]);
+    buildFamilyTable(lines, std::move(records), mesh_.attributeLayout().stride(), out.family[f]);
     if (f == int(Axis::kZ)) applyInsideRule(rule_, z_winding_, z_total_, out.family[f]);
     else applyInsideRule(rule_, {}, {}, out.family[f]);
     // The top plane's X/Y intercepts are also the next slab's bottom plane: count them there.

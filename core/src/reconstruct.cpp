@@ -196,6 +196,13 @@ class LayerBuilder {
     return slab_.family[f].values[ordinal - base_[f]];
   }
 
+  /// The vertex attributes the intercept at `ordinal` carries (interpolated on its triangle).
+  const uint8_t* attributes(uint32_t ordinal) const {
+    int f = 2;
+    while (ordinal < base_[f]) --f;
+    return slab_.family[f].attributes(ordinal - base_[f]);
+  }
+
  private:
   template <class F>
   static void forEachRun(const FamilyTable& t, uint32_t line, F&& f) {
@@ -414,11 +421,13 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
     }
   };
 
+  const bool attributed = slab.x().stride != 0;
   auto emit = [&](int32_t l) -> Status {
     LayerOutput& out = outputs[size_t(l)];
     for (uint32_t i : out.fresh) {
       const Corner& c = out.corners[i];
-      MI_RETURN_IF_ERROR(sink_.addVertex(builder.position(c.ordinal, c.line)));
+      const Vec3d p = builder.position(c.ordinal, c.line);
+      MI_RETURN_IF_ERROR(attributed ? sink_.addAttributedVertex(p, builder.attributes(c.ordinal)) : sink_.addVertex(p));
     }
     stats_.vertices += out.fresh.size();
     for (size_t t = 0; t + 2 < out.corners.size(); t += 3) {

@@ -60,7 +60,8 @@ WindowPlan planWindow(const MappedMesh& mesh, uint64_t available, int threads) {
       plan.resident ? mesh.vertexCount()
                     : std::max<uint64_t>(1, share / uint64_t(threads) / std::max<uint64_t>(mesh.vertexStride(), 1));
   const uint64_t index_bytes = plan.resident ? 0 : WindowedMesh::indexBytes(mesh.triangleCount());
-  const uint64_t per_worker = WindowedMesh::residentBytesPerWorker(mesh, plan.options.window_vertices, kBatchFaces, 0);
+  const uint64_t per_worker = WindowedMesh::residentBytesPerWorker(mesh, plan.options.window_vertices, kBatchFaces,
+                                                                    mesh.attributeLayout().stride());
   plan.input_bytes = (plan.resident ? mesh.vertexBytes() : index_bytes) + uint64_t(threads) * per_worker;
   // The join runs before the discretizer: it may use what the run's later stages will take.
   const uint64_t left =
@@ -99,6 +100,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   uint64_t input_bytes = 0;
   std::string input_what;
   Status status = MappedMesh::open(input, mapped);
+  if (status.isOk()) MI_RETURN_IF_ERROR(mapped->keepAttributes(options.attributes));
   if (status.isOk() && mapped->isPly()) {
     WindowPlan window = planWindow(*mapped, limit - std::min(limit, process_bytes), threads);
     window.options.dereference.cancel = options.cancel;
@@ -129,9 +131,11 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     const auto start = std::chrono::steady_clock::now();
     ReadReport read_report;
     MI_RETURN_IF_ERROR(readMesh(input, in_ram, &read_report));
+    MI_RETURN_IF_ERROR(selectAttributes(options.attributes, input, in_ram.attributes));
     stats.read_seconds = secondsSince(start);
     stats.reader_warnings = std::move(read_report.warnings);
-    input_bytes = in_ram.positions.capacity() * sizeof(Vec3d) + in_ram.triangles.capacity() * sizeof(TriangleIndices);
+    input_bytes = in_ram.positions.capacity() * sizeof(Vec3d) + in_ram.triangles.capacity() * sizeof(TriangleIndices) +
+                  in_ram.attributes.values.capacity();
     input_what = "input read into RAM (not binary PLY/STL)";
     in_ram_view = std::make_unique<IndexedMeshView>(in_ram);
     view = in_ram_view.get();
@@ -164,11 +168,13 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   LayerLoad load;
   MI_RETURN_IF_ERROR(estimateLayerLoad(*view, grid, load, options.cancel));
   stats.estimated_records = load.total;
-  const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads);
+  const uint32_t attribute_bytes = view->attributeLayout().stride();
+  stats.attributes = view->attributeLayout();
+  const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads, attribute_bytes);
   const uint64_t output_bytes = estimateOutputBytes(grid);
   uint64_t one_layer_bytes = 0;
   SlabPlan plan;
-  (void)planSlabs(grid, load, UINT64_MAX, options.safety, plan, one_layer_bytes);
+  (void)planSlabs(grid, load, UINT64_MAX, options.safety, plan, one_layer_bytes, attribute_bytes);
   const uint64_t fixed = process_bytes + input_bytes + discretize_bytes + output_bytes;
   const uint64_t smallest = fixed + one_layer_bytes + kMinSpillBufferBytes;
   if (smallest > limit)
@@ -183,7 +189,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kOutput, output_bytes, output_buffers));
 
   const uint64_t left = budget.availableBytes();
-  const uint64_t all_records_bytes = uint64_t(load.total * options.safety) * sizeof(LineRecord);
+  const uint64_t all_records_bytes = uint64_t(load.total * options.safety) * (sizeof(LineRecord) + attribute_bytes);
   uint64_t slab_bytes = 0;
   if (options.slabs > 0) {
     plan = SlabPlan(grid, options.slabs);
@@ -193,11 +199,13 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
     const uint64_t keep_all = left > spill_need ? left - spill_need : 0;
     const uint64_t slab_budget = std::max(keep_all, (left - kMinSpillBufferBytes) / 2);
     uint64_t needed = 0;
-    MI_RETURN_IF_ERROR(planSlabs(grid, load, std::max(slab_budget, one_layer_bytes), options.safety, plan, needed));
+    MI_RETURN_IF_ERROR(
+        planSlabs(grid, load, std::max(slab_budget, one_layer_bytes), options.safety, plan, needed, attribute_bytes));
   }
   for (int s = 0; s < plan.slabCount(); ++s)
     slab_bytes = std::max(slab_bytes, estimateSlabBytes(grid, plan.end(s) - plan.begin(s),
-                                                        uint64_t(slabRecords(load, plan.begin(s), plan.end(s), options.safety))));
+                                                        uint64_t(slabRecords(load, plan.begin(s), plan.end(s), options.safety)),
+                                                        attribute_bytes));
   Reservation slab_tables, spill_buffers;
   if (slab_bytes + kMinSpillBufferBytes > left)
     return tooSmall(limit, fixed + slab_bytes + kMinSpillBufferBytes,
@@ -209,7 +217,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   stats.reserved_peak_bytes = budget.peakReservedBytes();
 
   {
-    SpillSlabStore store(grid, plan, *manager, spill_buffer);
+    SpillSlabStore store(grid, plan, *manager, spill_buffer, attribute_bytes);
     status = resample(*view, grid, plan, store, sink, stats.resample, options.inside, options.cancel, progress);
     stats.resample.seconds.scan = scan_seconds;
     stats.spill = store.stats();

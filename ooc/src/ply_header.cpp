@@ -119,7 +119,7 @@ Status parseHeader(std::string_view name, std::string_view bytes, PlyHeader& hea
   return Status::ok();
 }
 
-Status assignRoles(std::string_view name, PlyHeader& header, uint64_t& vertex_count) {
+Status assignRoles(std::string_view name, PlyHeader& header, uint64_t& vertex_count, AttributeLayout& attributes) {
   bool have_vertex = false;
   for (PlyElement& element : header.elements) {
     if (element.name == "vertex" && !have_vertex) {
@@ -138,6 +138,11 @@ Status assignRoles(std::string_view name, PlyHeader& header, uint64_t& vertex_co
         if (!found) {
           return lineError(name, element.line, std::string("vertex element has no '") + axis_names[axis] + "' property");
         }
+      }
+      for (PlyProperty& prop : element.props) {
+        if (prop.is_list || prop.role != Role::kSkip) continue;
+        prop.role = Role::kAttribute;
+        attributes.add(prop.name, attributeType(prop.type));
       }
       if (element.count > kMaxVertices) {
         return lineError(name, element.line, std::to_string(element.count) +

@@ -339,7 +339,6 @@ TEST(Batch, TheProgressLineSaysMeshesDoneOfTheTotalAndTheirRate) {
   EXPECT_EQ(r.exit_code, 1) << r.err;
   static const std::regex frame(R"(mimesh batch (\d+)/(\d+) done  (\S+) \[\d+/\d+\] [a-z ]+)");
   int last_done = 0, frames = 0;
-  bool rate = false;
   for (auto it = std::sregex_iterator(r.err.begin(), r.err.end(), frame); it != std::sregex_iterator(); ++it) {
     const int done = std::stoi((*it)[1]);
     EXPECT_GE(done, last_done) << "meshes done went back";

@@ -1,5 +1,6 @@
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -56,12 +57,14 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   const ThreadLimit threads(a.threads);
   InsideRule inside;
   if (!parseInsideRule(a.inside, inside)) return invalidArgument("--inside must be nonzero or evenodd, not '" + a.inside + "'");
+  AttributeSelection attributes;
+  MI_RETURN_IF_ERROR(AttributeSelection::parse(a.attributes, attributes));
   if (a.lods > 1 || a.lod_level >= 0) {
     if (a.target_faces > 0) return invalidArgument("--target-faces cannot be combined with --lods or --lod-level");
     // The pyramid seals its levels with the default rule only (lod.h).
     if (inside != InsideRule::kNonZero) return invalidArgument("--inside evenodd cannot be combined with --lods or --lod-level");
     return runPyramid(
-        {a.input, a.output, a.json, grid_options, format, a.slabs, a.lods, a.lod_level, a.quiet, a.progress});
+        {a.input, a.output, a.json, grid_options, format, a.slabs, a.lods, a.lod_level, a.quiet, a.progress, attributes});
   }
 
   ooc::BudgetOptions budget;
@@ -70,6 +73,7 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   budget.threads = a.threads;
   budget.slabs = a.slabs;
   budget.inside = inside;
+  budget.attributes = attributes;
   ProgressLine line(ProgressLine::modeFor(a.quiet || hooks.progress, a.progress));
   RunProgress& progress = hooks.progress ? *hooks.progress : line.progress();
   if (a.target_faces > 0) progress.planLast({RunStage::kSimplify});
@@ -151,6 +155,7 @@ void addResampleOptions(CLI::App& cmd, ResampleArgs& args) {
       ->expected(3)
       ->delimiter(',');
   addFormatFlag(cmd, args.format);
+  addAttributesFlag(cmd, args.attributes);
   cmd.add_option("--threads", args.threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd.add_option("--slabs", args.slabs, "Slabs the grid is cut into along Z (default: planned from --max-ram)")
       ->check(CLI::PositiveNumber);
@@ -174,6 +179,10 @@ Status outputOptionsJson(const ResampleArgs& a, nlohmann::json& out) {
   MI_RETURN_IF_ERROR(outputFormatFromFlag(a.format, a.output, format));
   InsideRule inside;
   if (!parseInsideRule(a.inside, inside)) return invalidArgument("--inside must be nonzero or evenodd, not '" + a.inside + "'");
+  AttributeSelection attributes;
+  MI_RETURN_IF_ERROR(AttributeSelection::parse(a.attributes, attributes));
+  // The kept properties come in the input's order whatever the order named.
+  std::sort(attributes.names.begin(), attributes.names.end());
   // Named as the flags name them, in the order of the enums (grid.h, mesh_writer.h).
   constexpr const char* kSizing[] = {"cells", "cell-size", "resolution", "output-triangles", "from-input"};
   constexpr const char* kFormat[] = {"ply", "ply-ascii", "obj", "stl"};
@@ -183,6 +192,9 @@ Status outputOptionsJson(const ResampleArgs& a, nlohmann::json& out) {
          {"grid_anchor", grid.anchor ? nlohmann::json{grid.anchor->x, grid.anchor->y, grid.anchor->z} : nlohmann::json()},
          {"format", kFormat[int(format)]},
          {"inside", insideRuleName(inside)},
+         {"attributes", attributes.mode == AttributeSelection::Mode::kAll    ? nlohmann::json("all")
+                        : attributes.mode == AttributeSelection::Mode::kNone ? nlohmann::json("none")
+                                                                              : nlohmann::json(attributes.names)},
          {"target_faces", a.target_faces},
          {"topology", a.topology},
          {"mimesh_version", MIMESH_VERSION}};

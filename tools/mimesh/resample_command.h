@@ -29,10 +29,11 @@ struct ResampleArgs {
   uint64_t target_faces = 0;     // simplify.h; 0 = no second stage
   std::string inside = "nonzero";  // line_rule.h
   bool topology = false;
+  std::string attributes = "all";  // vertex_attributes.h
 };
 
 /// Adds the options of a run that `resample` and `batch` share: grid sizing and placement,
-/// format, threads, slabs, --max-ram, --tmp-dir, --inside, --topology, --target-faces. Not
+/// format, attributes, threads, slabs, --max-ram, --tmp-dir, --inside, --topology, --target-faces. Not
 /// the input, -o, --json, -q, --progress, --lods and --lod-level, which each command adds.
 void addResampleOptions(CLI::App& cmd, ResampleArgs& args);
 

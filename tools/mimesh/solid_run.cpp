@@ -42,6 +42,7 @@ void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
   cmd.add_option("--json", args.json, "Also write the run's figures to this JSON file");
   cmd.add_flag("-q,--quiet", args.quiet, "No summary and no progress line on stderr");
   cmd.add_flag("--progress", args.progress, "Progress on stderr even when it is not a terminal (a line per second)");
+  addAttributesFlag(cmd, args.attributes);
 }
 
 Status writeSolid(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, const SolidArgs& args,

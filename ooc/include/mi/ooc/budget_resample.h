@@ -19,6 +19,7 @@
 #include "mi/pipeline.h"
 #include "mi/progress.h"
 #include "mi/status.h"
+#include "mi/vertex_attributes.h"
 
 namespace mi::ooc {
 
@@ -31,6 +32,7 @@ struct BudgetOptions {
   double safety = 1.5;            ///< factor on the sampled intercept estimate of each slab
   RunProgress* progress = nullptr;  ///< the run's stages are planned and published here
   InsideRule inside = InsideRule::kNonZero;  ///< how lines are sealed (line_rule.h)
+  AttributeSelection attributes;  ///< vertex attributes carried to the output (vertex_attributes.h)
   const CancelToken* cancel = nullptr;       ///< every stage stops with kCancelled once requested
 };
 
@@ -47,8 +49,12 @@ struct BudgetStats {
   SpillStoreStats spill;
   uint64_t spill_files = 0;
   uint64_t spill_peak_disk_bytes = 0;
+  /// The attributes the output vertices carry (MeshSink::setAttributeLayout); empty when the
+  /// input has none or none were selected.
+  AttributeLayout attributes;
   /// Non-fatal findings of the reader (ReadReport::warnings) for the caller to show; a mapped
-  /// input has none (the mapped reader only accepts files whose size matches the header).
+  /// input has none (the mapped reader only accepts files whose size matches the header) but
+  /// the note that its attributes were dropped when it had to be dereferenced.
   std::vector<std::string> reader_warnings;
 };
 
