@@ -1,5 +1,6 @@
 #include "batch_item.h"
 
+#include <malloc.h>
 #include <sys/stat.h>
 
 #include <chrono>
@@ -62,6 +63,11 @@ BatchOutcome runBatchItem(const BatchItem& item, const ResampleArgs& args, const
   if (ec) {
     outcome.status = ioError(fs::path(item.output).parent_path().string() + ": cannot create the directory: " + ec.message());
   } else {
+#ifdef __GLIBC__
+    // The heap the previous mesh freed goes back to the system, so that this mesh's peak is
+    // its own and a long batch does not keep its largest mesh's heap.
+    malloc_trim(0);
+#endif
     resetPeakRss();
     outcome.status = runResample(a, {progress, &extra, &outcome.report});
   }
