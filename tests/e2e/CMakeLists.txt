@@ -36,7 +36,7 @@ add_dependencies(e2e_batch_cli_test mimesh)
 if(MI_WITH_MPI)
   mi_add_test(e2e_mpi_cli_test mpi_cli_test.cpp)
   target_link_libraries(e2e_mpi_cli_test PRIVATE mi_cli_run nlohmann_json::nlohmann_json)
-  target_compile_definitions(e2e_mpi_cli_test PRIVATE MI_MPIRUN="${MPIEXEC_EXECUTABLE}" MI_MIMESH_BINARY="$<TARGET_FILE:mimesh>"
-                                                      MI_MESHGEN_PATH="$<TARGET_FILE:meshgen>")
-  add_dependencies(e2e_mpi_cli_test mimesh meshgen)
+  target_compile_definitions(e2e_mpi_cli_test PRIVATE MI_MPIRUN="${MPIEXEC_EXECUTABLE}"
+    MI_MIMESH_MPI_BINARY="$<TARGET_FILE:mimesh-mpi>" MI_MESHGEN_PATH="$<TARGET_FILE:meshgen>")
+  add_dependencies(e2e_mpi_cli_test mimesh mimesh-mpi meshgen)
 endif()

@@ -36,17 +36,16 @@ std::string shellQuote(const std::string& s) {
 
 }  // namespace
 
-CliResult runMimesh(const std::vector<std::string>& args) { return runMimeshUnder({}, args); }
+CliResult runMimesh(const std::vector<std::string>& args) { return runCommand({MI_MIMESH_BINARY}, args); }
 
-CliResult runMimeshUnder(const std::vector<std::string>& launcher, const std::vector<std::string>& args) {
+CliResult runCommand(const std::vector<std::string>& program, const std::vector<std::string>& args) {
   static int counter = 0;
   const std::string err_path = tempDir() + "/stderr-" + std::to_string(counter++) + ".txt";
   std::string command;
-  for (const std::string& w : launcher) {
+  for (const std::string& w : program) {
+    if (!command.empty()) command += ' ';
     command += shellQuote(w);
-    command += ' ';
   }
-  command += shellQuote(MI_MIMESH_BINARY);
   for (const std::string& a : args) command += " " + shellQuote(a);
   command += " >/dev/null 2>" + shellQuote(err_path) + " </dev/null";
   const int status = std::system(command.c_str());

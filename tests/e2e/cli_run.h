@@ -17,8 +17,8 @@ struct CliResult {
 
 /// Runs `mimesh args...` with stdout discarded and stderr captured.
 CliResult runMimesh(const std::vector<std::string>& args);
-/// The same, started by `launcher...` (e.g. mpirun -np 3): `launcher... mimesh args...`.
-CliResult runMimeshUnder(const std::vector<std::string>& launcher, const std::vector<std::string>& args);
+/// Runs `program... args...` the same way (e.g. program = mpirun -np 3 mimesh-mpi).
+CliResult runCommand(const std::vector<std::string>& program, const std::vector<std::string>& args);
 
 /// Runs `mimesh args...` on a pseudo-terminal (its stdin, stdout and stderr) and returns all
 /// the terminal received, as a user would see it, in `err`.

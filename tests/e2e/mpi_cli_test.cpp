@@ -29,11 +29,17 @@ namespace fs = std::filesystem;
 
 constexpr uint64_t kMiB = uint64_t(1) << 20;
 
-// mpirun -np R, oversubscribing the machine's cores (CI has two); as root, which CI is.
-std::vector<std::string> mpirun(int ranks) {
+// mpirun -np R mimesh-mpi, oversubscribing the machine's cores (CI has two); as root, which CI is.
+std::vector<std::string> mpirun(int ranks, bool with_binary = true) {
   std::vector<std::string> launcher{MI_MPIRUN, "--oversubscribe", "-np", std::to_string(ranks)};
   if (::geteuid() == 0) launcher.push_back("--allow-run-as-root");
+  if (with_binary) launcher.push_back(MI_MIMESH_MPI_BINARY);
   return launcher;
+}
+
+// `mpirun ... mimesh-mpi args...`.
+CliResult runRanked(int ranks, const std::vector<std::string>& args) {
+  return runCommand(mpirun(ranks), args);
 }
 
 // A closed blob with holes and an overlapping sheet, as binary STL (mapped, no vertex array:
@@ -78,7 +84,7 @@ TEST(Mpi, RanksGiveTheSingleProcessBytesWithAndWithoutABudget) {
       // Each rank is a process of its own with MPI's buffers: 64M where one process takes 48M.
       const uint64_t budget = 64 * kMiB;
       if (budgeted) args.insert(args.end(), {"--max-ram", "64M", "--slabs", "12"});
-      const CliResult r = runMimeshUnder(mpirun(ranks), args);
+      const CliResult r = runRanked(ranks, args);
       ASSERT_EQ(r.exit_code, 0) << label << ": " << r.err;
       EXPECT_TRUE(readFileBytes(out) == singleProcessBytes()) << label;
       const nlohmann::json report = readJson(json);
@@ -116,7 +122,7 @@ TEST(Mpi, ARankThatCannotReadItsFacesFailsTheJobCleanly) {
   const fs::path tmp = freshTempDir("mpi-bad-range-tmp");
   std::vector<std::string> args{"resample", input, "-o", out, "--tmp-dir", tmp.string()};
   args.insert(args.end(), kGrid.begin(), kGrid.end());
-  const CliResult r = runMimeshUnder(mpirun(3), args);
+  const CliResult r = runRanked(3, args);
   EXPECT_NE(r.exit_code, 0);
   // One message, from rank 0, naming the rank, the file and the face.
   size_t messages = 0;
@@ -136,7 +142,7 @@ TEST(Mpi, AttributesCrossRanksWithTheirRecords) {
   const std::string single = tempDir() + "/colored-single.ply", ranked = tempDir() + "/colored-ranked.ply";
   ASSERT_EQ(runMimesh({"resample", input, "-o", single, "--resolution", "200", "-q"}).exit_code, 0);
   const CliResult r =
-      runMimeshUnder(mpirun(2), {"resample", input, "-o", ranked, "--resolution", "200", "--slabs", "6", "-q"});
+      runRanked(2, {"resample", input, "-o", ranked, "--resolution", "200", "--slabs", "6", "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string bytes = readFileBytes(single);
   EXPECT_NE(bytes.find("property uchar red"), std::string::npos);
@@ -150,7 +156,7 @@ pid_t rankPid(int rank) {
     const std::string name = entry.path().filename().string();
     if (name.find_first_not_of("0123456789") != std::string::npos) continue;
     std::error_code error;
-    if (fs::read_symlink(entry.path() / "exe", error) != fs::path(MI_MIMESH_BINARY)) continue;
+    if (fs::read_symlink(entry.path() / "exe", error) != fs::path(MI_MIMESH_MPI_BINARY)) continue;
     std::ifstream in(entry.path() / "environ", std::ios::binary);
     std::stringstream environ;
     environ << in.rdbuf();
@@ -164,7 +170,7 @@ pid_t rankPid(int rank) {
 TEST(Mpi, AKilledRankEndsTheJobAndTheNextRunRemovesItsTemporaries) {
   const fs::path out_dir = freshTempDir("mpi-killed-out"), tmp = freshTempDir("mpi-killed-tmp");
   std::vector<std::string> words = mpirun(3);
-  words.insert(words.end(), {MI_MIMESH_BINARY, "resample", blob(), "-o", (out_dir / "out.ply").string(), "--resolution",
+  words.insert(words.end(), {"resample", blob(), "-o", (out_dir / "out.ply").string(), "--resolution",
                              "1200", "--threads", "1", "--tmp-dir", tmp.string(), "-q"});
   std::vector<char*> argv;
   for (std::string& w : words) argv.push_back(w.data());
