@@ -3,8 +3,8 @@
 // byte the one of a single `mimesh resample` and its report that run's JSON; the summary and
 // the CSV say so; a second run skips what is done and reruns what changed; SIGINT half-way
 // exits 130 leaving only complete outputs, and the next run finishes the rest; two shards
-// make the whole; lists, and the refusals that protect inputs. Last, a handful of the shared
-// meshes (MIMESH_MESHES), killed half-way and finished.
+// make the whole; lists, and the refusals that protect inputs. Last, a folder of a handful of
+// the shared meshes (MIMESH_MESHES), killed half-way and finished.
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -54,6 +54,14 @@ std::vector<std::string> filesUnder(const fs::path& dir) {
     if (e.is_regular_file()) out.push_back(fs::relative(e.path(), dir).string());
   std::sort(out.begin(), out.end());
   return out;
+}
+
+// Per-mesh reports in place under `dir` (0 before it exists).
+size_t reportsUnder(const fs::path& dir) {
+  size_t n = 0;
+  if (fs::exists(dir))
+    for (const std::string& f : filesUnder(dir)) n += f.size() > 9 && f.compare(f.size() - 9, 9, ".ply.json") == 0;
+  return n;
 }
 
 bool anyTemporary(const fs::path& dir) {
@@ -265,13 +273,7 @@ TEST(Batch, SigintHalfWayLeavesOnlyCompleteOutputsAndTheNextRunFinishesTheRest) 
   const pid_t pid = spawnMimesh(run, tmp.string());
   // Wait for the first report (largest meshes first: a long one), then interrupt.
   const auto start = std::chrono::steady_clock::now();
-  auto reports = [&] {
-    size_t n = 0;
-    if (fs::exists(out))
-      for (const std::string& f : filesUnder(out)) n += f.size() > 9 && f.compare(f.size() - 9, 9, ".ply.json") == 0;
-    return n;
-  };
-  while (reports() == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 60)
+  while (reportsUnder(out) == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 60)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ::kill(pid, SIGINT);
   ASSERT_EQ(waitExit(pid, 30), 130) << "the batch must stop at SIGINT with 130 (it may have ended before the signal)";
@@ -404,8 +406,8 @@ TEST(Batch, RefusesOutputsThatWouldReplaceInputsOrEachOther) {
   EXPECT_FALSE(fs::exists(out)) << "a refused batch writes nothing";
 }
 
-// A handful of the shared meshes (the six smallest files), killed half-way and run again:
-// every output the bytes of a single run.
+// A folder of a handful of the shared meshes (links to the six smallest files), killed
+// half-way and run again: every output the bytes of a single run.
 TEST(Batch, SharedMeshesKilledHalfWayAndFinishedMatchSingleRuns) {
   const auto dir = sharedMeshDir();
   if (!dir) GTEST_SKIP() << "shared meshes folder not found (MIMESH_MESHES)";
@@ -415,26 +417,25 @@ TEST(Batch, SharedMeshesKilledHalfWayAndFinishedMatchSingleRuns) {
       by_size.push_back({e.file_size(), e.path().string()});
   std::sort(by_size.begin(), by_size.end());
   by_size.resize(std::min<size_t>(by_size.size(), 6));
-  const fs::path list = fs::path(tempDir()) / "shared.txt", out = fs::path(tempDir()) / "batch-shared";
+  const fs::path folder = freshTempDir("batch-shared-in"), out = fs::path(tempDir()) / "batch-shared";
   fs::remove_all(out);
-  std::string text;
-  for (const auto& [size, path] : by_size) text += path + "\n";
-  writeFileBytes(list.string(), text);
+  for (const auto& [size, path] : by_size) fs::create_symlink(path, folder / fs::path(path).filename());
   const std::vector<std::string> grid = {"--cells", "200000"};
+  const std::vector<std::string> run = with({"batch", folder.string(), "-o", out.string(), "-q"}, grid);
 
-  const pid_t pid = spawnMimesh(with({"batch", list.string(), "-o", out.string(), "-q"}, grid),
-                                freshTempDir("batch-shared-tmp"));
+  const pid_t pid = spawnMimesh(run, freshTempDir("batch-shared-tmp"));
   const auto start = std::chrono::steady_clock::now();
-  while (!(fs::exists(out) && filesUnder(out).size() >= 2) &&
+  while (reportsUnder(out) == 0 &&
          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 60)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ::kill(pid, SIGINT);
   ASSERT_EQ(waitExit(pid, 30), 130);
   EXPECT_FALSE(anyTemporary(out));
   const nlohmann::json first = readJson(out / "summary.json");
+  EXPECT_GE(first["counts"]["run"].get<int>() + first["counts"]["failed"].get<int>(), 1);
   EXPECT_GE(first["counts"]["not run"].get<int>(), 1);
 
-  const CliResult r = runMimesh(with({"batch", list.string(), "-o", out.string(), "-q"}, grid));
+  const CliResult r = runMimesh(run);
   const nlohmann::json summary = readJson(out / "summary.json");
   EXPECT_EQ(summary["counts"]["skipped"], first["counts"]["run"]);
   EXPECT_EQ(summary["counts"]["not run"], 0);
