@@ -5,6 +5,7 @@
 // SIGTERM (the mesh under way leaves nothing; the summary says what was not run).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -80,7 +81,8 @@ Status runBatch(BatchArgs& b) {
     const bool will_run = !doneReport(item, options);
     if (will_run) {
       position.bytes_current = item.input_bytes;
-      position.bytes_after -= item.input_bytes;
+      // min: another shard may have finished a mesh counted here as still to run.
+      position.bytes_after -= std::min(position.bytes_after, item.input_bytes);
     }
     BatchOutcome outcome;
     {
