@@ -81,7 +81,7 @@ Status runBatch(BatchArgs& b) {
     const bool will_run = !doneReport(item, options);
     if (will_run) {
       position.bytes_current = item.input_bytes;
-      // min: another shard may have finished a mesh counted here as still to run.
+      // min: a mesh found done at the start may have to run after all (its report removed since).
       position.bytes_after -= std::min(position.bytes_after, item.input_bytes);
     }
     BatchOutcome outcome;
