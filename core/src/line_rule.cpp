@@ -1,6 +1,7 @@
 #include "mi/line_rule.h"
 
 #include <algorithm>
+#include <optional>
 #include <vector>
 
 #include "mi/parallel.h"
@@ -12,6 +13,16 @@ namespace {
 constexpr size_t kLineGrain = 4096;
 
 bool isInside(InsideRule rule, int64_t w) { return rule == InsideRule::kNonZero ? w != 0 : (w & 1) != 0; }
+
+// The rule a line whose intercepts' signs sum to `total_winding` is sealed with, or nullopt
+// when it is left as the removal left it. Under nonzero, a line that crossed the surface an
+// even number of times but does not return to zero went through a flipped patch (a leave
+// recorded as an enter, or the reverse): parity still tells inside from outside there, and
+// the line is sealed by even-odd instead of being left to the hole closer.
+std::optional<InsideRule> lineRule(InsideRule rule, int64_t total_winding) {
+  if ((total_winding & 1) != 0) return std::nullopt;
+  return rule == InsideRule::kNonZero && total_winding != 0 ? InsideRule::kEvenOdd : rule;
+}
 
 // Keeps the intercepts where the inside state changes, signed by the state they lead into.
 Intercept* rewriteLine(InsideRule rule, int64_t w, Intercept* begin, Intercept* end) {
@@ -54,8 +65,8 @@ void applyInsideRule(InsideRule rule, std::span<int32_t> winding, std::span<cons
       const int32_t start = winding.empty() ? 0 : winding[l];
       const int32_t change = windingChange({b, e});
       if (!winding.empty()) winding[l] = start + change;
-      const bool balanced = isBalanced(rule, total.empty() ? change : total[l]);
-      kept[l] = uint32_t((balanced ? rewriteLine(rule, start, b, e) : e) - b);
+      const std::optional<InsideRule> sealed_by = lineRule(rule, total.empty() ? change : total[l]);
+      kept[l] = uint32_t((sealed_by ? rewriteLine(*sealed_by, start, b, e) : e) - b);
     }
   });
   uint32_t write = 0;

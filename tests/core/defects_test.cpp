@@ -86,13 +86,28 @@ TEST(Defects, OverlappingUnmergedSheetsGiveOneSurfaceUnderNonZero) {
   EXPECT_LE(test::oneSidedHausdorff(clean.mesh, run.mesh, 3), 2.5 * h + clean.grid.cellDiagonal());
 }
 
-TEST(Defects, FlippedPatchIsRepairedByEvenOddAndClosedUnderNonZero) {
+TEST(Defects, FlippedPatchIsRepairedByEitherRule) {
   const RuleRun clean = resampleRule(sphere(), sphere(), InsideRule::kNonZero);
   const IndexedMesh flipped = test::flipPatch(sphere(), {0.03, 0.01, 0.98}, 0.35);
   expectCloseToClean(resampleRule(flipped, sphere(), InsideRule::kEvenOdd), clean);
-  const RuleRun nonzero = resampleRule(flipped, sphere(), InsideRule::kNonZero);
-  EXPECT_TRUE(test::isWatertightManifoldOriented(nonzero.mesh));
-  EXPECT_EQ(nonzero.stats.holes.open_edges, 0u);
+  expectCloseToClean(resampleRule(flipped, sphere(), InsideRule::kNonZero), clean);
+}
+
+// Six flipped patches, one per axis direction: every line through the sphere meets at most
+// two, and the default rule must give what even-odd gives, the clean output, with no cell
+// left to the hole closer.
+TEST(Defects, SixFlippedPatchesGiveTheCleanOutputUnderTheDefaultRule) {
+  const RuleRun clean = resampleRule(sphere(), sphere(), InsideRule::kNonZero);
+  IndexedMesh flipped = sphere();
+  const Vec3d c{0.03, 0.01, -0.02};
+  for (const Vec3d d : {Vec3d{1, 0, 0}, Vec3d{-1, 0, 0}, Vec3d{0, 1, 0}, Vec3d{0, -1, 0}, Vec3d{0, 0, 1}, Vec3d{0, 0, -1}})
+    flipped = test::flipPatch(std::move(flipped), {c.x + d.x, c.y + d.y, c.z + d.z}, 0.4);
+  const RuleRun evenodd = resampleRule(flipped, sphere(), InsideRule::kEvenOdd);
+  const RuleRun run = resampleRule(flipped, sphere(), InsideRule::kNonZero);
+  EXPECT_EQ(run.stats.noncanonical_cells, 0u);
+  EXPECT_EQ(run.stats.holes.loops, 0u);
+  EXPECT_TRUE(test::areIdenticalMeshes(run.mesh, evenodd.mesh));
+  expectCloseToClean(run, clean);
 }
 
 TEST(Defects, SelfIntersectingUnionOfTwoSpheresIsOneGenusZeroSurface) {
