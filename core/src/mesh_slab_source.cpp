@@ -12,9 +12,10 @@ namespace {
 constexpr size_t kTriangleGrain = 8192;
 // Per-thread records buffered before they go to the store: large enough to amortize the
 // store's lock, small enough to stay bounded per thread whatever the slab count (the
-// out-of-core run plans hundreds of slabs and budgets about 2^17 records per thread).
-constexpr size_t kThreadRecords = size_t(1) << 17;
-constexpr size_t kMinFlushRecords = 1024;
+// out-of-core run plans hundreds of slabs and budgets about 2^16 records per thread,
+// estimateDiscretizeBytes). The bound is on the buffers' capacity, not their sizes: with 815
+// slabs, 2,445 vectors each kept below a per-vector flush limit held 40 MB per thread.
+constexpr size_t kThreadRecords = size_t(1) << 16;
 
 // Per-thread discretization scratch: the current batch, its hits, and records per slab.
 struct DiscretizeScratch {
@@ -22,6 +23,7 @@ struct DiscretizeScratch {
   std::vector<LineHit> hits;
   std::vector<std::array<std::vector<LineRecord>, kAxisCount>> records;
   std::vector<int32_t> z_winding;  // signs summed per Z line
+  size_t held = 0;                 // capacity of `records`, summed
   uint64_t found = 0;
   Status status;
 };
@@ -67,11 +69,15 @@ Status MeshSlabSource::discretize() {
     s.z_winding.assign(size_t(grid_.nodes[0]) * size_t(grid_.nodes[1]), 0);
     return s;
   });
-  const size_t flush_records = std::max(kMinFlushRecords, kThreadRecords / (slabs * kAxisCount));
-  auto flush = [&](DiscretizeScratch& s, size_t limit) {
-    for (size_t slab = 0; slab < slabs && s.status.isOk(); ++slab)
-      for (int f = 0; f < kAxisCount && s.status.isOk(); ++f)
-        if (s.records[slab][f].size() > limit) s.status = store_.append(int(slab), Axis(f), s.records[slab][f]);
+  // Hands every buffered record to the store and gives the buffers' memory back.
+  auto flush = [&](DiscretizeScratch& s) {
+    for (size_t slab = 0; slab < slabs; ++slab)
+      for (int f = 0; f < kAxisCount; ++f) {
+        std::vector<LineRecord>& records = s.records[slab][size_t(f)];
+        if (!records.empty() && s.status.isOk()) s.status = store_.append(int(slab), Axis(f), records);
+        std::vector<LineRecord>().swap(records);
+      }
+    s.held = 0;
   };
 
   forEachRange(0, mesh_.triangleCount(), kTriangleGrain, [&](size_t lo, size_t hi) {
@@ -87,18 +93,21 @@ Status MeshSlabSource::discretize() {
         if (hit.axis == Axis::kZ)
           s.z_winding[size_t(hit.b) * size_t(grid_.nodes[0]) + size_t(hit.a)] += isEntering(hit.intercept) ? 1 : -1;
         router.route(hit, [&](int slab, uint32_t line) {
-          s.records[size_t(slab)][size_t(hit.axis)].push_back({line, hit.intercept});
+          std::vector<LineRecord>& records = s.records[size_t(slab)][size_t(hit.axis)];
+          const size_t capacity = records.capacity();
+          records.push_back({line, hit.intercept});
+          s.held += records.capacity() - capacity;
         });
       }
+      if (s.held > kThreadRecords) flush(s);
     }
-    flush(s, flush_records);
   });
 
   found_ = 0;
   z_total_.assign(size_t(grid_.nodes[0]) * size_t(grid_.nodes[1]), 0);
   z_winding_.assign(z_total_.size(), 0);
   for (DiscretizeScratch& s : scratch) {
-    if (s.status.isOk()) flush(s, 0);
+    flush(s);
     MI_RETURN_IF_ERROR(s.status);
     found_ += s.found;
     for (size_t l = 0; l < z_total_.size(); ++l) z_total_[l] += s.z_winding[l];

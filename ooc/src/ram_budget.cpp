@@ -170,10 +170,11 @@ uint64_t estimateProcessBytes(int threads) {
 }
 
 uint64_t estimateDiscretizeBytes(const GridSpec& grid, int threads) {
-  // Per thread: a batch of 8192 triangles (72 B each as doubles), about 2^17 buffered records
-  // (16 B, the flush limit of mesh_slab_source.cpp plus one batch's hits) and a Z-line sum.
+  // Per thread: a batch of 8192 triangles (72 B each as doubles), record buffers of at most
+  // 2 x 2^16 records allocated (16 B; mesh_slab_source.cpp flushes past 2^16, and the last
+  // push may have doubled one buffer) and a Z-line sum.
   const uint64_t z_lines = uint64_t(grid.nodes[0]) * uint64_t(grid.nodes[1]);
-  return uint64_t(std::max(threads, 1)) * (8192 * 72 + (uint64_t(1) << 17) * 16 * 5 / 4 + z_lines * 4);
+  return uint64_t(std::max(threads, 1)) * (8192 * 72 + (uint64_t(1) << 16) * 16 * 2 + z_lines * 4);
 }
 
 uint64_t estimateSlabBytes(const GridSpec& grid, int32_t layers, uint64_t intercepts) {

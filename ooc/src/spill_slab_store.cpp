@@ -204,7 +204,12 @@ Status SpillSlabStore::append(int slab, Axis family, std::vector<LineRecord>& re
   if (SpillManager::cancelRequested()) return {StatusCode::kCancelled, "interrupted"};
   std::unique_lock lock(mutex_);
   Bucket& b = *buckets_[size_t(slab) * kAxisCount + size_t(family)];
-  buffered_records_ += records.size();
+  // The buffers are bounded by what they hold allocated, so growth is by a quarter, not the
+  // doubling of insert (which left up to half of each bucket allocated and unused).
+  const size_t capacity = b.records.capacity();
+  if (b.records.size() + records.size() > capacity)
+    b.records.reserve(std::max(b.records.size() + records.size(), capacity + capacity / 4));
+  buffered_records_ += b.records.capacity() - capacity;
   b.records.insert(b.records.end(), records.begin(), records.end());
   records.clear();
   while (buffered_records_ > buffer_records_) MI_RETURN_IF_ERROR(flushLargest(lock));
@@ -214,11 +219,11 @@ Status SpillSlabStore::append(int slab, Axis family, std::vector<LineRecord>& re
 Status SpillSlabStore::flushLargest(std::unique_lock<std::mutex>& lock) {
   size_t largest = 0;
   for (size_t i = 1; i < buckets_.size(); ++i)
-    if (buckets_[i]->records.size() > buckets_[largest]->records.size()) largest = i;
+    if (buckets_[i]->records.capacity() > buckets_[largest]->records.capacity()) largest = i;
   Bucket& b = *buckets_[largest];
   std::vector<LineRecord> records;
   records.swap(b.records);
-  buffered_records_ -= records.size();
+  buffered_records_ -= records.capacity();
   const int slab = int(largest / kAxisCount);
   const Axis family = Axis(largest % kAxisCount);
   const SpillKey spill_key = key(slab, family);
@@ -248,7 +253,7 @@ Status SpillSlabStore::take(int slab, Axis family, std::vector<LineRecord>& out)
   Bucket& b = *buckets_[size_t(slab) * kAxisCount + size_t(family)];
   {
     std::lock_guard lock(mutex_);
-    buffered_records_ -= b.records.size();
+    buffered_records_ -= b.records.capacity();
     stats_.records_in_ram += b.records.size();
     out = std::move(b.records);
     b.records = {};

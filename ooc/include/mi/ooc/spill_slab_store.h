@@ -104,7 +104,7 @@ class SpillSlabStore final : public SlabStore {
   SpillManager& manager_;
   const uint64_t buffer_records_;
   mutable std::mutex mutex_;
-  uint64_t buffered_records_ = 0;
+  uint64_t buffered_records_ = 0;  // allocated in the buckets (capacity), not only filled
   std::vector<std::unique_ptr<Bucket>> buckets_;
   SpillStoreStats stats_;
 };
