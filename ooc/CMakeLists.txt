@@ -7,6 +7,7 @@ add_library(mi_ooc
   src/ply_reader.cpp
   src/stl_reader.cpp
   src/ram_budget.cpp
+  src/run_planner.cpp
   src/spill_file.cpp
   src/spill_slab_store.cpp
   src/mapped_mesh.cpp

@@ -11,6 +11,7 @@
 #include "mi/ooc/mapped_mesh.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/ram_budget.h"
+#include "mi/ooc/run_planner.h"
 #include "mi/ooc/slab_planner.h"
 
 namespace mi::ooc {
@@ -18,8 +19,6 @@ namespace mi::ooc {
 namespace {
 
 constexpr uint64_t kMiB = uint64_t(1) << 20;
-// Below this the spill store would write frames too small to compress well.
-constexpr uint64_t kMinSpillBufferBytes = 4 * kMiB;
 // Faces a worker decodes per batch (mesh_slab_source.cpp and pipeline.cpp use 8192).
 constexpr uint64_t kBatchFaces = 8192;
 // An indexed input keeps its vertex array resident only while it takes at most this share of
@@ -80,14 +79,6 @@ void setStage(RunProgress* p, int stage, uint64_t total) {
   p->stage = stage;
 }
 
-Status tooSmall(uint64_t budget, uint64_t needed, const std::string& what) {
-  // A tenth more than the sum: the process itself grows a little between runs.
-  const uint64_t suggestion = (needed + needed / 10 + kMiB - 1) / kMiB * kMiB;
-  return {StatusCode::kBudgetExceeded, "--max-ram " + formatByteSize(budget) + " is too small for this run (" + what +
-                                           "); the smallest budget that would work is about " +
-                                           formatByteSize(suggestion)};
-}
-
 }  // namespace
 
 const char* runStageName(int stage) {
@@ -102,147 +93,216 @@ const char* runStageName(int stage) {
   }
 }
 
-Status resampleFileWithinBudget(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
-                                MeshSink& sink, BudgetStats& stats) {
+namespace {
+
+// Slab working sets a pyramid holds at once, in units of the fine slab's: the records taken
+// from the store, the level-0 copy being remapped and sealed, and the coarse slabs pending
+// (each coarse level holds up to two, of a quarter of the records per level up).
+constexpr double kPyramidSlabFactor = 3;
+
+// The input as the run holds it: mapped (after dereferencing, when its vertex array would
+// crowd out the slabs) or read into RAM.
+struct HeldInput {
+  std::unique_ptr<MappedMesh> mapped;
+  IndexedMesh in_ram;
+  std::unique_ptr<IndexedMeshView> in_ram_view;
+  const MeshView* view = nullptr;
+  uint64_t bytes = 0;
+  std::string what;
+};
+
+Status openInput(const std::string& input, uint64_t limit, uint64_t process_bytes, int threads, SpillManager& manager,
+                 RunProgress* progress, BudgetStats& stats, HeldInput& held) {
+  Status status = MappedMesh::open(input, held.mapped);
+  // The vertex array would crowd out the slabs (or not fit at all): stream coordinate triples
+  // instead (docs/memory_model.md). Below the smallest budget that could dereference, the
+  // check after planning names the size that runs with the array resident.
+  const uint64_t dereference_buffers =
+      status.isOk() ? process_bytes + estimateDereferenceBufferBytes(threads) +
+                          uint64_t(threads) * held.mapped->residentWindowBytes(kBatchFaces)
+                    : 0;
+  if (status.isOk() && held.mapped->hasFloatVertices() &&
+      held.mapped->vertexBytes() > (limit - std::min(limit, process_bytes)) / kMaxVertexArrayShare &&
+      dereference_buffers + kMinVertexBlockBytes <= limit) {
+    setStage(progress, RunProgress::kDereference, 0);
+    const uint64_t vertex_array_bytes = held.mapped->vertexBytes();
+    MI_RETURN_IF_ERROR(
+        dereferenceToStl(*held.mapped, (limit - dereference_buffers) / 2, manager.facesPath(), stats.dereference));
+    held.mapped.reset();
+    MI_RETURN_IF_ERROR(MappedMesh::open(manager.facesPath(), held.mapped));
+    stats.dereferenced_vertex_bytes = vertex_array_bytes;
+  }
+  if (status.isOk()) {
+    stats.mapped = true;
+    const uint64_t window = uint64_t(threads) * held.mapped->residentWindowBytes(kBatchFaces);
+    held.bytes = held.mapped->vertexBytes() + window;
+    held.what = "mapped input (vertex array " + formatByteSize(held.mapped->vertexBytes()) + ", read at random)";
+    held.view = held.mapped.get();
+    return Status::ok();
+  }
+  if (status.code() != StatusCode::kUnsupported) return status;
+  setStage(progress, RunProgress::kRead, 0);
+  const auto start = std::chrono::steady_clock::now();
+  ReadReport read_report;
+  // A compressed input stops decompressing at a third of what the budget leaves (the string
+  // it inflates into may double while it grows), before the mesh is even parsed.
+  MI_RETURN_IF_ERROR(readMesh(input, held.in_ram, &read_report, (limit - std::min(limit, process_bytes)) / 3));
+  stats.read_seconds = secondsSince(start);
+  stats.reader_warnings = std::move(read_report.warnings);
+  held.bytes = heldMeshBytes(held.in_ram);
+  held.what = "input read into RAM (not binary PLY/STL)";
+  held.in_ram_view = std::make_unique<IndexedMeshView>(held.in_ram);
+  held.view = held.in_ram_view.get();
+  return Status::ok();
+}
+
+// What the modes differ in: the slabs alive at once, the outputs written, an output kept.
+struct RunShape {
+  double slab_factor = 1;
+  int outputs = 1;
+  bool output_kept_for_simplify = false;
+};
+
+// Everything between the input file and the discretization: the input opened and charged,
+// the scan, the grid checked before anything grid-sized is allocated, the load estimate and
+// the plan (run_planner.h).
+struct PreparedRun {
+  std::unique_ptr<RamBudget> budget;
+  std::unique_ptr<SpillManager> manager;
+  HeldInput input;
+  GridSpec grid;
+  LayerLoad load;
+  RunPlan plan;
+  double scan_seconds = 0;
+};
+
+Status prepareRun(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
+                  const RunShape& shape, BudgetStats& stats, PreparedRun& run) {
   stats = BudgetStats();
   const uint64_t limit = options.max_ram_bytes ? options.max_ram_bytes : defaultRamBudgetBytes();
   stats.budget_bytes = limit;
-  RamBudget budget(limit);
+  run.budget = std::make_unique<RamBudget>(limit);
   const int threads = tbb::this_task_arena::max_concurrency();
   RunProgress* progress = options.progress;
+  RunFootprint footprint;
   // Measured before the input is mapped: its pages are charged separately.
-  const uint64_t process_bytes = estimateProcessBytes(threads);
+  footprint.process_bytes = estimateProcessBytes(threads);
+  footprint.slab_factor = shape.slab_factor;
+  if (shape.output_kept_for_simplify) {
+    footprint.held_bytes_per_record = estimateHeldOutputBytes();
+    footprint.after_bytes_per_record = estimateSimplifyBytes();
+  }
 
   std::string tmp_dir = options.tmp_dir;
   if (tmp_dir.empty()) {
     const char* env = std::getenv("TMPDIR");
     tmp_dir = env && *env ? env : "/tmp";
   }
-  std::unique_ptr<SpillManager> manager;
-  MI_RETURN_IF_ERROR(SpillManager::create(tmp_dir, options.spill_disk_cap_bytes, manager));
+  MI_RETURN_IF_ERROR(SpillManager::create(tmp_dir, options.spill_disk_cap_bytes, run.manager));
+  MI_RETURN_IF_ERROR(openInput(input, limit, footprint.process_bytes, threads, *run.manager, progress, stats, run.input));
+  footprint.input_bytes = run.input.bytes;
+  footprint.input_what = run.input.what;
+  // Scanning an input held like this would pass the budget already: refuse before it. The
+  // grid is not known yet, so the message gives a floor, not a budget that works.
+  const uint64_t held_floor = footprint.process_bytes + footprint.input_bytes + kMinSpillBufferBytes;
+  if (held_floor > limit)
+    return {StatusCode::kBudgetExceeded, "--max-ram " + formatByteSize(limit) + " is too small for this input (" +
+                                             describeFootprint(footprint) + "): it needs more than " +
+                                             formatByteSize(held_floor)};
 
-  // Input: mapped when the format allows, else read into RAM and charged at its real size.
-  std::unique_ptr<MappedMesh> mapped;
-  IndexedMesh in_ram;
-  std::unique_ptr<IndexedMeshView> in_ram_view;
-  const MeshView* view = nullptr;
-  uint64_t input_bytes = 0;
-  std::string input_what;
-  Status status = MappedMesh::open(input, mapped);
-  // The vertex array would crowd out the slabs (or not fit at all): stream coordinate triples
-  // instead (docs/memory_model.md). Below the smallest budget that could dereference, the
-  // check after planning names the size that runs with the array resident.
-  const uint64_t dereference_buffers =
-      status.isOk() ? process_bytes + estimateDereferenceBufferBytes(threads) +
-                          uint64_t(threads) * mapped->residentWindowBytes(kBatchFaces)
-                    : 0;
-  if (status.isOk() && mapped->hasFloatVertices() &&
-      mapped->vertexBytes() > (limit - std::min(limit, process_bytes)) / kMaxVertexArrayShare &&
-      dereference_buffers + kMinVertexBlockBytes <= limit) {
-    const uint64_t buffers = dereference_buffers;
-    setStage(progress, RunProgress::kDereference, 0);
-    const uint64_t vertex_array_bytes = mapped->vertexBytes();
-    MI_RETURN_IF_ERROR(dereferenceToStl(*mapped, (limit - buffers) / 2, manager->facesPath(), stats.dereference));
-    mapped.reset();
-    MI_RETURN_IF_ERROR(MappedMesh::open(manager->facesPath(), mapped));
-    stats.dereferenced_vertex_bytes = vertex_array_bytes;
-  }
-  if (status.isOk()) {
-    stats.mapped = true;
-    const uint64_t window = uint64_t(threads) * mapped->residentWindowBytes(kBatchFaces);
-    input_bytes = mapped->vertexBytes() + window;
-    input_what = "mapped input: vertex array " + formatByteSize(mapped->vertexBytes()) + " (read at random)";
-    view = mapped.get();
-  } else if (status.code() == StatusCode::kUnsupported) {
-    setStage(progress, RunProgress::kRead, 0);
-    const auto start = std::chrono::steady_clock::now();
-    ReadReport read_report;
-    MI_RETURN_IF_ERROR(readMesh(input, in_ram, &read_report));
-    stats.read_seconds = secondsSince(start);
-    stats.reader_warnings = std::move(read_report.warnings);
-    input_bytes = in_ram.positions.capacity() * sizeof(Vec3d) + in_ram.triangles.capacity() * sizeof(TriangleIndices);
-    input_what = "input read into RAM (not binary PLY/STL)";
-    in_ram_view = std::make_unique<IndexedMeshView>(in_ram);
-    view = in_ram_view.get();
-  } else {
-    return status;
-  }
-
-  // Scan: bounds and grid.
-  const CountingView counted(*view, progress);
-  setStage(progress, RunProgress::kScan, view->triangleCount());
-  auto start = std::chrono::steady_clock::now();
+  const CountingView counted(*run.input.view, progress);
+  setStage(progress, RunProgress::kScan, run.input.view->triangleCount());
+  const auto start = std::chrono::steady_clock::now();
   Aabb bounds;
-  status = scanBounds(counted, bounds);
-  if (mapped) MI_RETURN_IF_ERROR(mapped->status());
+  Status status = scanBounds(counted, bounds);
+  if (run.input.mapped) MI_RETURN_IF_ERROR(run.input.mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
-  GridSpec grid;
-  MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
-  const double scan_seconds = secondsSince(start);
+  MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, run.grid));
+  if (options.lod_level >= 0) run.grid = coarsenGrid(run.grid, options.lod_level);
+  run.scan_seconds = secondsSince(start);
 
-  // Plan. The fixed parts and the smallest slab give the smallest budget that works, checked
-  // before anything is discretized; then slabs and spill buffers share what is left.
+  footprint.discretize_bytes = estimateDiscretizeBytes(run.grid, threads);
+  footprint.output_bytes = 0;
+  for (int l = 0; l < shape.outputs; ++l) footprint.output_bytes += estimateOutputBytes(coarsenGrid(run.grid, l));
   setStage(progress, RunProgress::kPlan, 0);
-  LayerLoad load;
-  estimateLayerLoad(*view, grid, load);
-  stats.estimated_records = load.total;
-  const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads);
-  const uint64_t output_bytes = estimateOutputBytes(grid);
-  uint64_t one_layer_bytes = 0;
-  SlabPlan plan;
-  (void)planSlabs(grid, load, UINT64_MAX, options.safety, plan, one_layer_bytes);
-  const uint64_t fixed = process_bytes + input_bytes + discretize_bytes + output_bytes;
-  const uint64_t smallest = fixed + one_layer_bytes + kMinSpillBufferBytes;
-  if (smallest > limit)
-    return tooSmall(limit, smallest,
-                    "process " + formatByteSize(process_bytes) + ", " + input_what + ", discretizer " +
-                        formatByteSize(discretize_bytes) + ", output " + formatByteSize(output_bytes) +
-                        ", thinnest slab " + formatByteSize(one_layer_bytes));
-  Reservation process, input_pages, discretize_buffers, output_buffers;
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kProcess, process_bytes, process));
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kInputPages, input_bytes, input_pages));
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kDiscretize, discretize_bytes, discretize_buffers));
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kOutput, output_bytes, output_buffers));
+  estimateLoadFor(*run.input.view, run.grid, gridFits(run.grid, footprint, limit), run.load);
+  stats.estimated_records = run.load.total;
+  MI_RETURN_IF_ERROR(planRun(run.grid, run.load, footprint, *run.budget, options.slabs, options.safety, run.plan));
+  stats.spill_buffer_bytes = run.plan.spill_buffer_bytes;
+  stats.reserved_peak_bytes = run.budget->peakReservedBytes();
+  return Status::ok();
+}
 
-  const uint64_t left = budget.availableBytes();
-  const uint64_t all_records_bytes = uint64_t(load.total * options.safety) * sizeof(LineRecord);
-  uint64_t slab_bytes = 0;
-  if (options.slabs > 0) {
-    plan = SlabPlan(grid, options.slabs);
-  } else {
-    // Aim for the spill buffers to hold everything (no disk at all) when that fits.
-    const uint64_t spill_need = std::max(all_records_bytes, kMinSpillBufferBytes);
-    const uint64_t keep_all = left > spill_need ? left - spill_need : 0;
-    const uint64_t slab_budget = std::max(keep_all, (left - kMinSpillBufferBytes) / 2);
-    uint64_t needed = 0;
-    MI_RETURN_IF_ERROR(planSlabs(grid, load, std::max(slab_budget, one_layer_bytes), options.safety, plan, needed));
-  }
-  for (int s = 0; s < plan.slabCount(); ++s)
-    slab_bytes = std::max(slab_bytes, estimateSlabBytes(grid, plan.end(s) - plan.begin(s),
-                                                        uint64_t(slabRecords(load, plan.begin(s), plan.end(s), options.safety))));
-  Reservation slab_tables, spill_buffers;
-  if (slab_bytes + kMinSpillBufferBytes > left)
-    return tooSmall(limit, fixed + slab_bytes + kMinSpillBufferBytes,
-                    "a slab of the requested --slabs " + std::to_string(options.slabs) + " needs " + formatByteSize(slab_bytes));
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kSlab, slab_bytes, slab_tables));
-  const uint64_t spill_buffer = budget.availableBytes();
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kSpillBuffers, spill_buffer, spill_buffers));
-  stats.spill_buffer_bytes = spill_buffer;
-  stats.reserved_peak_bytes = budget.peakReservedBytes();
+// The figures of the run's disk side and the input's state after the pipeline ran.
+Status finishRun(const std::string& input, PreparedRun& run, const Status& status, BudgetStats& stats) {
+  stats.spill_files = run.manager->filesCreated();
+  stats.spill_peak_disk_bytes = run.manager->peakBytesOnDisk();
+  if (run.input.mapped) MI_RETURN_IF_ERROR(run.input.mapped->status());
+  if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
+  return Status::ok();
+}
 
+// Runs `pipeline(view, store)` on the prepared run's input and spill store (both counted for
+// the progress line), then collects the figures of the disk side.
+template <class Pipeline>
+Status runThroughStore(const std::string& input, const BudgetOptions& options, PreparedRun& run, BudgetStats& stats,
+                       Pipeline&& pipeline) {
+  Status status;
   {
-    SpillSlabStore store(grid, plan, *manager, spill_buffer);
-    CountingStore counting_store(store, progress, plan.slabCount());
-    setStage(progress, RunProgress::kDiscretize, view->triangleCount());
-    status = resample(counted, grid, plan, counting_store, sink, stats.resample, options.inside);
-    stats.resample.seconds.scan = scan_seconds;
+    SpillSlabStore store(run.grid, run.plan.slabs, *run.manager, run.plan.spill_buffer_bytes);
+    CountingStore counting_store(store, options.progress, run.plan.slabs.slabCount());
+    const CountingView counted(*run.input.view, options.progress);
+    setStage(options.progress, RunProgress::kDiscretize, run.input.view->triangleCount());
+    status = pipeline(counted, counting_store);
     stats.spill = store.stats();
   }
-  stats.spill_files = manager->filesCreated();
-  stats.spill_peak_disk_bytes = manager->peakBytesOnDisk();
-  if (mapped) MI_RETURN_IF_ERROR(mapped->status());
-  if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
-  setStage(progress, RunProgress::kDone, 0);
+  MI_RETURN_IF_ERROR(finishRun(input, run, status, stats));
+  setStage(options.progress, RunProgress::kDone, 0);
+  return Status::ok();
+}
+
+}  // namespace
+
+Status resampleFileWithinBudget(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
+                                MeshSink& sink, BudgetStats& stats) {
+  PreparedRun run;
+  RunShape shape;
+  shape.output_kept_for_simplify = options.output_kept_for_simplify;
+  MI_RETURN_IF_ERROR(prepareRun(input, grid_options, options, shape, stats, run));
+  MI_RETURN_IF_ERROR(runThroughStore(input, options, run, stats, [&](const MeshView& view, SlabStore& store) {
+    return resample(view, run.grid, run.plan.slabs, store, sink, stats.resample, options.inside);
+  }));
+  stats.resample.seconds.scan = run.scan_seconds;
+  return Status::ok();
+}
+
+Status resamplePyramidFileWithinBudget(const std::string& input, const GridOptions& grid_options,
+                                       const BudgetOptions& options, std::span<MeshSink* const> sinks,
+                                       BudgetStats& stats, PyramidStats& pyramid) {
+  if (options.inside != InsideRule::kNonZero || options.lod_level >= 0 || options.output_kept_for_simplify)
+    return invalidArgument("a pyramid is sealed with the default inside rule, on its own grid, into files");
+  PreparedRun run;
+  RunShape shape;
+  shape.slab_factor = kPyramidSlabFactor;
+  shape.outputs = int(sinks.size());
+  MI_RETURN_IF_ERROR(prepareRun(input, grid_options, options, shape, stats, run));
+  MI_RETURN_IF_ERROR(runThroughStore(input, options, run, stats, [&](const MeshView& view, SlabStore& store) {
+    return resamplePyramid(view, run.grid, run.plan.slabs, store, sinks, pyramid);
+  }));
+  pyramid.scan_seconds = run.scan_seconds;
+  if (!pyramid.levels.empty()) {
+    ResampleStats& level0 = stats.resample;
+    const LodLevelStats& l0 = pyramid.levels[0];
+    level0.input_triangles = pyramid.input_triangles;
+    level0.grid = l0.grid;
+    level0.slabs = l0.slabs;
+    level0.intercepts_found = pyramid.intercepts_found;
+    level0.intercepts_kept = l0.intercepts_kept;
+    level0.reconstruct = l0.reconstruct;
+    level0.seconds.scan = run.scan_seconds;
+    level0.seconds.discretize = pyramid.discretize_seconds;
+    level0.seconds.reconstruct = l0.seconds;
+  }
   return Status::ok();
 }
 

@@ -1,5 +1,6 @@
 // readMesh: opening, decompression, format detection and the helpers shared by the readers.
 #include "mi/ooc/mesh_reader.h"
+#include "mi/ooc/ram_budget.h"
 #include "reader_detail.h"
 
 #include <fcntl.h>
@@ -9,9 +10,7 @@
 #include <zstd.h>
 
 #include <algorithm>
-#include <boost/iostreams/copy.hpp>
 #include <boost/iostreams/device/array.hpp>
-#include <boost/iostreams/device/back_inserter.hpp>
 #include <boost/iostreams/filter/gzip.hpp>
 #include <boost/iostreams/filtering_streambuf.hpp>
 #include <cerrno>
@@ -66,13 +65,26 @@ bool startsWith(std::string_view s, std::string_view prefix) {
 bool isGzip(std::string_view b) { return startsWith(b, "\x1f\x8b"); }
 bool isZstd(std::string_view b) { return startsWith(b, "\x28\xb5\x2f\xfd"); }
 
-Status gunzip(const std::string& path, std::string_view in, std::string& out) {
+// A compressed input stops decompressing when its output would pass `max_bytes` (a
+// decompression bomb is stopped at the budget, not at the end of its output).
+Status tooLargeInflated(const std::string& path, uint64_t max_bytes) {
+  return {StatusCode::kBudgetExceeded, path + ": decompresses to more than " + formatByteSize(max_bytes) +
+                                           ", more than the RAM budget leaves for the input"};
+}
+
+Status gunzip(const std::string& path, std::string_view in, uint64_t max_bytes, std::string& out) {
   namespace bio = boost::iostreams;
   try {
     bio::filtering_istreambuf stream;
     stream.push(bio::gzip_decompressor());
     stream.push(bio::array_source(in.data(), in.size()));
-    bio::copy(stream, bio::back_inserter(out));
+    std::string chunk(size_t(1) << 16, '\0');
+    for (;;) {
+      const std::streamsize n = stream.sgetn(chunk.data(), std::streamsize(chunk.size()));
+      if (n <= 0) break;
+      if (out.size() + uint64_t(n) > max_bytes) return tooLargeInflated(path, max_bytes);
+      out.append(chunk.data(), size_t(n));
+    }
   } catch (const std::bad_alloc&) {
     throw;
   } catch (const std::exception& e) {
@@ -81,7 +93,7 @@ Status gunzip(const std::string& path, std::string_view in, std::string& out) {
   return Status::ok();
 }
 
-Status unzstd(const std::string& path, std::string_view in, std::string& out) {
+Status unzstd(const std::string& path, std::string_view in, uint64_t max_bytes, std::string& out) {
   std::unique_ptr<ZSTD_DCtx, size_t (*)(ZSTD_DCtx*)> dctx(ZSTD_createDCtx(), ZSTD_freeDCtx);
   if (!dctx) throw std::bad_alloc();
   std::string chunk(ZSTD_DStreamOutSize(), '\0');
@@ -93,6 +105,7 @@ Status unzstd(const std::string& path, std::string_view in, std::string& out) {
       return detail::byteError(path, input.pos,
                        std::string("corrupt zstd data (") + ZSTD_getErrorName(pending) + ")");
     }
+    if (out.size() + output.pos > max_bytes) return tooLargeInflated(path, max_bytes);
     out.append(chunk.data(), output.pos);
     if (input.pos < input.size) continue;
     if (pending == 0) return Status::ok();
@@ -133,18 +146,18 @@ Status parseDetected(const std::string& path, std::string_view bytes, IndexedMes
   return parseError(path + ": byte 0: unknown mesh format (not PLY, OBJ, STL or OFF)");
 }
 
-Status readMeshUnguarded(const std::string& path, IndexedMesh& out, ReadReport& report) {
+Status readMeshUnguarded(const std::string& path, uint64_t max_inflated_bytes, IndexedMesh& out, ReadReport& report) {
   MappedFile file;
   MI_RETURN_IF_ERROR(file.open(path));
   std::string_view bytes = file.bytes();
   std::string inflated;
   if (isGzip(bytes)) {
     report.compression = "gzip";
-    MI_RETURN_IF_ERROR(gunzip(path, bytes, inflated));
+    MI_RETURN_IF_ERROR(gunzip(path, bytes, max_inflated_bytes, inflated));
     bytes = inflated;
   } else if (isZstd(bytes)) {
     report.compression = "zstd";
-    MI_RETURN_IF_ERROR(unzstd(path, bytes, inflated));
+    MI_RETURN_IF_ERROR(unzstd(path, bytes, max_inflated_bytes, inflated));
     bytes = inflated;
   }
   MI_RETURN_IF_ERROR(parseDetected(path, bytes, out, report));
@@ -164,14 +177,14 @@ const char* meshFormatName(MeshFormat format) {
   return "?";
 }
 
-Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report) {
+Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report, uint64_t max_inflated_bytes) {
   ReadReport local_report;
   ReadReport& rep = report ? *report : local_report;
   rep = ReadReport{};
   out = IndexedMesh{};
   Status status;
   try {
-    status = readMeshUnguarded(path, out, rep);
+    status = readMeshUnguarded(path, max_inflated_bytes, out, rep);
   } catch (const std::bad_alloc&) {
     status = Status(StatusCode::kBudgetExceeded, path + ": out of memory while reading");
   }

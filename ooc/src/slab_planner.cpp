@@ -75,6 +75,42 @@ void estimateLayerLoad(const MeshView& mesh, const GridSpec& grid, LayerLoad& ou
   for (double& v : out.xy_plane) out.total += (v *= scale);
 }
 
+void estimateLayerLoadFromAreas(const MeshView& mesh, const GridSpec& grid, LayerLoad& out) {
+  const int32_t nz = grid.cells(2);
+  // Differences of a piecewise-constant density over layers (Z hits) and planes (X/Y hits).
+  std::vector<double> z_step(size_t(nz) + 1, 0), xy_step(size_t(nz) + 2, 0);
+  std::vector<Triangle> batch;
+  const size_t n = mesh.triangleCount();
+  for (size_t first = 0; first < n; first += kSampleRun) {
+    batch.resize(std::min(kSampleRun, n - first));
+    mesh.triangles(first, batch.size(), batch.data());
+    for (const Triangle& t : batch) {
+      Vec3d g[3];
+      for (int c = 0; c < 3; ++c)
+        for (int a = 0; a < 3; ++a) g[c][a] = (t[c][a] - grid.origin[a]) / grid.cell_size;
+      const Vec3d area = cross(g[1] - g[0], g[2] - g[0]);
+      const double z_hits = std::abs(area.z) / 2, xy_hits = (std::abs(area.x) + std::abs(area.y)) / 2;
+      const double lo = std::clamp(std::min({g[0].z, g[1].z, g[2].z}), 0.0, double(nz));
+      const double hi = std::clamp(std::max({g[0].z, g[1].z, g[2].z}), 0.0, double(nz));
+      const size_t l0 = size_t(std::min(std::floor(lo), double(nz - 1))), l1 = size_t(std::min(std::floor(hi), double(nz - 1)));
+      const double layers = double(l1 - l0 + 1);
+      z_step[l0] += z_hits / layers;
+      z_step[l1 + 1] -= z_hits / layers;
+      const size_t p0 = size_t(std::ceil(lo)), p1 = std::max(p0, size_t(std::floor(hi)));
+      const double planes = double(p1 - p0 + 1);
+      xy_step[std::min(p0, size_t(nz))] += xy_hits / planes;
+      xy_step[std::min(p1, size_t(nz)) + 1] -= xy_hits / planes;
+    }
+  }
+  out = LayerLoad();
+  out.z_edges.resize(size_t(nz));
+  out.xy_plane.resize(size_t(nz) + 1);
+  double z = 0, xy = 0;
+  for (size_t l = 0; l < out.z_edges.size(); ++l) out.total += (out.z_edges[l] = (z += z_step[l]));
+  for (size_t p = 0; p < out.xy_plane.size(); ++p) out.total += (out.xy_plane[p] = (xy += xy_step[p]));
+  out.sampled_faces = n;
+}
+
 double slabRecords(const LayerLoad& load, int32_t begin, int32_t end, double safety) {
   double records = 0;
   for (int32_t l = begin; l < end; ++l) records += load.z_edges[size_t(l)];

@@ -2,16 +2,22 @@
 // wait4, mapped file pages included) on a generated mesh with a budget that forces slabs.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
+#include "mi/lod.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/mesh_writer.h"
+#include "mi/ooc/ram_budget.h"
 #include "support/mesh_checks.h"
 #include "support/test_env.h"
 #include "support/test_meshes.h"
@@ -22,6 +28,8 @@ namespace {
 struct Child {
   int exit_code = -1;
   uint64_t peak_rss_bytes = 0;
+  double seconds = 0;
+  std::string err;  ///< what the child wrote to stderr
 };
 
 Child runMimesh(std::vector<std::string> args) {
@@ -29,8 +37,12 @@ Child runMimesh(std::vector<std::string> args) {
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  const std::string err_path = test::tempDir() + "/child.stderr";
+  const auto start = std::chrono::steady_clock::now();
   const pid_t pid = fork();
   if (pid == 0) {
+    const int fd = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    if (fd >= 0) ::dup2(fd, 2);
     execv(argv[0], argv.data());
     _exit(127);
   }
@@ -38,9 +50,62 @@ Child runMimesh(std::vector<std::string> args) {
   int status = 0;
   rusage usage{};
   wait4(pid, &status, 0, &usage);
+  c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   c.peak_rss_bytes = uint64_t(usage.ru_maxrss) * 1024;
+  std::ifstream err(err_path);
+  c.err.assign(std::istreambuf_iterator<char>(err), {});
   return c;
+}
+
+// The budget a refusal names ("the smallest budget that would work is about 37M"), 0 if none.
+uint64_t namedBudget(const std::string& err) {
+  const std::string key = "would work is about ";
+  const size_t at = err.find(key);
+  if (at == std::string::npos) return 0;
+  size_t end = at + key.size();
+  while (end < err.size() && !std::isspace(static_cast<unsigned char>(err[end]))) ++end;
+  uint64_t bytes = 0;
+  return ooc::parseByteSize(err.substr(at + key.size(), end - at - key.size()), bytes).isOk() ? bytes : 0;
+}
+
+constexpr uint64_t kMiB = uint64_t(1) << 20;
+
+std::string writeSphere(const std::string& name, int subdivisions, ooc::OutputFormat format, Vec3d center = {0, 0, 0}) {
+  const std::string path = test::tempDir() + "/" + name;
+  EXPECT_TRUE(ooc::writeMesh(path, test::icosphere(center, 1.0, subdivisions), format).isOk());
+  return path;
+}
+
+void expectClosedOutput(const std::string& path) {
+  IndexedMesh out;
+  ASSERT_TRUE(ooc::readMesh(path, out).isOk()) << path;
+  EXPECT_TRUE(test::isWatertightManifoldOriented(out)) << path;
+}
+
+// A run either stays under `budget` with exit 0, or is refused up front (exit 1, in
+// `refusal_seconds`) naming a budget that then works and keeps its own peak.
+void expectWithinBudgetOrNamed(std::vector<std::string> args, uint64_t budget, const std::string& output,
+                               double refusal_seconds = 5) {
+  args.push_back("--max-ram");
+  args.push_back(ooc::formatByteSize(budget));
+  const Child c = runMimesh(args);
+  if (c.exit_code == 0) {
+    EXPECT_LE(c.peak_rss_bytes, budget);
+    expectClosedOutput(output);
+    return;
+  }
+  ASSERT_EQ(c.exit_code, 1) << c.err;
+  EXPECT_LE(c.peak_rss_bytes, budget) << "refused after the memory was spent: " << c.err;
+  EXPECT_LE(c.seconds, refusal_seconds) << "refused after the time was spent: " << c.err;
+  EXPECT_FALSE(std::filesystem::exists(output));
+  const uint64_t named = namedBudget(c.err);
+  ASSERT_GT(named, budget) << c.err;
+  args.back() = ooc::formatByteSize(named);
+  const Child at_named = runMimesh(args);
+  ASSERT_EQ(at_named.exit_code, 0) << "the named budget " << ooc::formatByteSize(named) << " fails: " << at_named.err;
+  EXPECT_LE(at_named.peak_rss_bytes, named);
+  expectClosedOutput(output);
 }
 
 // A binary STL three times the budget: the mapped face pages must be dropped behind the
@@ -74,6 +139,100 @@ TEST(MaxRam, IndexedPlyStaysUnderTheBudget) {
   ASSERT_EQ(c.exit_code, 0);
   EXPECT_LE(c.peak_rss_bytes, budget);
   EXPECT_TRUE(std::filesystem::exists(output));
+}
+
+// Many thin slabs: every thread's record buffers are bounded in all (not per slab), and the
+// spill buckets by what they hold allocated, so 400 slabs cost what 4 do.
+TEST(MaxRam, ManySlabsDoNotMultiplyTheDiscretizerBuffers) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string input = writeSphere("many_slabs.stl", 7, ooc::OutputFormat::kStl);
+  const std::string output = test::tempDir() + "/many_slabs.ply";
+  const Child c = runMimesh({"resample", input, "-o", output, "--cells", "8000000", "--slabs", "400", "--max-ram",
+                             "40M", "--tmp-dir", test::tempDir(), "-q", "--threads", "2"});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_LE(c.peak_rss_bytes, 40 * kMiB);
+  expectClosedOutput(output);
+}
+
+// A grid whose Z-line counters alone are terabytes is refused before any sampling or scan of
+// the grid, in well under a second of work.
+TEST(MaxRam, HugeGridIsRefusedUpFront) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string input = writeSphere("huge_grid.ply", 4, ooc::OutputFormat::kPlyBinary);
+  const std::string output = test::tempDir() + "/huge_grid_out.ply";
+  const Child c = runMimesh({"resample", input, "-o", output, "--resolution", "1000000", "--max-ram", "256M",
+                             "--tmp-dir", test::tempDir(), "-q"});
+  EXPECT_EQ(c.exit_code, 1) << c.err;
+  EXPECT_NE(c.err.find("--max-ram 256M is too small"), std::string::npos) << c.err;
+  EXPECT_LE(c.peak_rss_bytes, 64 * kMiB);
+  EXPECT_LE(c.seconds, 5);
+  EXPECT_FALSE(std::filesystem::exists(output));
+}
+
+// With --slabs given, the budget a refusal names is the one that holds those slabs.
+TEST(MaxRam, BudgetNamedForRequestedSlabsWorks) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string input = writeSphere("named.ply", 6, ooc::OutputFormat::kPlyBinary);
+  const std::string output = test::tempDir() + "/named_out.ply";
+  expectWithinBudgetOrNamed({"resample", input, "-o", output, "--cells", "3e7", "--slabs", "3", "--tmp-dir",
+                             test::tempDir(), "-q", "--threads", "2"},
+                            24 * kMiB, output);
+}
+
+TEST(MaxRam, LodPyramidStaysUnderTheBudget) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string input = writeSphere("lods.stl", 6, ooc::OutputFormat::kStl);
+  const std::string output = test::tempDir() + "/lods.ply";
+  const Child c = runMimesh({"resample", input, "-o", output, "--cells", "3e7", "--lods", "3", "--max-ram", "40M",
+                             "--tmp-dir", test::tempDir(), "-q", "--threads", "2"});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_LE(c.peak_rss_bytes, 40 * kMiB);
+  for (int level = 0; level < 3; ++level) expectClosedOutput(lodOutputPath(output, level));
+}
+
+// The simplifier needs the whole output in RAM: the run fits or is refused before
+// discretizing, naming a budget that holds the output and the simplifier's working set.
+TEST(MaxRam, TargetFacesFitsOrIsRefusedUpFront) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string input = writeSphere("target.stl", 6, ooc::OutputFormat::kStl);
+  const std::string output = test::tempDir() + "/target_out.ply";
+  expectWithinBudgetOrNamed({"resample", input, "-o", output, "--cells", "4e6", "--target-faces", "20000",
+                             "--tmp-dir", test::tempDir(), "-q", "--threads", "2"},
+                            24 * kMiB, output);
+}
+
+TEST(MaxRam, BooleanStaysUnderTheBudget) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string a = writeSphere("bool_a.ply", 6, ooc::OutputFormat::kPlyBinary);
+  const std::string b = writeSphere("bool_b.ply", 6, ooc::OutputFormat::kPlyBinary, {0.7, 0.1, 0});
+  const std::string output = test::tempDir() + "/bool_out.ply";
+  const Child c = runMimesh({"boolean", "union", a, b, "-o", output, "--cells", "8e6", "--max-ram", "40M",
+                             "--tmp-dir", test::tempDir(), "-q", "--threads", "2"});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_LE(c.peak_rss_bytes, 40 * kMiB);
+  expectClosedOutput(output);
+  const std::string tight = test::tempDir() + "/bool_tight.ply";
+  expectWithinBudgetOrNamed({"boolean", "union", a, b, "-o", tight, "--cells", "8e6", "--tmp-dir", test::tempDir(),
+                             "-q", "--threads", "2"},
+                            24 * kMiB, tight);
+}
+
+TEST(MaxRam, CsgSceneStaysUnderTheBudget) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string scene = test::tempDir() + "/scene.json";
+  {
+    std::ofstream out(scene);
+    out << R"({"root": {"op": "difference", "children": [
+             {"primitive": "box", "size": 2},
+             {"primitive": "sphere", "radius": 1.25}]}})";
+  }
+  const std::string output = test::tempDir() + "/scene_out.ply";
+  const Child c = runMimesh({"csg", scene, "-o", output, "--cells", "8e6", "--max-ram", "32M", "-q", "--threads", "2"});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_LE(c.peak_rss_bytes, 32 * kMiB);
+  expectClosedOutput(output);
+  const std::string tight = test::tempDir() + "/scene_tight.ply";
+  expectWithinBudgetOrNamed({"csg", scene, "-o", tight, "--cells", "8e6", "-q", "--threads", "2"}, 8 * kMiB, tight);
 }
 
 }  // namespace

@@ -11,7 +11,7 @@
 #include "mi/mesh_slab_source.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/ram_budget.h"
-#include "mi/ooc/slab_planner.h"
+#include "mi/ooc/run_planner.h"
 #include "mi/ooc/spill_slab_store.h"
 #include "mi/parallel.h"
 #include "mi/sources/boolean_source.h"
@@ -26,53 +26,6 @@ struct BooleanArgs {
   std::string max_ram, tmp_dir;
   SolidArgs solid;
 };
-
-// Factor on the estimated records of a slab: the children's tables and the result (at most
-// their sum) are held together, and the estimate itself gets the resampler's margin of 1.5.
-constexpr double kBooleanSafety = 3.0;
-constexpr uint64_t kMinSpillBufferBytes = uint64_t(4) << 20;
-
-// Under --max-ram: the slab plan for both inputs' loads and each input's spill buffer. The
-// inputs stay in RAM (they are charged); the intercepts go through spill stores.
-Status planWithinBudget(const BooleanArgs& args, const IndexedMesh (&meshes)[2], const GridSpec& grid, SlabPlan& plan,
-                        uint64_t& spill_buffer_bytes) {
-  uint64_t limit = 0;
-  MI_RETURN_IF_ERROR(ooc::parseByteSize(args.max_ram, limit));
-  const int threads = args.solid.threads > 0 ? args.solid.threads : int(std::thread::hardware_concurrency());
-  uint64_t fixed = ooc::estimateProcessBytes(threads) + ooc::estimateOutputBytes(grid);
-  ooc::LayerLoad load;
-  for (const IndexedMesh& m : meshes) {
-    fixed += m.positions.size() * sizeof(Vec3d) + m.triangles.size() * sizeof(TriangleIndices) +
-             ooc::estimateDiscretizeBytes(grid, threads);
-    ooc::LayerLoad one;
-    ooc::estimateLayerLoad(IndexedMeshView(m), grid, one);
-    if (load.z_edges.empty()) {
-      load = one;
-      continue;
-    }
-    for (size_t i = 0; i < load.z_edges.size(); ++i) load.z_edges[i] += one.z_edges[i];
-    for (size_t i = 0; i < load.xy_plane.size(); ++i) load.xy_plane[i] += one.xy_plane[i];
-    load.total += one.total;
-  }
-  if (fixed + 2 * kMinSpillBufferBytes >= limit)
-    return {StatusCode::kBudgetExceeded, "--max-ram " + ooc::formatByteSize(limit) +
-                                             " does not hold both inputs and the fixed buffers (" +
-                                             ooc::formatByteSize(fixed) + ")"};
-  const uint64_t left = limit - fixed - 2 * kMinSpillBufferBytes;
-  if (args.solid.slabs > 1) {
-    plan = SlabPlan(grid, args.solid.slabs);
-  } else {
-    uint64_t needed = 0;
-    const Status planned = ooc::planSlabs(grid, load, left / 2, kBooleanSafety, plan, needed);
-    if (!planned.isOk())
-      return {StatusCode::kBudgetExceeded,
-              "--max-ram " + ooc::formatByteSize(limit) + " is too small: the thinnest slab of both inputs needs " +
-                  ooc::formatByteSize(needed) + "; the smallest budget that would work is about " +
-                  ooc::formatByteSize(limit - left + 2 * needed)};
-  }
-  spill_buffer_bytes = kMinSpillBufferBytes + left / 4;
-  return Status::ok();
-}
 
 Status opFromName(const std::string& name, BoolOp& op) {
   if (name == "union") op = BoolOp::kUnion;
@@ -90,6 +43,11 @@ Status runBoolean(const BooleanArgs& args) {
   MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, std::nullopt, grid_options));
   const ThreadLimit threads(args.solid.threads);
 
+  uint64_t limit = 0;
+  MI_RETURN_IF_ERROR(ooc::ramLimitFromFlag(args.max_ram, limit));
+  ooc::RamBudget budget(limit);
+  // Measured before the inputs are read: they are charged at the size they hold.
+  ooc::RunFootprint footprint = ooc::footprintBeforeInputs("both inputs read into RAM");
   IndexedMesh meshes[2];
   Aabb bounds;
   const std::string* paths[2] = {&args.a, &args.b};
@@ -97,32 +55,29 @@ Status runBoolean(const BooleanArgs& args) {
     MI_RETURN_IF_ERROR(ooc::readMesh(*paths[i], meshes[i]));
     if (meshes[i].triangles.empty()) return invalidArgument(*paths[i] + ": the input has no triangles");
     bounds.add(meshes[i].bounds());
+    footprint.input_bytes += ooc::heldMeshBytes(meshes[i]);
   }
   GridSpec grid;
   MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
-  SlabPlan plan(grid, args.solid.slabs);
-  uint64_t spill_buffer_bytes = 0;
-  if (!args.max_ram.empty()) MI_RETURN_IF_ERROR(planWithinBudget(args, meshes, grid, plan, spill_buffer_bytes));
+  const IndexedMeshView views[2] = {IndexedMeshView(meshes[0]), IndexedMeshView(meshes[1])};
+  const MeshView* inputs[2] = {&views[0], &views[1]};
+  ooc::RunPlan planned;
+  MI_RETURN_IF_ERROR(ooc::planMeshesRun(grid, inputs, footprint, budget, args.solid.slabs, planned));
+  const SlabPlan& plan = planned.slabs;
 
   ResampleStats stats;
   const auto start = std::chrono::steady_clock::now();
-  std::unique_ptr<IndexedMeshView> views[2];
   // Spill file names are per slab and family, so each input has its own manager (directory).
   std::unique_ptr<ooc::SpillManager> managers[2];
   std::unique_ptr<SlabStore> stores[2];
   std::unique_ptr<MeshSlabSource> sources[2];
-  if (!args.max_ram.empty()) ooc::SpillManager::installSignalCleanup();
+  ooc::SpillManager::installSignalCleanup();
   for (int i = 0; i < 2; ++i) {
-    views[i] = std::make_unique<IndexedMeshView>(meshes[i]);
-    if (args.max_ram.empty()) {
-      stores[i] = std::make_unique<MemorySlabStore>(plan.slabCount());
-    } else {
-      std::string tmp = args.tmp_dir;
-      if (tmp.empty()) tmp = std::getenv("TMPDIR") && *std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
-      MI_RETURN_IF_ERROR(ooc::SpillManager::create(tmp, 0, managers[i]));
-      stores[i] = std::make_unique<ooc::SpillSlabStore>(grid, plan, *managers[i], spill_buffer_bytes);
-    }
-    sources[i] = std::make_unique<MeshSlabSource>(*views[i], grid, plan, *stores[i]);
+    std::string tmp = args.tmp_dir;
+    if (tmp.empty()) tmp = std::getenv("TMPDIR") && *std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
+    MI_RETURN_IF_ERROR(ooc::SpillManager::create(tmp, 0, managers[i]));
+    stores[i] = std::make_unique<ooc::SpillSlabStore>(grid, plan, *managers[i], planned.spill_buffer_bytes);
+    sources[i] = std::make_unique<MeshSlabSource>(views[i], grid, plan, *stores[i]);
     const Status s = sources[i]->discretize();
     if (!s.isOk()) return Status(s.code(), *paths[i] + ": " + s.message());
     stats.input_triangles += meshes[i].triangles.size();
@@ -132,7 +87,7 @@ Status runBoolean(const BooleanArgs& args) {
   BooleanSource result(op, {sources[0].get(), sources[1].get()});
   MI_RETURN_IF_ERROR(writeSolid(result, grid, plan, args.solid,
                                 "mimesh boolean " + args.op + " " + args.a + " " + args.b, stats));
-  if (!args.solid.quiet && managers[0])
+  if (!args.solid.quiet)
     std::fprintf(stderr, "  spill                %s written, %s peak on disk\n",
                  ooc::formatByteSize(managers[0]->bytesWritten() + managers[1]->bytesWritten()).c_str(),
                  ooc::formatByteSize(managers[0]->peakBytesOnDisk() + managers[1]->peakBytesOnDisk()).c_str());
@@ -149,7 +104,8 @@ void addBooleanCommand(CLI::App& app) {
   cmd->add_option("b", args->b, "Second mesh")->required();
   addSolidOptions(*cmd, args->solid);
   cmd->add_option("--max-ram", args->max_ram,
-                  "RAM budget, e.g. 256M, 4G: plans the slabs and spills intercepts to disk (inputs stay in RAM)");
+                  "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory): plans the "
+                  "slabs and spills intercepts to disk (inputs stay in RAM and are charged)");
   cmd->add_option("--tmp-dir", args->tmp_dir, "Directory for spill files (default: $TMPDIR or /tmp)");
   cmd->callback([args] {
     const Status status = runBoolean(*args);

@@ -6,6 +6,8 @@
 
 #include "commands.h"
 #include "csg_scene.h"
+#include "mi/ooc/ram_budget.h"
+#include "mi/ooc/run_planner.h"
 #include "mi/parallel.h"
 #include "solid_run.h"
 
@@ -15,11 +17,17 @@ namespace {
 
 struct CsgArgs {
   std::string scene;
+  std::string max_ram;
   SolidArgs solid;
 };
 
 Status runCsg(const CsgArgs& args) {
   const ThreadLimit threads(args.solid.threads);
+  uint64_t limit = 0;
+  MI_RETURN_IF_ERROR(ooc::ramLimitFromFlag(args.max_ram, limit));
+  ooc::RamBudget budget(limit);
+  // Measured before the inputs are read: they are charged at the size they hold.
+  ooc::RunFootprint footprint = ooc::footprintBeforeInputs("the scene's meshes");
   CsgScene scene;
   MI_RETURN_IF_ERROR(CsgScene::load(args.scene, scene));
   GridOptions grid_options;
@@ -28,7 +36,13 @@ Status runCsg(const CsgArgs& args) {
   MI_RETURN_IF_ERROR(scene.bounds(bounds));
   GridSpec grid;
   MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
-  const SlabPlan plan(grid, args.solid.slabs);
+  footprint.input_bytes = scene.meshBytes();
+  std::vector<std::unique_ptr<IndexedMeshView>> views;
+  ooc::SceneLeaves leaves;
+  scene.planningLeaves(views, leaves);
+  ooc::RunPlan planned;
+  MI_RETURN_IF_ERROR(ooc::planSceneRun(grid, leaves, footprint, budget, args.solid.slabs, planned));
+  const SlabPlan& plan = planned.slabs;
 
   ResampleStats stats;
   stats.input_triangles = scene.meshTriangles();
@@ -46,6 +60,9 @@ void addCsgCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("csg", "Convert a CSG scene (JSON: primitives, implicit surfaces, meshes) into a mesh");
   cmd->add_option("scene", args->scene, "Scene file (see docs/csg.md)")->required();
   addSolidOptions(*cmd, args->solid);
+  cmd->add_option("--max-ram", args->max_ram,
+                  "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory): plans the "
+                  "slabs (the scene's meshes and their intercepts stay in RAM and are charged)");
   cmd->callback([args] {
     const Status status = runCsg(*args);
     if (!status.isOk()) reportFailure(status);

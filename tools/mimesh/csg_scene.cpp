@@ -243,6 +243,22 @@ Aabb nodeBounds(const CsgNode& n) {
   return out;
 }
 
+void collectLeaves(const CsgNode& n, std::vector<std::unique_ptr<IndexedMeshView>>& views, ooc::SceneLeaves& out) {
+  ++out.sources;
+  if (n.kind == CsgNode::Kind::kMesh) {
+    views.push_back(std::make_unique<IndexedMeshView>(n.mesh));
+    out.meshes.push_back(views.back().get());
+  } else if (n.kind != CsgNode::Kind::kOperator) {
+    out.analytic.push_back(nodeBounds(n));
+  }
+  for (const CsgNode& c : n.children) collectLeaves(c, views, out);
+}
+
+void countMeshBytes(const CsgNode& n, uint64_t& total) {
+  if (n.kind == CsgNode::Kind::kMesh) total += ooc::heldMeshBytes(n.mesh);
+  for (const CsgNode& c : n.children) countMeshBytes(c, total);
+}
+
 void countTriangles(const CsgNode& n, size_t& total) {
   if (n.kind == CsgNode::Kind::kMesh) total += n.mesh.triangles.size();
   for (const CsgNode& c : n.children) countTriangles(c, total);
@@ -285,6 +301,18 @@ Status CsgScene::bounds(Aabb& out) const {
 size_t CsgScene::meshTriangles() const {
   size_t total = 0;
   countTriangles(root_, total);
+  return total;
+}
+
+void CsgScene::planningLeaves(std::vector<std::unique_ptr<IndexedMeshView>>& views, ooc::SceneLeaves& out) const {
+  out = ooc::SceneLeaves();
+  out.sources = 0;
+  collectLeaves(root_, views, out);
+}
+
+uint64_t CsgScene::meshBytes() const {
+  uint64_t total = 0;
+  countMeshBytes(root_, total);
   return total;
 }
 

@@ -10,6 +10,7 @@
 
 #include "mi/grid.h"
 #include "mi/mesh_slab_source.h"
+#include "mi/ooc/run_planner.h"
 #include "mi/slab.h"
 #include "mi/slab_source.h"
 #include "mi/slab_store.h"
@@ -45,6 +46,11 @@ class CsgScene {
   /// Grid sizing given in the file ("grid" object), if any.
   const std::optional<GridOptions>& gridOptions() const { return grid_options_; }
   size_t meshTriangles() const;
+  /// What the RAM planner charges (ooc/run_planner.h): a view of every mesh leaf (owned by
+  /// `views`), the world bounds of the other leaves, and the node count.
+  void planningLeaves(std::vector<std::unique_ptr<IndexedMeshView>>& views, ooc::SceneLeaves& out) const;
+  /// Bytes the meshes of the scene hold.
+  uint64_t meshBytes() const;
 
   /// Builds the source tree on `grid` and `plan` (which must outlive the scene) and
   /// discretizes the mesh nodes. The scene owns every source; `root` points into it.

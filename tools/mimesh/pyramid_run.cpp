@@ -7,7 +7,7 @@
 
 #include "cli_options.h"
 #include "mi/lod.h"
-#include "mi/ooc/mesh_reader.h"
+#include "mi/ooc/budget_resample.h"
 #include "mi/pipeline.h"
 #include "run_report.h"
 
@@ -36,17 +36,6 @@ Status runPyramid(const PyramidRequest& r) {
     return invalidArgument("--lods must be 1 to " + std::to_string(kMaxLodLevels));
   if (r.lod_level >= kMaxLodLevels)
     return invalidArgument("--lod-level must be 0 to " + std::to_string(kMaxLodLevels - 1));
-  auto start = std::chrono::steady_clock::now();
-  IndexedMesh mesh;
-  MI_RETURN_IF_ERROR(ooc::readMesh(r.input, mesh));
-  const double read_seconds = secondsSince(start);
-  const IndexedMeshView view(mesh);
-  start = std::chrono::steady_clock::now();
-  GridSpec fine;
-  const Status status = scanGrid(view, r.grid, fine);
-  if (!status.isOk()) return Status(status.code(), r.input + ": " + status.message());
-  const double scan_seconds = secondsSince(start);
-
   const int first = r.lod_level >= 0 ? r.lod_level : 0;
   const int count = r.lod_level >= 0 ? 1 : r.lods;
   std::vector<std::unique_ptr<ooc::MeshFileWriter>> writers(static_cast<size_t>(count));
@@ -57,35 +46,25 @@ Status runPyramid(const PyramidRequest& r) {
     sinks.push_back(writers[size_t(i)].get());
   }
 
-  ResampleStats level0;
+  // Both runs plan their slabs from the budget (ooc/run_planner.h) and spill what does not fit.
+  ooc::BudgetOptions budget = r.budget;
+  ooc::BudgetStats budget_stats;
   PyramidStats pyramid;
-  const int slabs = r.slabs > 0 ? r.slabs : 1;
   if (r.lod_level >= 0) {
     // The reference run: its own discretization on the level's grid.
-    const GridSpec grid = coarsenGrid(fine, r.lod_level);
-    const SlabPlan plan(grid, slabs);
-    MemorySlabStore store(plan.slabCount());
-    MI_RETURN_IF_ERROR(resample(view, grid, plan, store, *sinks[0], level0));
+    budget.lod_level = r.lod_level;
+    MI_RETURN_IF_ERROR(ooc::resampleFileWithinBudget(r.input, r.grid, budget, *sinks[0], budget_stats));
   } else {
-    const SlabPlan plan(fine, slabs);
-    MemorySlabStore store(plan.slabCount());
-    MI_RETURN_IF_ERROR(resamplePyramid(view, fine, plan, store, sinks, pyramid));
-    const LodLevelStats& l0 = pyramid.levels[0];
-    level0.input_triangles = pyramid.input_triangles;
-    level0.grid = l0.grid;
-    level0.slabs = l0.slabs;
-    level0.intercepts_found = pyramid.intercepts_found;
-    level0.intercepts_kept = l0.intercepts_kept;
-    level0.reconstruct = l0.reconstruct;
-    level0.seconds.discretize = pyramid.discretize_seconds;
-    level0.seconds.reconstruct = l0.seconds;
+    MI_RETURN_IF_ERROR(ooc::resamplePyramidFileWithinBudget(r.input, r.grid, budget, sinks, budget_stats, pyramid));
   }
-  level0.seconds.scan = scan_seconds;
-  start = std::chrono::steady_clock::now();
+  const ResampleStats& level0 = budget_stats.resample;
+  const double read_seconds = budget_stats.read_seconds;
+  const auto start = std::chrono::steady_clock::now();
   for (auto& w : writers) MI_RETURN_IF_ERROR(w->finish());
   const double write_seconds = secondsSince(start);
 
   nlohmann::json report = resampleJson(r.input, r.output, read_seconds, write_seconds, level0);
+  addBudgetFigures(budget_stats, report);
   if (r.lod_level >= 0) {
     report["lod_level"] = r.lod_level;
   } else {

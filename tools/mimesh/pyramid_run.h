@@ -4,6 +4,7 @@
 #include <string>
 
 #include "mi/grid.h"
+#include "mi/ooc/budget_resample.h"
 #include "mi/ooc/mesh_writer.h"
 #include "mi/status.h"
 
@@ -13,19 +14,20 @@ struct PyramidRequest {
   std::string input, output, json;
   GridOptions grid;             ///< the grid of level 0
   ooc::OutputFormat format = ooc::OutputFormat::kPlyBinary;
-  int slabs = 1;                ///< slabs of every level (0 = 1)
+  ooc::BudgetOptions budget;    ///< --max-ram, --slabs (0: planned), --tmp-dir
   int lods = 1;                 ///< levels written: output, then lodOutputPath(output, L)
   int lod_level = -1;           ///< >= 0: write only this level, by a separate run on its grid
   bool quiet = false;
 };
 
-/// Reads the input into RAM and writes either the `lods` levels of the pyramid over the grid of
+/// Under the budget of `budget` (ooc/budget_resample.h: mapped or read input, slabs planned
+/// and spilled), writes either the `lods` levels of the pyramid over the grid of
 /// `grid` (one discretization pass) or, with lod_level >= 0, level `lod_level` alone from its
 /// own discretization on coarsenGrid(level 0, lod_level): the reference a pyramid level is
 /// byte-identical to. Each file appears complete or not at all. The JSON report is the one of
-/// level 0 with a "lods" array of per-level figures. Fails as readMesh, makeGrid,
-/// resamplePyramid and MeshFileWriter do; kInvalidArgument for lods outside 1..kMaxLodLevels or
-/// lod_level >= kMaxLodLevels.
+/// level 0 with a "lods" array of per-level figures. Fails as resamplePyramidFileWithinBudget,
+/// resampleFileWithinBudget and MeshFileWriter do; kInvalidArgument for lods outside
+/// 1..kMaxLodLevels or lod_level >= kMaxLodLevels.
 Status runPyramid(const PyramidRequest& request);
 
 }  // namespace mi::cli

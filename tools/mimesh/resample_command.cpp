@@ -108,22 +108,22 @@ Status runResample(const ResampleArgs& a) {
   const ThreadLimit threads(a.threads);
   InsideRule inside;
   if (!parseInsideRule(a.inside, inside)) return invalidArgument("--inside must be nonzero or evenodd, not '" + a.inside + "'");
-  if (a.lods > 1 || a.lod_level >= 0) {
-    if (a.target_faces > 0) return invalidArgument("--target-faces cannot be combined with --lods or --lod-level");
-    // The pyramid seals its levels with the default rule only (lod.h).
-    if (inside != InsideRule::kNonZero) return invalidArgument("--inside evenodd cannot be combined with --lods or --lod-level");
-    return runPyramid({a.input, a.output, a.json, grid_options, format, a.slabs, a.lods, a.lod_level, a.quiet});
-  }
-
   ooc::BudgetOptions budget;
   if (!a.max_ram.empty()) MI_RETURN_IF_ERROR(ooc::parseByteSize(a.max_ram, budget.max_ram_bytes));
   budget.tmp_dir = a.tmp_dir;
   budget.threads = a.threads;
   budget.slabs = a.slabs;
   budget.inside = inside;
+  budget.output_kept_for_simplify = a.target_faces > 0;
   ooc::RunProgress progress;
   budget.progress = &progress;
   ooc::SpillManager::installSignalCleanup();
+  if (a.lods > 1 || a.lod_level >= 0) {
+    if (a.target_faces > 0) return invalidArgument("--target-faces cannot be combined with --lods or --lod-level");
+    // The pyramid seals its levels with the default rule only (lod.h).
+    if (inside != InsideRule::kNonZero) return invalidArgument("--inside evenodd cannot be combined with --lods or --lod-level");
+    return runPyramid({a.input, a.output, a.json, grid_options, format, budget, a.lods, a.lod_level, a.quiet});
+  }
 
   std::unique_ptr<ooc::MeshFileWriter> writer;
   MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(a.output, format, writer));
@@ -220,7 +220,7 @@ void addResampleCommand(CLI::App& app) {
                 "into RAM after the run, outside --max-ram)");
   cmd->add_option("--lods", args->lods,
                   "Write K levels from one discretization: OUT, then OUT_lod1, OUT_lod2, ... (suffix before the "
-                  "extension), level L on a grid 2^L times coarser per axis (in RAM)")
+                  "extension), level L on a grid 2^L times coarser per axis (within --max-ram)")
       ->check(CLI::Range(1, 8));
   cmd->add_option("--lod-level", args->lod_level,
                   "Write only level L of that pyramid, from its own discretization (to check a --lods run)")

@@ -14,7 +14,7 @@ void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
   addGridFlags(cmd, args.grid);
   addFormatFlag(cmd, args.format);
   cmd.add_option("--threads", args.threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
-  cmd.add_option("--slabs", args.slabs, "Slabs the grid is cut into along Z; each source holds one slab at a time")
+  cmd.add_option("--slabs", args.slabs, "Slabs the grid is cut into along Z; each source holds one slab at a time (default: planned from the budget)")
       ->check(CLI::PositiveNumber);
   cmd.add_option("--json", args.json, "Also write the run's figures to this JSON file");
   cmd.add_flag("-q,--quiet", args.quiet, "No summary on stderr");

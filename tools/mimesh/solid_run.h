@@ -17,7 +17,7 @@ struct SolidArgs {
   std::string output, json, format;
   GridFlags grid;
   int threads = 0;
-  int slabs = 1;
+  int slabs = 0;  // 0: planned from the budget
   bool quiet = false;
 };
 

@@ -9,10 +9,12 @@
 
 #include <atomic>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "mi/grid.h"
+#include "mi/lod.h"
 #include "mi/mesh_sink.h"
 #include "mi/ooc/external_dereference.h"
 #include "mi/ooc/spill_slab_store.h"
@@ -39,6 +41,11 @@ struct BudgetOptions {
   double safety = 1.5;            ///< factor on the sampled intercept estimate of each slab
   RunProgress* progress = nullptr;
   InsideRule inside = InsideRule::kNonZero;  ///< how lines are sealed (line_rule.h)
+  /// >= 0: the run is on coarsenGrid(grid, lod_level) (lod.h), the reference of a pyramid level.
+  int lod_level = -1;
+  /// The sink keeps the output in RAM for a simplifier that runs after (--target-faces): the
+  /// output and the simplifier's working set are charged up front (run_planner.h).
+  bool output_kept_for_simplify = false;
 };
 
 struct BudgetStats {
@@ -69,5 +76,15 @@ struct BudgetStats {
 /// (with SpillManager::installSignalCleanup()). Spill files are gone when this returns.
 Status resampleFileWithinBudget(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
                                 MeshSink& sink, BudgetStats& stats);
+
+/// The LOD pyramid of `input` (lod.h) under the same budget: level L of the pyramid over the
+/// grid of `grid_options` goes to *sinks[L], from one discretization, slab by slab, with the
+/// intercepts in a SpillSlabStore. The slab plan is charged for the fine slab, its remapped
+/// copy and the coarse slabs pending at once. `stats.resample` describes level 0, `pyramid`
+/// every level. Fails as resampleFileWithinBudget and resamplePyramid do (options.inside must
+/// be kNonZero and options.lod_level < 0, else kInvalidArgument).
+Status resamplePyramidFileWithinBudget(const std::string& input, const GridOptions& grid_options,
+                                       const BudgetOptions& options, std::span<MeshSink* const> sinks,
+                                       BudgetStats& stats, PyramidStats& pyramid);
 
 }  // namespace mi::ooc

@@ -38,9 +38,11 @@ struct ReadReport {
 ///
 /// Failures: kIoError when the file cannot be opened or read; kParseError for any malformed
 /// content, with a message "<path>: line N: ..." (text) or "<path>: byte N: ..." (binary),
-/// including a mesh without triangles ("no triangles"); kBudgetExceeded when RAM runs out.
+/// including a mesh without triangles ("no triangles"); kBudgetExceeded when RAM runs out, or
+/// as soon as a compressed input's decompressed bytes would pass `max_inflated_bytes`.
 /// On failure `out` is left empty. Never throws.
 /// `report` may be null.
-Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report = nullptr);
+Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report = nullptr,
+                uint64_t max_inflated_bytes = UINT64_MAX);
 
 }  // namespace mi::ooc

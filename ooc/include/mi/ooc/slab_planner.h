@@ -24,6 +24,13 @@ struct LayerLoad {
 /// spread evenly over about 1/32 of the mesh, and scales the counts up. Parallel.
 void estimateLayerLoad(const MeshView& mesh, const GridSpec& grid, LayerLoad& out);
 
+/// The expected records per layer from each face's projected areas (a face of projected area A
+/// on the plane normal to an axis, in cells, crosses A lines of that axis on average), spread
+/// over the layers its z range spans. One pass over the faces and O(nz) memory whatever the
+/// grid's resolution: the estimate a refusal names a budget from when the grid is far too
+/// large for sampling to be worth its time. Not parallel.
+void estimateLayerLoadFromAreas(const MeshView& mesh, const GridSpec& grid, LayerLoad& out);
+
 /// Records a slab [begin, end) of `plan` holds according to `load`, times `safety`.
 double slabRecords(const LayerLoad& load, int32_t begin, int32_t end, double safety);
 

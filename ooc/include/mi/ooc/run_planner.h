@@ -1,0 +1,119 @@
+// RAM planning of every mode (resample, --lods, --target-faces, boolean, csg): what a run
+// holds besides its slabs, checked against the budget before anything grid-sized is
+// allocated, then the slab plan and spill buffers that share the rest. The CLI calls this
+// planner and reports; it never plans by hand. See docs/memory_model.md.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "mi/grid.h"
+#include "mi/mesh_view.h"
+#include "mi/ooc/ram_budget.h"
+#include "mi/ooc/slab_planner.h"
+#include "mi/slab.h"
+#include "mi/status.h"
+
+namespace mi::ooc {
+
+/// Below this a spill store would write frames too small to compress well.
+inline constexpr uint64_t kMinSpillBufferBytes = uint64_t(4) << 20;
+
+/// What a run holds in RAM besides its slab tables and spill buffers.
+struct RunFootprint {
+  uint64_t process_bytes = 0;     ///< estimateProcessBytes
+  uint64_t input_bytes = 0;       ///< the inputs as held (mapped window, vertex array, or read into RAM)
+  std::string input_what;         ///< how the input is held, for the message naming the budget
+  uint64_t discretize_bytes = 0;  ///< estimateDiscretizeBytes, summed over the sources discretized
+  uint64_t output_bytes = 0;      ///< estimateOutputBytes, summed over the outputs written
+  /// Slab working sets alive at once, in units of estimateSlabBytes of the largest slab: 1 for
+  /// a resample; a pyramid's fine slab, its remapped copy and the pending coarse slabs; a
+  /// boolean's children and their result.
+  double slab_factor = 1;
+  /// RAM per estimated intercept record for an output kept in RAM after the run (the mesh
+  /// the simplifier reads, estimateHeldOutputBytes), 0 when the output streams to a file.
+  double held_bytes_per_record = 0;
+  /// RAM per estimated record of the stage that runs after the slabs are gone and reads the
+  /// held output (the simplifier's working set, estimateSimplifyBytes).
+  double after_bytes_per_record = 0;
+  int spill_stores = 1;           ///< stores sharing the spill buffers (one per discretized input; 0: none)
+};
+
+/// The limit of a run: `max_ram` parsed by parseByteSize, or defaultRamBudgetBytes() when empty.
+Status ramLimitFromFlag(const std::string& max_ram, uint64_t& limit);
+
+/// A footprint whose process part is measured now, for a run that reads its inputs into RAM
+/// next (they are then charged at the size they hold, in input_bytes); `input_what` names them.
+RunFootprint footprintBeforeInputs(std::string input_what);
+
+/// The plan: slabs, what each spill store may buffer, and the reservations that hold it all.
+struct RunPlan {
+  SlabPlan slabs;
+  uint64_t slab_bytes = 0;          ///< estimateSlabBytes of the largest slab, times slab_factor
+  uint64_t spill_buffer_bytes = 0;  ///< per spill store
+  uint64_t held_output_bytes = 0;
+  Reservation process, input, discretize, output, held_output, slab, spill;
+};
+
+/// Up front, before the intercepts are estimated by sampling (which discretizes a share of the
+/// faces: minutes on a grid far too large): whether the parts that depend only on the grid and
+/// the input fit in `limit` beside one layer's lines. When they do not, the caller estimates
+/// the load from the faces' areas instead (estimateLayerLoadFromAreas, one cheap pass) and
+/// planRun refuses naming the budget. No allocation proportional to the grid.
+bool gridFits(const GridSpec& grid, const RunFootprint& footprint, uint64_t limit);
+
+/// The load of `mesh` on `grid`: sampled when gridFits, else from the faces' areas.
+void estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool grid_fits, LayerLoad& out);
+
+/// Plans the run in `budget`: `requested_slabs` slabs when > 0, else the fewest slabs whose
+/// working set leaves the spill buffers room to hold every record (no disk), or else half of
+/// what is left. Fails with kBudgetExceeded before anything is allocated when the smallest
+/// working set does not fit; the message names the parts and the smallest --max-ram that
+/// works for this request (that budget then passes this check).
+Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& footprint, RamBudget& budget,
+               int requested_slabs, double safety, RunPlan& out);
+
+/// Plans a run that discretizes each of `inputs` (meshes already held in RAM and charged in
+/// `base`: process_bytes measured before they were read, input_bytes, input_what) into its
+/// own spill store on `grid`, and holds one slab of every input plus their combination at once
+/// (a boolean, section 3.2): gridFits, the summed loads, then planRun. Fails as planRun does.
+Status planMeshesRun(const GridSpec& grid, std::span<const MeshView* const> inputs, const RunFootprint& base,
+                     RamBudget& budget, int requested_slabs, RunPlan& out);
+
+/// A CSG scene's leaves as the planner sees them.
+struct SceneLeaves {
+  std::vector<const MeshView*> meshes;  ///< held in RAM, their intercepts in memory stores
+  std::vector<Aabb> analytic;           ///< world bounds of the primitives and implicit surfaces
+  int sources = 1;                      ///< nodes of the tree; each holds one slab's tables at a time
+};
+
+/// Plans a CSG scene on `grid` (`base` as for planMeshesRun, the meshes charged in it): the
+/// mesh leaves' intercepts are estimated by sampling and kept in RAM; an analytic leaf is
+/// charged 4 intercepts per grid line through its bounds (a convex primitive crosses a line at
+/// most twice, a torus four times; an implicit surface with more crossings per line than that
+/// is under-charged). Fails as planRun does.
+Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFootprint& base, RamBudget& budget,
+                    int requested_slabs, RunPlan& out);
+
+/// Bytes `mesh` holds (its vectors' capacity), to charge an input read into RAM.
+uint64_t heldMeshBytes(const IndexedMesh& mesh);
+
+/// The fixed parts of a footprint, in the order of a budget message.
+std::string describeFootprint(const RunFootprint& footprint);
+
+/// Bytes of an output kept in RAM (MemoryMeshSink), per intercept record: a vertex (24 B) and
+/// about two triangles (24 B) per kept intercept, with the vectors' growth slack.
+double estimateHeldOutputBytes();
+
+/// The simplifier's working set per intercept record of its input (simplify.h: meshoptimizer's
+/// arrays, the float copy, the candidate and its topology check).
+double estimateSimplifyBytes();
+
+/// kBudgetExceeded naming `limit`, what a run of `needed` bytes holds (`what`) and the smallest
+/// budget that works: `needed` with a tenth of margin (the process grows a little between
+/// runs), rounded up to MiB.
+Status budgetTooSmall(uint64_t limit, uint64_t needed, const std::string& what);
+
+}  // namespace mi::ooc

@@ -1,0 +1,224 @@
+#include "mi/ooc/run_planner.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <tbb/task_arena.h>
+
+namespace mi::ooc {
+
+namespace {
+
+constexpr uint64_t kMiB = uint64_t(1) << 20;
+// The factor on the sampled intercept estimate, as BudgetOptions::safety.
+constexpr double kDefaultSafety = 1.5;
+
+// MemoryMeshSink holds 24 B of position and about 24 B of triangles per kept intercept, and
+// its vectors grow by doubling (per estimated record, which the safety factor already scales).
+constexpr double kHeldOutputBytesPerRecord = 64;
+// meshoptimizer's simplifier (positions as floats, indices, remap, quadrics, adjacency,
+// collapse candidates), the result buffer, the compacted candidate and analyzeTopology's
+// edge map. Measured: the bunny at --cells 2e7 (291k estimated records, 581k output
+// triangles) peaks 71 MiB above the same run without --target-faces, 244 B per estimated
+// record; held output and simplifier together are charged 224 B times the safety factor 1.5.
+constexpr double kSimplifyBytesPerRecord = 160;
+
+uint64_t recordsBytes(const LayerLoad& load, double safety, double bytes_per_record) {
+  return uint64_t(std::ceil(load.total * safety * bytes_per_record));
+}
+
+uint64_t largestSlabBytes(const GridSpec& grid, const LayerLoad& load, const SlabPlan& plan, double safety) {
+  uint64_t worst = 0;
+  for (int s = 0; s < plan.slabCount(); ++s)
+    worst = std::max(worst, estimateSlabBytes(grid, plan.end(s) - plan.begin(s),
+                                              uint64_t(std::ceil(slabRecords(load, plan.begin(s), plan.end(s), safety)))));
+  return worst;
+}
+
+uint64_t scaled(uint64_t bytes, double factor) { return uint64_t(std::ceil(double(bytes) * factor)); }
+
+uint64_t fixedBytes(const RunFootprint& f) { return f.process_bytes + f.input_bytes + f.discretize_bytes + f.output_bytes; }
+
+// Intercepts charged per grid line through an analytic leaf's bounds (planSceneRun).
+constexpr double kAnalyticCrossingsPerLine = 4;
+// Bytes per intercept a MemorySlabStore holds (16 B records, vector growth).
+constexpr double kStoredBytesPerRecord = 24;
+
+void addLoad(const LayerLoad& one, LayerLoad& sum) {
+  if (sum.z_edges.empty()) {
+    sum = one;
+    return;
+  }
+  for (size_t i = 0; i < sum.z_edges.size(); ++i) sum.z_edges[i] += one.z_edges[i];
+  for (size_t i = 0; i < sum.xy_plane.size(); ++i) sum.xy_plane[i] += one.xy_plane[i];
+  sum.total += one.total;
+}
+
+// kAnalyticCrossingsPerLine intercepts on every line through `box` (world), spread over its layers.
+LayerLoad analyticLoad(const GridSpec& grid, const Aabb& box) {
+  LayerLoad load;
+  const int32_t nz = grid.cells(2);
+  load.z_edges.assign(size_t(nz), 0);
+  load.xy_plane.assign(size_t(nz) + 1, 0);
+  if (box.empty()) return load;
+  int32_t lo[3], hi[3];
+  // An unbounded leaf (an implicit surface) is clamped to the grid.
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = int32_t(std::clamp(std::floor((box.min[a] - grid.origin[a]) / grid.cell_size), 0.0, double(grid.cells(a))));
+    hi[a] = int32_t(std::clamp(std::ceil((box.max[a] - grid.origin[a]) / grid.cell_size), 0.0, double(grid.cells(a))));
+  }
+  const double nx = hi[0] - lo[0] + 1, ny = hi[1] - lo[1] + 1, layers = std::max(hi[2] - lo[2], 1);
+  for (int32_t z = lo[2]; z <= hi[2]; ++z) load.xy_plane[size_t(z)] = kAnalyticCrossingsPerLine * (nx + ny);
+  for (int32_t z = lo[2]; z < std::max(hi[2], lo[2] + 1) && z < nz; ++z)
+    load.z_edges[size_t(z)] = kAnalyticCrossingsPerLine * nx * ny / layers;
+  for (double v : load.z_edges) load.total += v;
+  for (double v : load.xy_plane) load.total += v;
+  return load;
+}
+
+}  // namespace
+
+Status ramLimitFromFlag(const std::string& max_ram, uint64_t& limit) {
+  if (max_ram.empty()) {
+    limit = defaultRamBudgetBytes();
+    return Status::ok();
+  }
+  return parseByteSize(max_ram, limit);
+}
+
+RunFootprint footprintBeforeInputs(std::string input_what) {
+  RunFootprint footprint;
+  footprint.process_bytes = estimateProcessBytes(tbb::this_task_arena::max_concurrency());
+  footprint.input_what = std::move(input_what);
+  return footprint;
+}
+
+std::string describeFootprint(const RunFootprint& f) {
+  return "process " + formatByteSize(f.process_bytes) + ", " + f.input_what + " " + formatByteSize(f.input_bytes) +
+         ", discretizer " + formatByteSize(f.discretize_bytes) + ", output " + formatByteSize(f.output_bytes);
+}
+
+double estimateHeldOutputBytes() { return kHeldOutputBytesPerRecord; }
+
+double estimateSimplifyBytes() { return kSimplifyBytesPerRecord; }
+
+Status budgetTooSmall(uint64_t limit, uint64_t needed, const std::string& what) {
+  const uint64_t suggestion = (needed + needed / 10 + kMiB - 1) / kMiB * kMiB;
+  return {StatusCode::kBudgetExceeded, "--max-ram " + formatByteSize(limit) + " is too small for this run (" + what +
+                                           "); the smallest budget that would work is about " +
+                                           formatByteSize(suggestion)};
+}
+
+bool gridFits(const GridSpec& grid, const RunFootprint& footprint, uint64_t limit) {
+  const uint64_t lines = scaled(estimateSlabBytes(grid, 1, 0), footprint.slab_factor);
+  return fixedBytes(footprint) + lines + uint64_t(footprint.spill_stores) * kMinSpillBufferBytes <= limit;
+}
+
+void estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool grid_fits, LayerLoad& out) {
+  if (grid_fits) estimateLayerLoad(mesh, grid, out);
+  else estimateLayerLoadFromAreas(mesh, grid, out);
+}
+
+Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& footprint, RamBudget& budget,
+               int requested_slabs, double safety, RunPlan& out) {
+  const uint64_t limit = budget.limitBytes();
+  const uint64_t stores = uint64_t(footprint.spill_stores);
+  const uint64_t stores_min = stores * kMinSpillBufferBytes;
+  const uint64_t held = recordsBytes(load, safety, footprint.held_bytes_per_record);
+  const uint64_t after = footprint.process_bytes + held + recordsBytes(load, safety, footprint.after_bytes_per_record);
+
+  // The smallest slab working set this request allows: the requested slabs, else one layer each.
+  uint64_t thinnest = 0;
+  if (requested_slabs > 0) {
+    out.slabs = SlabPlan(grid, requested_slabs);
+    thinnest = largestSlabBytes(grid, load, out.slabs, safety);
+  } else {
+    SlabPlan unused;
+    (void)planSlabs(grid, load, UINT64_MAX, safety, unused, thinnest);
+  }
+  const uint64_t thinnest_one = thinnest;
+  thinnest = scaled(thinnest, footprint.slab_factor);
+  const uint64_t during = fixedBytes(footprint) + held + thinnest + stores_min;
+  if (std::max(during, after) > limit) {
+    std::string what = describeFootprint(footprint) + ", " +
+                       (requested_slabs > 0 ? "a slab of the requested --slabs " + std::to_string(requested_slabs)
+                                            : std::string("thinnest slab")) +
+                       " " + formatByteSize(thinnest);
+    if (held) what += ", output kept in RAM " + formatByteSize(held);
+    if (after > footprint.process_bytes + held) what += ", then simplifying it " + formatByteSize(after - footprint.process_bytes);
+    return budgetTooSmall(limit, std::max(during, after), what);
+  }
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kProcess, footprint.process_bytes, out.process));
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kInputPages, footprint.input_bytes, out.input));
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kDiscretize, footprint.discretize_bytes, out.discretize));
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kOutput, footprint.output_bytes, out.output));
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kOutput, held, out.held_output));
+  out.held_output_bytes = held;
+
+  if (requested_slabs <= 0) {
+    // Aim for the spill buffers to hold everything (no disk at all) when that fits, else give
+    // the slabs half of what is left.
+    const uint64_t left = budget.availableBytes();
+    const uint64_t spill_need = stores ? std::max(recordsBytes(load, safety, double(sizeof(LineRecord))), stores_min) : 0;
+    const uint64_t keep_all = left > spill_need ? left - spill_need : 0;
+    const uint64_t slab_budget = std::max(keep_all, (left - stores_min) / 2);
+    uint64_t needed = 0;
+    const uint64_t per_slab = std::max(uint64_t(double(slab_budget) / footprint.slab_factor), thinnest_one);
+    MI_RETURN_IF_ERROR(planSlabs(grid, load, per_slab, safety, out.slabs, needed));
+  }
+  out.slab_bytes = scaled(largestSlabBytes(grid, load, out.slabs, safety), footprint.slab_factor);
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kSlab, out.slab_bytes, out.slab));
+  if (stores == 0) return Status::ok();
+  const uint64_t spill = budget.availableBytes();
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kSpillBuffers, spill, out.spill));
+  out.spill_buffer_bytes = spill / stores;
+  return Status::ok();
+}
+
+Status planMeshesRun(const GridSpec& grid, std::span<const MeshView* const> inputs, const RunFootprint& base,
+                     RamBudget& budget, int requested_slabs, RunPlan& out) {
+  const int threads = tbb::this_task_arena::max_concurrency();
+  RunFootprint footprint = base;
+  footprint.spill_stores = int(inputs.size());
+  footprint.discretize_bytes = uint64_t(inputs.size()) * estimateDiscretizeBytes(grid, threads);
+  footprint.output_bytes = estimateOutputBytes(grid);
+  // Each input's slab tables and the combined result (at most their sum) are held together.
+  footprint.slab_factor = 2;
+  const bool fits = gridFits(grid, footprint, budget.limitBytes());
+  LayerLoad load;
+  for (const MeshView* input : inputs) {
+    LayerLoad one;
+    estimateLoadFor(*input, grid, fits, one);
+    addLoad(one, load);
+  }
+  return planRun(grid, load, footprint, budget, requested_slabs, kDefaultSafety, out);
+}
+
+Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFootprint& base, RamBudget& budget,
+                    int requested_slabs, RunPlan& out) {
+  const int threads = tbb::this_task_arena::max_concurrency();
+  RunFootprint footprint = base;
+  footprint.spill_stores = 0;
+  footprint.discretize_bytes = uint64_t(leaves.meshes.size()) * estimateDiscretizeBytes(grid, threads);
+  footprint.output_bytes = estimateOutputBytes(grid);
+  // Every node holds one slab's tables; an operator's result is at most its children's sum.
+  footprint.slab_factor = std::max(2, leaves.sources);
+  const bool fits = gridFits(grid, footprint, budget.limitBytes());
+  LayerLoad load;
+  for (const MeshView* mesh : leaves.meshes) {
+    LayerLoad one;
+    estimateLoadFor(*mesh, grid, fits, one);
+    footprint.input_bytes += recordsBytes(one, kDefaultSafety, kStoredBytesPerRecord);
+    addLoad(one, load);
+  }
+  if (!leaves.meshes.empty()) footprint.input_what += " and their intercepts";
+  for (const Aabb& box : leaves.analytic) addLoad(analyticLoad(grid, box), load);
+  if (load.z_edges.empty()) load = analyticLoad(grid, Aabb{});
+  return planRun(grid, load, footprint, budget, requested_slabs, kDefaultSafety, out);
+}
+
+uint64_t heldMeshBytes(const IndexedMesh& mesh) {
+  return mesh.positions.capacity() * sizeof(Vec3d) + mesh.triangles.capacity() * sizeof(TriangleIndices);
+}
+
+}  // namespace mi::ooc
