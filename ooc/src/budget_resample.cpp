@@ -108,6 +108,7 @@ struct HeldInput {
   std::unique_ptr<IndexedMeshView> in_ram_view;
   const MeshView* view = nullptr;
   uint64_t bytes = 0;
+  uint64_t resident_bytes = 0;  ///< of `bytes`, what the scan makes resident (a mapped vertex array)
   std::string what;
 };
 
@@ -136,6 +137,7 @@ Status openInput(const std::string& input, uint64_t limit, uint64_t process_byte
     stats.mapped = true;
     const uint64_t window = uint64_t(threads) * held.mapped->residentWindowBytes(kBatchFaces);
     held.bytes = held.mapped->vertexBytes() + window;
+    held.resident_bytes = held.mapped->vertexBytes();
     held.what = "mapped input (vertex array " + formatByteSize(held.mapped->vertexBytes()) + ", read at random)";
     held.view = held.mapped.get();
     return Status::ok();
@@ -202,10 +204,13 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   MI_RETURN_IF_ERROR(openInput(input, limit, footprint.process_bytes, threads, *run.manager, progress, stats, run.input));
   footprint.input_bytes = run.input.bytes;
   footprint.input_what = run.input.what;
-  // Scanning an input held like this would pass the budget already: refuse before it. The
-  // grid is not known yet, so the message gives a floor, not a budget that works.
+  // Scanning would make a vertex array resident that passes the budget (and that could not be
+  // dereferenced in it): refuse before. The grid is not known yet, so the message gives a
+  // floor, not a budget that works. A smaller excess, or a budget below the process itself
+  // (passed whatever the run does), goes on to the planner, which names one after the scan.
   const uint64_t held_floor = footprint.process_bytes + footprint.input_bytes + kMinSpillBufferBytes;
-  if (held_floor > limit)
+  if (footprint.process_bytes < limit && run.input.resident_bytes > limit / kMaxVertexArrayShare &&
+      footprint.process_bytes + run.input.resident_bytes > limit)
     return {StatusCode::kBudgetExceeded, "--max-ram " + formatByteSize(limit) + " is too small for this input (" +
                                              describeFootprint(footprint) + "): it needs more than " +
                                              formatByteSize(held_floor)};

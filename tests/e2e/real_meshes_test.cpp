@@ -55,6 +55,23 @@ TEST_P(RealMesh, OutputIsClosedManifoldOriented) {
   EXPECT_LE(test::maxDistanceToSurface(sink.mesh, input), stats.grid.cellDiagonal()) << GetParam().name;
 }
 
+// cgal_boeing is an open CAD soup of 122 parts: the default rule seals the lines that cross
+// its parts an even number of times by parity, so every closed component faces outward.
+TEST(RealMeshOrientation, OpenCadSoupComponentsFaceOutward) {
+  MI_REQUIRE_SHARED_MESH(path, "cgal_boeing.ply");
+  IndexedMesh input;
+  ASSERT_TRUE(ooc::readMesh(path, input).isOk());
+  GridOptions options;
+  options.value = 1e5;
+  MemoryMeshSink sink;
+  ResampleStats stats;
+  const IndexedMeshView view(input);
+  ASSERT_TRUE(resampleInMemory(view, options, 3, sink, stats).isOk());
+  const std::vector<double> volumes = test::componentVolumes(sink.mesh);
+  ASSERT_FALSE(volumes.empty());
+  for (double v : volumes) EXPECT_GT(v, 0) << volumes.size() << " components";
+}
+
 std::vector<Case> cases() {
   std::vector<Case> all;
   for (const std::string& name : sharedMeshes())

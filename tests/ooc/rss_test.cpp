@@ -6,11 +6,13 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <zstd.h>
 
 #include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -152,6 +154,34 @@ TEST(MaxRam, ManySlabsDoNotMultiplyTheDiscretizerBuffers) {
   ASSERT_EQ(c.exit_code, 0) << c.err;
   EXPECT_LE(c.peak_rss_bytes, 40 * kMiB);
   expectClosedOutput(output);
+}
+
+// 300 MB of zeros in a .zst of a few KB: decompression stops at the budget, not after it.
+TEST(MaxRam, DecompressionBombStopsAtTheBudget) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string input = test::tempDir() + "/bomb.ply.zst";
+  {
+    std::unique_ptr<ZSTD_CCtx, size_t (*)(ZSTD_CCtx*)> cctx(ZSTD_createCCtx(), ZSTD_freeCCtx);
+    const std::string zeros(size_t(1) << 20, '\0');
+    std::string out(ZSTD_CStreamOutSize(), '\0'), file;
+    for (int mib = 0; mib < 300; ++mib) {
+      ZSTD_inBuffer in{zeros.data(), zeros.size(), 0};
+      const ZSTD_EndDirective end = mib + 1 == 300 ? ZSTD_e_end : ZSTD_e_continue;
+      for (size_t left = 1; in.pos < in.size || (end == ZSTD_e_end && left != 0);) {
+        ZSTD_outBuffer o{out.data(), out.size(), 0};
+        left = ZSTD_compressStream2(cctx.get(), &o, &in, end);
+        ASSERT_FALSE(ZSTD_isError(left));
+        file.append(out.data(), o.pos);
+      }
+    }
+    std::ofstream(input, std::ios::binary) << file;
+  }
+  const std::string output = test::tempDir() + "/bomb_out.ply";
+  const Child c = runMimesh({"resample", input, "-o", output, "--max-ram", "64M", "--tmp-dir", test::tempDir(), "-q"});
+  EXPECT_EQ(c.exit_code, 1) << c.err;
+  EXPECT_NE(c.err.find("bomb.ply.zst: decompresses to more than"), std::string::npos) << c.err;
+  EXPECT_LE(c.peak_rss_bytes, 64 * kMiB);
+  EXPECT_FALSE(std::filesystem::exists(output));
 }
 
 // A grid whose Z-line counters alone are terabytes is refused before any sampling or scan of

@@ -126,4 +126,26 @@ double oneSidedHausdorff(const IndexedMesh& from, const IndexedMesh& to, int sam
   return std::max(interior, maxVertexDistance(from, surface));
 }
 
+std::vector<double> componentVolumes(const IndexedMesh& mesh) {
+  std::vector<uint32_t> parent(mesh.positions.size());
+  for (uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
+  auto find = [&](uint32_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const TriangleIndices& t : mesh.triangles) {
+    parent[find(t[1])] = find(t[0]);
+    parent[find(t[2])] = find(t[0]);
+  }
+  std::vector<double> volume(mesh.positions.size(), 0);
+  for (const TriangleIndices& t : mesh.triangles) {
+    const Vec3d a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+    volume[find(t[0])] += dot(a, cross(b, c)) / 6;
+  }
+  std::vector<double> out;
+  for (uint32_t v = 0; v < parent.size(); ++v)
+    if (find(v) == v && volume[v] != 0) out.push_back(volume[v]);
+  return out;
+}
+
 }  // namespace mi::test

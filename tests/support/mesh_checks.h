@@ -5,6 +5,7 @@
 
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "mi/mesh_topology.h"
 #include "mi/types.h"
@@ -42,5 +43,9 @@ double maxDistanceToSurface(const IndexedMesh& from, const IndexedMesh& to);
 /// triangles. The interior points follow the same fixed low-discrepancy pattern in every
 /// triangle, so the result is deterministic. Precondition: samples_per_triangle >= 0.
 double oneSidedHausdorff(const IndexedMesh& from, const IndexedMesh& to, int samples_per_triangle);
+
+/// Signed enclosed volume of every connected component (faces joined through shared
+/// vertices), for checking that each faces outward; components of zero volume are left out.
+std::vector<double> componentVolumes(const IndexedMesh& mesh);
 
 }  // namespace mi::test
