@@ -113,7 +113,7 @@ struct HeldInput {
 };
 
 Status openInput(const std::string& input, uint64_t limit, uint64_t process_bytes, int threads, SpillManager& manager,
-                 RunProgress* progress, BudgetStats& stats, HeldInput& held) {
+                 RunProgress* progress, const CancelToken* cancel, BudgetStats& stats, HeldInput& held) {
   Status status = MappedMesh::open(input, held.mapped);
   // The vertex array would crowd out the slabs (or not fit at all): stream coordinate triples
   // instead (docs/memory_model.md). Below the smallest budget that could dereference, the
@@ -128,7 +128,7 @@ Status openInput(const std::string& input, uint64_t limit, uint64_t process_byte
     setStage(progress, RunProgress::kDereference, 0);
     const uint64_t vertex_array_bytes = held.mapped->vertexBytes();
     MI_RETURN_IF_ERROR(
-        dereferenceToStl(*held.mapped, (limit - dereference_buffers) / 2, manager.facesPath(), stats.dereference));
+        dereferenceToStl(*held.mapped, (limit - dereference_buffers) / 2, manager.facesPath(), stats.dereference, cancel));
     held.mapped.reset();
     MI_RETURN_IF_ERROR(MappedMesh::open(manager.facesPath(), held.mapped));
     stats.dereferenced_vertex_bytes = vertex_array_bytes;
@@ -201,7 +201,8 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
     tmp_dir = env && *env ? env : "/tmp";
   }
   MI_RETURN_IF_ERROR(SpillManager::create(tmp_dir, options.spill_disk_cap_bytes, run.manager));
-  MI_RETURN_IF_ERROR(openInput(input, limit, footprint.process_bytes, threads, *run.manager, progress, stats, run.input));
+  MI_RETURN_IF_ERROR(
+      openInput(input, limit, footprint.process_bytes, threads, *run.manager, progress, options.cancel, stats, run.input));
   footprint.input_bytes = run.input.bytes;
   footprint.input_what = run.input.what;
   // Scanning would make a vertex array resident that passes the budget (and that could not be
@@ -219,7 +220,7 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   setStage(progress, RunProgress::kScan, run.input.view->triangleCount());
   const auto start = std::chrono::steady_clock::now();
   Aabb bounds;
-  Status status = scanBounds(counted, bounds);
+  Status status = scanBounds(counted, bounds, options.cancel);
   if (run.input.mapped) MI_RETURN_IF_ERROR(run.input.mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
   MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, run.grid));
@@ -230,7 +231,8 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   footprint.output_bytes = 0;
   for (int l = 0; l < shape.outputs; ++l) footprint.output_bytes += estimateOutputBytes(coarsenGrid(run.grid, l));
   setStage(progress, RunProgress::kPlan, 0);
-  estimateLoadFor(*run.input.view, run.grid, gridFits(run.grid, footprint, limit), run.load);
+  MI_RETURN_IF_ERROR(
+      estimateLoadFor(*run.input.view, run.grid, gridFits(run.grid, footprint, limit), run.load, options.cancel));
   stats.estimated_records = run.load.total;
   MI_RETURN_IF_ERROR(planRun(run.grid, run.load, footprint, *run.budget, options.slabs, options.safety, run.plan));
   stats.spill_buffer_bytes = run.plan.spill_buffer_bytes;
@@ -275,7 +277,7 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   shape.output_kept_for_simplify = options.output_kept_for_simplify;
   MI_RETURN_IF_ERROR(prepareRun(input, grid_options, options, shape, stats, run));
   MI_RETURN_IF_ERROR(runThroughStore(input, options, run, stats, [&](const MeshView& view, SlabStore& store) {
-    return resample(view, run.grid, run.plan.slabs, store, sink, stats.resample, options.inside);
+    return resample(view, run.grid, run.plan.slabs, store, sink, stats.resample, options.inside, options.cancel);
   }));
   stats.resample.seconds.scan = run.scan_seconds;
   return Status::ok();
@@ -292,7 +294,7 @@ Status resamplePyramidFileWithinBudget(const std::string& input, const GridOptio
   shape.outputs = int(sinks.size());
   MI_RETURN_IF_ERROR(prepareRun(input, grid_options, options, shape, stats, run));
   MI_RETURN_IF_ERROR(runThroughStore(input, options, run, stats, [&](const MeshView& view, SlabStore& store) {
-    return resamplePyramid(view, run.grid, run.plan.slabs, store, sinks, pyramid);
+    return resamplePyramid(view, run.grid, run.plan.slabs, store, sinks, pyramid, options.cancel);
   }));
   pyramid.scan_seconds = run.scan_seconds;
   if (!pyramid.levels.empty()) {

@@ -114,9 +114,11 @@ bool gridFits(const GridSpec& grid, const RunFootprint& footprint, uint64_t limi
   return fixedBytes(footprint) + lines + uint64_t(footprint.spill_stores) * kMinSpillBufferBytes <= limit;
 }
 
-void estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool grid_fits, LayerLoad& out) {
-  if (grid_fits) estimateLayerLoad(mesh, grid, out);
-  else estimateLayerLoadFromAreas(mesh, grid, out);
+Status estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool grid_fits, LayerLoad& out,
+                       const CancelToken* cancel) {
+  if (grid_fits) return estimateLayerLoad(mesh, grid, out, cancel);
+  estimateLayerLoadFromAreas(mesh, grid, out);
+  return Status::ok();
 }
 
 Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& footprint, RamBudget& budget,
@@ -188,7 +190,7 @@ Status planMeshesRun(const GridSpec& grid, std::span<const MeshView* const> inpu
   LayerLoad load;
   for (const MeshView* input : inputs) {
     LayerLoad one;
-    estimateLoadFor(*input, grid, fits, one);
+    MI_RETURN_IF_ERROR(estimateLoadFor(*input, grid, fits, one));
     addLoad(one, load);
   }
   return planRun(grid, load, footprint, budget, requested_slabs, kDefaultSafety, out);
@@ -207,7 +209,7 @@ Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFo
   LayerLoad load;
   for (const MeshView* mesh : leaves.meshes) {
     LayerLoad one;
-    estimateLoadFor(*mesh, grid, fits, one);
+    MI_RETURN_IF_ERROR(estimateLoadFor(*mesh, grid, fits, one));
     footprint.input_bytes += recordsBytes(one, kDefaultSafety, kStoredBytesPerRecord);
     addLoad(one, load);
   }

@@ -15,6 +15,7 @@
 #include "mi/ooc/spill_slab_store.h"
 #include "mi/parallel.h"
 #include "mi/sources/boolean_source.h"
+#include "interrupt.h"
 #include "solid_run.h"
 
 namespace mi::cli {
@@ -64,6 +65,7 @@ Status runBoolean(const BooleanArgs& args) {
   ooc::RunPlan planned;
   MI_RETURN_IF_ERROR(ooc::planMeshesRun(grid, inputs, footprint, budget, args.solid.slabs, planned));
   const SlabPlan& plan = planned.slabs;
+  MI_RETURN_IF_ERROR(checkGridFitsInRam(grid, plan));
 
   ResampleStats stats;
   const auto start = std::chrono::steady_clock::now();
@@ -71,13 +73,13 @@ Status runBoolean(const BooleanArgs& args) {
   std::unique_ptr<ooc::SpillManager> managers[2];
   std::unique_ptr<SlabStore> stores[2];
   std::unique_ptr<MeshSlabSource> sources[2];
-  ooc::SpillManager::installSignalCleanup();
   for (int i = 0; i < 2; ++i) {
     std::string tmp = args.tmp_dir;
     if (tmp.empty()) tmp = std::getenv("TMPDIR") && *std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
     MI_RETURN_IF_ERROR(ooc::SpillManager::create(tmp, 0, managers[i]));
     stores[i] = std::make_unique<ooc::SpillSlabStore>(grid, plan, *managers[i], planned.spill_buffer_bytes);
-    sources[i] = std::make_unique<MeshSlabSource>(views[i], grid, plan, *stores[i]);
+    sources[i] = std::make_unique<MeshSlabSource>(views[i], grid, plan, *stores[i], InsideRule::kNonZero,
+                                                  &interruptToken());
     const Status s = sources[i]->discretize();
     if (!s.isOk()) return Status(s.code(), *paths[i] + ": " + s.message());
     stats.input_triangles += meshes[i].triangles.size();
@@ -108,6 +110,7 @@ void addBooleanCommand(CLI::App& app) {
                   "slabs and spills intercepts to disk (inputs stay in RAM and are charged)");
   cmd->add_option("--tmp-dir", args->tmp_dir, "Directory for spill files (default: $TMPDIR or /tmp)");
   cmd->callback([args] {
+    installInterruptHandlers();
     const Status status = runBoolean(*args);
     if (!status.isOk()) reportFailure(status);
   });

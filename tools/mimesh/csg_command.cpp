@@ -9,6 +9,7 @@
 #include "mi/ooc/ram_budget.h"
 #include "mi/ooc/run_planner.h"
 #include "mi/parallel.h"
+#include "interrupt.h"
 #include "solid_run.h"
 
 namespace mi::cli {
@@ -43,12 +44,13 @@ Status runCsg(const CsgArgs& args) {
   ooc::RunPlan planned;
   MI_RETURN_IF_ERROR(ooc::planSceneRun(grid, leaves, footprint, budget, args.solid.slabs, planned));
   const SlabPlan& plan = planned.slabs;
+  MI_RETURN_IF_ERROR(checkGridFitsInRam(grid, plan));
 
   ResampleStats stats;
   stats.input_triangles = scene.meshTriangles();
   const auto start = std::chrono::steady_clock::now();
   SlabSource* root = nullptr;
-  MI_RETURN_IF_ERROR(scene.build(grid, plan, root));
+  MI_RETURN_IF_ERROR(scene.build(grid, plan, &interruptToken(), root));
   stats.seconds.discretize = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return writeSolid(*root, grid, plan, args.solid, "mimesh csg " + args.scene, stats);
 }
@@ -64,6 +66,7 @@ void addCsgCommand(CLI::App& app) {
                   "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory): plans the "
                   "slabs (the scene's meshes and their intercepts stay in RAM and are charged)");
   cmd->callback([args] {
+    installInterruptHandlers();
     const Status status = runCsg(*args);
     if (!status.isOk()) reportFailure(status);
   });

@@ -42,7 +42,7 @@ Status runPyramid(const PyramidRequest& r) {
   std::vector<MeshSink*> sinks;
   for (int i = 0; i < count; ++i) {
     const std::string path = r.lod_level >= 0 ? r.output : lodOutputPath(r.output, first + i);
-    MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(path, r.format, writers[size_t(i)]));
+    MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(path, r.format, writers[size_t(i)], r.budget.cancel));
     sinks.push_back(writers[size_t(i)].get());
   }
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "mi/cancel.h"
 #include "mi/grid.h"
 #include "mi/lod.h"
 #include "mi/mesh_sink.h"
@@ -46,6 +47,7 @@ struct BudgetOptions {
   /// The sink keeps the output in RAM for a simplifier that runs after (--target-faces): the
   /// output and the simplifier's working set are charged up front (run_planner.h).
   bool output_kept_for_simplify = false;
+  const CancelToken* cancel = nullptr;       ///< every stage stops with kCancelled once requested
 };
 
 struct BudgetStats {
@@ -72,8 +74,8 @@ struct BudgetStats {
 /// before any output is made when the budget cannot hold the smallest working set, with the
 /// smallest --max-ram that would work in the message; kIoError when the spill directory
 /// cannot be created under the temporary directory; kNoSpace or kIoError when a spill write
-/// fails; kCorruption when a spill file does not read back; kCancelled after SIGINT/SIGTERM
-/// (with SpillManager::installSignalCleanup()). Spill files are gone when this returns.
+/// fails; kCorruption when a spill file does not read back; kCancelled once options.cancel is
+/// requested. Spill files are gone when this returns.
 Status resampleFileWithinBudget(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
                                 MeshSink& sink, BudgetStats& stats);
 

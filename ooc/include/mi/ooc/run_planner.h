@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "mi/cancel.h"
 #include "mi/grid.h"
 #include "mi/mesh_view.h"
 #include "mi/ooc/ram_budget.h"
@@ -64,8 +65,10 @@ struct RunPlan {
 /// planRun refuses naming the budget. No allocation proportional to the grid.
 bool gridFits(const GridSpec& grid, const RunFootprint& footprint, uint64_t limit);
 
-/// The load of `mesh` on `grid`: sampled when gridFits, else from the faces' areas.
-void estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool grid_fits, LayerLoad& out);
+/// The load of `mesh` on `grid`: sampled when gridFits, else from the faces' areas. Fails
+/// with kCancelled as estimateLayerLoad does.
+Status estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool grid_fits, LayerLoad& out,
+                       const CancelToken* cancel = nullptr);
 
 /// Plans the run in `budget`: `requested_slabs` slabs when > 0, else the fewest slabs whose
 /// working set leaves the spill buffers room to hold every record (no disk), or else half of
