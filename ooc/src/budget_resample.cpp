@@ -13,6 +13,7 @@
 #include "mi/ooc/ram_budget.h"
 #include "mi/ooc/run_planner.h"
 #include "mi/ooc/slab_planner.h"
+#include "mi/ooc/windowed_mesh.h"
 
 namespace mi::ooc {
 
@@ -22,11 +23,9 @@ constexpr uint64_t kMiB = uint64_t(1) << 20;
 // Faces a worker decodes per batch (mesh_slab_source.cpp and pipeline.cpp use 8192).
 constexpr uint64_t kBatchFaces = 8192;
 // An indexed input keeps its vertex array resident only while it takes at most this share of
-// the budget left beside the process (1/4); beyond it the faces are dereferenced into an STL
-// spill file first.
+// the budget left beside the process (1/4); beyond it the workers share that much as vertex
+// windows and the faces outside them are dereferenced first (windowed_mesh.h).
 constexpr uint64_t kMaxVertexArrayShare = 4;
-// Smaller vertex blocks would make the dereferencing passes too many to be worth it.
-constexpr uint64_t kMinVertexBlockBytes = 4 * kMiB;
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -79,6 +78,33 @@ void setStage(RunProgress* p, int stage, uint64_t total) {
   p->stage = stage;
 }
 
+// How a mapped indexed PLY is served: the whole vertex array resident when it takes at most
+// 1/kMaxVertexArrayShare of `available` (the budget beside the process), else a window of that
+// share per worker and the outlier faces dereferenced with half of what is left.
+struct WindowPlan {
+  WindowedMesh::Options options;
+  bool resident = false;
+  uint64_t input_bytes = 0;  ///< what the view keeps mapped or allocated during the run
+};
+
+WindowPlan planWindow(const MappedMesh& mesh, uint64_t available, int threads) {
+  WindowPlan plan;
+  plan.options.threads = threads;
+  const uint64_t share = available / kMaxVertexArrayShare;
+  plan.resident = mesh.vertexBytes() <= share;
+  plan.options.window_vertices =
+      plan.resident ? mesh.vertexCount()
+                    : std::max<uint64_t>(1, share / uint64_t(threads) / std::max<uint64_t>(mesh.vertexStride(), 1));
+  const uint64_t index_bytes = plan.resident ? 0 : WindowedMesh::indexBytes(mesh.triangleCount());
+  const uint64_t per_worker = WindowedMesh::residentBytesPerWorker(mesh, plan.options.window_vertices, kBatchFaces, 0);
+  plan.input_bytes = (plan.resident ? mesh.vertexBytes() : index_bytes) + uint64_t(threads) * per_worker;
+  // The join runs before the discretizer: it may use what the run's later stages will take.
+  const uint64_t left =
+      available - std::min(available, index_bytes + uint64_t(threads) * mesh.residentWindowBytes(kBatchFaces));
+  plan.options.dereference.ram_bytes = std::max(left / 2, OutlierJoin::minimumRamBytes(threads));
+  return plan;
+}
+
 }  // namespace
 
 const char* runStageName(int stage) {
@@ -100,45 +126,45 @@ namespace {
 // (each coarse level holds up to two, of a quarter of the records per level up).
 constexpr double kPyramidSlabFactor = 3;
 
-// The input as the run holds it: mapped (after dereferencing, when its vertex array would
-// crowd out the slabs) or read into RAM.
+// The input as the run holds it: mapped (an indexed PLY through vertex windows when its vertex
+// array would crowd out the slabs) or read into RAM.
 struct HeldInput {
   std::unique_ptr<MappedMesh> mapped;
+  std::unique_ptr<WindowedMesh> windowed;  ///< over `mapped`, when it is a PLY
   IndexedMesh in_ram;
   std::unique_ptr<IndexedMeshView> in_ram_view;
   const MeshView* view = nullptr;
   uint64_t bytes = 0;
-  uint64_t resident_bytes = 0;  ///< of `bytes`, what the scan makes resident (a mapped vertex array)
   std::string what;
 };
 
 Status openInput(const std::string& input, uint64_t limit, uint64_t process_bytes, int threads, SpillManager& manager,
                  RunProgress* progress, const CancelToken* cancel, BudgetStats& stats, HeldInput& held) {
   Status status = MappedMesh::open(input, held.mapped);
-  // The vertex array would crowd out the slabs (or not fit at all): stream coordinate triples
-  // instead (docs/memory_model.md). Below the smallest budget that could dereference, the
-  // check after planning names the size that runs with the array resident.
-  const uint64_t dereference_buffers =
-      status.isOk() ? process_bytes + estimateDereferenceBufferBytes(threads) +
-                          uint64_t(threads) * held.mapped->residentWindowBytes(kBatchFaces)
-                    : 0;
-  if (status.isOk() && held.mapped->hasFloatVertices() &&
-      held.mapped->vertexBytes() > (limit - std::min(limit, process_bytes)) / kMaxVertexArrayShare &&
-      dereference_buffers + kMinVertexBlockBytes <= limit) {
-    setStage(progress, RunProgress::kDereference, 0);
-    const uint64_t vertex_array_bytes = held.mapped->vertexBytes();
-    MI_RETURN_IF_ERROR(
-        dereferenceToStl(*held.mapped, (limit - dereference_buffers) / 2, manager.facesPath(), stats.dereference, cancel));
-    held.mapped.reset();
-    MI_RETURN_IF_ERROR(MappedMesh::open(manager.facesPath(), held.mapped));
-    stats.dereferenced_vertex_bytes = vertex_array_bytes;
+  if (status.isOk() && held.mapped->isPly()) {
+    WindowPlan window = planWindow(*held.mapped, limit - std::min(limit, process_bytes), threads);
+    window.options.dereference.cancel = cancel;
+    stats.mapped = true;
+    held.bytes = window.input_bytes;
+    held.what = "mapped input: " + (window.resident ? "vertex array " + formatByteSize(held.mapped->vertexBytes())
+                                                    : "vertex window of " + std::to_string(window.options.window_vertices) +
+                                                          " vertices per thread");
+    // Checked before the join, which may take a while: the rest is checked after planning.
+    const uint64_t held_floor = process_bytes + held.bytes + kMinSpillBufferBytes;
+    if (held_floor > limit)
+      return budgetTooSmall(limit, held_floor, "process " + formatByteSize(process_bytes) + ", " + held.what);
+    if (!window.resident) {
+      setStage(progress, RunProgress::kDereference, 0);
+      stats.dereferenced_vertex_bytes = held.mapped->vertexBytes();
+    }
+    MI_RETURN_IF_ERROR(WindowedMesh::open(*held.mapped, manager, window.options, held.windowed, stats.dereference));
+    held.view = held.windowed.get();
+    return Status::ok();
   }
   if (status.isOk()) {
     stats.mapped = true;
-    const uint64_t window = uint64_t(threads) * held.mapped->residentWindowBytes(kBatchFaces);
-    held.bytes = held.mapped->vertexBytes() + window;
-    held.resident_bytes = held.mapped->vertexBytes();
-    held.what = "mapped input (vertex array " + formatByteSize(held.mapped->vertexBytes()) + ", read at random)";
+    held.bytes = uint64_t(threads) * held.mapped->residentWindowBytes(kBatchFaces);
+    held.what = "mapped input";
     held.view = held.mapped.get();
     return Status::ok();
   }
@@ -205,17 +231,6 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
       openInput(input, limit, footprint.process_bytes, threads, *run.manager, progress, options.cancel, stats, run.input));
   footprint.input_bytes = run.input.bytes;
   footprint.input_what = run.input.what;
-  // Scanning would make a vertex array resident that passes the budget (and that could not be
-  // dereferenced in it): refuse before. The grid is not known yet, so the message gives a
-  // floor, not a budget that works. A smaller excess, or a budget below the process itself
-  // (passed whatever the run does), goes on to the planner, which names one after the scan.
-  const uint64_t held_floor = footprint.process_bytes + footprint.input_bytes + kMinSpillBufferBytes;
-  if (footprint.process_bytes < limit && run.input.resident_bytes > limit / kMaxVertexArrayShare &&
-      footprint.process_bytes + run.input.resident_bytes > limit)
-    return {StatusCode::kBudgetExceeded, "--max-ram " + formatByteSize(limit) + " is too small for this input (" +
-                                             describeFootprint(footprint) + "): it needs more than " +
-                                             formatByteSize(held_floor)};
-
   const CountingView counted(*run.input.view, progress);
   setStage(progress, RunProgress::kScan, run.input.view->triangleCount());
   const auto start = std::chrono::steady_clock::now();
