@@ -90,14 +90,12 @@ TEST(Limits, HugeGridsAreRefusedBeforeAllocation) {
                                          R"({"grid": {"cells": 1e12}, "root": {"primitive": "sphere", "radius": 1}})");
   const std::string a = writeTempMesh("limits-a.ply", icosphere({0, 0, 0}, 1, 2));
   const std::string b = writeTempMesh("limits-b.ply", icosphere({0.3, 0, 0}, 1, 2));
-  expectRefused("csg-cells", {"csg", sphere, "-o", "OUT", "--cells", "1e12"}, 1, "is too small for this run");
-  expectRefused("csg-grid-cells", {"csg", in_file, "-o", "OUT"}, 1, "is too small for this run");
-  expectRefused("csg-resolution", {"csg", sphere, "-o", "OUT", "--resolution", "1000000"}, 1,
-                "is too small for this run");
+  expectRefused("csg-cells", {"csg", sphere, "-o", "OUT", "--cells", "1e12"}, 1, "before any intercept");
+  expectRefused("csg-grid-cells", {"csg", in_file, "-o", "OUT"}, 1, "before any intercept");
+  expectRefused("csg-resolution", {"csg", sphere, "-o", "OUT", "--resolution", "1000000"}, 1, "before any intercept");
   expectRefused("boolean-resolution", {"boolean", "union", a, b, "-o", "OUT", "--resolution", "1000000"}, 1,
-                "is too small for this run");
-  expectRefused("boolean-cells", {"boolean", "union", a, b, "-o", "OUT", "--cells", "1e12"}, 1,
-                "is too small for this run");
+                "before any intercept");
+  expectRefused("boolean-cells", {"boolean", "union", a, b, "-o", "OUT", "--cells", "1e12"}, 1, "before any intercept");
 }
 
 TEST(Limits, CompareSampleCountsAreBounded) {

@@ -65,6 +65,7 @@ Status runBoolean(const BooleanArgs& args) {
   ooc::RunPlan planned;
   MI_RETURN_IF_ERROR(ooc::planMeshesRun(grid, inputs, footprint, budget, args.solid.slabs, planned));
   const SlabPlan& plan = planned.slabs;
+  MI_RETURN_IF_ERROR(checkGridFitsInRam(grid, plan));
 
   ResampleStats stats;
   const auto start = std::chrono::steady_clock::now();

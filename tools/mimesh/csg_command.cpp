@@ -44,6 +44,7 @@ Status runCsg(const CsgArgs& args) {
   ooc::RunPlan planned;
   MI_RETURN_IF_ERROR(ooc::planSceneRun(grid, leaves, footprint, budget, args.solid.slabs, planned));
   const SlabPlan& plan = planned.slabs;
+  MI_RETURN_IF_ERROR(checkGridFitsInRam(grid, plan));
 
   ResampleStats stats;
   stats.input_triangles = scene.meshTriangles();
