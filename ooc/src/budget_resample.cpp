@@ -7,6 +7,7 @@
 #include <memory>
 #include <utility>
 
+#include "mi/grid_sizing.h"
 #include "mi/ooc/external_dereference.h"
 #include "mi/ooc/mapped_mesh.h"
 #include "mi/ooc/mesh_reader.h"
@@ -14,6 +15,7 @@
 #include "mi/ooc/run_planner.h"
 #include "mi/ooc/slab_planner.h"
 #include "mi/ooc/windowed_mesh.h"
+#include "mi/progress_view.h"
 
 namespace mi::ooc {
 
@@ -29,53 +31,6 @@ constexpr uint64_t kMaxVertexArrayShare = 4;
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-// Counts the faces handed out, for the progress line.
-class CountingView final : public MeshView {
- public:
-  CountingView(const MeshView& inner, RunProgress* progress) : inner_(inner), progress_(progress) {}
-  size_t triangleCount() const override { return inner_.triangleCount(); }
-  void triangles(size_t first, size_t count, Triangle* out) const override {
-    inner_.triangles(first, count, out);
-    if (progress_) progress_->done += count;
-  }
-  std::optional<Aabb> knownBounds() const override { return inner_.knownBounds(); }
-
- private:
-  const MeshView& inner_;
-  RunProgress* progress_;
-};
-
-// Moves the progress to the reconstruct stage on the first take and counts sealed slabs.
-class CountingStore final : public SlabStore {
- public:
-  CountingStore(SlabStore& inner, RunProgress* progress, int slabs) : inner_(inner), progress_(progress), slabs_(slabs) {}
-  Status append(int slab, Axis family, std::vector<LineRecord>& records) override {
-    return inner_.append(slab, family, records);
-  }
-  Status take(int slab, Axis family, std::vector<LineRecord>& out) override {
-    if (progress_ && progress_->stage.load() != RunProgress::kReconstruct) {
-      progress_->total = uint64_t(slabs_);
-      progress_->done = 0;
-      progress_->stage = RunProgress::kReconstruct;
-    }
-    MI_RETURN_IF_ERROR(inner_.take(slab, family, out));
-    if (progress_ && family == Axis::kZ) ++progress_->done;
-    return Status::ok();
-  }
-
- private:
-  SlabStore& inner_;
-  RunProgress* progress_;
-  int slabs_;
-};
-
-void setStage(RunProgress* p, int stage, uint64_t total) {
-  if (!p) return;
-  p->done = 0;
-  p->total = total;
-  p->stage = stage;
 }
 
 // How a mapped indexed PLY is served: the whole vertex array resident when it takes at most
@@ -104,22 +59,6 @@ WindowPlan planWindow(const MappedMesh& mesh, uint64_t available, int threads) {
   plan.options.dereference.ram_bytes = std::max(left / 2, OutlierJoin::minimumRamBytes(threads));
   return plan;
 }
-
-}  // namespace
-
-const char* runStageName(int stage) {
-  switch (stage) {
-    case RunProgress::kRead: return "read";
-    case RunProgress::kDereference: return "dereference";
-    case RunProgress::kScan: return "scan";
-    case RunProgress::kPlan: return "plan";
-    case RunProgress::kDiscretize: return "discretize";
-    case RunProgress::kReconstruct: return "reconstruct";
-    default: return "done";
-  }
-}
-
-namespace {
 
 // Slab working sets a pyramid holds at once, in units of the fine slab's: the records taken
 // from the store, the level-0 copy being remapped and sealed, and the coarse slabs pending
@@ -154,7 +93,8 @@ Status openInput(const std::string& input, uint64_t limit, uint64_t process_byte
     if (held_floor > limit)
       return budgetTooSmall(limit, held_floor, "process " + formatByteSize(process_bytes) + ", " + held.what);
     if (!window.resident) {
-      setStage(progress, RunProgress::kDereference, 0);
+      if (progress) progress->plan({RunStage::kDereference});
+      beginStage(progress, RunStage::kDereference, 0);
       stats.dereferenced_vertex_bytes = held.mapped->vertexBytes();
     }
     MI_RETURN_IF_ERROR(WindowedMesh::open(*held.mapped, manager, window.options, held.windowed, stats.dereference));
@@ -169,7 +109,8 @@ Status openInput(const std::string& input, uint64_t limit, uint64_t process_byte
     return Status::ok();
   }
   if (status.code() != StatusCode::kUnsupported) return status;
-  setStage(progress, RunProgress::kRead, 0);
+  if (progress) progress->plan({RunStage::kRead});
+  beginStage(progress, RunStage::kRead, 0);
   const auto start = std::chrono::steady_clock::now();
   ReadReport read_report;
   // A compressed input stops decompressing at a third of what the budget leaves (the string
@@ -189,6 +130,7 @@ struct RunShape {
   double slab_factor = 1;
   int outputs = 1;
   bool output_kept_for_simplify = false;
+  bool publishes_close_holes = true;  ///< the pyramid closes its levels' holes unannounced
 };
 
 // Everything between the input file and the discretization: the input opened and charged,
@@ -231,21 +173,30 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
       openInput(input, limit, footprint.process_bytes, threads, *run.manager, progress, options.cancel, stats, run.input));
   footprint.input_bytes = run.input.bytes;
   footprint.input_what = run.input.what;
-  const CountingView counted(*run.input.view, progress);
-  setStage(progress, RunProgress::kScan, run.input.view->triangleCount());
+  if (progress) {
+    progress->plan({RunStage::kScan, RunStage::kPlan, RunStage::kDiscretize, RunStage::kReconstruct});
+    if (shape.publishes_close_holes) progress->plan({RunStage::kCloseHoles});
+  }
+  const ProgressMeshView counted(*run.input.view, progress);
+  beginStage(progress, RunStage::kScan, run.input.view->triangleCount());
   const auto start = std::chrono::steady_clock::now();
   Aabb bounds;
   Status status = scanBounds(counted, bounds, options.cancel);
   if (run.input.mapped) MI_RETURN_IF_ERROR(run.input.mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
-  MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, run.grid));
+  GridOptions sized;
+  status = resolveGridSizing(*run.input.view, bounds, grid_options, sized);
+  if (run.input.mapped) MI_RETURN_IF_ERROR(run.input.mapped->status());
+  if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
+  stats.resample.aimed_output_triangles = sized.output_triangles;
+  MI_RETURN_IF_ERROR(makeGrid(bounds, sized, run.grid));
   if (options.lod_level >= 0) run.grid = coarsenGrid(run.grid, options.lod_level);
   run.scan_seconds = secondsSince(start);
 
   footprint.discretize_bytes = estimateDiscretizeBytes(run.grid, threads);
   footprint.output_bytes = 0;
   for (int l = 0; l < shape.outputs; ++l) footprint.output_bytes += estimateOutputBytes(coarsenGrid(run.grid, l));
-  setStage(progress, RunProgress::kPlan, 0);
+  beginStage(progress, RunStage::kPlan, 0);
   MI_RETURN_IF_ERROR(
       estimateLoadFor(*run.input.view, run.grid, gridFits(run.grid, footprint, limit), run.load, options.cancel));
   stats.estimated_records = run.load.total;
@@ -264,23 +215,18 @@ Status finishRun(const std::string& input, PreparedRun& run, const Status& statu
   return Status::ok();
 }
 
-// Runs `pipeline(view, store)` on the prepared run's input and spill store (both counted for
-// the progress line), then collects the figures of the disk side.
+// Runs `pipeline(view, store)` on the prepared run's input and spill store (the pipeline
+// publishes its own stages), then collects the figures of the disk side.
 template <class Pipeline>
-Status runThroughStore(const std::string& input, const BudgetOptions& options, PreparedRun& run, BudgetStats& stats,
+Status runThroughStore(const std::string& input, PreparedRun& run, BudgetStats& stats,
                        Pipeline&& pipeline) {
   Status status;
   {
     SpillSlabStore store(run.grid, run.plan.slabs, *run.manager, run.plan.spill_buffer_bytes);
-    CountingStore counting_store(store, options.progress, run.plan.slabs.slabCount());
-    const CountingView counted(*run.input.view, options.progress);
-    setStage(options.progress, RunProgress::kDiscretize, run.input.view->triangleCount());
-    status = pipeline(counted, counting_store);
+    status = pipeline(*run.input.view, store);
     stats.spill = store.stats();
   }
-  MI_RETURN_IF_ERROR(finishRun(input, run, status, stats));
-  setStage(options.progress, RunProgress::kDone, 0);
-  return Status::ok();
+  return finishRun(input, run, status, stats);
 }
 
 }  // namespace
@@ -291,8 +237,9 @@ Status resampleFileWithinBudget(const std::string& input, const GridOptions& gri
   RunShape shape;
   shape.output_kept_for_simplify = options.output_kept_for_simplify;
   MI_RETURN_IF_ERROR(prepareRun(input, grid_options, options, shape, stats, run));
-  MI_RETURN_IF_ERROR(runThroughStore(input, options, run, stats, [&](const MeshView& view, SlabStore& store) {
-    return resample(view, run.grid, run.plan.slabs, store, sink, stats.resample, options.inside, options.cancel);
+  MI_RETURN_IF_ERROR(runThroughStore(input, run, stats, [&](const MeshView& view, SlabStore& store) {
+    return resample(view, run.grid, run.plan.slabs, store, sink, stats.resample, options.inside, options.cancel,
+                    options.progress);
   }));
   stats.resample.seconds.scan = run.scan_seconds;
   return Status::ok();
@@ -307,9 +254,10 @@ Status resamplePyramidFileWithinBudget(const std::string& input, const GridOptio
   RunShape shape;
   shape.slab_factor = kPyramidSlabFactor;
   shape.outputs = int(sinks.size());
+  shape.publishes_close_holes = false;
   MI_RETURN_IF_ERROR(prepareRun(input, grid_options, options, shape, stats, run));
-  MI_RETURN_IF_ERROR(runThroughStore(input, options, run, stats, [&](const MeshView& view, SlabStore& store) {
-    return resamplePyramid(view, run.grid, run.plan.slabs, store, sinks, pyramid, options.cancel);
+  MI_RETURN_IF_ERROR(runThroughStore(input, run, stats, [&](const MeshView& view, SlabStore& store) {
+    return resamplePyramid(view, run.grid, run.plan.slabs, store, sinks, pyramid, options.cancel, options.progress);
   }));
   pyramid.scan_seconds = run.scan_seconds;
   if (!pyramid.levels.empty()) {

@@ -41,6 +41,10 @@ uint64_t fixedBytes(const RunFootprint& f) { return f.process_bytes + f.input_by
 
 // Intercepts charged per grid line through an analytic leaf's bounds (planSceneRun).
 constexpr double kAnalyticCrossingsPerLine = 4;
+// Sampling discretizes its share of the faces, which on a grid far finer than the faces costs
+// about what the run itself does (minutes, before a refusal). Beyond this many sampled hits
+// (about a second of discretizing) the faces' areas give the load instead.
+constexpr double kMaxSamplingHits = double(uint64_t(1) << 25);
 // Bytes per intercept a MemorySlabStore holds (16 B records, vector growth).
 constexpr double kStoredBytesPerRecord = 24;
 
@@ -116,7 +120,8 @@ bool gridFits(const GridSpec& grid, const RunFootprint& footprint, uint64_t limi
 
 Status estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool grid_fits, LayerLoad& out,
                        const CancelToken* cancel) {
-  if (grid_fits) return estimateLayerLoad(mesh, grid, out, cancel);
+  if (grid_fits && estimateSamplingHits(mesh, grid) <= kMaxSamplingHits)
+    return estimateLayerLoad(mesh, grid, out, cancel);
   estimateLayerLoadFromAreas(mesh, grid, out);
   return Status::ok();
 }

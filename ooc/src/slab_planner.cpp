@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mi/discretize.h"
+#include "mi/grid_sizing.h"
 #include "mi/ooc/ram_budget.h"
 #include "mi/parallel.h"
 
@@ -74,6 +75,13 @@ Status estimateLayerLoad(const MeshView& mesh, const GridSpec& grid, LayerLoad& 
   for (double& v : out.z_edges) out.total += (v *= scale);
   for (double& v : out.xy_plane) out.total += (v *= scale);
   return Status::ok();
+}
+
+double estimateSamplingHits(const MeshView& mesh, const GridSpec& grid) {
+  const size_t n = mesh.triangleCount();
+  if (n == 0) return 0;
+  const double share = n <= kExactBelow ? 1.0 : 1.0 / double(kSampleEvery);
+  return share * std::sqrt(3.0) * estimateSurfaceArea(mesh) / (grid.cell_size * grid.cell_size);
 }
 
 void estimateLayerLoadFromAreas(const MeshView& mesh, const GridSpec& grid, LayerLoad& out) {

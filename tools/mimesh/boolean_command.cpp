@@ -16,6 +16,7 @@
 #include "mi/parallel.h"
 #include "mi/sources/boolean_source.h"
 #include "interrupt.h"
+#include "mi/progress_view.h"
 #include "solid_run.h"
 
 namespace mi::cli {
@@ -44,6 +45,11 @@ Status runBoolean(const BooleanArgs& args) {
   MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, std::nullopt, grid_options));
   const ThreadLimit threads(args.solid.threads);
 
+  ProgressLine line(ProgressLine::modeFor(args.solid.quiet, args.solid.progress));
+  RunProgress& progress = line.progress();
+  progress.plan({RunStage::kRead, RunStage::kPlan, RunStage::kDiscretize, RunStage::kReconstruct,
+                 RunStage::kCloseHoles, RunStage::kWrite});
+  progress.begin(RunStage::kRead, 0);
   uint64_t limit = 0;
   MI_RETURN_IF_ERROR(ooc::ramLimitFromFlag(args.max_ram, limit));
   ooc::RamBudget budget(limit);
@@ -63,12 +69,15 @@ Status runBoolean(const BooleanArgs& args) {
   const IndexedMeshView views[2] = {IndexedMeshView(meshes[0]), IndexedMeshView(meshes[1])};
   const MeshView* inputs[2] = {&views[0], &views[1]};
   ooc::RunPlan planned;
+  progress.begin(RunStage::kPlan, 0);
   MI_RETURN_IF_ERROR(ooc::planMeshesRun(grid, inputs, footprint, budget, args.solid.slabs, planned));
   const SlabPlan& plan = planned.slabs;
   MI_RETURN_IF_ERROR(checkGridFitsInRam(grid, plan));
 
   ResampleStats stats;
   const auto start = std::chrono::steady_clock::now();
+  progress.begin(RunStage::kDiscretize, meshes[0].triangles.size() + meshes[1].triangles.size());
+  std::unique_ptr<ProgressMeshView> counted[2];
   // Spill file names are per slab and family, so each input has its own manager (directory).
   std::unique_ptr<ooc::SpillManager> managers[2];
   std::unique_ptr<SlabStore> stores[2];
@@ -78,7 +87,8 @@ Status runBoolean(const BooleanArgs& args) {
     if (tmp.empty()) tmp = std::getenv("TMPDIR") && *std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
     MI_RETURN_IF_ERROR(ooc::SpillManager::create(tmp, 0, managers[i]));
     stores[i] = std::make_unique<ooc::SpillSlabStore>(grid, plan, *managers[i], planned.spill_buffer_bytes);
-    sources[i] = std::make_unique<MeshSlabSource>(views[i], grid, plan, *stores[i], InsideRule::kNonZero,
+    counted[i] = std::make_unique<ProgressMeshView>(views[i], &progress);
+    sources[i] = std::make_unique<MeshSlabSource>(*counted[i], grid, plan, *stores[i], InsideRule::kNonZero,
                                                   &interruptToken());
     const Status s = sources[i]->discretize();
     if (!s.isOk()) return Status(s.code(), *paths[i] + ": " + s.message());
@@ -88,7 +98,7 @@ Status runBoolean(const BooleanArgs& args) {
   stats.seconds.discretize = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   BooleanSource result(op, {sources[0].get(), sources[1].get()});
   MI_RETURN_IF_ERROR(writeSolid(result, grid, plan, args.solid,
-                                "mimesh boolean " + args.op + " " + args.a + " " + args.b, stats));
+                                "mimesh boolean " + args.op + " " + args.a + " " + args.b, stats, line));
   if (!args.solid.quiet)
     std::fprintf(stderr, "  spill                %s written, %s peak on disk\n",
                  ooc::formatByteSize(managers[0]->bytesWritten() + managers[1]->bytesWritten()).c_str(),

@@ -9,6 +9,7 @@
 #include "mi/lod.h"
 #include "mi/ooc/budget_resample.h"
 #include "mi/pipeline.h"
+#include "progress_line.h"
 #include "run_report.h"
 
 namespace mi::cli {
@@ -48,6 +49,9 @@ Status runPyramid(const PyramidRequest& r) {
 
   // Both runs plan their slabs from the budget (ooc/run_planner.h) and spill what does not fit.
   ooc::BudgetOptions budget = r.budget;
+  ProgressLine line(ProgressLine::modeFor(r.quiet, r.progress));
+  budget.progress = &line.progress();
+  budget.progress->planLast({RunStage::kWrite});
   ooc::BudgetStats budget_stats;
   PyramidStats pyramid;
   if (r.lod_level >= 0) {
@@ -60,8 +64,10 @@ Status runPyramid(const PyramidRequest& r) {
   const ResampleStats& level0 = budget_stats.resample;
   const double read_seconds = budget_stats.read_seconds;
   const auto start = std::chrono::steady_clock::now();
+  budget.progress->begin(RunStage::kWrite, 0);
   for (auto& w : writers) MI_RETURN_IF_ERROR(w->finish());
   const double write_seconds = secondsSince(start);
+  line.finish();
 
   nlohmann::json report = resampleJson(r.input, r.output, read_seconds, write_seconds, level0);
   addBudgetFigures(budget_stats, report);

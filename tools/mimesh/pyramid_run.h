@@ -18,6 +18,7 @@ struct PyramidRequest {
   int lods = 1;                 ///< levels written: output, then lodOutputPath(output, L)
   int lod_level = -1;           ///< >= 0: write only this level, by a separate run on its grid
   bool quiet = false;
+  bool progress = false;        ///< --progress: a progress line even when stderr is no terminal
 };
 
 /// Under the budget of `budget` (ooc/budget_resample.h: mapped or read input, slabs planned

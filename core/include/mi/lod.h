@@ -81,8 +81,10 @@ struct PyramidStats {
 /// no sink is null. Fails with kInvalidArgument when sinks.size() is 0 or above kMaxLodLevels;
 /// else returns the first failure of the store or of a sink, or kCancelled once `cancel` (may
 /// be null) is requested (checked per batch of faces, per fine slab family and per layer).
+/// Publishes its discretize and reconstruct stages to `progress` when given.
 Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPlan& plan, SlabStore& store,
-                       std::span<MeshSink* const> sinks, PyramidStats& stats, const CancelToken* cancel = nullptr);
+                       std::span<MeshSink* const> sinks, PyramidStats& stats, const CancelToken* cancel = nullptr,
+                       RunProgress* progress = nullptr);
 
 /// The in-memory pyramid: scan, makeGrid(options) for level 0, then resamplePyramid with a
 /// MemorySlabStore. Fails as scanBounds, makeGrid and resamplePyramid do.

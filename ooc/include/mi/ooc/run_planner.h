@@ -65,8 +65,9 @@ struct RunPlan {
 /// planRun refuses naming the budget. No allocation proportional to the grid.
 bool gridFits(const GridSpec& grid, const RunFootprint& footprint, uint64_t limit);
 
-/// The load of `mesh` on `grid`: sampled when gridFits, else from the faces' areas. Fails
-/// with kCancelled as estimateLayerLoad does.
+/// The load of `mesh` on `grid`: sampled when gridFits and the sample would discretize at
+/// most about 2^25 hits (estimateSamplingHits), else from the faces' areas (a grid so fine that
+/// sampling would take as long as the run). Fails with kCancelled as estimateLayerLoad does.
 Status estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool grid_fits, LayerLoad& out,
                        const CancelToken* cancel = nullptr);
 
