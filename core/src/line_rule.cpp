@@ -1,6 +1,7 @@
 #include "mi/line_rule.h"
 
 #include <algorithm>
+#include <cstring>
 #include <optional>
 
 namespace mi {
@@ -19,17 +20,22 @@ std::optional<InsideRule> lineRule(InsideRule rule, int64_t total_winding) {
   return rule == InsideRule::kNonZero && total_winding != 0 ? InsideRule::kEvenOdd : rule;
 }
 
-// Keeps the intercepts where the inside state changes, signed by the state they lead into.
-Intercept* rewriteLine(InsideRule rule, int64_t w, Intercept* begin, Intercept* end) {
+// Keeps the intercepts where the inside state changes, signed by the state they lead into;
+// `payload` (null without attributes) follows its intercepts.
+Intercept* rewriteLine(InsideRule rule, int64_t w, Intercept* begin, Intercept* end, uint8_t* payload,
+                       uint32_t stride) {
   Intercept* out = begin;
   for (Intercept* it = begin; it != end; ++it) {
     const bool was_inside = isInside(rule, w);
     w += isEntering(*it) ? 1 : -1;
     const bool inside = isInside(rule, w);
-    if (inside != was_inside) *out++ = (*it & ~Intercept(1)) | Intercept(inside);
+    if (inside == was_inside) continue;
+    if (payload && out != it)
+      std::memcpy(payload + size_t(out - begin) * stride, payload + size_t(it - begin) * stride, stride);
+    *out++ = (*it & ~Intercept(1)) | Intercept(inside);
   }
   // Dropping intercepts can make a discordant pair on one edge adjacent: remove it as well.
-  return removeDiscordantPairs(begin, out);
+  return removeDiscordantPairs(begin, out, payload, stride);
 }
 
 }  // namespace
@@ -51,12 +57,12 @@ int32_t windingChange(std::span<const Intercept> line) {
 
 void applyInsideRule(InsideRule rule, std::span<int32_t> winding, std::span<const int32_t> total,
                      FamilyTable& table) {
-  rewriteLines(table, [&](uint32_t l, Intercept* b, Intercept* e) {
+  rewriteLines(table, [&](uint32_t l, Intercept* b, Intercept* e, uint8_t* payload) {
     const int32_t start = winding.empty() ? 0 : winding[l];
     const int32_t change = windingChange({b, e});
     if (!winding.empty()) winding[l] = start + change;
     const std::optional<InsideRule> sealed_by = lineRule(rule, total.empty() ? change : total[l]);
-    return sealed_by ? rewriteLine(*sealed_by, start, b, e) : e;
+    return sealed_by ? rewriteLine(*sealed_by, start, b, e, payload, table.stride) : e;
   });
 }
 

@@ -69,6 +69,7 @@ Status scanGrid(const MeshView& mesh, const GridOptions& options, GridSpec& grid
 Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan& plan, MeshSink& sink,
                         ReconstructStats& stats, StageSeconds& seconds, const CancelToken* cancel,
                         RunProgress* progress) {
+  if (!source.attributeLayout().empty()) MI_RETURN_IF_ERROR(sink.setAttributeLayout(source.attributeLayout()));
   ReconstructOptions options;
   options.cancel = cancel;
   options.progress = progress;

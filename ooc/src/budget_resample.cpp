@@ -51,7 +51,8 @@ WindowPlan planWindow(const MappedMesh& mesh, uint64_t available, int threads) {
       plan.resident ? mesh.vertexCount()
                     : std::max<uint64_t>(1, share / uint64_t(threads) / std::max<uint64_t>(mesh.vertexStride(), 1));
   const uint64_t index_bytes = plan.resident ? 0 : WindowedMesh::indexBytes(mesh.triangleCount());
-  const uint64_t per_worker = WindowedMesh::residentBytesPerWorker(mesh, plan.options.window_vertices, kBatchFaces, 0);
+  const uint64_t per_worker = WindowedMesh::residentBytesPerWorker(mesh, plan.options.window_vertices, kBatchFaces,
+                                                                    mesh.attributeLayout().stride());
   plan.input_bytes = (plan.resident ? mesh.vertexBytes() : index_bytes) + uint64_t(threads) * per_worker;
   // The join runs before the discretizer: it may use what the run's later stages will take.
   const uint64_t left =
@@ -77,12 +78,15 @@ struct HeldInput {
   std::string what;
 };
 
-Status openInput(const std::string& input, uint64_t limit, uint64_t process_bytes, int threads, SpillManager& manager,
-                 RunProgress* progress, const CancelToken* cancel, BudgetStats& stats, HeldInput& held) {
+Status openInput(const std::string& input, const BudgetOptions& options, uint64_t limit, uint64_t process_bytes,
+                 int threads, SpillManager& manager, BudgetStats& stats, HeldInput& held) {
+  RunProgress* progress = options.progress;
+  const AttributeSelection& attributes = options.attributes;
   Status status = MappedMesh::open(input, held.mapped);
+  if (status.isOk()) MI_RETURN_IF_ERROR(held.mapped->keepAttributes(attributes));
   if (status.isOk() && held.mapped->isPly()) {
     WindowPlan window = planWindow(*held.mapped, limit - std::min(limit, process_bytes), threads);
-    window.options.dereference.cancel = cancel;
+    window.options.dereference.cancel = options.cancel;
     stats.mapped = true;
     held.bytes = window.input_bytes;
     held.what = "mapped input: " + (window.resident ? "vertex array " + formatByteSize(held.mapped->vertexBytes())
@@ -116,6 +120,7 @@ Status openInput(const std::string& input, uint64_t limit, uint64_t process_byte
   // A compressed input stops decompressing at a third of what the budget leaves (the string
   // it inflates into may double while it grows), before the mesh is even parsed.
   MI_RETURN_IF_ERROR(readMesh(input, held.in_ram, &read_report, (limit - std::min(limit, process_bytes)) / 3));
+  MI_RETURN_IF_ERROR(selectAttributes(attributes, input, held.in_ram.attributes));
   stats.read_seconds = secondsSince(start);
   stats.reader_warnings = std::move(read_report.warnings);
   held.bytes = heldMeshBytes(held.in_ram);
@@ -170,7 +175,7 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   }
   MI_RETURN_IF_ERROR(SpillManager::create(tmp_dir, options.spill_disk_cap_bytes, run.manager));
   MI_RETURN_IF_ERROR(
-      openInput(input, limit, footprint.process_bytes, threads, *run.manager, progress, options.cancel, stats, run.input));
+      openInput(input, options, limit, footprint.process_bytes, threads, *run.manager, stats, run.input));
   footprint.input_bytes = run.input.bytes;
   footprint.input_what = run.input.what;
   if (progress) {
@@ -193,7 +198,9 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   if (options.lod_level >= 0) run.grid = coarsenGrid(run.grid, options.lod_level);
   run.scan_seconds = secondsSince(start);
 
-  footprint.discretize_bytes = estimateDiscretizeBytes(run.grid, threads);
+  footprint.attribute_bytes = run.input.view->attributeLayout().stride();
+  stats.attributes = run.input.view->attributeLayout();
+  footprint.discretize_bytes = estimateDiscretizeBytes(run.grid, threads, footprint.attribute_bytes);
   footprint.output_bytes = 0;
   for (int l = 0; l < shape.outputs; ++l) footprint.output_bytes += estimateOutputBytes(coarsenGrid(run.grid, l));
   beginStage(progress, RunStage::kPlan, 0);
@@ -222,7 +229,8 @@ Status runThroughStore(const std::string& input, PreparedRun& run, BudgetStats& 
                        Pipeline&& pipeline) {
   Status status;
   {
-    SpillSlabStore store(run.grid, run.plan.slabs, *run.manager, run.plan.spill_buffer_bytes);
+    SpillSlabStore store(run.grid, run.plan.slabs, *run.manager, run.plan.spill_buffer_bytes,
+                         run.input.view->attributeLayout().stride());
     status = pipeline(*run.input.view, store);
     stats.spill = store.stats();
   }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mi/status.h"
+#include "mi/vertex_attributes.h"
 
 namespace mi::ooc::detail {
 
@@ -22,8 +23,12 @@ inline bool isSignedType(PlyType t) {
   return t == PlyType::kInt8 || t == PlyType::kInt16 || t == PlyType::kInt32 || isFloatType(t);
 }
 
-/// What the reader does with a property: keep a coordinate, keep face indices, or skip it.
-enum class Role : uint8_t { kSkip, kX, kY, kZ, kIndices };
+/// What the reader does with a property: keep a coordinate, keep face indices, keep a vertex
+/// attribute (vertex_attributes.h), or skip it.
+enum class Role : uint8_t { kSkip, kX, kY, kZ, kIndices, kAttribute };
+
+// PlyType and AttributeType list the same types in the same order.
+inline AttributeType attributeType(PlyType t) { return static_cast<AttributeType>(t); }
 
 struct PlyProperty {
   std::string name;
@@ -52,10 +57,11 @@ struct PlyHeader {
 /// no end_header, or an unknown format, keyword or type.
 Status parseHeader(std::string_view name, std::string_view bytes, PlyHeader& header);
 
-/// Marks the coordinate and index properties; fails when the mesh cannot be found.
+/// Marks the coordinate, index and attribute properties (every other scalar vertex property is
+/// an attribute, added to `attributes` in file order); fails when the mesh cannot be found.
 /// The first "vertex" element's x, y, z and the "face" element's vertex_indices (or
 /// vertex_index) list get their Role; kParseError naming the line when one is missing, when the
 /// indices are not integers, or when there are more than 2^32 - 1 vertices.
-Status assignRoles(std::string_view name, PlyHeader& header, uint64_t& vertex_count);
+Status assignRoles(std::string_view name, PlyHeader& header, uint64_t& vertex_count, AttributeLayout& attributes);
 
 }  // namespace mi::ooc::detail

@@ -27,11 +27,13 @@ uint64_t recordsBytes(const LayerLoad& load, double safety, double bytes_per_rec
   return uint64_t(std::ceil(load.total * safety * bytes_per_record));
 }
 
-uint64_t largestSlabBytes(const GridSpec& grid, const LayerLoad& load, const SlabPlan& plan, double safety) {
+uint64_t largestSlabBytes(const GridSpec& grid, const LayerLoad& load, const SlabPlan& plan, double safety,
+                          uint32_t attribute_bytes) {
   uint64_t worst = 0;
   for (int s = 0; s < plan.slabCount(); ++s)
     worst = std::max(worst, estimateSlabBytes(grid, plan.end(s) - plan.begin(s),
-                                              uint64_t(std::ceil(slabRecords(load, plan.begin(s), plan.end(s), safety)))));
+                                              uint64_t(std::ceil(slabRecords(load, plan.begin(s), plan.end(s), safety))),
+                                              attribute_bytes));
   return worst;
 }
 
@@ -114,7 +116,7 @@ Status budgetTooSmall(uint64_t limit, uint64_t needed, const std::string& what) 
 }
 
 bool gridFits(const GridSpec& grid, const RunFootprint& footprint, uint64_t limit) {
-  const uint64_t lines = scaled(estimateSlabBytes(grid, 1, 0), footprint.slab_factor);
+  const uint64_t lines = scaled(estimateSlabBytes(grid, 1, 0, footprint.attribute_bytes), footprint.slab_factor);
   return fixedBytes(footprint) + lines + uint64_t(footprint.spill_stores) * kMinSpillBufferBytes <= limit;
 }
 
@@ -138,10 +140,10 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
   uint64_t thinnest = 0;
   if (requested_slabs > 0) {
     out.slabs = SlabPlan(grid, requested_slabs);
-    thinnest = largestSlabBytes(grid, load, out.slabs, safety);
+    thinnest = largestSlabBytes(grid, load, out.slabs, safety, footprint.attribute_bytes);
   } else {
     SlabPlan unused;
-    (void)planSlabs(grid, load, UINT64_MAX, safety, unused, thinnest);
+    (void)planSlabs(grid, load, UINT64_MAX, safety, unused, thinnest, footprint.attribute_bytes);
   }
   const uint64_t thinnest_one = thinnest;
   thinnest = scaled(thinnest, footprint.slab_factor);
@@ -166,14 +168,17 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
     // Aim for the spill buffers to hold everything (no disk at all) when that fits, else give
     // the slabs half of what is left.
     const uint64_t left = budget.availableBytes();
-    const uint64_t spill_need = stores ? std::max(recordsBytes(load, safety, double(sizeof(LineRecord))), stores_min) : 0;
+    const uint64_t spill_need =
+        stores ? std::max(recordsBytes(load, safety, double(sizeof(LineRecord) + footprint.attribute_bytes)), stores_min)
+               : 0;
     const uint64_t keep_all = left > spill_need ? left - spill_need : 0;
     const uint64_t slab_budget = std::max(keep_all, (left - stores_min) / 2);
     uint64_t needed = 0;
     const uint64_t per_slab = std::max(uint64_t(double(slab_budget) / footprint.slab_factor), thinnest_one);
-    MI_RETURN_IF_ERROR(planSlabs(grid, load, per_slab, safety, out.slabs, needed));
+    MI_RETURN_IF_ERROR(planSlabs(grid, load, per_slab, safety, out.slabs, needed, footprint.attribute_bytes));
   }
-  out.slab_bytes = scaled(largestSlabBytes(grid, load, out.slabs, safety), footprint.slab_factor);
+  out.slab_bytes =
+      scaled(largestSlabBytes(grid, load, out.slabs, safety, footprint.attribute_bytes), footprint.slab_factor);
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kSlab, out.slab_bytes, out.slab));
   if (stores == 0) return Status::ok();
   const uint64_t spill = budget.availableBytes();
@@ -187,7 +192,12 @@ Status planMeshesRun(const GridSpec& grid, std::span<const MeshView* const> inpu
   const int threads = tbb::this_task_arena::max_concurrency();
   RunFootprint footprint = base;
   footprint.spill_stores = int(inputs.size());
-  footprint.discretize_bytes = uint64_t(inputs.size()) * estimateDiscretizeBytes(grid, threads);
+  footprint.discretize_bytes = 0;
+  for (const MeshView* input : inputs) {
+    const uint32_t stride = input->attributeLayout().stride();
+    footprint.discretize_bytes += estimateDiscretizeBytes(grid, threads, stride);
+    footprint.attribute_bytes += stride;
+  }
   footprint.output_bytes = estimateOutputBytes(grid);
   // Each input's slab tables and the combined result (at most their sum) are held together.
   footprint.slab_factor = 2;
@@ -206,7 +216,12 @@ Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFo
   const int threads = tbb::this_task_arena::max_concurrency();
   RunFootprint footprint = base;
   footprint.spill_stores = 0;
-  footprint.discretize_bytes = uint64_t(leaves.meshes.size()) * estimateDiscretizeBytes(grid, threads);
+  footprint.discretize_bytes = 0;
+  for (const MeshView* mesh : leaves.meshes) {
+    const uint32_t stride = mesh->attributeLayout().stride();
+    footprint.discretize_bytes += estimateDiscretizeBytes(grid, threads, stride);
+    footprint.attribute_bytes += stride;
+  }
   footprint.output_bytes = estimateOutputBytes(grid);
   // Every node holds one slab's tables; an operator's result is at most its children's sum.
   footprint.slab_factor = std::max(2, leaves.sources);
@@ -215,7 +230,7 @@ Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFo
   for (const MeshView* mesh : leaves.meshes) {
     LayerLoad one;
     MI_RETURN_IF_ERROR(estimateLoadFor(*mesh, grid, fits, one));
-    footprint.input_bytes += recordsBytes(one, kDefaultSafety, kStoredBytesPerRecord);
+    footprint.input_bytes += recordsBytes(one, kDefaultSafety, kStoredBytesPerRecord + mesh->attributeLayout().stride());
     addLoad(one, load);
   }
   if (!leaves.meshes.empty()) footprint.input_what += " and their intercepts";
@@ -225,7 +240,8 @@ Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFo
 }
 
 uint64_t heldMeshBytes(const IndexedMesh& mesh) {
-  return mesh.positions.capacity() * sizeof(Vec3d) + mesh.triangles.capacity() * sizeof(TriangleIndices);
+  return mesh.positions.capacity() * sizeof(Vec3d) + mesh.triangles.capacity() * sizeof(TriangleIndices) +
+         mesh.attributes.values.capacity();
 }
 
 }  // namespace mi::ooc

@@ -100,15 +100,15 @@ void SpillManager::removeAll() {
 }
 
 struct SpillSlabStore::Bucket {
-  std::vector<LineRecord> records;
+  RecordBatch records;
   std::mutex file_mutex;  // one writer per file at a time
   uint64_t spilled = 0;
 };
 
 SpillSlabStore::SpillSlabStore(const GridSpec& grid, const SlabPlan& plan, SpillManager& manager,
-                               uint64_t buffer_bytes)
-    : grid_(grid), plan_(plan), manager_(manager),
-      buffer_records_(std::max<uint64_t>(buffer_bytes / sizeof(LineRecord), 1)) {
+                               uint64_t buffer_bytes, uint32_t attribute_stride)
+    : grid_(grid), plan_(plan), manager_(manager), stride_(attribute_stride),
+      buffer_records_(std::max<uint64_t>(buffer_bytes / (sizeof(LineRecord) + attribute_stride), 1)) {
   buckets_.resize(size_t(plan.slabCount()) * kAxisCount);
   for (auto& b : buckets_) b = std::make_unique<Bucket>();
 }
@@ -117,20 +117,23 @@ SpillSlabStore::~SpillSlabStore() = default;
 
 SpillKey SpillSlabStore::key(int slab, Axis family) const {
   const LineLayout layout(grid_, plan_.begin(slab), plan_.end(slab));
-  return {uint32_t(slab), family, layout.lineCount(family)};
+  return {uint32_t(slab), family, layout.lineCount(family), stride_};
 }
 
-Status SpillSlabStore::append(int slab, Axis family, std::vector<LineRecord>& records) {
+Status SpillSlabStore::append(int slab, Axis family, RecordBatch& records) {
   std::unique_lock lock(mutex_);
   Bucket& b = *buckets_[size_t(slab) * kAxisCount + size_t(family)];
   // The buffers are bounded by what they hold allocated, so growth is by a quarter, not the
   // doubling of insert (which left up to half of each bucket allocated and unused).
-  const size_t capacity = b.records.capacity();
-  if (b.records.size() + records.size() > capacity)
-    b.records.reserve(std::max(b.records.size() + records.size(), capacity + capacity / 4));
-  buffered_records_ += b.records.capacity() - capacity;
-  b.records.insert(b.records.end(), records.begin(), records.end());
-  records.clear();
+  const size_t capacity = b.records.records.capacity();
+  const size_t needed = b.records.size() + records.size();
+  if (!b.records.empty() && needed > capacity) {
+    const size_t grown = std::max(needed, capacity + capacity / 4);
+    b.records.records.reserve(grown);
+    b.records.payload.reserve(grown * stride_);
+  }
+  b.records.append(records);
+  buffered_records_ = buffered_records_ - capacity + b.records.records.capacity();
   while (buffered_records_ > buffer_records_) MI_RETURN_IF_ERROR(flushLargest(lock));
   return Status::ok();
 }
@@ -138,11 +141,11 @@ Status SpillSlabStore::append(int slab, Axis family, std::vector<LineRecord>& re
 Status SpillSlabStore::flushLargest(std::unique_lock<std::mutex>& lock) {
   size_t largest = 0;
   for (size_t i = 1; i < buckets_.size(); ++i)
-    if (buckets_[i]->records.capacity() > buckets_[largest]->records.capacity()) largest = i;
+    if (buckets_[i]->records.records.capacity() > buckets_[largest]->records.records.capacity()) largest = i;
   Bucket& b = *buckets_[largest];
-  std::vector<LineRecord> records;
-  records.swap(b.records);
-  buffered_records_ -= records.capacity();
+  RecordBatch records;
+  std::swap(records, b.records);
+  buffered_records_ -= records.records.capacity();
   const int slab = int(largest / kAxisCount);
   const Axis family = Axis(largest % kAxisCount);
   const SpillKey spill_key = key(slab, family);
@@ -150,7 +153,7 @@ Status SpillSlabStore::flushLargest(std::unique_lock<std::mutex>& lock) {
   // Encoding and writing run outside the store's lock so that threads flush in parallel.
   thread_local SpillFrameEncoder encoder;
   thread_local std::string frame;
-  Status status = encoder.encode(spill_key, records, frame);
+  Status status = encoder.encode(spill_key, records.records, records.payload, frame);
   if (status.isOk()) {
     std::lock_guard file_lock(b.file_mutex);
     status = manager_.append(uint32_t(slab), family, frame);
@@ -167,11 +170,11 @@ Status SpillSlabStore::flushLargest(std::unique_lock<std::mutex>& lock) {
   return Status::ok();
 }
 
-Status SpillSlabStore::take(int slab, Axis family, std::vector<LineRecord>& out) {
+Status SpillSlabStore::take(int slab, Axis family, RecordBatch& out) {
   Bucket& b = *buckets_[size_t(slab) * kAxisCount + size_t(family)];
   {
     std::lock_guard lock(mutex_);
-    buffered_records_ -= b.records.capacity();
+    buffered_records_ -= b.records.records.capacity();
     stats_.records_in_ram += b.records.size();
     out = std::move(b.records);
     b.records = {};
@@ -179,8 +182,10 @@ Status SpillSlabStore::take(int slab, Axis family, std::vector<LineRecord>& out)
   if (b.spilled == 0) return Status::ok();
   std::string bytes;
   MI_RETURN_IF_ERROR(manager_.takeFile(uint32_t(slab), family, bytes));
-  out.reserve(out.size() + b.spilled);
-  return decodeSpillFile(manager_.filePath(uint32_t(slab), family), bytes, key(slab, family), b.spilled, out);
+  out.records.reserve(out.size() + b.spilled);
+  out.payload.reserve((out.size() + b.spilled) * stride_);
+  return decodeSpillFile(manager_.filePath(uint32_t(slab), family), bytes, key(slab, family), b.spilled, out.records,
+                         &out.payload);
 }
 
 SpillStoreStats SpillSlabStore::stats() const {

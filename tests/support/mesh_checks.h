@@ -31,8 +31,8 @@ void expectWatertightManifoldOriented(const IndexedMesh& mesh);
 /// findSelfIntersections (index or position; index only), and no two vertices used by triangles
 /// share a position; else a failure giving the three counts and the first pair.
 ::testing::AssertionResult isFreeOfSelfIntersections(const IndexedMesh& mesh);
-/// Success when both meshes have bit-identical positions and identical triangles, in the same
-/// order; else a failure naming the sizes or the first difference.
+/// Success when both meshes have bit-identical positions, identical triangles, in the same
+/// order, and identical vertex attributes; else a failure naming the first difference.
 ::testing::AssertionResult areIdenticalMeshes(const IndexedMesh& actual, const IndexedMesh& expected);
 /// EXPECT_TRUE(areIdenticalMeshes(actual, expected)).
 void expectIdenticalMeshes(const IndexedMesh& actual, const IndexedMesh& expected);

@@ -45,6 +45,8 @@ Status runBoolean(const BooleanArgs& args) {
   MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, std::nullopt, grid_options));
   const ThreadLimit threads(args.solid.threads);
 
+  AttributeSelection attributes;
+  MI_RETURN_IF_ERROR(AttributeSelection::parse(args.solid.attributes, attributes));
   ProgressLine line(ProgressLine::modeFor(args.solid.quiet, args.solid.progress));
   RunProgress& progress = line.progress();
   progress.plan({RunStage::kRead, RunStage::kPlan, RunStage::kDiscretize, RunStage::kReconstruct,
@@ -60,6 +62,7 @@ Status runBoolean(const BooleanArgs& args) {
   const std::string* paths[2] = {&args.a, &args.b};
   for (int i = 0; i < 2; ++i) {
     MI_RETURN_IF_ERROR(ooc::readMesh(*paths[i], meshes[i]));
+    MI_RETURN_IF_ERROR(selectAttributes(attributes, *paths[i], meshes[i].attributes));
     if (meshes[i].triangles.empty()) return invalidArgument(*paths[i] + ": the input has no triangles");
     bounds.add(meshes[i].bounds());
     footprint.input_bytes += ooc::heldMeshBytes(meshes[i]);
@@ -86,7 +89,8 @@ Status runBoolean(const BooleanArgs& args) {
     std::string tmp = args.tmp_dir;
     if (tmp.empty()) tmp = std::getenv("TMPDIR") && *std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
     MI_RETURN_IF_ERROR(ooc::SpillManager::create(tmp, 0, managers[i]));
-    stores[i] = std::make_unique<ooc::SpillSlabStore>(grid, plan, *managers[i], planned.spill_buffer_bytes);
+    stores[i] = std::make_unique<ooc::SpillSlabStore>(grid, plan, *managers[i], planned.spill_buffer_bytes,
+                                                      meshes[i].attributes.layout.stride());
     counted[i] = std::make_unique<ProgressMeshView>(views[i], &progress);
     sources[i] = std::make_unique<MeshSlabSource>(*counted[i], grid, plan, *stores[i], InsideRule::kNonZero,
                                                   &interruptToken());

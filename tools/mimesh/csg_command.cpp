@@ -24,13 +24,15 @@ struct CsgArgs {
 
 Status runCsg(const CsgArgs& args) {
   const ThreadLimit threads(args.solid.threads);
+  AttributeSelection attributes;
+  MI_RETURN_IF_ERROR(AttributeSelection::parse(args.solid.attributes, attributes));
   uint64_t limit = 0;
   MI_RETURN_IF_ERROR(ooc::ramLimitFromFlag(args.max_ram, limit));
   ooc::RamBudget budget(limit);
   // Measured before the inputs are read: they are charged at the size they hold.
   ooc::RunFootprint footprint = ooc::footprintBeforeInputs("the scene's meshes");
   CsgScene scene;
-  MI_RETURN_IF_ERROR(CsgScene::load(args.scene, scene));
+  MI_RETURN_IF_ERROR(CsgScene::load(args.scene, attributes, scene));
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, scene.gridOptions(), grid_options));
   Aabb bounds;

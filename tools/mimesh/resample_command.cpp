@@ -41,6 +41,7 @@ struct ResampleArgs {
   uint64_t target_faces = 0;     // simplify.h; 0 = no second stage
   std::string inside = "nonzero";  // line_rule.h
   bool topology = false;
+  std::string attributes = "all";  // vertex_attributes.h
 };
 
 Status readTopology(const std::string& path, TopologyReport& out) {
@@ -67,12 +68,15 @@ Status runResample(const ResampleArgs& a) {
   const ThreadLimit threads(a.threads);
   InsideRule inside;
   if (!parseInsideRule(a.inside, inside)) return invalidArgument("--inside must be nonzero or evenodd, not '" + a.inside + "'");
+  AttributeSelection attributes;
+  MI_RETURN_IF_ERROR(AttributeSelection::parse(a.attributes, attributes));
   ooc::BudgetOptions budget;
   if (!a.max_ram.empty()) MI_RETURN_IF_ERROR(ooc::parseByteSize(a.max_ram, budget.max_ram_bytes));
   budget.tmp_dir = a.tmp_dir;
   budget.threads = a.threads;
   budget.slabs = a.slabs;
   budget.inside = inside;
+  budget.attributes = attributes;
   budget.output_kept_for_simplify = a.target_faces > 0;
   budget.cancel = &interruptToken();
 
@@ -166,6 +170,7 @@ void addResampleCommand(CLI::App& app) {
       ->expected(3)
       ->delimiter(',');
   addFormatFlag(*cmd, args->format);
+  addAttributesFlag(*cmd, args->attributes);
   cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--slabs", args->slabs, "Slabs the grid is cut into along Z (default: planned from --max-ram)")
       ->check(CLI::PositiveNumber);

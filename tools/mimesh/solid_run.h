@@ -20,10 +20,11 @@ struct SolidArgs {
   int threads = 0;
   int slabs = 0;  // 0: planned from the budget
   bool quiet = false, progress = false;
+  std::string attributes = "all";  ///< --attributes of the mesh operands
 };
 
 /// Adds -o, --cells | --cell-size | --resolution, --format, --threads, --slabs, --json, -q,
-/// --progress.
+/// --progress, --attributes.
 void addSolidOptions(CLI::App& cmd, SolidArgs& args);
 
 /// Refuses, with kBudgetExceeded, a grid whose working set passes the default RAM budget

@@ -21,6 +21,7 @@
 #include "mi/pipeline.h"
 #include "mi/progress.h"
 #include "mi/status.h"
+#include "mi/vertex_attributes.h"
 
 namespace mi::ooc {
 
@@ -38,6 +39,7 @@ struct BudgetOptions {
   /// The sink keeps the output in RAM for a simplifier that runs after (--target-faces): the
   /// output and the simplifier's working set are charged up front (run_planner.h).
   bool output_kept_for_simplify = false;
+  AttributeSelection attributes;  ///< vertex attributes carried to the output (vertex_attributes.h)
   const CancelToken* cancel = nullptr;       ///< every stage stops with kCancelled once requested
 };
 
@@ -54,8 +56,12 @@ struct BudgetStats {
   SpillStoreStats spill;
   uint64_t spill_files = 0;
   uint64_t spill_peak_disk_bytes = 0;
+  /// The attributes the output vertices carry (MeshSink::setAttributeLayout); empty when the
+  /// input has none or none were selected.
+  AttributeLayout attributes;
   /// Non-fatal findings of the reader (ReadReport::warnings) for the caller to show; a mapped
-  /// input has none (the mapped reader only accepts files whose size matches the header).
+  /// input has none (the mapped reader only accepts files whose size matches the header) but
+  /// the note that its attributes were dropped when it had to be dereferenced.
   std::vector<std::string> reader_warnings;
 };
 

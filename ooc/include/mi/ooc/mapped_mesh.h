@@ -13,6 +13,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "mi/mesh_view.h"
 #include "mi/status.h"
@@ -44,6 +45,16 @@ class MappedMesh final : public MeshView {
   /// status() (the first such face by index wins, so the message is deterministic).
   void triangles(size_t first, size_t count, Triangle* out) const override;
 
+  /// PLY: the scalar vertex properties besides x, y, z that keepAttributes() kept (none until
+  /// it is called); STL: none.
+  const AttributeLayout& attributeLayout() const override { return attributes_; }
+  /// Copies each corner's kept properties from the vertex array, without releasing the face
+  /// pages (call it before triangles() for the same faces). A bad face gives zeros.
+  void cornerAttributes(size_t first, size_t count, uint8_t* out) const override;
+  /// Carries the vertex properties `selection` names (vertex_attributes.h); kInvalidArgument
+  /// when it names one the file does not have.
+  Status keepAttributes(const AttributeSelection& selection);
+
   /// kOk, or kParseError naming the file, byte offset and face (or vertex) of the first bad
   /// one seen.
   Status status() const;
@@ -70,6 +81,8 @@ class MappedMesh final : public MeshView {
   Vec3d position(uint32_t v) const;
   /// Copies the stored x, y, z of vertex `v` (3 * coordinateBytes() bytes) to `out`.
   void copyCoordinates(uint32_t v, char* out) const;
+  /// Copies the kept properties of vertex `v`, packed (attributeLayout().stride() bytes), to `out`.
+  void copyAttributes(uint32_t v, uint8_t* out) const;
   /// Maps the page-cache pages of faces [first, first + count) before they are decoded.
   void populateFaces(size_t first, size_t count) const;
   /// Drops the face pages of faces [first, first + count) (see the window rule in the .cpp).
@@ -99,6 +112,10 @@ class MappedMesh final : public MeshView {
   size_t vertex_offset_ = 0, vertex_stride_ = 0;
   int coord_offset_[3] = {0, 0, 0};
   bool coord_double_ = false;
+  VertexAttributes file_attributes_;         ///< every vertex property besides x, y, z (layout only)
+  std::vector<uint32_t> file_offset_;        ///< of each of them in a vertex record
+  AttributeLayout attributes_;               ///< the kept ones
+  std::vector<uint32_t> attribute_offset_;   ///< of each kept one in a vertex record
   mutable std::mutex error_mutex_;
   // The first bad face or vertex by byte offset, so the message does not depend on threads.
   mutable uint64_t bad_byte_ = UINT64_MAX;

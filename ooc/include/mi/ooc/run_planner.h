@@ -40,6 +40,9 @@ struct RunFootprint {
   /// held output (the simplifier's working set, estimateSimplifyBytes).
   double after_bytes_per_record = 0;
   int spill_stores = 1;           ///< stores sharing the spill buffers (one per discretized input; 0: none)
+  /// Attribute payload of every record in the slabs and spill buffers (vertex_attributes.h): the
+  /// input's stride, or for a combination the sum of its inputs' (the result's records).
+  uint32_t attribute_bytes = 0;
 };
 
 /// The limit of a run: `max_ram` parsed by parseByteSize, or defaultRamBudgetBytes() when empty.
