@@ -260,9 +260,15 @@ Status MappedMesh::keepAttributes(const AttributeSelection& selection) {
   VertexAttributes kept = file_attributes_;
   MI_RETURN_IF_ERROR(selectAttributes(selection, path_, kept));
   attributes_ = kept.layout;
-  attribute_offset_.clear();
-  for (const AttributeProperty& p : attributes_.properties())
-    attribute_offset_.push_back(file_offset_[size_t(file_attributes_.layout.find(p.name))]);
+  attribute_runs_.clear();
+  for (const AttributeProperty& p : attributes_.properties()) {
+    const uint32_t at = file_offset_[size_t(file_attributes_.layout.find(p.name))], bytes = attributeTypeSize(p.type);
+    AttributeRun* last = attribute_runs_.empty() ? nullptr : &attribute_runs_.back();
+    if (last && last->record_offset + last->bytes == at && last->packed_offset + last->bytes == p.offset)
+      last->bytes += bytes;
+    else
+      attribute_runs_.push_back({at, p.offset, bytes});
+  }
   return Status::ok();
 }
 
@@ -270,9 +276,19 @@ void MappedMesh::copyAttributes(uint32_t v, uint8_t* out) const {
   // Binary little-endian PLY: the bytes are the native values on the little-endian hosts
   // mimesh builds for (the file's endianness is checked when it is opened).
   const char* p = data_ + vertex_offset_ + size_t(v) * vertex_stride_;
-  for (size_t k = 0; k < attribute_offset_.size(); ++k) {
-    const AttributeProperty& prop = attributes_.properties()[k];
-    std::memcpy(out + prop.offset, p + attribute_offset_[k], attributeTypeSize(prop.type));
+  for (const AttributeRun& run : attribute_runs_) {
+    uint8_t* to = out + run.packed_offset;
+    const char* from = p + run.record_offset;
+    // Fixed sizes are inlined; a library call per corner cost more than the copy (RGB: 3 bytes).
+    switch (run.bytes) {
+      case 1: std::memcpy(to, from, 1); break;
+      case 2: std::memcpy(to, from, 2); break;
+      case 3: std::memcpy(to, from, 3); break;
+      case 4: std::memcpy(to, from, 4); break;
+      case 8: std::memcpy(to, from, 8); break;
+      case 12: std::memcpy(to, from, 12); break;
+      default: std::memcpy(to, from, run.bytes);
+    }
   }
 }
 

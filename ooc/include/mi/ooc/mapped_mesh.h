@@ -115,7 +115,12 @@ class MappedMesh final : public MeshView {
   VertexAttributes file_attributes_;         ///< every vertex property besides x, y, z (layout only)
   std::vector<uint32_t> file_offset_;        ///< of each of them in a vertex record
   AttributeLayout attributes_;               ///< the kept ones
-  std::vector<uint32_t> attribute_offset_;   ///< of each kept one in a vertex record
+  /// The kept properties as runs of bytes contiguous both in a vertex record and packed (red,
+  /// green, blue side by side are one run), so a vertex's attributes take one or two copies.
+  struct AttributeRun {
+    uint32_t record_offset, packed_offset, bytes;
+  };
+  std::vector<AttributeRun> attribute_runs_;
   mutable std::mutex error_mutex_;
   // The first bad face or vertex by byte offset, so the message does not depend on threads.
   mutable uint64_t bad_byte_ = UINT64_MAX;
