@@ -83,9 +83,10 @@ TEST(Limits, HugeGridsAreRefusedBeforeAllocation) {
   const std::string b = writeTempMesh("limits-b.ply", icosphere({0.3, 0, 0}, 1, 2));
   expectRefused("csg-cells", {"csg", sphere, "-o", "OUT", "--cells", "1e12"}, 1, "before any intercept");
   expectRefused("csg-grid-cells", {"csg", in_file, "-o", "OUT"}, 1, "before any intercept");
-  expectRefused("csg-resolution", {"csg", sphere, "-o", "OUT", "--resolution", "1000000"}, 1, "before any intercept");
-  expectRefused("boolean-resolution", {"boolean", "union", a, b, "-o", "OUT", "--resolution", "1000000"}, 1,
-                "before any intercept");
+  // A grid whose one layer passes the budget is refused by the run planner, naming a budget.
+  const std::string named = "is too small for this run";
+  expectRefused("csg-resolution", {"csg", sphere, "-o", "OUT", "--resolution", "1000000"}, 1, named);
+  expectRefused("boolean-resolution", {"boolean", "union", a, b, "-o", "OUT", "--resolution", "1000000"}, 1, named);
   expectRefused("boolean-cells", {"boolean", "union", a, b, "-o", "OUT", "--cells", "1e12"}, 1, "before any intercept");
 }
 
