@@ -379,11 +379,12 @@ bool patchCrossesItself(std::span<const uint32_t> ids, std::span<const Vec3d> p,
 }
 
 // A patch that projects one to one onto a plane cannot cross itself, however far from planar
-// its loop is. The loop is projected along its Newell normal, then along the three axes; on
-// the first projection that is a simple polygon it is triangulated with diagonals of that
-// polygon (minimum area for loops up to kProjectedExactCorners, ears up to kProjectedCorners), and the patch
-// is kept if it does not cross itself in 3D (the projection is rounded; the check is exact).
-// Loops through a vertex twice (pinched) are not simple in any projection.
+// its loop is. The loop is projected along its Newell normal, then along the 13 symmetry axes
+// of the grid's cube; on each projection that is a simple polygon it is triangulated with
+// diagonals of that polygon (minimum area up to kProjectedExactCorners corners, ears up to
+// kProjectedCorners), and the first patch that does not cross itself in 3D is kept (the
+// projection is rounded; the 3D check is exact). A loop through a vertex twice (pinched) is
+// simple in no projection.
 constexpr size_t kProjectedExactCorners = 200;
 constexpr size_t kProjectedCorners = 8192;  // ear clipping takes O(n r), r the reflex corners
 
@@ -398,9 +399,14 @@ bool projectedTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d
   }
   Vec3d newell{};
   for (uint32_t k = 0; k < n; ++k) newell = newell + cross(p[k], p[(k + 1) % n]);
+  // Then the 13 directions of the cube's symmetry axes, those nearest the normal first.
+  std::vector<Vec3d> normals{{1, 0, 0}, {0, 1, 0}, {0, 0, 1},  {1, 1, 0},  {1, -1, 0}, {1, 0, 1},  {1, 0, -1},
+                             {0, 1, 1}, {0, 1, -1}, {1, 1, 1}, {1, 1, -1}, {1, -1, 1}, {-1, 1, 1}};
+  auto alignment = [&](const Vec3d& d) { return std::abs(dot(d, newell)) / length(d); };
+  std::stable_sort(normals.begin(), normals.end(), [&](const Vec3d& a, const Vec3d& b) { return alignment(a) > alignment(b); });
+  if (length(newell) > 0) normals.insert(normals.begin(), newell);
   std::vector<std::array<uint32_t, 3>> patch;
-  for (const Vec3d& normal : {newell, Vec3d{1, 0, 0}, Vec3d{0, 1, 0}, Vec3d{0, 0, 1}}) {
-    if (!(length(normal) > 0)) continue;
+  for (const Vec3d& normal : normals) {
     const std::optional<Projection> q = simpleProjection(p, normal);
     if (!q) continue;
     patch.clear();

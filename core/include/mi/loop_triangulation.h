@@ -6,6 +6,10 @@
 // orientation. No projection is needed: small loops get the minimum-area triangulation
 // (dynamic programming over the polygon, Barequet and Sharir 1995), which stays valid on the
 // non-planar loops MI produces; large loops fall back to greedy removal of the smallest ear.
+// Neither rules out a patch that folds onto itself; such a patch is replaced, where the loop
+// is a simple polygon seen along its normal or one of the grid's 13 symmetry axes, by a
+// triangulation of that polygon (the paper's "3D extension of a 2D triangulation"), which
+// projects one to one and so cannot cross itself.
 #pragma once
 
 #include <array>
