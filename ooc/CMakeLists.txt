@@ -8,6 +8,7 @@ add_library(mi_ooc
   src/ply_reader.cpp
   src/stl_reader.cpp
   src/ram_budget.cpp
+  src/run_planner.cpp
   src/spill_file.cpp
   src/spill_slab_store.cpp
   src/stale_temporaries.cpp

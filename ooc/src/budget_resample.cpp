@@ -12,6 +12,7 @@
 #include "mi/ooc/mapped_mesh.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/ram_budget.h"
+#include "mi/ooc/run_planner.h"
 #include "mi/ooc/slab_planner.h"
 #include "mi/ooc/windowed_mesh.h"
 #include "mi/progress_view.h"
@@ -21,8 +22,6 @@ namespace mi::ooc {
 namespace {
 
 constexpr uint64_t kMiB = uint64_t(1) << 20;
-// Below this the spill store would write frames too small to compress well.
-constexpr uint64_t kMinSpillBufferBytes = 4 * kMiB;
 // Faces a worker decodes per batch (mesh_slab_source.cpp and pipeline.cpp use 8192).
 constexpr uint64_t kBatchFaces = 8192;
 // An indexed input keeps its vertex array resident only while it takes at most this share of
@@ -32,14 +31,6 @@ constexpr uint64_t kMaxVertexArrayShare = 4;
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-Status tooSmall(uint64_t budget, uint64_t needed, const std::string& what) {
-  // A tenth more than the sum: the process itself grows a little between runs.
-  const uint64_t suggestion = (needed + needed / 10 + kMiB - 1) / kMiB * kMiB;
-  return {StatusCode::kBudgetExceeded, "--max-ram " + formatByteSize(budget) + " is too small for this run (" + what +
-                                           "); the smallest budget that would work is about " +
-                                           formatByteSize(suggestion)};
 }
 
 // How a mapped indexed PLY is served: the whole vertex array resident when it takes at most
@@ -70,187 +61,254 @@ WindowPlan planWindow(const MappedMesh& mesh, uint64_t available, int threads) {
   return plan;
 }
 
-}  // namespace
+// Slab working sets a pyramid holds at once, in units of the fine slab's: the records taken
+// from the store, the level-0 copy being remapped and sealed, and the coarse slabs pending
+// (each coarse level holds up to two, of a quarter of the records per level up).
+constexpr double kPyramidSlabFactor = 3;
 
-Status resampleFileWithinBudget(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
-                                MeshSink& sink, BudgetStats& stats) {
+// The input as the run holds it: mapped (an indexed PLY through vertex windows when its vertex
+// array would crowd out the slabs) or read into RAM.
+struct HeldInput {
+  std::unique_ptr<MappedMesh> mapped;
+  std::unique_ptr<WindowedMesh> windowed;  ///< over `mapped`, when it is a PLY
+  IndexedMesh in_ram;
+  std::unique_ptr<IndexedMeshView> in_ram_view;
+  const MeshView* view = nullptr;
+  uint64_t bytes = 0;
+  std::string what;
+};
+
+Status openInput(const std::string& input, const BudgetOptions& options, uint64_t limit, uint64_t process_bytes,
+                 int threads, SpillManager& manager, BudgetStats& stats, HeldInput& held) {
+  RunProgress* progress = options.progress;
+  const AttributeSelection& attributes = options.attributes;
+  Status status = MappedMesh::open(input, held.mapped);
+  if (status.isOk()) MI_RETURN_IF_ERROR(held.mapped->keepAttributes(attributes));
+  if (status.isOk() && held.mapped->isPly()) {
+    WindowPlan window = planWindow(*held.mapped, limit - std::min(limit, process_bytes), threads);
+    window.options.dereference.cancel = options.cancel;
+    stats.mapped = true;
+    held.bytes = window.input_bytes;
+    held.what = "mapped input: " + (window.resident ? "vertex array " + formatByteSize(held.mapped->vertexBytes())
+                                                    : "vertex window of " + std::to_string(window.options.window_vertices) +
+                                                          " vertices per thread");
+    // Checked before the join, which may take a while: the rest is checked after planning.
+    const uint64_t held_floor = process_bytes + held.bytes + kMinSpillBufferBytes;
+    if (held_floor > limit)
+      return budgetTooSmall(limit, held_floor, "process " + formatByteSize(process_bytes) + ", " + held.what);
+    if (!window.resident) {
+      if (progress) progress->plan({RunStage::kDereference});
+      beginStage(progress, RunStage::kDereference, 0);
+      stats.dereferenced_vertex_bytes = held.mapped->vertexBytes();
+    }
+    MI_RETURN_IF_ERROR(WindowedMesh::open(*held.mapped, manager, window.options, held.windowed, stats.dereference));
+    held.view = held.windowed.get();
+    return Status::ok();
+  }
+  if (status.isOk()) {
+    stats.mapped = true;
+    held.bytes = uint64_t(threads) * held.mapped->residentWindowBytes(kBatchFaces);
+    held.what = "mapped input";
+    held.view = held.mapped.get();
+    return Status::ok();
+  }
+  if (status.code() != StatusCode::kUnsupported) return status;
+  if (progress) progress->plan({RunStage::kRead});
+  beginStage(progress, RunStage::kRead, 0);
+  const auto start = std::chrono::steady_clock::now();
+  ReadReport read_report;
+  // A compressed input stops decompressing at a third of what the budget leaves (the string
+  // it inflates into may double while it grows), before the mesh is even parsed.
+  MI_RETURN_IF_ERROR(readMesh(input, held.in_ram, &read_report, (limit - std::min(limit, process_bytes)) / 3));
+  MI_RETURN_IF_ERROR(selectAttributes(attributes, input, held.in_ram.attributes));
+  stats.read_seconds = secondsSince(start);
+  stats.reader_warnings = std::move(read_report.warnings);
+  held.bytes = heldMeshBytes(held.in_ram);
+  held.what = "input read into RAM (not binary PLY/STL)";
+  held.in_ram_view = std::make_unique<IndexedMeshView>(held.in_ram);
+  held.view = held.in_ram_view.get();
+  return Status::ok();
+}
+
+// What the modes differ in: the slabs alive at once, the outputs written, an output kept.
+struct RunShape {
+  double slab_factor = 1;
+  int outputs = 1;
+  bool output_kept_for_simplify = false;
+  bool publishes_close_holes = true;  ///< the pyramid closes its levels' holes unannounced
+};
+
+// Everything between the input file and the discretization: the input opened and charged,
+// the scan, the grid checked before anything grid-sized is allocated, the load estimate and
+// the plan (run_planner.h).
+struct PreparedRun {
+  std::unique_ptr<RamBudget> budget;
+  std::unique_ptr<SpillManager> manager;
+  HeldInput input;
+  GridSpec grid;
+  LayerLoad load;
+  RunPlan plan;
+  double scan_seconds = 0;
+  /// The faces this process discretizes: all of them, or its rank's range (slab_ranks.h).
+  std::unique_ptr<FaceRangeView> faces;
+  size_t first_face = 0;
+};
+
+Status prepareRun(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
+                  const RunShape& shape, BudgetStats& stats, PreparedRun& run) {
   stats = BudgetStats();
   const uint64_t limit = options.max_ram_bytes ? options.max_ram_bytes : defaultRamBudgetBytes();
   stats.budget_bytes = limit;
-  RamBudget budget(limit);
+  run.budget = std::make_unique<RamBudget>(limit);
   const int threads = tbb::this_task_arena::max_concurrency();
   RunProgress* progress = options.progress;
+  RunFootprint footprint;
   // Measured before the input is mapped: its pages are charged separately.
-  const uint64_t process_bytes = estimateProcessBytes(threads);
+  footprint.process_bytes = estimateProcessBytes(threads);
+  footprint.slab_factor = shape.slab_factor;
+  if (shape.output_kept_for_simplify) {
+    footprint.held_bytes_per_record = estimateHeldOutputBytes();
+    footprint.after_bytes_per_record = estimateSimplifyBytes();
+  }
 
   std::string tmp_dir = options.tmp_dir;
   if (tmp_dir.empty()) {
     const char* env = std::getenv("TMPDIR");
     tmp_dir = env && *env ? env : "/tmp";
   }
-  std::unique_ptr<SpillManager> manager;
-  MI_RETURN_IF_ERROR(SpillManager::create(tmp_dir, options.spill_disk_cap_bytes, manager));
-
-  // Input: mapped when the format allows, else read into RAM and charged at its real size.
-  std::unique_ptr<MappedMesh> mapped;
-  std::unique_ptr<WindowedMesh> windowed;
-  IndexedMesh in_ram;
-  std::unique_ptr<IndexedMeshView> in_ram_view;
-  const MeshView* view = nullptr;
-  uint64_t input_bytes = 0;
-  std::string input_what;
-  Status status = MappedMesh::open(input, mapped);
-  if (status.isOk()) MI_RETURN_IF_ERROR(mapped->keepAttributes(options.attributes));
-  if (status.isOk() && mapped->isPly()) {
-    WindowPlan window = planWindow(*mapped, limit - std::min(limit, process_bytes), threads);
-    window.options.dereference.cancel = options.cancel;
-    stats.mapped = true;
-    input_bytes = window.input_bytes;
-    input_what = "mapped input: " + (window.resident ? "vertex array " + formatByteSize(mapped->vertexBytes())
-                                                     : "vertex window of " + std::to_string(window.options.window_vertices) +
-                                                           " vertices per thread");
-    // Checked before the join, which may take a while: the rest is checked after planning.
-    if (process_bytes + input_bytes + kMinSpillBufferBytes > limit)
-      return tooSmall(limit, process_bytes + input_bytes + kMinSpillBufferBytes,
-                      "process " + formatByteSize(process_bytes) + ", " + input_what);
-    if (!window.resident) {
-      if (progress) progress->plan({RunStage::kDereference});
-      beginStage(progress, RunStage::kDereference, 0);
-      stats.dereferenced_vertex_bytes = mapped->vertexBytes();
-    }
-    MI_RETURN_IF_ERROR(WindowedMesh::open(*mapped, *manager, window.options, windowed, stats.dereference));
-    view = windowed.get();
-  } else if (status.isOk()) {
-    stats.mapped = true;
-    input_bytes = uint64_t(threads) * mapped->residentWindowBytes(kBatchFaces);
-    input_what = "mapped input";
-    view = mapped.get();
-  } else if (status.code() == StatusCode::kUnsupported) {
-    if (progress) progress->plan({RunStage::kRead});
-    beginStage(progress, RunStage::kRead, 0);
-    const auto start = std::chrono::steady_clock::now();
-    ReadReport read_report;
-    MI_RETURN_IF_ERROR(readMesh(input, in_ram, &read_report));
-    MI_RETURN_IF_ERROR(selectAttributes(options.attributes, input, in_ram.attributes));
-    stats.read_seconds = secondsSince(start);
-    stats.reader_warnings = std::move(read_report.warnings);
-    input_bytes = in_ram.positions.capacity() * sizeof(Vec3d) + in_ram.triangles.capacity() * sizeof(TriangleIndices) +
-                  in_ram.attributes.values.capacity();
-    input_what = "input read into RAM (not binary PLY/STL)";
-    in_ram_view = std::make_unique<IndexedMeshView>(in_ram);
-    view = in_ram_view.get();
-  } else {
-    return status;
+  MI_RETURN_IF_ERROR(SpillManager::create(tmp_dir, options.spill_disk_cap_bytes, run.manager));
+  MI_RETURN_IF_ERROR(
+      openInput(input, options, limit, footprint.process_bytes, threads, *run.manager, stats, run.input));
+  footprint.input_bytes = run.input.bytes;
+  footprint.input_what = run.input.what;
+  if (progress) {
+    progress->plan({RunStage::kScan, RunStage::kPlan, RunStage::kDiscretize, RunStage::kReconstruct});
+    if (shape.publishes_close_holes) progress->plan({RunStage::kCloseHoles});
   }
-
-  // Scan: bounds and grid.
-  if (progress) progress->plan({RunStage::kScan, RunStage::kPlan, RunStage::kDiscretize, RunStage::kReconstruct,
-                                RunStage::kCloseHoles});
   // A rank discretizes its range of the faces; the grid is sized from the whole view.
   SlabRanks* ranks = options.ranks;
-  const auto [first_face, face_count] = ranks ? ranks->faceRange(view->triangleCount())
-                                              : std::pair<size_t, size_t>(0, view->triangleCount());
-  const FaceRangeView faces(*view, first_face, face_count);
-  const ProgressMeshView counted(faces, progress);
-  beginStage(progress, RunStage::kScan, faces.triangleCount());
-  auto start = std::chrono::steady_clock::now();
+  const size_t all_faces = run.input.view->triangleCount();
+  const auto [first_face, face_count] = ranks ? ranks->faceRange(all_faces) : std::pair<size_t, size_t>(0, all_faces);
+  run.first_face = first_face;
+  run.faces = std::make_unique<FaceRangeView>(*run.input.view, first_face, face_count);
+  const ProgressMeshView counted(*run.faces, progress);
+  beginStage(progress, RunStage::kScan, face_count);
+  const auto start = std::chrono::steady_clock::now();
   Aabb bounds;
   // A rank without faces (fewer faces than ranks) brings empty bounds.
-  status = ranks && face_count == 0 ? Status::ok() : scanBounds(counted, bounds, options.cancel, first_face);
-  if (mapped) MI_RETURN_IF_ERROR(mapped->status());
+  Status status = ranks && face_count == 0 ? Status::ok() : scanBounds(counted, bounds, options.cancel, first_face);
+  if (run.input.mapped) MI_RETURN_IF_ERROR(run.input.mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
   if (ranks) MI_RETURN_IF_ERROR(ranks->reduceBounds(bounds));
   GridOptions sized;
-  status = resolveGridSizing(*view, bounds, grid_options, sized);
-  if (mapped) MI_RETURN_IF_ERROR(mapped->status());
+  status = resolveGridSizing(*run.input.view, bounds, grid_options, sized);
+  if (run.input.mapped) MI_RETURN_IF_ERROR(run.input.mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
   stats.resample.aimed_output_triangles = sized.output_triangles;
-  GridSpec grid;
-  MI_RETURN_IF_ERROR(makeGrid(bounds, sized, grid));
-  const double scan_seconds = secondsSince(start);
+  MI_RETURN_IF_ERROR(makeGrid(bounds, sized, run.grid));
+  if (options.lod_level >= 0) run.grid = coarsenGrid(run.grid, options.lod_level);
+  run.scan_seconds = secondsSince(start);
 
-  // Plan. The fixed parts and the smallest slab give the smallest budget that works, checked
-  // before anything is discretized; then slabs and spill buffers share what is left.
+  footprint.attribute_bytes = run.input.view->attributeLayout().stride();
+  stats.attributes = run.input.view->attributeLayout();
+  footprint.discretize_bytes = estimateDiscretizeBytes(run.grid, threads, footprint.attribute_bytes);
+  if (ranks) footprint.message_bytes = ranks->messageBytes(footprint.attribute_bytes);
+  footprint.output_bytes = 0;
+  for (int l = 0; l < shape.outputs; ++l) footprint.output_bytes += estimateOutputBytes(coarsenGrid(run.grid, l));
   beginStage(progress, RunStage::kPlan, 0);
-  LayerLoad load;
-  MI_RETURN_IF_ERROR(estimateLayerLoad(faces, grid, load, options.cancel));
-  if (ranks) MI_RETURN_IF_ERROR(ranks->reduceLoad(load));
-  stats.estimated_records = load.total;
-  const uint32_t attribute_bytes = view->attributeLayout().stride();
-  stats.attributes = view->attributeLayout();
-  const uint64_t discretize_bytes = estimateDiscretizeBytes(grid, threads, attribute_bytes);
-  const uint64_t output_bytes = estimateOutputBytes(grid);
-  uint64_t one_layer_bytes = 0;
-  SlabPlan plan;
-  (void)planSlabs(grid, load, UINT64_MAX, options.safety, plan, one_layer_bytes, attribute_bytes);
-  const uint64_t message_bytes = ranks ? ranks->messageBytes(attribute_bytes) : 0;
-  const uint64_t fixed = process_bytes + input_bytes + discretize_bytes + output_bytes + message_bytes;
-  const uint64_t smallest = fixed + one_layer_bytes + kMinSpillBufferBytes;
-  if (smallest > limit)
-    return tooSmall(limit, smallest,
-                    "process " + formatByteSize(process_bytes) + ", " + input_what + ", discretizer " +
-                        formatByteSize(discretize_bytes) + ", output " + formatByteSize(output_bytes) +
-                        (ranks ? ", message buffers " + formatByteSize(message_bytes) : std::string()) +
-                        ", thinnest slab " + formatByteSize(one_layer_bytes));
-  Reservation process, input_pages, discretize_buffers, output_buffers, message_buffers;
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kProcess, process_bytes, process));
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kInputPages, input_bytes, input_pages));
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kDiscretize, discretize_bytes, discretize_buffers));
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kOutput, output_bytes, output_buffers));
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kMessages, message_bytes, message_buffers));
-
-  const uint64_t left = budget.availableBytes();
-  const uint64_t all_records_bytes = uint64_t(load.total * options.safety) * (sizeof(LineRecord) + attribute_bytes);
-  uint64_t slab_bytes = 0;
-  if (options.slabs > 0) {
-    plan = SlabPlan(grid, options.slabs);
-  } else {
-    // Aim for the spill buffers to hold everything (no disk at all) when that fits.
-    const uint64_t spill_need = std::max(all_records_bytes, kMinSpillBufferBytes);
-    const uint64_t keep_all = left > spill_need ? left - spill_need : 0;
-    const uint64_t slab_budget = std::max(keep_all, (left - kMinSpillBufferBytes) / 2);
-    uint64_t needed = 0;
-    MI_RETURN_IF_ERROR(
-        planSlabs(grid, load, std::max(slab_budget, one_layer_bytes), options.safety, plan, needed, attribute_bytes));
-  }
-  auto largestSlabBytes = [&](const SlabPlan& p) {
-    uint64_t largest = 0;
-    for (int s = 0; s < p.slabCount(); ++s)
-      largest = std::max(largest, estimateSlabBytes(grid, p.end(s) - p.begin(s),
-                                                    uint64_t(slabRecords(load, p.begin(s), p.end(s), options.safety)),
-                                                    attribute_bytes));
-    return largest;
-  };
+  MI_RETURN_IF_ERROR(
+      estimateLoadFor(*run.faces, run.grid, gridFits(run.grid, footprint, limit), run.load, options.cancel));
+  if (ranks) MI_RETURN_IF_ERROR(ranks->reduceLoad(run.load));
+  stats.estimated_records = run.load.total;
+  MI_RETURN_IF_ERROR(planRun(run.grid, run.load, footprint, *run.budget, options.slabs, options.safety, run.plan));
   if (ranks) {
     // Each rank seals the slabs it owns: a slab for every rank when that takes no more RAM.
-    const SlabPlan per_rank(grid, ranks->rankCount());
-    if (options.slabs == 0 && plan.slabCount() < per_rank.slabCount() && largestSlabBytes(per_rank) <= largestSlabBytes(plan))
-      plan = per_rank;
-    MI_RETURN_IF_ERROR(ranks->agreePlan(grid, plan));
+    const SlabPlan per_rank(run.grid, ranks->rankCount());
+    auto largest = [&](const SlabPlan& p) {
+      return largestSlabBytes(run.grid, run.load, p, options.safety, footprint.attribute_bytes);
+    };
+    if (options.slabs == 0 && run.plan.slabs.slabCount() < per_rank.slabCount() &&
+        largest(per_rank) <= largest(run.plan.slabs))
+      run.plan.slabs = per_rank;
+    MI_RETURN_IF_ERROR(ranks->agreePlan(run.grid, run.plan.slabs));
   }
-  slab_bytes = largestSlabBytes(plan);
-  Reservation slab_tables, spill_buffers;
-  if (slab_bytes + kMinSpillBufferBytes > left)
-    return tooSmall(limit, fixed + slab_bytes + kMinSpillBufferBytes,
-                    "a slab of the requested --slabs " + std::to_string(options.slabs) + " needs " + formatByteSize(slab_bytes));
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kSlab, slab_bytes, slab_tables));
-  const uint64_t spill_buffer = budget.availableBytes();
-  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kSpillBuffers, spill_buffer, spill_buffers));
-  stats.spill_buffer_bytes = spill_buffer;
-  stats.reserved_peak_bytes = budget.peakReservedBytes();
+  stats.spill_buffer_bytes = run.plan.spill_buffer_bytes;
+  stats.reserved_peak_bytes = run.budget->peakReservedBytes();
+  return Status::ok();
+}
 
+// The figures of the run's disk side and the input's state after the pipeline ran.
+Status finishRun(const std::string& input, PreparedRun& run, const Status& status, BudgetStats& stats) {
+  stats.spill_files = run.manager->filesCreated();
+  stats.spill_peak_disk_bytes = run.manager->peakBytesOnDisk();
+  if (run.input.mapped) MI_RETURN_IF_ERROR(run.input.mapped->status());
+  if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
+  return Status::ok();
+}
+
+// Runs `pipeline(faces, store)` on the prepared run's faces and spill store (the pipeline
+// publishes its own stages), then collects the figures of the disk side.
+template <class Pipeline>
+Status runThroughStore(const std::string& input, PreparedRun& run, BudgetStats& stats,
+                       Pipeline&& pipeline) {
+  Status status;
   {
-    SpillSlabStore store(grid, plan, *manager, spill_buffer, attribute_bytes);
-    status = ranks ? ranks->resample(faces, grid, plan, store, sink, stats.resample, options.inside, options.cancel,
-                                     progress)
-                   : resample(faces, grid, plan, store, sink, stats.resample, options.inside, options.cancel, progress);
-    stats.resample.seconds.scan = scan_seconds;
+    SpillSlabStore store(run.grid, run.plan.slabs, *run.manager, run.plan.spill_buffer_bytes,
+                         run.input.view->attributeLayout().stride());
+    status = pipeline(*run.faces, store);
     stats.spill = store.stats();
   }
-  stats.spill_files = manager->filesCreated();
-  stats.spill_peak_disk_bytes = manager->peakBytesOnDisk();
-  if (mapped) MI_RETURN_IF_ERROR(mapped->status());
-  if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
+  return finishRun(input, run, status, stats);
+}
+
+}  // namespace
+
+Status resampleFileWithinBudget(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
+                                MeshSink& sink, BudgetStats& stats) {
+  PreparedRun run;
+  RunShape shape;
+  shape.output_kept_for_simplify = options.output_kept_for_simplify;
+  MI_RETURN_IF_ERROR(prepareRun(input, grid_options, options, shape, stats, run));
+  MI_RETURN_IF_ERROR(runThroughStore(input, run, stats, [&](const MeshView& faces, SpillSlabStore& store) {
+    if (options.ranks)
+      return options.ranks->resample(faces, run.grid, run.plan.slabs, store, sink, stats.resample, options.inside,
+                                     options.cancel, options.progress);
+    return resample(faces, run.grid, run.plan.slabs, store, sink, stats.resample, options.inside, options.cancel,
+                    options.progress);
+  }));
+  stats.resample.seconds.scan = run.scan_seconds;
+  return Status::ok();
+}
+
+Status resamplePyramidFileWithinBudget(const std::string& input, const GridOptions& grid_options,
+                                       const BudgetOptions& options, std::span<MeshSink* const> sinks,
+                                       BudgetStats& stats, PyramidStats& pyramid) {
+  if (options.inside != InsideRule::kNonZero || options.lod_level >= 0 || options.output_kept_for_simplify)
+    return invalidArgument("a pyramid is sealed with the default inside rule, on its own grid, into files");
+  if (options.ranks) return invalidArgument("a pyramid does not run across ranks");
+  PreparedRun run;
+  RunShape shape;
+  shape.slab_factor = kPyramidSlabFactor;
+  shape.outputs = int(sinks.size());
+  shape.publishes_close_holes = false;
+  MI_RETURN_IF_ERROR(prepareRun(input, grid_options, options, shape, stats, run));
+  MI_RETURN_IF_ERROR(runThroughStore(input, run, stats, [&](const MeshView& view, SlabStore& store) {
+    return resamplePyramid(view, run.grid, run.plan.slabs, store, sinks, pyramid, options.cancel, options.progress);
+  }));
+  pyramid.scan_seconds = run.scan_seconds;
+  if (!pyramid.levels.empty()) {
+    ResampleStats& level0 = stats.resample;
+    const LodLevelStats& l0 = pyramid.levels[0];
+    level0.input_triangles = pyramid.input_triangles;
+    level0.grid = l0.grid;
+    level0.slabs = l0.slabs;
+    level0.intercepts_found = pyramid.intercepts_found;
+    level0.intercepts_kept = l0.intercepts_kept;
+    level0.reconstruct = l0.reconstruct;
+    level0.seconds.scan = run.scan_seconds;
+    level0.seconds.discretize = pyramid.discretize_seconds;
+    level0.seconds.reconstruct = l0.seconds;
+  }
   return Status::ok();
 }
 

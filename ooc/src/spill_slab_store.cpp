@@ -123,8 +123,17 @@ SpillKey SpillSlabStore::key(int slab, Axis family) const {
 Status SpillSlabStore::append(int slab, Axis family, RecordBatch& records) {
   std::unique_lock lock(mutex_);
   Bucket& b = *buckets_[size_t(slab) * kAxisCount + size_t(family)];
-  buffered_records_ += records.size();
+  // The buffers are bounded by what they hold allocated, so growth is by a quarter, not the
+  // doubling of insert (which left up to half of each bucket allocated and unused).
+  const size_t capacity = b.records.records.capacity();
+  const size_t needed = b.records.size() + records.size();
+  if (!b.records.empty() && needed > capacity) {
+    const size_t grown = std::max(needed, capacity + capacity / 4);
+    b.records.records.reserve(grown);
+    b.records.payload.reserve(grown * stride_);
+  }
   b.records.append(records);
+  buffered_records_ = buffered_records_ - capacity + b.records.records.capacity();
   while (buffered_records_ > buffer_records_) MI_RETURN_IF_ERROR(flushLargest(lock));
   return Status::ok();
 }
@@ -132,11 +141,11 @@ Status SpillSlabStore::append(int slab, Axis family, RecordBatch& records) {
 Status SpillSlabStore::flushLargest(std::unique_lock<std::mutex>& lock) {
   size_t largest = 0;
   for (size_t i = 1; i < buckets_.size(); ++i)
-    if (buckets_[i]->records.size() > buckets_[largest]->records.size()) largest = i;
+    if (buckets_[i]->records.records.capacity() > buckets_[largest]->records.records.capacity()) largest = i;
   Bucket& b = *buckets_[largest];
   RecordBatch records;
   std::swap(records, b.records);
-  buffered_records_ -= records.size();
+  buffered_records_ -= records.records.capacity();
   const int slab = int(largest / kAxisCount);
   const Axis family = Axis(largest % kAxisCount);
   const SpillKey spill_key = key(slab, family);
@@ -165,7 +174,7 @@ Status SpillSlabStore::take(int slab, Axis family, RecordBatch& out) {
   Bucket& b = *buckets_[size_t(slab) * kAxisCount + size_t(family)];
   {
     std::lock_guard lock(mutex_);
-    buffered_records_ -= b.records.size();
+    buffered_records_ -= b.records.records.capacity();
     stats_.records_in_ram += b.records.size();
     out = std::move(b.records);
     b.records = {};

@@ -112,8 +112,11 @@ TEST(ProgressLine, EveryModeShowsItsStages) {
       {{"resample", obj, "-o", out, "--cells", "20000"}, {"read", "scan", "discretize", "reconstruct", "write"}},
       {{"resample", in, "-o", out, "--cells", "20000", "--target-faces", "2000"},
        {"scan", "discretize", "reconstruct", "simplify", "write"}},
+      // A pyramid maps its binary PLY under the budget, as a resample does: no read stage.
       {{"resample", in, "-o", out, "--cells", "20000", "--lods", "2"},
-       {"read", "scan", "discretize", "reconstruct", "write"}},
+       {"scan", "plan", "discretize", "reconstruct", "write"}},
+      {{"resample", obj, "-o", out, "--cells", "20000", "--lods", "2"},
+       {"read", "scan", "plan", "discretize", "reconstruct", "write"}},
       {{"boolean", "union", in, other, "-o", out, "--cells", "20000"},
        {"read", "discretize", "reconstruct", "write"}},
       {{"csg", scene, "-o", out}, {"discretize", "reconstruct", "write"}},

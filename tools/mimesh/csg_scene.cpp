@@ -248,6 +248,22 @@ std::string jsonReason(const nlohmann::json::exception& e) {
   return close == std::string::npos ? what : what.substr(close + 2);
 }
 
+void collectLeaves(const CsgNode& n, std::vector<std::unique_ptr<IndexedMeshView>>& views, ooc::SceneLeaves& out) {
+  ++out.sources;
+  if (n.kind == CsgNode::Kind::kMesh) {
+    views.push_back(std::make_unique<IndexedMeshView>(n.mesh));
+    out.meshes.push_back(views.back().get());
+  } else if (n.kind != CsgNode::Kind::kOperator) {
+    out.analytic.push_back(csgBounds(n));
+  }
+  for (const CsgNode& c : n.children) collectLeaves(c, views, out);
+}
+
+void countMeshBytes(const CsgNode& n, uint64_t& total) {
+  if (n.kind == CsgNode::Kind::kMesh) total += ooc::heldMeshBytes(n.mesh);
+  for (const CsgNode& c : n.children) countMeshBytes(c, total);
+}
+
 }  // namespace
 
 Status CsgScene::load(const std::string& path, const AttributeSelection& attributes, CsgScene& out) {
@@ -288,6 +304,18 @@ Status CsgScene::bounds(Aabb& out) const {
 }
 
 size_t CsgScene::meshTriangles() const { return csgMeshTriangles(root_); }
+
+void CsgScene::planningLeaves(std::vector<std::unique_ptr<IndexedMeshView>>& views, ooc::SceneLeaves& out) const {
+  out = ooc::SceneLeaves();
+  out.sources = 0;
+  collectLeaves(root_, views, out);
+}
+
+uint64_t CsgScene::meshBytes() const {
+  uint64_t total = 0;
+  countMeshBytes(root_, total);
+  return total;
+}
 
 Status CsgScene::build(const GridSpec& grid, const SlabPlan& plan, const CancelToken* cancel, SlabSource*& root) {
   sources_ = std::make_unique<CsgSources>();

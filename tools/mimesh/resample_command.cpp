@@ -98,14 +98,6 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
     return invalidArgument("--lods, --lod-level, --target-faces and --topology do not run across MPI ranks "
                            "(run them without mpirun)");
 #endif
-  if (a.lods > 1 || a.lod_level >= 0) {
-    if (a.target_faces > 0) return invalidArgument("--target-faces cannot be combined with --lods or --lod-level");
-    // The pyramid seals its levels with the default rule only (lod.h).
-    if (inside != InsideRule::kNonZero) return invalidArgument("--inside evenodd cannot be combined with --lods or --lod-level");
-    return runPyramid(
-        {a.input, a.output, a.json, grid_options, format, a.slabs, a.lods, a.lod_level, a.quiet, a.progress, attributes});
-  }
-
   ooc::BudgetOptions budget;
 #if MI_WITH_MPI
   std::unique_ptr<dist::MpiSlabRanks> ranks;
@@ -121,15 +113,24 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   budget.slabs = a.slabs;
   budget.inside = inside;
   budget.attributes = attributes;
+  budget.output_kept_for_simplify = a.target_faces > 0;
+  budget.cancel = &interruptToken();
+
+  // No temporary file is made before the input is known to be readable (a FIFO is refused).
+  Status run = ooc::checkRegularInput(a.input);
+  if (a.lods > 1 || a.lod_level >= 0) {
+    MI_RETURN_IF_ERROR(run);
+    if (a.target_faces > 0) return invalidArgument("--target-faces cannot be combined with --lods or --lod-level");
+    // The pyramid seals its levels with the default rule only (lod.h).
+    if (inside != InsideRule::kNonZero) return invalidArgument("--inside evenodd cannot be combined with --lods or --lod-level");
+    return runPyramid(
+        {a.input, a.output, a.json, grid_options, format, budget, a.lods, a.lod_level, a.quiet, a.progress});
+  }
   ProgressLine line(ProgressLine::modeFor(a.quiet || hooks.progress || !writes, a.progress && writes));
   RunProgress& progress = hooks.progress ? *hooks.progress : line.progress();
   if (a.target_faces > 0) progress.planLast({RunStage::kSimplify});
   progress.planLast({RunStage::kWrite});
   budget.progress = &progress;
-  budget.cancel = &interruptToken();
-
-  // No temporary file is made before the input is known to be readable (a FIFO is refused).
-  Status run = ooc::checkRegularInput(a.input);
   std::unique_ptr<ooc::MeshFileWriter> writer;
   if (run.isOk() && writes) run = ooc::MeshFileWriter::open(a.output, format, writer, budget.cancel);
   // With --target-faces the output stays in RAM for the simplifier, then goes to the writer;
@@ -270,7 +271,7 @@ void addResampleCommand(CLI::App& app) {
                 "is always drawn unless -q)");
   cmd->add_option("--lods", args->lods,
                   "Write K levels from one discretization: OUT, then OUT_lod1, OUT_lod2, ... (suffix before the "
-                  "extension), level L on a grid 2^L times coarser per axis (in RAM)")
+                  "extension), level L on a grid 2^L times coarser per axis (within --max-ram)")
       ->check(CLI::Range(1, 8));
   cmd->add_option("--lod-level", args->lod_level,
                   "Write only level L of that pyramid, from its own discretization (to check a --lods run)")

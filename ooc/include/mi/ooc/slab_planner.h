@@ -27,6 +27,18 @@ struct LayerLoad {
 Status estimateLayerLoad(const MeshView& mesh, const GridSpec& grid, LayerLoad& out,
                          const CancelToken* cancel = nullptr);
 
+/// About how many line hits estimateLayerLoad discretizes for `mesh` on `grid`, known before
+/// it is paid: the sampled share of the surface area (estimateSurfaceArea, a fixed sample of
+/// faces) at the most hits a unit of area gives (sqrt(3) per squared cell size).
+double estimateSamplingHits(const MeshView& mesh, const GridSpec& grid);
+
+/// The expected records per layer from each face's projected areas (a face of projected area A
+/// on the plane normal to an axis, in cells, crosses A lines of that axis on average), spread
+/// over the layers its z range spans. One pass over the faces and O(nz) memory whatever the
+/// grid's resolution: the estimate a refusal names a budget from when the grid is far too
+/// large for sampling to be worth its time. Not parallel.
+void estimateLayerLoadFromAreas(const MeshView& mesh, const GridSpec& grid, LayerLoad& out);
+
 /// Records a slab [begin, end) of `plan` holds according to `load`, times `safety`.
 double slabRecords(const LayerLoad& load, int32_t begin, int32_t end, double safety);
 
