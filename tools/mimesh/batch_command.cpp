@@ -40,8 +40,6 @@ std::string extensionOf(const std::string& format) {
 Status runBatch(BatchArgs& b) {
   int shard = 0, shards = 1;
   if (!b.shard.empty()) MI_RETURN_IF_ERROR(parseShard(b.shard, shard, shards));
-  // Under mpirun each mesh runs across the ranks (runResample); rank 0 alone says and writes.
-  if (!isReportingRank()) b.quiet = true;
   ResampleArgs& args = b.resample;
   if (args.format.empty()) args.format = "ply";
   nlohmann::json options;
@@ -126,7 +124,7 @@ Status runBatch(BatchArgs& b) {
                            {"interrupted", interrupted},
                            {"seconds", secondsSince(start)}};
   const std::string stem = shards > 1 ? fmt::format("summary-shard-{}-of-{}", shard, shards) : "summary";
-  if (isReportingRank()) MI_RETURN_IF_ERROR(writeBatchSummary(b.out_dir, stem, header, rows));
+  MI_RETURN_IF_ERROR(writeBatchSummary(b.out_dir, stem, header, rows));
   if (!b.quiet)
     std::fprintf(stderr, "mimesh batch: %zu mesh(es): %zu run, %zu skipped (done earlier), %zu failed, %zu not run%s; "
                  "%.1f s; summary in %s\n",

@@ -84,7 +84,6 @@ BatchOutcome runBatchItem(const BatchItem& item, const ResampleArgs& args, const
   outcome.state = BatchOutcome::State::kFailed;
   outcome.report = {{"input", item.input}, {"output", item.output}, {"error", outcome.status.toString()}};
   outcome.report.update(extra);
-  if (!isReportingRank()) return outcome;
   // The failure stays recorded in the summary even when its report cannot be written.
   const Status written = writeJsonFile(item.report, outcome.report);
   if (!written.isOk()) outcome.report["report_error"] = written.toString();

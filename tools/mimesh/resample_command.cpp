@@ -51,6 +51,14 @@ Status gridOptions(const ResampleArgs& a, GridOptions& o) {
   return Status::ok();
 }
 
+// Under mpirun every rank runs the command; only rank 0 writes the output and reports.
+bool isReportingRank() {
+#if MI_WITH_MPI
+  return dist::MpiSession::worldRank() == 0;
+#else
+  return true;
+#endif
+}
 
 #if MI_WITH_MPI
 nlohmann::json ranksJson(const std::vector<dist::RankFigures>& figures) {
@@ -73,14 +81,6 @@ nlohmann::json ranksJson(const std::vector<dist::RankFigures>& figures) {
 #endif
 
 }  // namespace
-
-bool isReportingRank() {
-#if MI_WITH_MPI
-  return dist::MpiSession::worldRank() == 0;
-#else
-  return true;
-#endif
-}
 
 Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   GridOptions grid_options;

@@ -43,10 +43,6 @@ void addResampleOptions(CLI::App& cmd, ResampleArgs& args);
 /// output does not depend on them. kInvalidArgument as the run itself would fail.
 Status outputOptionsJson(const ResampleArgs& args, nlohmann::json& out);
 
-/// False on the ranks other than 0 of an MPI job (mimesh-mpi under mpirun): every rank runs
-/// the command, only rank 0 writes the output, the reports and the messages.
-bool isReportingRank();
-
 /// What a caller other than the command gives a run.
 struct ResampleHooks {
   /// Where the run publishes its stages; null: the run draws its own progress line.
