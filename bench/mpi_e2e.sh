@@ -18,7 +18,7 @@ CELLS=${CELLS:-10000000}
 BUDGET=${BUDGET:-256M}
 RANKS=${RANKS:-"1 2 4"}
 mkdir -p "$WORK"
-cp "$BUILD/tools/meshgen/meshgen" "$BUILD/tools/mimesh/mimesh" "$WORK/"
+cp "$BUILD/tools/meshgen/meshgen" "$BUILD/tools/mimesh/mimesh" "$BUILD/tools/mimesh/mimesh-mpi" "$WORK/"
 IN=$WORK/blob.stl
 [[ -e $IN ]] || "$WORK/meshgen" -n "$FACES" --stl "$IN"
 root=()
@@ -38,7 +38,7 @@ timed() {
 timed single "$WORK/mimesh" resample "$IN" -o "$WORK/single.ply" --cells "$CELLS" --max-ram "$BUDGET" \
   --tmp-dir "$WORK" --json "$WORK/single.json" -q
 for r in $RANKS; do
-  timed "ranks=$r" mpirun "${root[@]}" --oversubscribe -np "$r" "$WORK/mimesh" resample "$IN" -o "$WORK/ranked.ply" \
+  timed "ranks=$r" mpirun "${root[@]}" --oversubscribe -np "$r" "$WORK/mimesh-mpi" resample "$IN" -o "$WORK/ranked.ply" \
     --cells "$CELLS" --max-ram "$BUDGET" --tmp-dir "$WORK" --json "$WORK/ranks-$r.json" -q
   if cmp -s "$WORK/single.ply" "$WORK/ranked.ply"; then echo "ranks=$r same bytes as single"; else echo "ranks=$r DIFFERENT"; fi
   python3 - "$WORK/ranks-$r.json" <<'EOF'
