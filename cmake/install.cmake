@@ -7,6 +7,9 @@ include(CMakePackageConfigHelpers)
 set(MI_CMAKE_PACKAGE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/mimesh")
 
 install(TARGETS mimesh RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+if(MI_WITH_MPI)
+  install(TARGETS mimesh-mpi RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")  # docs/distributed.md
+endif()
 install(TARGETS mi_core mi_ooc mi_api EXPORT mimeshTargets
         ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}"
         LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}"

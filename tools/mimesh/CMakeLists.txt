@@ -15,4 +15,6 @@ if(MI_WITH_MPI)
   add_executable(mimesh-mpi main.cpp resample_command.cpp)
   target_link_libraries(mimesh-mpi PRIVATE mimesh_cli mi_dist mi_warnings)
   target_compile_definitions(mimesh-mpi PRIVATE MI_WITH_MPI=1)
+  # Open MPI's link flags carry their own -rpath, which CMake cannot rewrite when installing.
+  set_target_properties(mimesh-mpi PROPERTIES BUILD_WITH_INSTALL_RPATH ON)
 endif()
