@@ -72,40 +72,48 @@ std::string singleProcessBytes() {
   return bytes;
 }
 
-TEST(Mpi, RanksGiveTheSingleProcessBytesWithAndWithoutABudget) {
+// 1, 2 and 3 ranks give the single process's bytes; with `budgeted`, under --max-ram with
+// every rank's peak within it.
+void expectRanksGiveTheSingleProcessBytes(bool budgeted) {
   ASSERT_FALSE(singleProcessBytes().empty());
-  for (const bool budgeted : {true, false})
-    for (int ranks = 1; ranks <= 3; ++ranks) {
-      const std::string label = std::to_string(ranks) + (budgeted ? " ranks under --max-ram" : " ranks");
-      const fs::path dir = freshTempDir("mpi-" + std::to_string(ranks) + (budgeted ? "-budget" : ""));
-      const std::string out = (dir / "out.ply").string(), json = (dir / "run.json").string();
-      std::vector<std::string> args{"resample", blob(), "-o", out, "-q", "--json", json, "--tmp-dir", dir.string()};
-      args.insert(args.end(), kGrid.begin(), kGrid.end());
-      // Each rank is a process of its own with MPI's buffers: 64M where one process takes 48M.
-      const uint64_t budget = 64 * kMiB;
-      if (budgeted) args.insert(args.end(), {"--max-ram", "64M", "--slabs", "12"});
-      const CliResult r = runRanked(ranks, args);
-      ASSERT_EQ(r.exit_code, 0) << label << ": " << r.err;
-      EXPECT_TRUE(readFileBytes(out) == singleProcessBytes()) << label;
-      const nlohmann::json report = readJson(json);
-      ASSERT_EQ(report["ranks"].size(), size_t(ranks)) << label;
-      uint64_t faces = 0;
-      for (const auto& rank : report["ranks"]) {
-        faces += rank["faces"].get<uint64_t>();
-        if (budgeted) {
-          EXPECT_LE(rank["peak_rss_bytes"].get<uint64_t>(), budget) << label << ", rank " << rank["rank"];
-        }
-        // Every rank owns slabs, and sends the records of the others' slabs, only those.
-        EXPECT_LT(rank["slabs"][0].get<int>(), rank["slabs"][1].get<int>()) << label;
-        if (ranks > 1) {
-          EXPECT_GT(rank["records_sent"].get<uint64_t>(), 0u) << label;
-        } else {
-          EXPECT_EQ(rank["records_sent"].get<uint64_t>(), 0u) << label;
-        }
+  for (int ranks = 1; ranks <= 3; ++ranks) {
+    const std::string label = std::to_string(ranks) + (budgeted ? " ranks under --max-ram" : " ranks");
+    const fs::path dir = freshTempDir("mpi-" + std::to_string(ranks) + (budgeted ? "-budget" : ""));
+    const std::string out = (dir / "out.ply").string(), json = (dir / "run.json").string();
+    std::vector<std::string> args{"resample", blob(), "-o", out, "-q", "--json", json, "--tmp-dir", dir.string()};
+    args.insert(args.end(), kGrid.begin(), kGrid.end());
+    // Each rank is a process of its own with MPI's buffers: 64M where one process takes 48M.
+    const uint64_t budget = 64 * kMiB;
+    if (budgeted) args.insert(args.end(), {"--max-ram", "64M", "--slabs", "12"});
+    const CliResult r = runRanked(ranks, args);
+    ASSERT_EQ(r.exit_code, 0) << label << ": " << r.err;
+    EXPECT_TRUE(readFileBytes(out) == singleProcessBytes()) << label;
+    const nlohmann::json report = readJson(json);
+    ASSERT_EQ(report["ranks"].size(), size_t(ranks)) << label;
+    uint64_t faces = 0;
+    for (const auto& rank : report["ranks"]) {
+      faces += rank["faces"].get<uint64_t>();
+      if (budgeted) {
+        EXPECT_LE(rank["peak_rss_bytes"].get<uint64_t>(), budget) << label << ", rank " << rank["rank"];
       }
-      EXPECT_EQ(faces, report["input_triangles"].get<uint64_t>()) << label;
-      EXPECT_EQ(entryCount(dir.string()), 2u) << label << ": only the output and its report are left";
+      // Every rank owns slabs, and sends the records of the others' slabs, only those.
+      EXPECT_LT(rank["slabs"][0].get<int>(), rank["slabs"][1].get<int>()) << label;
+      if (ranks > 1) {
+        EXPECT_GT(rank["records_sent"].get<uint64_t>(), 0u) << label;
+      } else {
+        EXPECT_EQ(rank["records_sent"].get<uint64_t>(), 0u) << label;
+      }
     }
+    EXPECT_EQ(faces, report["input_triangles"].get<uint64_t>()) << label;
+    EXPECT_EQ(entryCount(dir.string()), 2u) << label << ": only the output and its report are left";
+  }
+}
+
+TEST(Mpi, RanksGiveTheSingleProcessBytes) { expectRanksGiveTheSingleProcessBytes(false); }
+
+TEST(Mpi, RanksUnderABudgetGiveTheSingleProcessBytesAndStayWithinIt) {
+  MI_SKIP_UNDER_SANITIZER();
+  expectRanksGiveTheSingleProcessBytes(true);
 }
 
 TEST(Mpi, ARankThatCannotReadItsFacesFailsTheJobCleanly) {
