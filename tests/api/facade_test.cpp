@@ -114,7 +114,7 @@ TEST(Facade, FileUnderASmallBudgetEqualsInMemory) {
   const std::string in = dir + "/facade_in.ply", out = dir + "/facade_out.ply", back = dir + "/facade_back.ply";
   ASSERT_TRUE(writeMesh(in, refOf(input)).isOk());
   ResampleOptions options = cellsOptions(200000);
-  options.max_ram_bytes = 48ull << 20;
+  options.max_ram_bytes = (48 + test::kSanitizerBudgetMiB) << 20;
   options.tmp_dir = dir;
   std::vector<std::string> stages;
   options.progress = [&](const Progress& p) {

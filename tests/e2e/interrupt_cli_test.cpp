@@ -74,7 +74,8 @@ std::vector<std::vector<std::string>> longRuns(const Inputs& in, const std::stri
   return {
       {"resample", in.a, "-o", out, "--resolution", "2000", "--max-ram", "256M", "-q"},
       {"resample", in.a, "-o", out, "--resolution", "1000", "--lods", "3", "-q"},
-      {"boolean", "union", in.a, in.b, "-o", out, "--resolution", "1500", "--max-ram", "128M", "-q"},
+      {"boolean", "union", in.a, in.b, "-o", out, "--resolution", "1500", "--max-ram",
+       std::to_string(128 + kSanitizerBudgetMiB) + "M", "-q"},
       {"csg", in.scene, "-o", out, "--resolution", "1500", "--slabs", "64", "-q"},
   };
 }
@@ -82,7 +83,7 @@ std::vector<std::vector<std::string>> longRuns(const Inputs& in, const std::stri
 TEST(Interrupt, SigintAndSigtermEndEveryModeWithinASecondLeavingNothing) {
   const Inputs in;
   // SIGINT early (reading, scanning, planning), SIGTERM later (discretizing, reconstructing).
-  for (const auto [signo, delay] : {std::pair{SIGINT, 0.3}, std::pair{SIGTERM, 1.0}}) {
+  for (const auto& [signo, delay] : {std::pair{SIGINT, 0.3}, std::pair{SIGTERM, 1.0}}) {
     {
       const fs::path out_dir = freshDir("interrupt-out"), tmp = freshDir("interrupt-tmp");
       for (const auto& args : longRuns(in, (out_dir / "out.ply").string())) {

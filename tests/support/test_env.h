@@ -1,6 +1,7 @@
 // Where tests find their inputs.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <cstddef>
 #include <string>
@@ -30,6 +31,16 @@ size_t entryCount(const std::string& dir);
 #else
 #define MI_SKIP_UNDER_SANITIZER() static_cast<void>(0)
 #endif
+
+namespace mi::test {
+// Extra budget for tests about behaviour under --max-ram (spilling, cancellation), not about
+// its figures: under AddressSanitizer the process alone takes tens of MiB more.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr uint64_t kSanitizerBudgetMiB = 64;
+#else
+inline constexpr uint64_t kSanitizerBudgetMiB = 0;
+#endif
+}  // namespace mi::test
 
 #define MI_REQUIRE_SHARED_MESH(var, name)                                        \
   const auto var##_dir = ::mi::test::sharedMeshDir();                            \
