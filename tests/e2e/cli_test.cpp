@@ -188,6 +188,7 @@ int smallestBudgetMiB(const std::vector<std::string>& args) {
 }
 
 TEST(Cli, SpilledRunReportsTheSpillAndMatchesTheInMemoryRun) {
+  MI_SKIP_UNDER_SANITIZER();  // it runs at the smallest budget found, an absolute memory figure
   const std::string input = test::writeTempMesh("lattice.ply", sphereLattice());
   const std::string dir = test::tempDir();
   const std::vector<std::string> common = {"resample", input, "--cells", "3000000", "--tmp-dir", dir, "-q"};

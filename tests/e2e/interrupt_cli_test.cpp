@@ -101,7 +101,7 @@ TEST(Interrupt, SigintAndSigtermEndEveryModeWithinASecondLeavingNothing) {
         // The work done after the signal: within a second. Wall time on a shared machine is
         // mostly the load (each process gets a slice of a core); 30 s catches a run that
         // ignores the signal.
-        EXPECT_LT(cpu_total - cpu_before, 1.0) << what;
+        EXPECT_LT(cpu_total - cpu_before, 1.0 * kSanitizerSlowdown) << what;
         EXPECT_TRUE(names(out_dir).empty()) << what << ": left " << ::testing::PrintToString(names(out_dir));
         EXPECT_TRUE(names(tmp).empty()) << what << ": left " << ::testing::PrintToString(names(tmp));
       }

@@ -35,10 +35,13 @@ size_t entryCount(const std::string& dir);
 namespace mi::test {
 // Extra budget for tests about behaviour under --max-ram (spilling, cancellation), not about
 // its figures: under AddressSanitizer the process alone takes tens of MiB more.
+// CPU-time bounds stretch by kSanitizerSlowdown, about what the instrumentation costs.
 #if defined(__SANITIZE_ADDRESS__)
 inline constexpr uint64_t kSanitizerBudgetMiB = 64;
+inline constexpr double kSanitizerSlowdown = 3;
 #else
 inline constexpr uint64_t kSanitizerBudgetMiB = 0;
+inline constexpr double kSanitizerSlowdown = 1;
 #endif
 }  // namespace mi::test
 

@@ -134,9 +134,9 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   std::unique_ptr<ooc::MeshFileWriter> writer;
   if (run.isOk() && writes) run = ooc::MeshFileWriter::open(a.output, format, writer, budget.cancel);
   // With --target-faces the output stays in RAM for the simplifier, then goes to the writer;
-  // the ranks other than 0 give no output.
+  // the ranks other than 0 give no output, nor a run whose input or output was refused.
   MemoryMeshSink in_ram;
-  MeshSink& sink = a.target_faces > 0 || !writes ? static_cast<MeshSink&>(in_ram) : *writer;
+  MeshSink& sink = a.target_faces > 0 || !writer ? static_cast<MeshSink&>(in_ram) : *writer;
   ooc::BudgetStats budget_stats;
   if (run.isOk()) run = ooc::resampleFileWithinBudget(a.input, grid_options, budget, sink, budget_stats);
   // Every rank learns whether all succeeded before rank 0 makes the output appear.
