@@ -37,7 +37,8 @@ class Outgoing {
     header.count = uint32_t(std::min<size_t>(kExchangeRecords, batch_.size() - at_));
     const size_t record_bytes = header.count * sizeof(LineRecord), payload_bytes = size_t(header.count) * stride_;
     message.resize(sizeof header + record_bytes + payload_bytes);
-    std::memcpy(message.data() + sizeof header, batch_.records.data() + at_, record_bytes);
+    if (record_bytes)  // an empty chunk (nothing for this owner) has no records to copy from
+      std::memcpy(message.data() + sizeof header, batch_.records.data() + at_, record_bytes);
     if (payload_bytes)
       std::memcpy(message.data() + sizeof header + record_bytes, batch_.payload.data() + at_ * stride_, payload_bytes);
     at_ += header.count;

@@ -62,11 +62,13 @@ const std::vector<std::string> kGrid{"--resolution", "400", "--threads", "1"};
 std::string singleProcessBytes() {
   static const std::string bytes = [] {
     const std::string out = tempDir() + "/single.ply", json = tempDir() + "/single.json";
-    std::vector<std::string> args{"resample", blob(), "-o", out, "-q", "--max-ram", "48M", "--slabs", "12", "--json", json};
+    std::vector<std::string> args{"resample", blob(), "-o",     out, "-q", "--max-ram", std::to_string(48 + kSanitizerBudgetMiB) + "M",
+                                  "--slabs",  "12",   "--json", json};
     args.insert(args.end(), kGrid.begin(), kGrid.end());
     const CliResult r = runMimesh(args);
     EXPECT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_GT(readJson(json)["spill"]["intercepts_spilled"].get<uint64_t>(), 0u);
+    // It spills at 48M; under AddressSanitizer the budget it needs holds every slab in RAM.
+    if (kSanitizerBudgetMiB == 0) EXPECT_GT(readJson(json)["spill"]["intercepts_spilled"].get<uint64_t>(), 0u);
     return readFileBytes(out);
   }();
   return bytes;
