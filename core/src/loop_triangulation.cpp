@@ -127,6 +127,15 @@ bool exactTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p,
   return false;
 }
 
+// An ear of a ring of corners, as pushed when its neighbours last changed (`stamp`); the
+// heap of both ear-cutting triangulations pops the least area first, ties the lowest corner.
+struct Ear {
+  double area;
+  uint32_t corner, stamp;
+  bool operator>(const Ear& o) const { return area != o.area ? area > o.area : corner > o.corner; }
+};
+using EarHeap = std::priority_queue<Ear, std::vector<Ear>, std::greater<Ear>>;
+
 // Repeatedly cuts the ear of least area whose closing diagonal the rule allows and no earlier
 // ear made (ties: the lowest corner). The corners left form a linked ring; a heap holds each
 // corner's ear as computed when its neighbours last changed, so a loop of n corners takes
@@ -142,12 +151,7 @@ bool greedyTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p
   auto allowed = [&](uint32_t a, uint32_t c) {
     return rule.allowed(a, c) && ids[a] != ids[c] && !made.count(undirectedEdgeKey(ids[a], ids[c]));
   };
-  struct Ear {
-    double area;
-    uint32_t corner, stamp;
-    bool operator>(const Ear& o) const { return area != o.area ? area > o.area : corner > o.corner; }
-  };
-  std::priority_queue<Ear, std::vector<Ear>, std::greater<Ear>> heap;
+  EarHeap heap;
   auto push = [&](uint32_t b) {
     if (allowed(prev[b], next[b])) heap.push({triangleArea(p[prev[b]], p[b], p[next[b]]), b, stamp[b]});
   };
@@ -302,12 +306,7 @@ bool projectedEars(std::span<const Vec3d> p, const Projection& q, const Diagonal
       if (r != a && r != c && q.orient(a, b, r) >= 0 && q.orient(b, c, r) >= 0 && q.orient(c, a, r) >= 0) return false;
     return true;
   };
-  struct Ear {
-    double area;
-    uint32_t corner, stamp;
-    bool operator>(const Ear& o) const { return area != o.area ? area > o.area : corner > o.corner; }
-  };
-  std::priority_queue<Ear, std::vector<Ear>, std::greater<Ear>> heap;
+  EarHeap heap;
   auto push = [&](uint32_t b) {
     if (isEar(b)) heap.push({triangleArea(p[prev[b]], p[b], p[next[b]]), b, stamp[b]});
   };
