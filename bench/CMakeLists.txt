@@ -11,6 +11,10 @@ foreach(name discretize_bench spill_bench reconstruct_bench)
   target_link_libraries(${name} PRIVATE mi_bench_meshes mi_ooc benchmark::benchmark mi_warnings)
 endforeach()
 
+# Self-intersecting pairs by origin (docs/defects.md), a driver rather than a timing.
+add_executable(hole_patch_pairs hole_patch_pairs.cpp)
+target_link_libraries(hole_patch_pairs PRIVATE mi_ooc mi_core mi_warnings)
+
 # The OpenVDB baseline of bench/vs_openvdb.sh, built only when OpenVDB is installed
 # (scripts/install-deps.sh --bench). Found by hand: Debian's FindOpenVDB.cmake brings its own
 # FindTBB, which clashes with the TBB config package found above, and Debian 12's ImathConfig
