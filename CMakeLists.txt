@@ -59,6 +59,7 @@ if(MI_BUILD_TESTS)
 endif()
 
 add_subdirectory(core)
+add_subdirectory(analysis)
 add_subdirectory(ooc)
 if(MI_WITH_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)

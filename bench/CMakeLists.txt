@@ -13,7 +13,7 @@ endforeach()
 
 # Self-intersecting pairs by origin (docs/defects.md), a driver rather than a timing.
 add_executable(hole_patch_pairs hole_patch_pairs.cpp)
-target_link_libraries(hole_patch_pairs PRIVATE mi_ooc mi_core mi_warnings)
+target_link_libraries(hole_patch_pairs PRIVATE mi_ooc mi_analysis mi_core mi_warnings)
 
 # The OpenVDB baseline of bench/vs_openvdb.sh, built only when OpenVDB is installed
 # (scripts/install-deps.sh --bench). Found by hand: Debian's FindOpenVDB.cmake brings its own

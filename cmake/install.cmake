@@ -43,6 +43,6 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_SUGGESTS "libtbb-dev, libboost-iostreams-dev, libzstd-dev, libxxhash-dev, libmeshoptimizer-dev")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "libtbb-dev, libboost-iostreams-dev, libzstd-dev, libxxhash-dev")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3 (>= 3.11), python3 (<< 3.12), python3-numpy")  # for the Python module
 include(CPack)

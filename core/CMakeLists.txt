@@ -17,8 +17,6 @@ add_library(mi_core
   src/line_rule.cpp
   src/mesh_slab_source.cpp
   src/pipeline.cpp
-  src/mesh_topology.cpp
-  src/surface_distance.cpp
   src/sources/affine.cpp
   src/sources/node_field_source.cpp
   src/sources/primitive_source.cpp
@@ -27,15 +25,9 @@ add_library(mi_core
   src/sources/boolean_source.cpp
   src/sources/csg_tree.cpp
   src/lod.cpp
-  src/surface_sampling.cpp
-  src/mesh_compare.cpp
   src/exact_predicates.cpp
-  src/self_intersection.cpp
-  src/simplify.cpp
+  src/triangle_intersection.cpp
 )
 target_include_directories(mi_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 set_target_properties(mi_core PROPERTIES OUTPUT_NAME mimesh_core EXPORT_NAME core)
-# The in-core simplifier after MI (simplify.cpp).
-find_package(meshoptimizer REQUIRED)
 target_link_libraries(mi_core PUBLIC TBB::tbb PRIVATE $<BUILD_INTERFACE:mi_warnings>)
-target_link_libraries(mi_core PRIVATE meshoptimizer::meshoptimizer)

@@ -16,7 +16,7 @@ target_include_directories(mi_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(mi_test_support PUBLIC
   MI_DEFAULT_MESH_DIR="${MI_DEFAULT_MESH_DIR}"
   MI_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-target_link_libraries(mi_test_support PUBLIC mi_ooc mi_core GTest::gtest PRIVATE mi_warnings)
+target_link_libraries(mi_test_support PUBLIC mi_ooc mi_analysis mi_core GTest::gtest PRIVATE mi_warnings)
 
 # mi_add_test(name source...): one gtest executable per module, discovered by ctest.
 function(mi_add_test name)

@@ -9,7 +9,7 @@
 #include <utility>
 
 #include "mi/exact_predicates.h"
-#include "mi/self_intersection.h"
+#include "mi/triangle_intersection.h"
 
 namespace mi {
 

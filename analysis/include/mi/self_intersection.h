@@ -6,15 +6,10 @@
 #include <utility>
 #include <vector>
 
+#include "mi/triangle_intersection.h"
 #include "mi/types.h"
 
 namespace mi {
-
-/// True when the closed triangles `t` and `u` have a common point. Decided exactly by the signs
-/// of orientation determinants (exact_predicates.h), so triangles that only touch (at a vertex,
-/// along an edge, coplanar) are found to meet and triangles apart by one ulp are not. Coplanar
-/// pairs are decided in the plane. Degenerate triangles are tested as they are.
-bool trianglesIntersect(const Triangle& t, const Triangle& u);
 
 /// Which pairs of triangles may touch: those sharing a vertex index, or also a position (so
 /// the neighbours of an unwelded mesh do not count), the default of `mimesh check`. With
