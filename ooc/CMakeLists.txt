@@ -1,6 +1,7 @@
 # mi_ooc: files and memory: mesh readers/writers, spill files, the slab pipeline.
 add_library(mi_ooc
   src/mesh_reader.cpp
+  src/compressed_input.cpp
   src/mesh_writer.cpp
   src/obj_reader.cpp
   src/off_reader.cpp

@@ -1,6 +1,8 @@
 #include "mi/ooc/budget_resample.h"
 
 #include <tbb/task_arena.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -28,6 +30,12 @@ constexpr uint64_t kBatchFaces = 8192;
 // the budget left beside the process (1/4); beyond it the workers share that much as vertex
 // windows and the faces outside them are dereferenced first (windowed_mesh.h).
 constexpr uint64_t kMaxVertexArrayShare = 4;
+// What a text input keeps mapped while it is parsed: the cursor's window and a fault-around
+// folio (reader_detail.h gives pages back 4 MiB behind the cursor, in steps of 4 MiB).
+constexpr uint64_t kTextWindowBytes = 12 * kMiB;
+// The least the stages after the read take beside the input (discretizer, output, a slab), for
+// the budget named when a text input's mesh alone is already too large.
+constexpr uint64_t kLaterStagesFloorBytes = 16 * kMiB;
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -78,11 +86,41 @@ struct HeldInput {
   std::string what;
 };
 
+// A compressed input is first decompressed to an unnamed file on the spill disk, so that it is
+// then held like an uncompressed one (binary PLY and STL mapped, text parsed a window at a
+// time) instead of whole in RAM. `fd` stays -1 for an uncompressed input.
+Status inflateInput(const std::string& input, const BudgetOptions& options, SpillManager& manager,
+                    BudgetStats& stats, int& fd) {
+  std::string compression;
+  MI_RETURN_IF_ERROR(inputCompression(input, compression));
+  if (compression.empty()) return Status::ok();
+  const auto start = std::chrono::steady_clock::now();
+  MI_RETURN_IF_ERROR(manager.createUnnamedFile(fd));
+  const InflatedFileSink sink{"spill directory " + manager.directory(),
+                              [&](uint64_t bytes) { return manager.chargeDisk(bytes); }, options.cancel};
+  uint64_t bytes = 0;
+  MI_RETURN_IF_ERROR(inflateToFile(input, fd, sink, bytes));
+  stats.read_seconds = secondsSince(start);
+  return Status::ok();
+}
+
+// Closes a descriptor that is still held on every way out.
+struct HeldDescriptor {
+  int fd = -1;
+  ~HeldDescriptor() {
+    if (fd >= 0) ::close(fd);
+  }
+  int release() { return std::exchange(fd, -1); }
+};
+
 Status openInput(const std::string& input, const BudgetOptions& options, uint64_t limit, uint64_t process_bytes,
                  int threads, SpillManager& manager, BudgetStats& stats, HeldInput& held) {
   RunProgress* progress = options.progress;
   const AttributeSelection& attributes = options.attributes;
-  Status status = MappedMesh::open(input, held.mapped);
+  HeldDescriptor inflated;
+  MI_RETURN_IF_ERROR(inflateInput(input, options, manager, stats, inflated.fd));
+  const std::string name = inflated.fd >= 0 ? input + " (decompressed)" : input;
+  Status status = inflated.fd >= 0 ? MappedMesh::open(inflated.fd, name, held.mapped) : MappedMesh::open(input, held.mapped);
   if (status.isOk()) MI_RETURN_IF_ERROR(held.mapped->keepAttributes(attributes));
   if (status.isOk() && held.mapped->isPly()) {
     WindowPlan window = planWindow(*held.mapped, limit - std::min(limit, process_bytes), threads);
@@ -117,11 +155,29 @@ Status openInput(const std::string& input, const BudgetOptions& options, uint64_
   beginStage(progress, RunStage::kRead, 0);
   const auto start = std::chrono::steady_clock::now();
   ReadReport read_report;
-  // A compressed input stops decompressing at a third of what the budget leaves (the string
-  // it inflates into may double while it grows), before the mesh is even parsed.
-  MI_RETURN_IF_ERROR(readMesh(input, held.in_ram, &read_report, (limit - std::min(limit, process_bytes)) / 3));
+  // The text is parsed a window at a time (the window and its fault-around stay mapped); the
+  // mesh may take what the budget leaves beside the process, that window and the smallest
+  // spill buffer, and the parse stops as soon as it takes more.
+  const uint64_t window = kTextWindowBytes;
+  const uint64_t floor = process_bytes + window + kMinSpillBufferBytes;
+  const int fd = inflated.release();
+  uint64_t text_bytes = 0;
+  {
+    struct stat st {};
+    if (fd >= 0 ? ::fstat(fd, &st) == 0 : ::stat(input.c_str(), &st) == 0) text_bytes = uint64_t(st.st_size);
+  }
+  const Status read = readMeshWithinCap(input, fd, name, limit - std::min(limit, floor), held.in_ram, &read_report);
+  if (read.code() == StatusCode::kBudgetExceeded && read_report.mesh_over_cap_offset > 0) {
+    // The whole mesh's data, extrapolated from the share of the text read; while its vectors
+    // grow they take up to 2.5 times that (a growing vector holds its old and new buffers).
+    const double share = double(text_bytes) / double(read_report.mesh_over_cap_offset);
+    const uint64_t mesh = uint64_t(2.5 * share * double(read_report.mesh_over_cap_bytes));
+    return budgetTooSmall(limit, floor + mesh + kLaterStagesFloorBytes,
+                          "process " + formatByteSize(process_bytes) + ", " + read.message());
+  }
+  MI_RETURN_IF_ERROR(read);
   MI_RETURN_IF_ERROR(selectAttributes(attributes, input, held.in_ram.attributes));
-  stats.read_seconds = secondsSince(start);
+  stats.read_seconds += secondsSince(start);
   stats.reader_warnings = std::move(read_report.warnings);
   held.bytes = heldMeshBytes(held.in_ram);
   held.what = "input read into RAM (not binary PLY/STL)";

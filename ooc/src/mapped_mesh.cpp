@@ -64,27 +64,26 @@ struct PartialBounds {
 }  // namespace
 
 Status MappedMesh::open(const std::string& path, std::unique_ptr<MappedMesh>& out) {
-  std::unique_ptr<MappedMesh> m(new MappedMesh());
-  m->path_ = path;
   int fd = -1;
   MI_RETURN_IF_ERROR(openRegularInput(path, fd));
+  const Status status = open(fd, path, out);
+  ::close(fd);
+  return status;
+}
+
+Status MappedMesh::open(int fd, const std::string& name, std::unique_ptr<MappedMesh>& out) {
+  std::unique_ptr<MappedMesh> m(new MappedMesh());
+  m->path_ = name;
   struct stat st {};
-  if (::fstat(fd, &st) != 0) {
-    ::close(fd);
-    return ioError(path + ": cannot stat: " + std::strerror(errno));
-  }
+  if (::fstat(fd, &st) != 0) return ioError(name + ": cannot stat: " + std::strerror(errno));
   m->size_ = size_t(st.st_size);
-  if (m->size_ < detail::stl::kHeaderBytes) {
-    ::close(fd);
-    return {StatusCode::kUnsupported, path + ": too small to map"};
-  }
+  if (m->size_ < detail::stl::kHeaderBytes) return {StatusCode::kUnsupported, name + ": too small to map"};
   void* p = ::mmap(nullptr, m->size_, PROT_READ, MAP_SHARED, fd, 0);
   const int err = errno;
-  ::close(fd);
-  if (p == MAP_FAILED) return ioError(path + ": cannot map: " + std::strerror(err));
+  if (p == MAP_FAILED) return ioError(name + ": cannot map: " + std::strerror(err));
   m->data_ = static_cast<const char*>(p);
   const bool is_ply = std::memcmp(m->data_, "ply", 3) == 0 && (m->data_[3] == '\n' || m->data_[3] == '\r');
-  MI_RETURN_IF_ERROR(is_ply ? m->parsePly(path) : m->parseStl(path));
+  MI_RETURN_IF_ERROR(is_ply ? m->parsePly(name) : m->parseStl(name));
   ::madvise(const_cast<char*>(m->data_) + (m->face_offset_ & ~(pageSize() - 1)),
             m->face_count_ * m->face_stride_, MADV_SEQUENTIAL);
   out = std::move(m);

@@ -1,18 +1,15 @@
 // readMesh: opening, decompression, format detection and the helpers shared by the readers.
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/ram_budget.h"
+#include "compressed_input.h"
 #include "reader_detail.h"
+#include "stl_layout.h"
 
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <zstd.h>
-
 #include <algorithm>
-#include <boost/iostreams/device/array.hpp>
-#include <boost/iostreams/filter/gzip.hpp>
-#include <boost/iostreams/filtering_streambuf.hpp>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -37,20 +34,35 @@ class MappedFile {
 
   Status open(const std::string& path) {
     MI_RETURN_IF_ERROR(openRegularInput(path, fd_));
+    return map(path);
+  }
+
+  /// Maps the file open on `fd` (a decompressed input), which it then owns.
+  Status adopt(int fd, const std::string& name) {
+    fd_ = fd;
+    return map(name);
+  }
+
+  std::string_view bytes() const { return {static_cast<const char*>(data_), data_ ? size_ : 0}; }
+
+  /// Gives back the pages read so far; they are read again from the file if touched.
+  void releasePages() const {
+    if (data_ != nullptr) ::madvise(data_, size_, MADV_DONTNEED);
+  }
+
+ private:
+  Status map(const std::string& name) {
     struct stat st {};
-    if (::fstat(fd_, &st) != 0) return ioError(path + ": cannot stat: " + errnoText(errno));
+    if (::fstat(fd_, &st) != 0) return ioError(name + ": cannot stat: " + errnoText(errno));
     size_ = static_cast<size_t>(st.st_size);
     if (size_ == 0) return Status::ok();
     void* map = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
-    if (map == MAP_FAILED) return ioError(path + ": cannot map: " + errnoText(errno));
+    if (map == MAP_FAILED) return ioError(name + ": cannot map: " + errnoText(errno));
     data_ = map;
     ::madvise(data_, size_, MADV_SEQUENTIAL);
     return Status::ok();
   }
 
-  std::string_view bytes() const { return {static_cast<const char*>(data_), data_ ? size_ : 0}; }
-
- private:
   int fd_ = -1;
   void* data_ = nullptr;
   size_t size_ = 0;
@@ -60,9 +72,6 @@ bool startsWith(std::string_view s, std::string_view prefix) {
   return s.size() >= prefix.size() && s.substr(0, prefix.size()) == prefix;
 }
 
-bool isGzip(std::string_view b) { return startsWith(b, "\x1f\x8b"); }
-bool isZstd(std::string_view b) { return startsWith(b, "\x28\xb5\x2f\xfd"); }
-
 // A compressed input stops decompressing when its output would pass `max_bytes` (a
 // decompression bomb is stopped at the budget, not at the end of its output).
 Status tooLargeInflated(const std::string& path, uint64_t max_bytes) {
@@ -70,46 +79,19 @@ Status tooLargeInflated(const std::string& path, uint64_t max_bytes) {
                                            ", more than the RAM budget leaves for the input"};
 }
 
-Status gunzip(const std::string& path, std::string_view in, uint64_t max_bytes, std::string& out) {
-  namespace bio = boost::iostreams;
-  try {
-    bio::filtering_istreambuf stream;
-    stream.push(bio::gzip_decompressor());
-    stream.push(bio::array_source(in.data(), in.size()));
-    std::string chunk(size_t(1) << 16, '\0');
-    for (;;) {
-      const std::streamsize n = stream.sgetn(chunk.data(), std::streamsize(chunk.size()));
-      if (n <= 0) break;
-      if (out.size() + uint64_t(n) > max_bytes) return tooLargeInflated(path, max_bytes);
-      out.append(chunk.data(), size_t(n));
-    }
-  } catch (const std::bad_alloc&) {
-    throw;
-  } catch (const std::exception& e) {
-    return parseError(path + ": byte 0: corrupt or truncated gzip data (" + e.what() + ")");
-  }
-  return Status::ok();
-}
-
-Status unzstd(const std::string& path, std::string_view in, uint64_t max_bytes, std::string& out) {
-  std::unique_ptr<ZSTD_DCtx, size_t (*)(ZSTD_DCtx*)> dctx(ZSTD_createDCtx(), ZSTD_freeDCtx);
-  if (!dctx) throw std::bad_alloc();
-  std::string chunk(ZSTD_DStreamOutSize(), '\0');
-  ZSTD_inBuffer input{in.data(), in.size(), 0};
-  for (;;) {
-    ZSTD_outBuffer output{chunk.data(), chunk.size(), 0};
-    const size_t pending = ZSTD_decompressStream(dctx.get(), &output, &input);
-    if (ZSTD_isError(pending)) {
-      return detail::byteError(path, input.pos,
-                       std::string("corrupt zstd data (") + ZSTD_getErrorName(pending) + ")");
-    }
-    if (out.size() + output.pos > max_bytes) return tooLargeInflated(path, max_bytes);
-    out.append(chunk.data(), output.pos);
-    if (input.pos < input.size) continue;
-    if (pending == 0) return Status::ok();
-    // All input consumed: the decoder either still holds output or the frame is cut short.
-    if (output.pos < output.size) return detail::byteError(path, input.pos, "truncated zstd data");
-  }
+// The most a decompressed input can hold when its first bytes (at least kHeaderBytes of them)
+// make it a binary STL: the header, the count and 50 bytes per triangle. PLY and the text
+// formats are not bounded. So a bomb of zeros stops after its first chunk instead of filling
+// the spill disk.
+uint64_t inflatedSizeBound(std::string_view head) {
+  if (startsWith(head, "ply")) return UINT64_MAX;
+  detail::TextCursor cursor(head, /*hash_comments=*/true);
+  std::string_view first;
+  if (cursor.nextToken(first) &&
+      (detail::isOffKeyword(first) || detail::equalsNoCase(first, "solid") || detail::isObjKeyword(first)))
+    return UINT64_MAX;
+  if (head.size() < detail::stl::kHeaderBytes) return UINT64_MAX;
+  return detail::stl::kHeaderBytes + detail::stl::kRecordBytes * uint64_t(detail::stl::storedCount(head.data()));
 }
 
 /// The extension used as a hint, lowercased, after any compression suffix.
@@ -144,23 +126,55 @@ Status parseDetected(const std::string& path, std::string_view bytes, IndexedMes
   return parseError(path + ": byte 0: unknown mesh format (not PLY, OBJ, STL or OFF)");
 }
 
+// Parses the uncompressed mesh `bytes` of `file`; text is parsed with its passed pages given
+// back (reader_detail.h), so that it costs a window of RAM and not its size.
+Status parseMapped(const std::string& name, const MappedFile& file, uint64_t max_mesh_bytes, IndexedMesh& out,
+                   ReadReport& report) {
+  const detail::MappedTextScope mapped_text(file.bytes(), out, max_mesh_bytes);
+  MI_RETURN_IF_ERROR(parseDetected(name, file.bytes(), out, report));
+  if (out.triangles.empty()) return parseError(name + ": no triangles");
+  return Status::ok();
+}
+
 Status readMeshUnguarded(const std::string& path, uint64_t max_inflated_bytes, IndexedMesh& out, ReadReport& report) {
   MappedFile file;
   MI_RETURN_IF_ERROR(file.open(path));
-  std::string_view bytes = file.bytes();
+  const detail::Compression compression = detail::detectCompression(file.bytes());
+  if (compression == detail::Compression::kNone) return parseMapped(path, file, UINT64_MAX, out, report);
+  report.compression = detail::compressionName(compression);
   std::string inflated;
-  if (isGzip(bytes)) {
-    report.compression = "gzip";
-    MI_RETURN_IF_ERROR(gunzip(path, bytes, max_inflated_bytes, inflated));
-    bytes = inflated;
-  } else if (isZstd(bytes)) {
-    report.compression = "zstd";
-    MI_RETURN_IF_ERROR(unzstd(path, bytes, max_inflated_bytes, inflated));
-    bytes = inflated;
-  }
-  MI_RETURN_IF_ERROR(parseDetected(path, bytes, out, report));
+  MI_RETURN_IF_ERROR(detail::inflate(path, file.bytes(), compression, [&](std::string_view chunk) {
+    if (inflated.size() + chunk.size() > max_inflated_bytes) return tooLargeInflated(path, max_inflated_bytes);
+    inflated.append(chunk);
+    return Status::ok();
+  }));
+  file.releasePages();
+  MI_RETURN_IF_ERROR(parseDetected(path, inflated, out, report));
   if (out.triangles.empty()) return parseError(path + ": no triangles");
   return Status::ok();
+}
+
+// readMesh's guard: a failed read leaves `out` empty, and running out of RAM is an error.
+template <typename Read>
+Status guardedRead(const std::string& name, IndexedMesh& out, ReadReport* report, Read&& read) {
+  ReadReport local_report;
+  ReadReport& rep = report ? *report : local_report;
+  rep = ReadReport{};
+  out = IndexedMesh{};
+  Status status;
+  try {
+    status = read(rep);
+  } catch (const std::bad_alloc&) {
+    status = Status(StatusCode::kBudgetExceeded, name + ": out of memory while reading");
+  } catch (const detail::MeshOverCap& over) {
+    rep.mesh_over_cap_bytes = over.mesh_bytes;
+    rep.mesh_over_cap_offset = over.text_offset;
+    status = Status(StatusCode::kBudgetExceeded, name + ": byte " + std::to_string(over.text_offset) +
+                                                     ": the mesh read so far (" + formatByteSize(over.mesh_bytes) +
+                                                     ") would grow past what the RAM budget leaves for the input");
+  }
+  if (!status.isOk()) out = IndexedMesh{};
+  return status;
 }
 
 }  // namespace
@@ -202,22 +216,97 @@ Status checkRegularInput(const std::string& path) {
   return status;
 }
 
+uint64_t heldMeshBytes(const IndexedMesh& mesh) {
+  return mesh.positions.capacity() * sizeof(Vec3d) + mesh.triangles.capacity() * sizeof(TriangleIndices) +
+         mesh.attributes.values.capacity();
+}
+
 Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report, uint64_t max_inflated_bytes) {
-  ReadReport local_report;
-  ReadReport& rep = report ? *report : local_report;
-  rep = ReadReport{};
-  out = IndexedMesh{};
-  Status status;
-  try {
-    status = readMeshUnguarded(path, max_inflated_bytes, out, rep);
-  } catch (const std::bad_alloc&) {
-    status = Status(StatusCode::kBudgetExceeded, path + ": out of memory while reading");
-  }
-  if (!status.isOk()) out = IndexedMesh{};
-  return status;
+  return guardedRead(path, out, report,
+                     [&](ReadReport& rep) { return readMeshUnguarded(path, max_inflated_bytes, out, rep); });
+}
+
+Status readMeshWithinCap(const std::string& path, int fd, const std::string& name, uint64_t max_mesh_bytes,
+                         IndexedMesh& out, ReadReport* report) {
+  MappedFile file;
+  const Status opened = fd >= 0 ? file.adopt(fd, name) : file.open(path);
+  return guardedRead(name, out, report, [&](ReadReport& rep) {
+    MI_RETURN_IF_ERROR(opened);
+    return parseMapped(name, file, max_mesh_bytes, out, rep);
+  });
+}
+
+Status inputCompression(const std::string& path, std::string& compression) {
+  int fd = -1;
+  MI_RETURN_IF_ERROR(openRegularInput(path, fd));
+  char head[4] = {};
+  ssize_t n;
+  do n = ::pread(fd, head, sizeof head, 0);
+  while (n < 0 && errno == EINTR);
+  const int err = errno;
+  ::close(fd);
+  if (n < 0) return ioError(path + ": cannot read: " + errnoText(err));
+  compression = detail::compressionName(detail::detectCompression(std::string_view(head, size_t(n))));
+  return Status::ok();
+}
+
+Status inflateToFile(const std::string& path, int fd, const InflatedFileSink& sink, uint64_t& bytes) {
+  bytes = 0;
+  MappedFile file;
+  MI_RETURN_IF_ERROR(file.open(path));
+  // The compressed pages read so far are given back every so often: the input may be larger
+  // than the budget too.
+  constexpr uint64_t kReleaseEvery = uint64_t(16) << 20;
+  uint64_t released_at = 0;
+  std::string head;
+  uint64_t bound = UINT64_MAX;
+  return detail::inflate(path, file.bytes(), detail::detectCompression(file.bytes()), [&](std::string_view chunk) {
+    MI_RETURN_IF_ERROR(checkCancel(sink.cancel));
+    if (head.size() < detail::stl::kHeaderBytes) {
+      head.append(chunk.substr(0, detail::stl::kHeaderBytes - head.size()));
+      if (head.size() == detail::stl::kHeaderBytes) bound = inflatedSizeBound(head);
+    }
+    if (bytes + chunk.size() > bound)
+      return parseError(path + ": decompresses to more than the " + std::to_string(bound) +
+                        " bytes of the binary STL its first bytes describe (not PLY, OBJ, OFF or ASCII STL)");
+    MI_RETURN_IF_ERROR(sink.charge(chunk.size()));
+    for (size_t done = 0; done < chunk.size();) {
+      const ssize_t n = ::pwrite(fd, chunk.data() + done, chunk.size() - done, off_t(bytes + done));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const int err = n < 0 ? errno : ENOSPC;
+        const std::string message = sink.destination + ": cannot write the decompressed " + path + ": " + errnoText(err);
+        return (err == ENOSPC || err == EDQUOT) ? Status(StatusCode::kNoSpace, message) : ioError(message);
+      }
+      done += size_t(n);
+    }
+    bytes += chunk.size();
+    if (bytes - released_at >= kReleaseEvery) {
+      file.releasePages();
+      released_at = bytes;
+    }
+    return Status::ok();
+  });
 }
 
 namespace detail {
+
+thread_local MappedTextScope::Marked MappedTextScope::current_;
+
+void MappedTextScope::passed(const char* from, const char* to) {
+  const uintptr_t page = uintptr_t(::sysconf(_SC_PAGESIZE));
+  const uintptr_t begin = (uintptr_t(from) + page - 1) & ~(page - 1), end = uintptr_t(to) & ~(page - 1);
+  if (begin < end) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
+  const IndexedMesh& mesh = *current_.mesh;
+  const uint64_t positions = mesh.positions.capacity() * sizeof(Vec3d);
+  const uint64_t triangles = mesh.triangles.capacity() * sizeof(TriangleIndices);
+  const uint64_t growth = 2 * std::max({positions, triangles, uint64_t(mesh.attributes.values.capacity())});
+  if (heldMeshBytes(mesh) + growth > current_.max_mesh_bytes) {
+    const uint64_t data = mesh.positions.size() * sizeof(Vec3d) + mesh.triangles.size() * sizeof(TriangleIndices) +
+                          mesh.attributes.values.size();
+    throw MeshOverCap{data, uint64_t(to - current_.text.data())};
+  }
+}
 
 bool equalsNoCase(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {

@@ -243,9 +243,4 @@ Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFo
   return planRun(grid, load, footprint, budget, requested_slabs, kDefaultSafety, out);
 }
 
-uint64_t heldMeshBytes(const IndexedMesh& mesh) {
-  return mesh.positions.capacity() * sizeof(Vec3d) + mesh.triangles.capacity() * sizeof(TriangleIndices) +
-         mesh.attributes.values.capacity();
-}
-
 }  // namespace mi::ooc

@@ -157,7 +157,8 @@ TEST(MaxRam, ManySlabsDoNotMultiplyTheDiscretizerBuffers) {
   expectClosedOutput(output);
 }
 
-// 300 MB of zeros in a .zst of a few KB: decompression stops at the budget, not after it.
+// 300 MB of zeros in a .zst of a few KB: decompression stops at once (zeros are no PLY or text
+// header, and as a binary STL they announce no triangle), before the RAM or the spill disk fills.
 TEST(MaxRam, DecompressionBombStopsAtTheBudget) {
   MI_SKIP_UNDER_SANITIZER();
   const std::string input = test::tempDir() + "/bomb.ply.zst";
@@ -183,6 +184,52 @@ TEST(MaxRam, DecompressionBombStopsAtTheBudget) {
   EXPECT_NE(c.err.find("bomb.ply.zst: decompresses to more than"), std::string::npos) << c.err;
   EXPECT_LE(c.peak_rss_bytes, 64 * kMiB);
   EXPECT_FALSE(std::filesystem::exists(output));
+}
+
+std::string readBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// A compressed binary STL larger than the budget once decompressed: decompressed to the spill
+// disk and mapped like the plain file, not inflated into RAM, so it runs under the budget the
+// plain file runs under and gives its bytes.
+TEST(MaxRam, CompressedInputIsDecompressedToTheSpillDiskNotIntoRam) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string dir = test::tempDir();
+  const std::string plain = writeSphere("zst_sphere.stl", 8, ooc::OutputFormat::kStl);
+  const std::string input = plain + ".zst";
+  {
+    const std::string bytes = readBytes(plain);
+    std::string packed(ZSTD_compressBound(bytes.size()), '\0');
+    const size_t n = ZSTD_compress(packed.data(), packed.size(), bytes.data(), bytes.size(), 1);
+    ASSERT_FALSE(ZSTD_isError(n));
+    std::ofstream(input, std::ios::binary).write(packed.data(), std::streamsize(n));
+  }
+  const uint64_t budget = uint64_t(40) << 20;
+  ASSERT_GT(std::filesystem::file_size(plain), 3 * budget / 2);
+  const std::string out_plain = dir + "/zst_plain.ply", out_packed = dir + "/zst_packed.ply";
+  for (const auto& [in, out] : {std::pair{plain, out_plain}, std::pair{input, out_packed}}) {
+    const Child c = runMimesh({"resample", in, "-o", out, "--cells", "1000000", "--max-ram", "40M", "--tmp-dir", dir,
+                               "-q", "--threads", "2"});
+    ASSERT_EQ(c.exit_code, 0) << in << ": " << c.err;
+    EXPECT_LE(c.peak_rss_bytes, budget) << in;
+  }
+  EXPECT_EQ(readBytes(out_plain), readBytes(out_packed));
+  expectClosedOutput(out_packed);
+}
+
+// A text input is parsed with the pages it has passed given back, so it costs its mesh and not
+// also its size: the OBJ of a 1.3M-face sphere (about 68 MB of text, a mesh of 48M) runs within
+// the budget it is given or the one its refusal names (it used to take the text's size more).
+TEST(MaxRam, TextInputCostsItsMeshNotItsSize) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string input = writeSphere("text_sphere.obj", 8, ooc::OutputFormat::kObj);
+  const std::string output = test::tempDir() + "/text_sphere_out.ply";
+  ASSERT_GT(std::filesystem::file_size(input), 64 * kMiB);
+  expectWithinBudgetOrNamed({"resample", input, "-o", output, "--cells", "1000000", "--tmp-dir", test::tempDir(),
+                             "-q", "--threads", "2"},
+                            48 * kMiB, output);
 }
 
 // A grid whose Z-line counters alone are terabytes is refused before any sampling or scan of

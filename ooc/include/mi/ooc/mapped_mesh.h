@@ -30,6 +30,9 @@ class MappedMesh final : public MeshView {
   /// any other file (the caller then reads it with readMesh), kIoError naming the path when it
   /// cannot be opened or mapped.
   static Status open(const std::string& path, std::unique_ptr<MappedMesh>& out);
+  /// The same for the file open on `fd` (still the caller's to close; the mapping outlives
+  /// it), named `name` in messages: a decompressed input on the spill disk.
+  static Status open(int fd, const std::string& name, std::unique_ptr<MappedMesh>& out);
   ~MappedMesh() override;
   MappedMesh(const MappedMesh&) = delete;
   MappedMesh& operator=(const MappedMesh&) = delete;

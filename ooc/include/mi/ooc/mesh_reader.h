@@ -2,11 +2,13 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "mi/cancel.h"
 #include "mi/status.h"
 #include "mi/types.h"
 
@@ -25,7 +27,14 @@ struct ReadReport {
   std::string compression;  ///< "gzip", "zstd" or empty
   std::vector<std::string> warnings;
   uint64_t polygons_triangulated = 0;  ///< source faces with more than 3 vertices
+  /// readMeshWithinCap refused: the mesh's bytes when it passed the cap, and how far into the
+  /// text (0 otherwise).
+  uint64_t mesh_over_cap_bytes = 0;
+  uint64_t mesh_over_cap_offset = 0;
 };
+
+/// Bytes `mesh` holds (its vectors' capacity), to charge an input read into RAM.
+uint64_t heldMeshBytes(const IndexedMesh& mesh);
 
 /// Reads the mesh at `path` into `out` (replacing its contents).
 ///
@@ -44,6 +53,32 @@ struct ReadReport {
 /// `report` may be null.
 Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report = nullptr,
                 uint64_t max_inflated_bytes = UINT64_MAX);
+
+/// readMesh of an uncompressed mesh file for a run under a RAM budget: the file open on `fd`
+/// (which it takes over and closes; a decompressed input on the spill disk, named `name` in
+/// messages), or `path` when `fd` is -1. Text formats give back the pages they have parsed, so
+/// a text file costs a window of RAM and not its size, and stop with kBudgetExceeded as soon
+/// as the mesh holds more than `max_mesh_bytes` (heldMeshBytes), reporting how far they got in
+/// `report` (mesh_over_cap_bytes, mesh_over_cap_offset).
+Status readMeshWithinCap(const std::string& path, int fd, const std::string& name, uint64_t max_mesh_bytes,
+                         IndexedMesh& out, ReadReport* report = nullptr);
+
+/// The compression of the file at `path` by its magic bytes: "gzip", "zstd" or "" (none).
+Status inputCompression(const std::string& path, std::string& compression);
+
+/// Where inflateToFile puts a decompressed input.
+struct InflatedFileSink {
+  std::string destination;  ///< named in write errors (the spill directory)
+  /// Called with the bytes of each chunk before it is written: a disk cap refuses it here.
+  std::function<Status(uint64_t bytes)> charge;
+  const CancelToken* cancel = nullptr;  ///< checked once per chunk
+};
+
+/// Decompresses the gzip or zstd file `path` into the empty file open on `fd`, a chunk at a
+/// time and with the compressed pages given back as it goes: a few MiB of RAM whatever the
+/// sizes. `bytes` is the decompressed size written. Corrupt data: kParseError as readMesh;
+/// a full disk: kNoSpace naming the destination.
+Status inflateToFile(const std::string& path, int fd, const InflatedFileSink& sink, uint64_t& bytes);
 
 /// Opens `path` read-only into `fd` without blocking on a FIFO, and refuses (kIoError naming
 /// the file and its kind) anything but a regular file: FIFOs, devices, sockets, directories.

@@ -109,9 +109,6 @@ Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFo
 uint64_t largestSlabBytes(const GridSpec& grid, const LayerLoad& load, const SlabPlan& plan, double safety,
                           uint32_t attribute_bytes);
 
-/// Bytes `mesh` holds (its vectors' capacity), to charge an input read into RAM.
-uint64_t heldMeshBytes(const IndexedMesh& mesh);
-
 /// The fixed parts of a footprint, in the order of a budget message.
 std::string describeFootprint(const RunFootprint& footprint);
 
