@@ -75,7 +75,7 @@ Status runBoolean(const BooleanArgs& args) {
   progress.begin(RunStage::kPlan, 0);
   MI_RETURN_IF_ERROR(ooc::planMeshesRun(grid, inputs, footprint, budget, args.solid.slabs, planned));
   const SlabPlan& plan = planned.slabs;
-  MI_RETURN_IF_ERROR(checkGridFitsInRam(grid, plan));
+  MI_RETURN_IF_ERROR(checkGridFitsInRam(grid, plan, budget.limitBytes()));
 
   ResampleStats stats;
   const auto start = std::chrono::steady_clock::now();
