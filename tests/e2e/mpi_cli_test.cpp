@@ -2,7 +2,8 @@
 // machine: the output bytes are those of the single-process run for 1, 2 and 3 ranks, spilling
 // or not, attributes included; every rank stays within --max-ram; a rank that cannot read its
 // range of the faces fails the whole job with one message, no output and no temporary file; a
-// killed rank ends the job without output, and the next run removes what it left.
+// killed rank ends the job without output, and the next run removes what it left; a full spill
+// disk fails the job the same way.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -214,6 +215,28 @@ TEST(Mpi, AKilledRankEndsTheJobAndTheNextRunRemovesItsTemporaries) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(entryCount(out_dir.string()), 1u) << "only the next run's output";
   EXPECT_EQ(entryCount(tmp.string()), 0u) << "the spill directories of every rank are gone";
+}
+
+// A spill disk that fills part-way: the rank whose spill write fails ends the job with one
+// message naming the spill file, no output, and no spill directory of any rank left. The disk is
+// a 512 KiB tmpfs, so the test needs to mount one (root, outside a restricted container).
+TEST(Mpi, AFullSpillDiskFailsTheJobCleanly) {
+  const fs::path out_dir = freshTempDir("mpi-full-out"), tmp = freshTempDir("mpi-full-tmp");
+  const std::string mount = "mount -t tmpfs -o size=512k tmpfs '" + tmp.string() + "' 2>/dev/null";
+  if (::geteuid() != 0 || std::system(mount.c_str()) != 0) GTEST_SKIP() << "cannot mount a small tmpfs here";
+  std::vector<std::string> args{"resample", blob(), "-o", (out_dir / "out.ply").string(), "--resolution", "1200",
+                                "--threads", "1", "--max-ram", "96M", "--tmp-dir", tmp.string(), "-q"};
+  const CliResult r = runRanked(3, args);
+  const size_t left = entryCount(tmp.string());
+  EXPECT_EQ(std::system(("umount '" + tmp.string() + "'").c_str()), 0);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  size_t messages = 0;
+  for (size_t at = r.err.find("mimesh: "); at != std::string::npos; at = r.err.find("mimesh: ", at + 1)) ++messages;
+  EXPECT_EQ(messages, 1u) << r.err;
+  EXPECT_NE(r.err.find("mimesh: no space left: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(".spill: write failed: No space left on device"), std::string::npos) << r.err;
+  EXPECT_EQ(entryCount(out_dir.string()), 0u) << "no output, no temporary beside it";
+  EXPECT_EQ(left, 0u) << "no spill directory of any rank";
 }
 
 }  // namespace
