@@ -136,11 +136,13 @@ Status parseMapped(const std::string& name, const MappedFile& file, uint64_t max
   return Status::ok();
 }
 
-Status readMeshUnguarded(const std::string& path, uint64_t max_inflated_bytes, IndexedMesh& out, ReadReport& report) {
+Status readMeshUnguarded(const std::string& path, uint64_t max_bytes, IndexedMesh& out, ReadReport& report) {
   MappedFile file;
   MI_RETURN_IF_ERROR(file.open(path));
   const detail::Compression compression = detail::detectCompression(file.bytes());
-  if (compression == detail::Compression::kNone) return parseMapped(path, file, UINT64_MAX, out, report);
+  if (compression == detail::Compression::kNone) return parseMapped(path, file, max_bytes, out, report);
+  // The string inflated into may double while it grows, and the mesh comes on top of it.
+  const uint64_t max_inflated_bytes = max_bytes == UINT64_MAX ? max_bytes : max_bytes / 3;
   report.compression = detail::compressionName(compression);
   std::string inflated;
   MI_RETURN_IF_ERROR(detail::inflate(path, file.bytes(), compression, [&](std::string_view chunk) {
@@ -221,9 +223,8 @@ uint64_t heldMeshBytes(const IndexedMesh& mesh) {
          mesh.attributes.values.capacity();
 }
 
-Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report, uint64_t max_inflated_bytes) {
-  return guardedRead(path, out, report,
-                     [&](ReadReport& rep) { return readMeshUnguarded(path, max_inflated_bytes, out, rep); });
+Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report, uint64_t max_bytes) {
+  return guardedRead(path, out, report, [&](ReadReport& rep) { return readMeshUnguarded(path, max_bytes, out, rep); });
 }
 
 Status readMeshWithinCap(const std::string& path, int fd, const std::string& name, uint64_t max_mesh_bytes,

@@ -39,7 +39,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!f || std::fwrite(data, 1, size, f) != size || std::fclose(f) != 0) std::abort();
   using mi::StatusCode;
   mi::cli::CsgScene scene;
-  const mi::Status loaded = mi::cli::CsgScene::load(scenePath(), mi::AttributeSelection{}, scene);
+  const mi::Status loaded = mi::cli::CsgScene::load(scenePath(), mi::AttributeSelection{}, UINT64_MAX, scene);
   if (!loaded.isOk()) {
     const StatusCode c = loaded.code();
     require((c == StatusCode::kParseError || c == StatusCode::kIoError || c == StatusCode::kInvalidArgument) &&

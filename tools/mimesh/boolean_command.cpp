@@ -1,5 +1,6 @@
 // mimesh boolean OP A B: the boolean of two closed meshes, computed as interval logic on the
 // intercept lists of a grid over both (Rocchini et al. 2001, section 3.2), slab by slab.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -61,7 +62,8 @@ Status runBoolean(const BooleanArgs& args) {
   Aabb bounds;
   const std::string* paths[2] = {&args.a, &args.b};
   for (int i = 0; i < 2; ++i) {
-    MI_RETURN_IF_ERROR(ooc::readMesh(*paths[i], meshes[i]));
+    const uint64_t held = footprint.process_bytes + footprint.input_bytes;
+    MI_RETURN_IF_ERROR(ooc::readMesh(*paths[i], meshes[i], nullptr, limit - std::min(limit, held)));
     MI_RETURN_IF_ERROR(selectAttributes(attributes, *paths[i], meshes[i].attributes));
     if (meshes[i].triangles.empty()) return invalidArgument(*paths[i] + ": the input has no triangles");
     bounds.add(meshes[i].bounds());

@@ -1,5 +1,6 @@
 // mimesh csg SCENE.json: a CSG scene of primitives, implicit surfaces and meshes (format in
 // docs/csg.md) converted into one closed, manifold mesh, slab by slab.
+#include <algorithm>
 #include <chrono>
 #include <memory>
 #include <string>
@@ -32,7 +33,8 @@ Status runCsg(const CsgArgs& args) {
   // Measured before the inputs are read: they are charged at the size they hold.
   ooc::RunFootprint footprint = ooc::footprintBeforeInputs("the scene's meshes");
   CsgScene scene;
-  MI_RETURN_IF_ERROR(CsgScene::load(args.scene, attributes, scene));
+  MI_RETURN_IF_ERROR(
+      CsgScene::load(args.scene, attributes, limit - std::min(limit, footprint.process_bytes), scene));
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, scene.gridOptions(), grid_options));
   Aabb bounds;

@@ -1,5 +1,6 @@
 #include "csg_scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -44,6 +45,8 @@ struct Reader {
   std::string file;
   std::filesystem::path folder;
   AttributeSelection attributes;
+  uint64_t max_mesh_bytes;  ///< what the scene's meshes may take in all
+  mutable uint64_t mesh_bytes = 0;  ///< what the meshes read so far take (a tally of the const walk)
 
   Status fail(const std::string& where, const std::string& what) const {
     return parseError(file + ": " + (where.empty() ? "/" : where) + ": " + what);
@@ -195,7 +198,8 @@ struct Reader {
     if (j.contains("mesh")) {
       if (!j["mesh"].is_string()) return fail(where + "/mesh", "expected a file name");
       const std::filesystem::path p = folder / j["mesh"].get<std::string>();
-      const Status read = ooc::readMesh(p.string(), out.mesh);
+      const Status read = ooc::readMesh(p.string(), out.mesh, nullptr, max_mesh_bytes - std::min(max_mesh_bytes, mesh_bytes));
+      mesh_bytes += ooc::heldMeshBytes(out.mesh);
       if (!read.isOk()) return Status(read.code(), file + ": " + where + "/mesh: " + read.message());
       if (out.mesh.triangles.empty()) return fail(where + "/mesh", p.string() + " has no triangles");
       MI_RETURN_IF_ERROR(selectAttributes(attributes, p.string(), out.mesh.attributes));
@@ -266,7 +270,8 @@ void countMeshBytes(const CsgNode& n, uint64_t& total) {
 
 }  // namespace
 
-Status CsgScene::load(const std::string& path, const AttributeSelection& attributes, CsgScene& out) {
+Status CsgScene::load(const std::string& path, const AttributeSelection& attributes, uint64_t max_mesh_bytes,
+                      CsgScene& out) {
   // Opened as every input is, so that a FIFO or a directory is refused instead of blocking.
   MI_RETURN_IF_ERROR(ooc::checkRegularInput(path));
   std::ifstream in(path, std::ios::binary);
@@ -282,7 +287,7 @@ Status CsgScene::load(const std::string& path, const AttributeSelection& attribu
     // A number out of range ("radius": 1e999) throws out_of_range while parsing.
     return parseError(path + ": malformed JSON: " + jsonReason(e));
   }
-  Reader reader{path, std::filesystem::path(path).parent_path(), attributes};
+  Reader reader{path, std::filesystem::path(path).parent_path(), attributes, max_mesh_bytes};
   if (!j.is_object() || !j.contains("root")) return reader.fail("", "expected an object with a \"root\" node");
   CsgScene scene;
   scene.path_ = path;

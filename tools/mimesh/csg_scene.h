@@ -23,8 +23,10 @@ class CsgScene {
   /// folder). Fails with kParseError naming the file and the JSON pointer of the bad node
   /// (or the byte offset of a JSON syntax error), kIoError/kParseError from the mesh readers.
   /// The meshes keep the vertex attributes `attributes` selects, their normals transformed
-  /// with them.
-  static Status load(const std::string& path, const AttributeSelection& attributes, CsgScene& out);
+  /// with them. The meshes may take `max_mesh_bytes` in all (kBudgetExceeded beyond, as soon
+  /// as a read passes it: ooc::readMesh).
+  static Status load(const std::string& path, const AttributeSelection& attributes, uint64_t max_mesh_bytes,
+                     CsgScene& out);
 
   /// World bounds of the root. kInvalidArgument when the root is unbounded (an implicit
   /// surface that no intersection or difference bounds).

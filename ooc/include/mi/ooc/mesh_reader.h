@@ -48,11 +48,12 @@ uint64_t heldMeshBytes(const IndexedMesh& mesh);
 /// Failures: kIoError when the file cannot be opened or read; kParseError for any malformed
 /// content, with a message "<path>: line N: ..." (text) or "<path>: byte N: ..." (binary),
 /// including a mesh without triangles ("no triangles"); kBudgetExceeded when RAM runs out, or
-/// as soon as a compressed input's decompressed bytes would pass `max_inflated_bytes`.
+/// as soon as the read would take more than `max_bytes`: a compressed input's decompressed
+/// bytes passing a third of it, or a text input's mesh growing past it (readMeshWithinCap).
 /// On failure `out` is left empty. Never throws.
 /// `report` may be null.
 Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report = nullptr,
-                uint64_t max_inflated_bytes = UINT64_MAX);
+                uint64_t max_bytes = UINT64_MAX);
 
 /// readMesh of an uncompressed mesh file for a run under a RAM budget: the file open on `fd`
 /// (which it takes over and closes; a decompressed input on the spill disk, named `name` in
