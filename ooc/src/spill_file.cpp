@@ -10,16 +10,14 @@
 #include <cerrno>
 #include <cstring>
 
+#include "little_endian.h"
+
 namespace mi::ooc {
 
 namespace {
 
-void putU16(char* p, uint16_t v) { std::memcpy(p, &v, 2); }
-void putU32(char* p, uint32_t v) { std::memcpy(p, &v, 4); }
-void putU64(char* p, uint64_t v) { std::memcpy(p, &v, 8); }
-uint16_t getU16(const char* p) { uint16_t v; std::memcpy(&v, p, 2); return v; }
-uint32_t getU32(const char* p) { uint32_t v; std::memcpy(&v, p, 4); return v; }
-uint64_t getU64(const char* p) { uint64_t v; std::memcpy(&v, p, 8); return v; }
+using detail::loadLittleEndian;
+using detail::storeLittleEndian;
 
 void putVarint(std::string& out, uint64_t v) {
   char buf[10];
@@ -100,7 +98,7 @@ bool decodePayload(std::string_view payload, uint64_t count, const SpillKey& key
       uint64_t code = 0;
       if (!getVarint(p, s_end, code)) return false;
       edge += code >> 1;
-      const uint32_t f = getU32(frac);
+      const uint32_t f = loadLittleEndian<uint32_t>(frac);
       frac += 4;
       if (edge > 0x7fffffffu || f > kInterceptFracOne) return false;
       out.push_back({uint32_t(line), makeIntercept(uint32_t(edge), f, (code & 1) != 0)});
@@ -154,7 +152,7 @@ Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> reco
       const Intercept v = records[k].intercept;
       putVarint(structure, (uint64_t(interceptEdge(v) - edge) << 1) | uint64_t(isEntering(v)));
       edge = interceptEdge(v);
-      putU32(fracs_.data() + 4 * k, interceptFrac(v));
+      storeLittleEndian<uint32_t>(fracs_.data() + 4 * k, interceptFrac(v));
     }
     next_line = uint64_t(line) + 1;
     i = j;
@@ -178,16 +176,16 @@ Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> reco
   if (ZSTD_isError(compressed)) return ioError(std::string("zstd compression failed: ") + ZSTD_getErrorName(compressed));
   frame.resize(kSpillHeaderBytes + compressed);
   char* h = frame.data();
-  putU32(h + 0, kSpillMagic);
-  putU16(h + 4, kSpillVersion);
+  storeLittleEndian<uint32_t>(h + 0, kSpillMagic);
+  storeLittleEndian<uint16_t>(h + 4, kSpillVersion);
   h[6] = char(key.family);
   h[7] = 0;
-  putU32(h + 8, key.slab);
-  putU32(h + 12, key.stride);
-  putU64(h + 16, records.size());
-  putU64(h + 24, payload.size());
-  putU64(h + 32, compressed);
-  putU64(h + kChecksumOffset, frameChecksum(h, h + kSpillHeaderBytes, compressed));
+  storeLittleEndian<uint32_t>(h + 8, key.slab);
+  storeLittleEndian<uint32_t>(h + 12, key.stride);
+  storeLittleEndian<uint64_t>(h + 16, records.size());
+  storeLittleEndian<uint64_t>(h + 24, payload.size());
+  storeLittleEndian<uint64_t>(h + 32, compressed);
+  storeLittleEndian<uint64_t>(h + kChecksumOffset, frameChecksum(h, h + kSpillHeaderBytes, compressed));
   return Status::ok();
 }
 
@@ -201,19 +199,19 @@ Status decodeSpillFile(std::string_view name, std::string_view bytes, const Spil
     const char* h = bytes.data() + at;
     if (bytes.size() - at < kSpillHeaderBytes)
       return corrupt(name, at, "truncated frame header (" + std::to_string(bytes.size() - at) + " bytes left)");
-    if (getU32(h) != kSpillMagic) return corrupt(name, at, "bad frame magic (trailing or overwritten bytes)");
-    if (getU16(h + 4) != kSpillVersion)
-      return corrupt(name, at, "unsupported format version " + std::to_string(getU16(h + 4)));
-    const uint64_t count = getU64(h + 16), payload_bytes = getU64(h + 24), compressed = getU64(h + 32);
+    if (loadLittleEndian<uint32_t>(h) != kSpillMagic) return corrupt(name, at, "bad frame magic (trailing or overwritten bytes)");
+    if (loadLittleEndian<uint16_t>(h + 4) != kSpillVersion)
+      return corrupt(name, at, "unsupported format version " + std::to_string(loadLittleEndian<uint16_t>(h + 4)));
+    const uint64_t count = loadLittleEndian<uint64_t>(h + 16), payload_bytes = loadLittleEndian<uint64_t>(h + 24), compressed = loadLittleEndian<uint64_t>(h + 32);
     if (compressed > bytes.size() - at - kSpillHeaderBytes)
       return corrupt(name, at, "truncated frame (" + std::to_string(compressed) + " compressed bytes announced, " +
                                    std::to_string(bytes.size() - at - kSpillHeaderBytes) + " present)");
-    if (getU64(h + kChecksumOffset) != frameChecksum(h, h + kSpillHeaderBytes, compressed))
+    if (loadLittleEndian<uint64_t>(h + kChecksumOffset) != frameChecksum(h, h + kSpillHeaderBytes, compressed))
       return corrupt(name, at, "checksum mismatch");
-    if (uint8_t(h[6]) != uint8_t(key.family) || getU32(h + 8) != key.slab)
+    if (uint8_t(h[6]) != uint8_t(key.family) || loadLittleEndian<uint32_t>(h + 8) != key.slab)
       return corrupt(name, at, "frame belongs to another slab or family");
-    if (getU32(h + 12) != key.stride)
-      return corrupt(name, at, "frame holds " + std::to_string(getU32(h + 12)) + " attribute bytes per record, not " +
+    if (loadLittleEndian<uint32_t>(h + 12) != key.stride)
+      return corrupt(name, at, "frame holds " + std::to_string(loadLittleEndian<uint32_t>(h + 12)) + " attribute bytes per record, not " +
                                    std::to_string(key.stride));
     // Checked before allocating: a record takes at least five payload bytes besides its
     // attributes. No buffer holds 2^40 records, and below that the products cannot overflow.

@@ -4,9 +4,9 @@
 // corners, uint16 attribute). Internal to mi_ooc (not installed).
 #pragma once
 
-#include <bit>
 #include <cstdint>
-#include <cstring>
+
+#include "little_endian.h"
 
 namespace mi::ooc::detail::stl {
 
@@ -17,12 +17,7 @@ inline constexpr uint64_t kRecordBytes = 50;
 inline constexpr uint64_t kCornersOffset = 12;
 
 /// The count stored at byte 80 of a file of at least kHeaderBytes bytes.
-inline uint32_t storedCount(const char* file) {
-  uint32_t v;
-  std::memcpy(&v, file + kCountOffset, sizeof v);
-  if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap32(v);
-  return v;
-}
+inline uint32_t storedCount(const char* file) { return loadLittleEndian<uint32_t>(file + kCountOffset); }
 
 /// True when a file of `size` bytes is exactly as long as a binary STL of `count` triangles.
 inline bool hasSize(uint64_t size, uint32_t count) { return size >= kHeaderBytes && kHeaderBytes + kRecordBytes * count == size; }

@@ -13,13 +13,6 @@
 namespace mi::ooc::detail {
 namespace {
 
-uint32_t loadLe32(const char* p) {
-  uint32_t v;
-  std::memcpy(&v, p, sizeof v);
-  if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap32(v);
-  return v;
-}
-
 /// Gives equal float32 corners the same index. -0 and +0 are merged because they are the
 /// same point (and every STL tool treats them so).
 class CornerWelder {
@@ -86,7 +79,7 @@ Status parseStlBinary(std::string_view name, std::string_view bytes, IndexedMesh
     for (int corner = 0; corner < 3; ++corner) {
       const uint64_t at = stl::cornerOffset(t, corner);
       float p[3];
-      for (int axis = 0; axis < 3; ++axis) p[axis] = std::bit_cast<float>(loadLe32(bytes.data() + at + 4 * axis));
+      for (int axis = 0; axis < 3; ++axis) p[axis] = loadLittleEndian<float>(bytes.data() + at + 4 * axis);
       if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
         return byteError(name, at, "non-finite vertex coordinate in triangle " + std::to_string(t));
       }

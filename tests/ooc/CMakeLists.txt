@@ -1,4 +1,6 @@
 mi_add_test(ooc_spill_test spill_test.cpp stale_test.cpp)
+# The frame layout test hashes and reads zstd frames itself.
+target_link_libraries(ooc_spill_test PRIVATE xxhash PkgConfig::ZSTD)
 mi_add_test(ooc_rss_test rss_test.cpp)
 target_compile_definitions(ooc_rss_test PRIVATE MI_MIMESH_PATH="$<TARGET_FILE:mimesh>")
 add_dependencies(ooc_rss_test mimesh)

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
+#include <xxhash.h>
+#include <zstd.h>
 
 #include <filesystem>
 #include <random>
@@ -53,6 +55,38 @@ TEST(SpillFile, RoundTripsTwoFramesLosslessly) {
   auto all = a;
   all.insert(all.end(), b.begin(), b.end());
   EXPECT_TRUE(sameMultiset(out, all));
+}
+
+// The header of a frame written on this machine, read byte by byte against the table of
+// docs/spill_format.md: every integer little-endian, whatever the host's order.
+TEST(SpillFile, FrameHeaderHasTheDocumentedLittleEndianLayout) {
+  const SpillKey key{0x01020304, Axis::kZ, 70000, 3};
+  auto records = randomRecords(1000, 70000, 3);
+  std::vector<uint8_t> attributes(records.size() * key.stride, 7);
+  SpillFrameEncoder encoder;
+  std::string frame;
+  ASSERT_TRUE(encoder.encode(key, records, attributes, frame).isOk());
+  ASSERT_GT(frame.size(), kSpillHeaderBytes);
+  const auto* b = reinterpret_cast<const uint8_t*>(frame.data());
+  auto le = [&](size_t offset, size_t bytes) {
+    uint64_t v = 0;
+    for (size_t i = 0; i < bytes; ++i) v |= uint64_t(b[offset + i]) << (8 * i);
+    return v;
+  };
+  EXPECT_EQ(std::string(frame.data(), 4), "MSPL");
+  EXPECT_EQ(le(0, 4), 0x4c50534du);
+  EXPECT_EQ(le(4, 2), 2u);  // version
+  EXPECT_EQ(b[6], 2u);      // Z lines
+  EXPECT_EQ(b[7], 0u);      // flags
+  EXPECT_EQ(le(8, 4), 0x01020304u);
+  EXPECT_EQ(le(12, 4), 3u);  // attribute bytes per record
+  EXPECT_EQ(le(16, 8), 1000u);
+  const uint64_t payload_bytes = le(24, 8), compressed_bytes = le(32, 8);
+  EXPECT_EQ(compressed_bytes, frame.size() - kSpillHeaderBytes);
+  EXPECT_EQ(ZSTD_getFrameContentSize(frame.data() + kSpillHeaderBytes, compressed_bytes), payload_bytes);
+  std::string hashed(frame.data(), 40);
+  hashed.append(frame, kSpillHeaderBytes, std::string::npos);
+  EXPECT_EQ(le(40, 8), XXH64(hashed.data(), hashed.size(), 0));
 }
 
 TEST(SpillFile, RejectsEveryTruncationEveryBitFlipAndTrailingBytes) {
