@@ -107,12 +107,20 @@ SelfIntersectionReport findSelfIntersections(const IndexedMesh& mesh, VertexShar
     return std::pair(it, end);
   };
 
-  auto shareVertex = [&](uint32_t i, uint32_t j) {
-    for (uint32_t a : mesh.triangles[i])
-      for (uint32_t b : mesh.triangles[j])
-        if (a == b || (sharing == VertexSharing::kIndexOrPosition && mesh.positions[a] == mesh.positions[b]))
-          return true;
-    return false;
+  // shared[c]: the corner of triangle j that is corner c of triangle i by the rule `sharing`, or -1.
+  auto sharedCorners = [&](uint32_t i, uint32_t j) {
+    std::array<int, 3> shared{-1, -1, -1};
+    bool any = false;
+    for (int c = 0; c < 3; ++c)
+      for (int d = 0; d < 3; ++d) {
+        const uint32_t a = mesh.triangles[i][c], b = mesh.triangles[j][d];
+        if (a == b || (sharing == VertexSharing::kIndexOrPosition && mesh.positions[a] == mesh.positions[b])) {
+          shared[c] = d;
+          any = true;
+          break;
+        }
+      }
+    return std::pair(any, shared);
   };
   auto overlap = [](const Aabb& a, const Aabb& b) {
     for (int k = 0; k < 3; ++k)
@@ -121,7 +129,10 @@ SelfIntersectionReport findSelfIntersections(const IndexedMesh& mesh, VertexShar
   };
   auto test = [&](uint32_t i, uint32_t j, auto& out) {
     if (i > j) std::swap(i, j);
-    if (!shareVertex(i, j) && trianglesIntersect(mesh.triangle(i), mesh.triangle(j))) out.emplace_back(i, j);
+    const auto [adjacent, shared] = sharedCorners(i, j);
+    if (adjacent ? adjacentTrianglesIntersect(mesh.triangle(i), mesh.triangle(j), shared)
+                 : trianglesIntersect(mesh.triangle(i), mesh.triangle(j)))
+      out.emplace_back(i, j);
   };
 
   PerThread<std::vector<std::pair<uint32_t, uint32_t>>> found;

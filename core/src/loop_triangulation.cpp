@@ -350,8 +350,9 @@ bool projectedEars(std::span<const Vec3d> p, const Projection& q, const Diagonal
   return true;
 }
 
-// Whether two triangles of a patch that share no corner id meet (they would be a
-// self-intersection of the output). Boxes swept along x first: most pairs are far apart.
+// Whether two triangles of a patch meet where they should not (a self-intersection of the
+// output, by the rule of findSelfIntersections): anywhere when they share no corner id, besides
+// their shared corners and edge when they do (a fold). Boxes swept along x first: most pairs are far apart.
 bool patchCrossesItself(std::span<const uint32_t> ids, std::span<const Vec3d> p,
                         std::span<const std::array<uint32_t, 3>> triangles) {
   std::vector<Aabb> boxes(triangles.size());
@@ -368,10 +369,16 @@ bool patchCrossesItself(std::span<const uint32_t> ids, std::span<const Vec3d> p,
       const auto& u = triangles[order[oj]];
       const Aabb& y = boxes[order[oj]];
       if (x.max.y < y.min.y || y.max.y < x.min.y || x.max.z < y.min.z || y.max.z < x.min.z) continue;
-      bool shared = false;
-      for (uint32_t a : t)
-        for (uint32_t b : u) shared |= ids[a] == ids[b];
-      if (!shared && trianglesIntersect({p[t[0]], p[t[1]], p[t[2]]}, {p[u[0]], p[u[1]], p[u[2]]})) return true;
+      std::array<int, 3> shared{-1, -1, -1};
+      bool adjacent = false;
+      for (int c = 0; c < 3; ++c)
+        for (int d = 0; d < 3; ++d)
+          if (shared[c] < 0 && ids[t[c]] == ids[u[d]]) {
+            shared[c] = d;
+            adjacent = true;
+          }
+      const Triangle tt{p[t[0]], p[t[1]], p[t[2]]}, uu{p[u[0]], p[u[1]], p[u[2]]};
+      if (adjacent ? adjacentTrianglesIntersect(tt, uu, shared) : trianglesIntersect(tt, uu)) return true;
     }
   }
   return false;

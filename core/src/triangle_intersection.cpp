@@ -33,25 +33,27 @@ bool insideTriangle(const std::array<P2, 3>& t, const P2& p) {
   return !((a < 0 || b < 0 || c < 0) && (a > 0 || b > 0 || c > 0));
 }
 
-bool coplanarIntersect(const Triangle& t, const Triangle& u) {
-  // Project along an axis on which t's plane has a nonzero normal component (checked exactly),
-  // the largest one first: the projection then keeps every incidence in the plane.
+// An axis along which t's plane projects without collapsing t (checked exactly), the one of
+// t's largest normal component first: the projection keeps every incidence in the plane.
+int projectionAxis(const Triangle& t) {
   const Vec3d n = cross(t[1] - t[0], t[2] - t[0]);
   int order[3] = {0, 1, 2};
   std::sort(order, order + 3, [&](int a, int b) { return std::fabs(n[a]) > std::fabs(n[b]); });
-  int drop = order[0];
   for (int axis : order) {
     const int i = (axis + 1) % 3, j = (axis + 2) % 3;
-    if (mi::orient2d(t[0][i], t[0][j], t[1][i], t[1][j], t[2][i], t[2][j]) != 0) {
-      drop = axis;
-      break;
-    }
+    if (mi::orient2d(t[0][i], t[0][j], t[1][i], t[1][j], t[2][i], t[2][j]) != 0) return axis;
   }
-  const int ui = (drop + 1) % 3, vi = (drop + 2) % 3;
+  return order[0];
+}
+
+P2 projected(const Vec3d& p, int drop) { return {p[(drop + 1) % 3], p[(drop + 2) % 3]}; }
+
+bool coplanarIntersect(const Triangle& t, const Triangle& u) {
+  const int drop = projectionAxis(t);
   std::array<P2, 3> a, b;
   for (int i = 0; i < 3; ++i) {
-    a[i] = {t[i][ui], t[i][vi]};
-    b[i] = {u[i][ui], u[i][vi]};
+    a[i] = projected(t[i], drop);
+    b[i] = projected(u[i], drop);
   }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -65,6 +67,17 @@ bool segmentPiercesTriangle(const Vec3d& a, const Vec3d& b, const Triangle& t) {
   if (sa == sb) return false;  // same side, or both in the plane (left to the other tests)
   const int s0 = orient3d(a, b, t[0], t[1]), s1 = orient3d(a, b, t[1], t[2]), s2 = orient3d(a, b, t[2], t[0]);
   return !((s0 < 0 || s1 < 0 || s2 < 0) && (s0 > 0 || s1 > 0 || s2 > 0));
+}
+
+// Whether the closed segment (p, q) meets the closed triangle t, in its plane or not.
+bool segmentMeetsTriangle(const Vec3d& p, const Vec3d& q, const Triangle& t) {
+  if (orient3d(t[0], t[1], t[2], p) != 0 || orient3d(t[0], t[1], t[2], q) != 0) return segmentPiercesTriangle(p, q, t);
+  const int drop = projectionAxis(t);
+  const std::array<P2, 3> a{projected(t[0], drop), projected(t[1], drop), projected(t[2], drop)};
+  const P2 p2 = projected(p, drop), q2 = projected(q, drop);
+  for (int i = 0; i < 3; ++i)
+    if (segmentsMeet(a[i], a[(i + 1) % 3], p2, q2)) return true;
+  return insideTriangle(a, p2);
 }
 
 }  // namespace
@@ -86,6 +99,31 @@ bool trianglesIntersect(const Triangle& a, const Triangle& b) {
   // An edge lying in the other's plane needs no test of its own: where the pair meets, an edge
   // of the other triangle crosses it, or a neighbouring edge leaves the plane from a point inside.
   return false;
+}
+
+bool adjacentTrianglesIntersect(const Triangle& t, const Triangle& u, const std::array<int, 3>& shared) {
+  int count = 0, first = -1, second = -1;
+  for (int i = 0; i < 3; ++i) {
+    if (shared[i] < 0) continue;
+    (count++ == 0 ? first : second) = i;
+  }
+  if (count >= 3) return true;  // one face twice
+  if (count == 2) {
+    if (shared[first] == shared[second]) return false;  // t is degenerate: two corners at one point
+    // The edge (a, b) is shared; c and d are the other corners. Apart from the edge, triangles in
+    // two planes meet only on the planes' common line, which is the edge's: a fold needs c and d
+    // in one plane with the edge and on one side of it.
+    const Vec3d &a = t[first], &b = t[second], &c = t[3 - first - second];
+    const Vec3d& d = u[3 - shared[first] - shared[second]];
+    if (orient3d(a, b, c, d) != 0) return false;
+    const int drop = projectionAxis(t);
+    const P2 a2 = projected(a, drop), b2 = projected(b, drop);
+    return orient2d(a2, b2, projected(c, drop)) * orient2d(a2, b2, projected(d, drop)) > 0;
+  }
+  // One shared corner v: the common part of the two triangles, if it is more than v, runs from v
+  // to a point on the edge of one of them opposite v, which then meets the other triangle.
+  const int v = first, w = shared[first];
+  return segmentMeetsTriangle(t[(v + 1) % 3], t[(v + 2) % 3], u) || segmentMeetsTriangle(u[(w + 1) % 3], u[(w + 2) % 3], t);
 }
 
 }  // namespace mi

@@ -11,8 +11,9 @@
 
 namespace mi {
 
-/// Which pairs of triangles may touch: those sharing a vertex index, or also a position (so
-/// the neighbours of an unwelded mesh do not count), the default of `mimesh check`. With
+/// Which corners two triangles share, so that they may touch there: those with one vertex
+/// index, or also one position (so the neighbours of an unwelded mesh do not count), the
+/// default of `mimesh check`. With
 /// kIndex (CGAL's rule, `check --self-intersections=strict`) two distinct vertices at one
 /// position make the triangles around them touch, an intersection for the tools that read
 /// meshes by index.
@@ -27,8 +28,11 @@ struct SelfIntersectionReport {
   uint64_t coincident_vertices = 0;
 };
 
-/// Every pair of triangles of `mesh` that intersect (trianglesIntersect) and share no vertex
-/// by the rule `sharing`. Candidates come from a hierarchy of sparse grids (cells of twice the
+/// Every pair of triangles of `mesh` that intersect, as CGAL's self_intersections finds them:
+/// triangles sharing no corner (by the rule `sharing`) when they have any common point
+/// (trianglesIntersect), triangles sharing corners when they have one besides those corners and
+/// the edge between two of them: a face given twice, two faces folded onto each other across
+/// their edge, two faces around a vertex crossing (adjacentTrianglesIntersect). Candidates come from a hierarchy of sparse grids (cells of twice the
 /// median triangle size, and 4, 16, ... times that for larger triangles), so the work stays
 /// about linear in the triangle count whatever the spread of sizes; cells are tested in parallel
 /// and the pairs sorted, so the report does not depend on the thread count. Lists at most
