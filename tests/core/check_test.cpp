@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "mi/self_intersection.h"
+#include "mi/triangle_intersection.h"
 #include "support/test_meshes.h"
 
 namespace mi {
@@ -51,6 +52,38 @@ TEST(TrianglesIntersect, IsExactForTouchingAndNearlyTouchingPairs) {
   // The same, one ulp of y below a's edge.
   const Vec3d below{o.x + 0.25, std::nextafter(o.y, -1e9), o.z};
   EXPECT_FALSE(trianglesIntersect(a, {below, below + Vec3d{0, -0.5, 0}, below + Vec3d{0, -0.5, -0.5}}));
+}
+
+// CGAL's rule for neighbours: a face twice, a fold across the shared edge and a crossing
+// around a shared vertex intersect; flat, bent and apart neighbours do not.
+TEST(AdjacentTrianglesIntersect, DecidesFoldsCrossingsAndPlainNeighbours) {
+  const Vec3d a{0, 0, 0}, b{4, 0, 0}, c{0, 4, 0};
+  const Triangle t{a, b, c};
+  EXPECT_TRUE(adjacentTrianglesIntersect(t, {c, a, b}, {1, 2, 0}));  // the same face
+  // Across edge a-b: c's side in the plane is a fold, the other side is a flat neighbour, out of
+  // the plane a bent one.
+  EXPECT_TRUE(adjacentTrianglesIntersect(t, {b, a, Vec3d{1, 1, 0}}, {1, 0, -1}));
+  EXPECT_FALSE(adjacentTrianglesIntersect(t, {b, a, Vec3d{1, -3, 0}}, {1, 0, -1}));
+  EXPECT_FALSE(adjacentTrianglesIntersect(t, {b, a, Vec3d{1, 1, 1}}, {1, 0, -1}));
+  // Around vertex a: a fan neighbour, one that crosses t through its interior, one whose
+  // opposite edge lies across t in its plane, one apart.
+  EXPECT_FALSE(adjacentTrianglesIntersect(t, {a, c, Vec3d{-3, 1, 0}}, {0, -1, 1}));
+  EXPECT_TRUE(adjacentTrianglesIntersect(t, {a, Vec3d{1, 1, -1}, Vec3d{1, 1, 1}}, {0, -1, -1}));
+  EXPECT_TRUE(adjacentTrianglesIntersect(t, {a, Vec3d{5, 1, 0}, Vec3d{1, 5, 0}}, {0, -1, -1}));
+  EXPECT_FALSE(adjacentTrianglesIntersect(t, {a, Vec3d{-1, -1, 1}, Vec3d{-2, 0, 1}}, {0, -1, -1}));
+}
+
+// A closed mesh with one face given twice (a doubled, zero-volume "pillow" beside it) is found
+// by the strict check, which used to skip every pair sharing a vertex.
+TEST(SelfIntersections, FaceGivenTwiceIsFound) {
+  IndexedMesh mesh = test::icosphere({0, 0, 0}, 1, 2);
+  EXPECT_EQ(findSelfIntersections(mesh, VertexSharing::kIndex).pairs, 0u);
+  const uint32_t base = uint32_t(mesh.positions.size());
+  mesh.positions.insert(mesh.positions.end(), {Vec3d{3, 0, 0}, Vec3d{4, 0, 0}, Vec3d{3, 1, 0}});
+  mesh.triangles.push_back({base, base + 1, base + 2});
+  mesh.triangles.push_back({base, base + 2, base + 1});
+  EXPECT_EQ(findSelfIntersections(mesh, VertexSharing::kIndex).pairs, 1u);
+  EXPECT_EQ(findSelfIntersections(mesh, VertexSharing::kIndexOrPosition).pairs, 1u);
 }
 
 TEST(SelfIntersections, StrictRuleCountsDistinctVerticesAtOnePosition) {
