@@ -193,6 +193,18 @@ double enclosedVolume(const IndexedMesh& mesh) {
   return six_volume / 6.0;
 }
 
+uint64_t countZeroAreaTriangles(const IndexedMesh& mesh, uint64_t* first) {
+  uint64_t count = 0;
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    if (isDegenerate(mesh.triangles[t])) continue;
+    const Triangle tri = mesh.triangle(t);
+    const Vec3d n = cross(tri[1] - tri[0], tri[2] - tri[0]);
+    if (n.x != 0 || n.y != 0 || n.z != 0) continue;
+    if (count++ == 0 && first) *first = t;
+  }
+  return count;
+}
+
 double surfaceArea(const IndexedMesh& mesh) {
   double twice_area = 0.0;
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {

@@ -34,25 +34,37 @@ std::string shellQuote(const std::string& s) {
   return q + "'";
 }
 
-}  // namespace
-
-CliResult runMimesh(const std::vector<std::string>& args) { return runCommand({MI_MIMESH_BINARY}, args); }
-
-CliResult runCommand(const std::vector<std::string>& program, const std::vector<std::string>& args) {
+CliResult runCapturing(const std::vector<std::string>& program, const std::vector<std::string>& args, bool keep_stdout) {
   static int counter = 0;
-  const std::string err_path = tempDir() + "/stderr-" + std::to_string(counter++) + ".txt";
+  const std::string err_path = tempDir() + "/stderr-" + std::to_string(counter) + ".txt";
+  const std::string out_path = tempDir() + "/stdout-" + std::to_string(counter++) + ".txt";
   std::string command;
   for (const std::string& w : program) {
     if (!command.empty()) command += ' ';
     command += shellQuote(w);
   }
   for (const std::string& a : args) command += " " + shellQuote(a);
-  command += " >/dev/null 2>" + shellQuote(err_path) + " </dev/null";
+  command += " >";
+  command += keep_stdout ? shellQuote(out_path) : std::string("/dev/null");
+  command += " 2>" + shellQuote(err_path) + " </dev/null";
   const int status = std::system(command.c_str());
   CliResult result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   result.err = readFileBytes(err_path);
+  if (keep_stdout) result.out = readFileBytes(out_path);
   return result;
+}
+
+}  // namespace
+
+CliResult runMimesh(const std::vector<std::string>& args) { return runCommand({MI_MIMESH_BINARY}, args); }
+
+CliResult runMimeshKeepingStdout(const std::vector<std::string>& args) {
+  return runCapturing({MI_MIMESH_BINARY}, args, /*keep_stdout=*/true);
+}
+
+CliResult runCommand(const std::vector<std::string>& program, const std::vector<std::string>& args) {
+  return runCapturing(program, args, /*keep_stdout=*/false);
 }
 
 CliResult runMimeshInTerminal(const std::vector<std::string>& args) {

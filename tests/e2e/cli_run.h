@@ -13,10 +13,13 @@ namespace mi::test {
 struct CliResult {
   int exit_code = -1;
   std::string err;  ///< everything the command wrote to stderr
+  std::string out;  ///< what it wrote to stdout (runMimeshKeepingStdout only)
 };
 
 /// Runs `mimesh args...` with stdout discarded and stderr captured.
 CliResult runMimesh(const std::vector<std::string>& args);
+/// Runs `mimesh args...` with stdout (a regular file) and stderr captured.
+CliResult runMimeshKeepingStdout(const std::vector<std::string>& args);
 /// Runs `program... args...` the same way (e.g. program = mpirun -np 3 mimesh-mpi).
 CliResult runCommand(const std::vector<std::string>& program, const std::vector<std::string>& args);
 

@@ -32,7 +32,12 @@ Status runCheck(const CheckArgs& args, bool& sound) {
   const TopologyReport t = analyzeTopology(mesh);
   nlohmann::json report = topologyJson(t);
   report["input"] = args.input;
-  sound = t.closed && t.manifold && t.oriented;
+  uint64_t first_zero_area = 0;
+  const uint64_t zero_area = countZeroAreaTriangles(mesh, &first_zero_area);
+  report["zero_area_triangles"] = zero_area;
+  // A face of repeated vertices or of no area is a defect: it has no normal, and the rest of
+  // the report counts the mesh without it.
+  sound = t.closed && t.manifold && t.oriented && t.degenerate_triangles == 0 && zero_area == 0;
   if (t.closed && t.oriented) report["volume"] = enclosedVolume(mesh);
   SelfIntersectionReport si;
   const bool strict = args.self_intersections == "strict";
@@ -49,12 +54,16 @@ Status runCheck(const CheckArgs& args, bool& sound) {
   }
   report["sound"] = sound;
   if (!args.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(args.json, report));
-  if (!args.quiet) {
-    std::printf("mimesh check %s: %s\n", args.input.c_str(), sound ? "closed, manifold, oriented" : "DEFECTIVE");
-    std::printf("  %llu vertices, %llu triangles (%llu degenerate), %llu edges, %llu component(s)\n",
+  // With --json -, standard output holds the report alone.
+  if (!args.quiet && args.json != "-") {
+    std::printf("mimesh check %s: %s\n", args.input.c_str(),
+                sound ? "closed, manifold, oriented, no degenerate face" : "DEFECTIVE");
+    std::printf("  %llu vertices, %llu triangles (%llu degenerate: a vertex repeated; %llu of zero area: corners "
+                "collinear or coincident%s), %llu edges, %llu component(s)\n",
                 (unsigned long long)t.vertices, (unsigned long long)t.triangles,
-                (unsigned long long)t.degenerate_triangles, (unsigned long long)t.edges,
-                (unsigned long long)t.components);
+                (unsigned long long)t.degenerate_triangles, (unsigned long long)zero_area,
+                zero_area ? (", the first is triangle " + std::to_string(first_zero_area)).c_str() : "",
+                (unsigned long long)t.edges, (unsigned long long)t.components);
     std::printf("  boundary edges %llu in %llu loop(s), non-manifold edges %llu, non-manifold vertices %llu, "
                 "misoriented edges %llu\n",
                 (unsigned long long)t.boundary_edges, (unsigned long long)t.boundary_loops,

@@ -53,6 +53,12 @@ TopologyReport analyzeTopology(const IndexedMesh& mesh);
 /// Precondition: every index is < mesh.positions.size().
 double enclosedVolume(const IndexedMesh& mesh);
 
+/// Triangles of three distinct vertex indices whose corners are collinear or coincident (a
+/// cross product of exactly zero): faces of no area, which analyzeTopology counts as sound.
+/// The first such triangle's index goes to `first` when given (unchanged when there is none).
+/// Precondition: every index is < mesh.positions.size().
+uint64_t countZeroAreaTriangles(const IndexedMesh& mesh, uint64_t* first = nullptr);
+
 /// Total area of the triangles of `mesh`. Precondition: every index is < mesh.positions.size().
 double surfaceArea(const IndexedMesh& mesh);
 
