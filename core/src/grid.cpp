@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace mi {
@@ -61,6 +62,9 @@ Status makeGrid(const Aabb& bounds, const GridOptions& options, GridSpec& out) {
   for (int a = 0; a < 3; ++a)
     if (!(options.shift[a] >= 0 && options.shift[a] < 1))
       return invalidArgument("grid shift components must lie in [0, 1)");
+  if (options.anchor)
+    for (int a = 0; a < 3; ++a)
+      if (!std::isfinite((*options.anchor)[a])) return invalidArgument("grid anchor components must be finite");
 
   const Vec3d extent = bounds.extent();
   const double h = sizeFromOptions(extent, options);
@@ -77,10 +81,13 @@ Status makeGrid(const Aabb& bounds, const GridOptions& options, GridSpec& out) {
       origin = anchor - h * std::ceil((anchor - (bounds.min[a] - h * options.padding)) / h);
     }
     const double cells = std::ceil((bounds.max[a] - origin) / h) + options.padding;
-    if (!(cells + 1 <= double(kMaxNodesPerAxis)))
-      return invalidArgument("grid too large: " + std::to_string(cells) + " cells along axis " +
-                             std::to_string(a) + " (at most " + std::to_string(kMaxNodesPerAxis - 1) +
-                             ")");
+    if (!(cells + 1 <= double(kMaxNodesPerAxis))) {
+      // %g: a cell size of 1e-300 asks for about 1e300 cells, not a number of 300 digits.
+      char text[160];
+      std::snprintf(text, sizeof text, "grid too large: %.3g cells along axis %c (at most %d), cell size %.3g",
+                    cells, "xyz"[a], int(kMaxNodesPerAxis - 1), h);
+      return invalidArgument(text);
+    }
     grid.origin[a] = origin;
     grid.nodes[a] = int32_t(cells) + 1;
   }

@@ -53,6 +53,62 @@ std::vector<std::string> leftovers(const std::string& dir, const std::vector<std
   return left;
 }
 
+// ---- 4. Grid flags --------------------------------------------------------------------------
+
+TEST(GridFlags, ValuesThatSizeNoGridAreUsageErrorsInEveryCommand) {
+  const std::string dir = freshTempDir("grid-flags");
+  const std::string in = sphere(dir);
+  const std::string scene = write(dir + "/scene.json", R"({"root": {"primitive": "sphere", "radius": 1}})");
+  const std::vector<std::vector<std::string>> commands = {
+      {"resample", in, "-o", dir + "/out.ply"},
+      {"batch", in + ".list", "-o", dir + "/batch"},
+      {"boolean", "union", in, in, "-o", dir + "/out.ply"},
+      {"csg", scene, "-o", dir + "/out.ply"},
+  };
+  write(in + ".list", in + "\n");
+  const std::vector<std::vector<std::string>> bad = {
+      {"--cells", "0"},       {"--cells", "-5"},          {"--cells", "nan"},         {"--cells", "inf"},
+      {"--cells", "1e999"},   {"--cells", "12x"},         {"--resolution", "0"},      {"--resolution", "nan"},
+      {"--cell-size", "0"},   {"--cell-size", "-0.01"},   {"--cell-size", "nan"},     {"--cell-size", "inf"},
+  };
+  for (const auto& command : commands) {
+    for (const auto& flag : bad) {
+      std::vector<std::string> args = command;
+      args.insert(args.end(), flag.begin(), flag.end());
+      args.push_back("-q");
+      const CliResult r = runMimesh(args);
+      EXPECT_EQ(r.exit_code, 2) << command[0] << " " << flag[0] << " " << flag[1] << ": " << r.err;
+      EXPECT_TRUE(contains(r.err, flag[0]) && contains(r.err, "'" + flag[1] + "'"))
+          << command[0] << " " << flag[0] << " " << flag[1] << ": " << r.err;
+    }
+  }
+  for (const auto& flag : std::vector<std::vector<std::string>>{
+           {"--grid-anchor", "inf,0,0"}, {"--grid-anchor", "0,nan,0"}, {"--grid-shift", "1,0,0"},
+           {"--grid-shift", "nan,0,0"}, {"--grid-shift", "-0.5,0,0"}}) {
+    for (const auto& command : {commands[0], commands[1]}) {
+      std::vector<std::string> args = command;
+      args.insert(args.end(), {flag[0] + "=" + flag[1], "-q"});
+      const CliResult r = runMimesh(args);
+      EXPECT_EQ(r.exit_code, 2) << flag[0] << " " << flag[1] << ": " << r.err;
+      EXPECT_TRUE(contains(r.err, flag[0])) << r.err;
+      EXPECT_FALSE(contains(r.err, "nan cells")) << r.err;
+    }
+  }
+  EXPECT_EQ(leftovers(dir, {"sphere.ply", "sphere.ply.list", "scene.json"}), std::vector<std::string>{});
+}
+
+TEST(GridFlags, AGridTooFineIsRefusedInFewWords) {
+  const std::string dir = freshTempDir("grid-fine");
+  const std::string in = sphere(dir);
+  for (const char* size : {"1e-300", "1e-9"}) {
+    const CliResult r = runMimesh({"resample", in, "-o", dir + "/out.ply", "--cell-size", size, "-q"});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_TRUE(contains(r.err, "grid too large")) << r.err;
+    EXPECT_LT(r.err.size(), 200u) << r.err;
+    EXPECT_FALSE(fileExists(dir + "/out.ply"));
+  }
+}
+
 // ---- 7. check: faces of no area are defects -------------------------------------------------
 
 TEST(CheckDegenerate, FacesOfNoAreaMakeTheMeshDefective) {

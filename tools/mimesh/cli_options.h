@@ -17,7 +17,14 @@ struct GridFlags {
   double cells = 0, cell_size = 0, resolution = 0;
 };
 
-/// Adds --cells, --cell-size and --resolution (mutually exclusive) to `cmd`.
+/// Validators of numeric flags, with a message naming the value refused: a positive finite
+/// number (grid sizes); a finite number (--grid-anchor); a number in [0, 1) (--grid-shift).
+CLI::Validator positiveFiniteNumber();
+CLI::Validator finiteNumber();
+CLI::Validator unitFraction();
+
+/// Adds --cells, --cell-size and --resolution (mutually exclusive, each a positive finite
+/// number) to `cmd`.
 void addGridFlags(CLI::App& cmd, GridFlags& flags);
 
 /// The grid sizing the flags ask for; without a flag, `fallback`, else about 100000 cells
@@ -31,7 +38,8 @@ void addFormatFlag(CLI::App& cmd, std::string& format);
 /// Adds --attributes all|none|NAME,... (vertex_attributes.h; default all).
 void addAttributesFlag(CLI::App& cmd, std::string& spec);
 
-/// The output format named by --format, or from the output path's extension when empty.
+/// The output format named by --format, or from the output path's extension when empty
+/// (binary PLY for "-", standard output).
 Status outputFormatFromFlag(const std::string& format, const std::string& output, ooc::OutputFormat& out);
 
 inline double secondsSince(std::chrono::steady_clock::time_point start) {

@@ -207,10 +207,12 @@ void addResampleOptions(CLI::App& cmd, ResampleArgs& args) {
   addGridFlags(cmd, args.grid);
   cmd.add_option("--grid-shift", args.shift, "Move the grid origin by -SX,-SY,-SZ cells, each in [0,1)")
       ->expected(3)
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(unitFraction());
   cmd.add_option("--grid-anchor", args.anchor, "Make grid nodes pass through the world point X,Y,Z")
       ->expected(3)
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(finiteNumber());
   addFormatFlag(cmd, args.format);
   addAttributesFlag(cmd, args.attributes);
   cmd.add_option("--threads", args.threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
