@@ -53,7 +53,7 @@ Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel,
     bad = std::min(bad, p.bad);
   }
   if (bad != SIZE_MAX)
-    return invalidArgument("triangle " + std::to_string(first_index + bad) + " has a non-finite coordinate");
+    return parseError("triangle " + std::to_string(first_index + bad) + " has a non-finite coordinate");
   return Status::ok();
 }
 

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <utility>
@@ -186,6 +187,22 @@ Status openInput(const std::string& input, const BudgetOptions& options, uint64_
   return Status::ok();
 }
 
+// An input whose vertices all lie on one plane (or line, or point) encloses no volume: its
+// resampling is empty whatever the grid. Said of the input, before a grid is made from it.
+Status refuseFlatBounds(const std::string& input, const Aabb& bounds) {
+  const Vec3d extent = bounds.extent();
+  for (int a = 0; a < 3; ++a) {
+    if (extent[a] > 0) continue;
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  ": every vertex lies on the plane %c = %.9g (a flat bounding box): the input encloses no volume, "
+                  "so its resampling would be empty",
+                  "xyz"[a], bounds.min[a]);
+    return {StatusCode::kUnsupported, input + text};
+  }
+  return Status::ok();
+}
+
 // What the modes differ in: the slabs alive at once, the outputs written, an output kept.
 struct RunShape {
   double slab_factor = 1;
@@ -256,6 +273,7 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   if (run.input.mapped) MI_RETURN_IF_ERROR(run.input.mapped->status());
   if (!status.isOk()) return Status(status.code(), input + ": " + status.message());
   if (ranks) MI_RETURN_IF_ERROR(ranks->reduceBounds(bounds));
+  MI_RETURN_IF_ERROR(refuseFlatBounds(input, bounds));
   GridOptions sized;
   status = resolveGridSizing(*run.input.view, bounds, grid_options, sized);
   if (run.input.mapped) MI_RETURN_IF_ERROR(run.input.mapped->status());

@@ -54,6 +54,14 @@ int64_t loadInteger(const char* p, int bytes, bool is_signed) {
   return int64_t(uint64_t(u) << shift) >> shift;
 }
 
+// Byte offset, within a binary STL triangle's nine corner floats at `corners`, of the first
+// that is not finite.
+size_t firstNonFinite(const char* corners) {
+  size_t k = 0;
+  while (k < 8 && std::isfinite(loadFloat(corners + 4 * k))) ++k;
+  return 4 * k;
+}
+
 // Per-thread partial bounds of a bounds pass.
 struct PartialBounds {
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -346,6 +354,8 @@ std::optional<Aabb> MappedMesh::knownBounds() const {
   }
   if (bad == SIZE_MAX) return box;
   if (is_ply_) noteBad(vertex_offset_ + bad * vertex_stride_, "non-finite coordinate in vertex " + std::to_string(bad));
+  else noteBad(firstNonFinite(data_ + detail::stl::cornerOffset(bad, 0)) + detail::stl::cornerOffset(bad, 0),
+               "non-finite coordinate in triangle " + std::to_string(bad));
   return std::nullopt;
 }
 

@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -119,9 +120,9 @@ class AsciiSource {
   AsciiSource(std::string_view name, std::string_view bytes, size_t offset, uint64_t first_line)
       : name_(name), cursor_(bytes.substr(offset), /*hash_comments=*/false), first_line_(first_line) {}
 
-  bool readCoordinate(PlyType, double& value) {
+  bool readCoordinate(PlyType type, double& value) {
     if (!next()) return false;
-    if (parseDouble(token_, value)) return true;
+    if (parseDouble(token_, value)) return fitsFloat(type == PlyType::kFloat32, value);
     bad_ = true;
     return false;
   }
@@ -141,6 +142,7 @@ class AsciiSource {
       bad_ = true;
       return false;
     }
+    if (!fitsFloat(prop.type == AttributeType::kFloat32, value)) return false;
     storeAttributeValue(prop, value, vertex);
     return true;
   }
@@ -154,6 +156,10 @@ class AsciiSource {
   size_t position() const { return cursor_.offset(); }
   Status fail(std::string_view what) const { return lineError(name_, line(), what); }
   Status failTruncated(std::string_view element) const {
+    if (overflow_) {
+      return fail("number " + quoted(token_) + " in element '" + std::string(element) +
+                  "' overflows its float property (at most 3.4e38)");
+    }
     if (bad_) {
       return fail("malformed number " + quoted(token_) + " in element '" + std::string(element) + "'");
     }
@@ -164,12 +170,20 @@ class AsciiSource {
  private:
   bool next() { return cursor_.nextToken(token_); }
   uint64_t line() const { return first_line_ + cursor_.line() - 1; }
+  // A finite number beyond the float range would be stored as an infinity (1e39 in a float
+  // property): refused like a malformed number, naming its line.
+  bool fitsFloat(bool is_float, double value) {
+    if (!is_float || !std::isfinite(value) || std::fabs(value) <= double(std::numeric_limits<float>::max())) return true;
+    overflow_ = true;
+    return false;
+  }
 
   std::string_view name_;
   TextCursor cursor_;
   uint64_t first_line_;
   std::string_view token_;
   bool bad_ = false;
+  bool overflow_ = false;
 };
 
 /// The fewest body bytes one item of `element` occupies (0 for an element without

@@ -109,6 +109,43 @@ TEST(GridFlags, AGridTooFineIsRefusedInFewWords) {
   }
 }
 
+// ---- 6. Input problems are input errors -----------------------------------------------------
+
+TEST(InputErrors, NameTheFileAndThePlaceWithExitOne) {
+  const std::string dir = freshTempDir("input-errors");
+  auto plyAscii = [](const std::string& vertices, const std::string& faces) {
+    return "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+           "element face 4\nproperty list uchar int vertex_indices\nend_header\n" +
+           vertices + faces;
+  };
+  const std::string tetra_faces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  std::string stl(80, ' ');
+  const uint32_t one = 1;
+  stl.append(reinterpret_cast<const char*>(&one), 4);
+  const float corners[12] = {0, 0, 0, 0, 0, 0, 1, NAN, 0, 0, 1, 0};
+  stl.append(reinterpret_cast<const char*>(corners), sizeof corners);
+  stl.append(2, '\0');
+  struct Case {
+    std::string name, content, where;
+  };
+  const std::vector<Case> cases = {
+      {"point.ply", plyAscii("1 1 1\n1 1 1\n1 1 1\n1 1 1\n", tetra_faces), "every vertex lies on the plane x = 1"},
+      {"flat.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n", "plane z = 0"},
+      {"nan.stl", stl, "byte 112"},
+      {"float_overflow.ply", plyAscii("0 0 0\n1e39 0 0\n0 1 0\n0 0 1\n", tetra_faces), "line 11"},
+      {"negative_index.ply", plyAscii("0 0 0\n1 0 0\n0 1 0\n0 0 1\n", "3 0 2 1\n3 0 1 -1\n3 0 3 2\n3 1 2 3\n"),
+       "index -1"},
+  };
+  for (const Case& c : cases) {
+    const std::string in = write(dir + "/" + c.name, c.content);
+    const CliResult r = runMimesh({"resample", in, "-o", dir + "/out.ply", "--cells", "1000", "-q"});
+    EXPECT_EQ(r.exit_code, 1) << c.name << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, in + ": ")) << c.name << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, c.where)) << c.name << ": " << r.err;
+    EXPECT_FALSE(fileExists(dir + "/out.ply")) << c.name;
+  }
+}
+
 // ---- 7. check: faces of no area are defects -------------------------------------------------
 
 TEST(CheckDegenerate, FacesOfNoAreaMakeTheMeshDefective) {

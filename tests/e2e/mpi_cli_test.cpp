@@ -135,11 +135,14 @@ TEST(Mpi, ARankThatCannotReadItsFacesFailsTheJobCleanly) {
   args.insert(args.end(), kGrid.begin(), kGrid.end());
   const CliResult r = runRanked(3, args);
   EXPECT_NE(r.exit_code, 0);
-  // One message, from rank 0, naming the rank, the file and the face.
+  // One message, from rank 0, naming the file, the byte and the face. Every rank checks the
+  // bounds of the whole mapped file (FaceRangeView::knownBounds), so the rank named is the
+  // lowest of those that agree on the failure, not necessarily rank 1.
   size_t messages = 0;
   for (size_t at = r.err.find("mimesh: "); at != std::string::npos; at = r.err.find("mimesh: ", at + 1)) ++messages;
   EXPECT_EQ(messages, 1u) << r.err;
-  EXPECT_NE(r.err.find("rank 1: " + input + ": triangle " + std::to_string(bad) + " has a non-finite"),
+  EXPECT_NE(r.err.find(": " + input + ": byte " + std::to_string(84 + 50 * size_t(bad) + 12) +
+                       ": non-finite coordinate in triangle " + std::to_string(bad)),
             std::string::npos)
       << r.err;
   EXPECT_EQ(entryCount(dir.string()), 1u) << "no output, no temporary beside it";
