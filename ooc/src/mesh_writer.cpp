@@ -5,11 +5,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <vector>
@@ -20,12 +22,6 @@ namespace mi::ooc {
 namespace {
 
 constexpr size_t kBufferBytes = size_t{1} << 20;
-
-Status osError(const std::string& path, const char* action, int err) {
-  const std::string message = path + ": " + action + " failed: " + std::strerror(err);
-  if (err == ENOSPC || err == EDQUOT) return {StatusCode::kNoSpace, message};
-  return ioError(message);
-}
 
 /// Reads a part file back sequentially in blocks of records.
 class PartReader {
@@ -39,7 +35,7 @@ class PartReader {
 
   Status open() {
     fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
-    return fd_ < 0 ? osError(path_, "open", errno) : Status::ok();
+    return fd_ < 0 ? fileError(path_, "open", errno) : Status::ok();
   }
 
   /// Calls `visit(records, n)` for consecutive blocks of the `count` records of type T in the file.
@@ -90,7 +86,7 @@ class PartReader {
     while (bytes > 0) {
       const ssize_t got = ::read(fd_, p, bytes);
       if (got < 0 && errno == EINTR) continue;
-      if (got < 0) return osError(path_, "read", errno);
+      if (got < 0) return fileError(path_, "read", errno);
       if (got == 0) return ioError(path_ + ": temporary part file is shorter than written");
       p += got;
       bytes -= static_cast<size_t>(got);
@@ -186,19 +182,19 @@ struct StoredTriangle {
 
 }  // namespace
 
-/// A temporary file written through a buffer; removed on destruction unless released.
+/// A temporary part file written through a buffer; removed on destruction.
 class MeshFileWriter::PartFile {
  public:
   PartFile(const PartFile&) = delete;
   PartFile& operator=(const PartFile&) = delete;
   ~PartFile() {
     if (fd_ >= 0) ::close(fd_);
-    if (!released_) ::unlink(path_.c_str());
+    ::unlink(path_.c_str());
   }
 
   static Status create(const std::string& path, std::unique_ptr<PartFile>& out) {
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) return osError(path, "create", errno);
+    if (fd < 0) return fileError(path, "create", errno);
     out.reset(new PartFile(path, fd));
     return Status::ok();
   }
@@ -209,34 +205,19 @@ class MeshFileWriter::PartFile {
     buffer_.append(static_cast<const char*>(data), bytes);
     return buffer_.size() >= kBufferBytes ? flush() : Status::ok();
   }
-  /// Text and binary formatters build records directly in the buffer.
-  std::string& buffer() { return buffer_; }
-  Status maybeFlush() { return buffer_.size() >= kBufferBytes ? flush() : Status::ok(); }
-
   Status close() {
     MI_RETURN_IF_ERROR(flush());
     const int fd = fd_;
     fd_ = -1;
-    if (::close(fd) != 0) return osError(path_, "close", errno);
+    if (::close(fd) != 0) return fileError(path_, "close", errno);
     return Status::ok();
   }
-
-  /// Keeps the file after destruction (it has been renamed to its final name).
-  void release() { released_ = true; }
 
  private:
   PartFile(std::string path, int fd) : path_(std::move(path)), fd_(fd) { buffer_.reserve(kBufferBytes + 256); }
 
   Status flush() {
-    const char* p = buffer_.data();
-    size_t left = buffer_.size();
-    while (left > 0) {
-      const ssize_t done = ::write(fd_, p, left);
-      if (done < 0 && errno == EINTR) continue;
-      if (done < 0) return osError(path_, "write", errno);
-      p += done;
-      left -= static_cast<size_t>(done);
-    }
+    MI_RETURN_IF_ERROR(writeFully(fd_, buffer_.data(), buffer_.size(), path_));
     buffer_.clear();
     return Status::ok();
   }
@@ -244,7 +225,6 @@ class MeshFileWriter::PartFile {
   std::string path_;
   int fd_;
   std::string buffer_;
-  bool released_ = false;
 };
 
 Status outputFormatFromPath(const std::string& path, OutputFormat& out) {
@@ -267,19 +247,26 @@ Status outputFormatFromPath(const std::string& path, OutputFormat& out) {
 }
 
 MeshFileWriter::MeshFileWriter(std::string path, OutputFormat format, const CancelToken* cancel)
-    : path_(std::move(path)),
-      format_(format),
-      cancel_(cancel),
-      tmp_path_(outputTemporaryPath(path_, ::getpid())) {}
+    : path_(std::move(path)), format_(format), cancel_(cancel) {}
 
 MeshFileWriter::~MeshFileWriter() = default;
 
 Status MeshFileWriter::open(const std::string& path, OutputFormat format, std::unique_ptr<MeshFileWriter>& out,
                             const CancelToken* cancel) {
-  removeStaleOutputTemporaries(path);
   std::unique_ptr<MeshFileWriter> writer(new MeshFileWriter(path, format, cancel));
-  MI_RETURN_IF_ERROR(PartFile::create(writer->tmp_path_ + kVertexPartSuffix, writer->vertices_));
-  MI_RETURN_IF_ERROR(PartFile::create(writer->tmp_path_ + kTrianglePartSuffix, writer->triangles_));
+  MI_RETURN_IF_ERROR(OutputFile::open(path, writer->out_, cancel));
+  // The parts lie beside the output's temporary, or in the temporary folder when the output
+  // is written in place (no folder of its own can be written to, as /dev or a pipe).
+  std::string parts = writer->out_->contentPath();
+  if (writer->out_->inPlace()) {
+    static std::atomic<uint64_t> serial{0};
+    const char* env = std::getenv("TMPDIR");
+    parts = outputTemporaryPath(std::string(env && *env ? env : "/tmp") + "/mimesh-output-" + std::to_string(serial++),
+                                ::getpid());
+    removeStaleOutputTemporaries(parts);  // the output's own folder was cleaned by OutputFile::open
+  }
+  MI_RETURN_IF_ERROR(PartFile::create(parts + kVertexPartSuffix, writer->vertices_));
+  MI_RETURN_IF_ERROR(PartFile::create(parts + kTrianglePartSuffix, writer->triangles_));
   out = std::move(writer);
   return Status::ok();
 }
@@ -287,6 +274,7 @@ Status MeshFileWriter::open(const std::string& path, OutputFormat format, std::u
 Status MeshFileWriter::fail(Status status) {
   error_ = status;
   removeTemporaries();
+  out_.reset();
   return status;
 }
 
@@ -297,7 +285,7 @@ void MeshFileWriter::removeTemporaries() {
 
 Status MeshFileWriter::setAttributeLayout(const AttributeLayout& layout) {
   if (!error_.isOk()) return error_;
-  if (vertex_count_ > 0 || finished_) return invalidArgument(path_ + ": setAttributeLayout after the first vertex");
+  if (vertex_count_ > 0 || prepared_) return invalidArgument(path_ + ": setAttributeLayout after the first vertex");
   attributes_ = layout;
   return Status::ok();
 }
@@ -310,7 +298,7 @@ Status MeshFileWriter::addVertex(const Vec3d& p) {
 
 Status MeshFileWriter::addAttributedVertex(const Vec3d& p, const uint8_t* attributes) {
   if (!error_.isOk()) return error_;
-  if (finished_) return invalidArgument(path_ + ": addVertex after finish()");
+  if (prepared_) return invalidArgument(path_ + ": addVertex after finish()");
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
     return fail(invalidArgument(path_ + ": vertex " + std::to_string(vertex_count_) + " is not finite"));
   }
@@ -326,7 +314,7 @@ Status MeshFileWriter::addAttributedVertex(const Vec3d& p, const uint8_t* attrib
 
 Status MeshFileWriter::addTriangle(uint32_t a, uint32_t b, uint32_t c) {
   if (!error_.isOk()) return error_;
-  if (finished_) return invalidArgument(path_ + ": addTriangle after finish()");
+  if (prepared_) return invalidArgument(path_ + ": addTriangle after finish()");
   if (a >= vertex_count_ || b >= vertex_count_ || c >= vertex_count_) {
     return fail(invalidArgument(path_ + ": triangle " + std::to_string(triangle_count_) +
                                 " references a vertex not yet added (" + std::to_string(vertex_count_) +
@@ -340,14 +328,41 @@ Status MeshFileWriter::addTriangle(uint32_t a, uint32_t b, uint32_t c) {
 }
 
 Status MeshFileWriter::finish() {
+  MI_RETURN_IF_ERROR(prepare());
+  return commit();
+}
+
+Status MeshFileWriter::prepare() {
   if (!error_.isOk()) return error_;
-  if (finished_) return invalidArgument(path_ + ": finish() called twice");
+  if (prepared_) return invalidArgument(path_ + ": finish() called twice");
   Status status = assemble();
   if (!status.isOk()) return fail(std::move(status));
-  finished_ = true;
+  prepared_ = true;
   removeTemporaries();
   return Status::ok();
 }
+
+Status MeshFileWriter::commit() {
+  if (!error_.isOk()) return error_;
+  if (!prepared_ || finished_) return invalidArgument(path_ + ": commit() without prepare()");
+  Status status = out_->commit();
+  if (!status.isOk()) return fail(std::move(status));
+  finished_ = true;
+  return Status::ok();
+}
+
+void MeshFileWriter::removeCommitted() {
+  if (finished_) out_->removeCommitted();
+}
+
+bool MeshFileWriter::inPlace() const { return out_ && out_->inPlace(); }
+
+const std::string& MeshFileWriter::contentPath() const {
+  static const std::string kNone;
+  return out_ && !out_->inPlace() ? out_->contentPath() : kNone;
+}
+
+uint64_t MeshFileWriter::fileBytes() const { return out_ ? out_->bytesWritten() : 0; }
 
 namespace {
 
@@ -484,8 +499,7 @@ Status MeshFileWriter::assemble() {
   MI_RETURN_IF_ERROR(triangle_reader.open());
   const Parts parts{vertex_reader, triangle_reader, vertex_count_, triangle_count_, attributes_};
 
-  std::unique_ptr<PartFile> out;
-  MI_RETURN_IF_ERROR(PartFile::create(tmp_path_, out));
+  OutputFile* out = out_.get();
   std::string& buf = out->buffer();
   auto flush = [&] {
     MI_RETURN_IF_ERROR(checkCancel(cancel_));
@@ -501,10 +515,7 @@ Status MeshFileWriter::assemble() {
     case OutputFormat::kObj: MI_RETURN_IF_ERROR(writeText(parts, /*obj=*/true, buf, flush)); break;
     case OutputFormat::kStl: MI_RETURN_IF_ERROR(writeStl(path_, parts, buf, flush)); break;
   }
-  MI_RETURN_IF_ERROR(out->close());
-  if (::rename(tmp_path_.c_str(), path_.c_str()) != 0) return osError(path_, "rename", errno);
-  out->release();
-  return Status::ok();
+  return out->close();
 }
 
 Status writeMesh(const std::string& path, const IndexedMesh& mesh, OutputFormat format) {

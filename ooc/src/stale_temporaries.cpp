@@ -78,8 +78,14 @@ uint64_t removeStaleOutputTemporaries(const std::string& output_path) {
   if (dir.empty()) dir = ".";
   std::error_code ec;
   uint64_t removed = 0;
+  const std::string own_temporary = fs::path(output_path).filename().string() + std::string(kOutputMarker);
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
+    // This very output's temporary (a report has no parts to identify it by).
+    if (name.size() > own_temporary.size() && name.rfind(own_temporary, 0) == 0 && stalePid(name)) {
+      removed += removeFile(it->path());
+      continue;
+    }
     for (std::string_view part : {kVertexPartSuffix, kTrianglePartSuffix}) {
       if (!endsWith(name, part)) continue;
       const std::string stem = name.substr(0, name.size() - part.size());

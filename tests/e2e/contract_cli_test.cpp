@@ -53,6 +53,182 @@ std::vector<std::string> leftovers(const std::string& dir, const std::vector<std
   return left;
 }
 
+// ---- 1. An output is never an input --------------------------------------------------------
+
+TEST(OutputIsInput, RefusedInEveryCommandAndTheInputIsUntouched) {
+  const std::string dir = freshTempDir("same-file");
+  const std::string in = sphere(dir), other = sphere(dir, "other.ply");
+  const std::string bytes = readFileBytes(in);
+  ASSERT_EQ(::link(in.c_str(), (dir + "/hard.ply").c_str()), 0);
+  ASSERT_EQ(::symlink("sphere.ply", (dir + "/soft.ply").c_str()), 0);
+  const std::string scene = write(dir + "/scene.json", R"({"root": {"mesh": "sphere.ply"}})");
+  struct Case {
+    std::vector<std::string> args;
+    std::string named;  // the other path the message names
+  };
+  const std::vector<Case> cases = {
+      {{"resample", in, "-o", in}, in},
+      {{"resample", in, "-o", dir + "/hard.ply"}, in},
+      {{"resample", in, "-o", dir + "/soft.ply"}, in},
+      {{"resample", in, "-o", dir + "/out.ply", "--json", in}, in},
+      {{"resample", in, "-o", dir + "/out.ply", "--json", dir + "/out.ply"}, dir + "/out.ply"},
+      {{"resample", in, "-o", dir + "/out.ply", "--lods", "2", "--json", dir + "/out_lod1.ply"}, dir + "/out_lod1.ply"},
+      {{"boolean", "union", other, in, "-o", in}, in},
+      {{"boolean", "union", in, other, "-o", dir + "/out.ply", "--json", other}, other},
+      {{"csg", scene, "-o", dir + "/sphere.ply"}, "sphere.ply"},
+      {{"csg", scene, "-o", dir + "/out.ply", "--json", scene}, scene},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = c.args;
+    args.insert(args.end(), {"--cells", "2000", "-q"});
+    const CliResult r = runMimesh(args);
+    std::string what;
+    for (const std::string& a : c.args) what += a + " ";
+    EXPECT_EQ(r.exit_code, 2) << what << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, "the same file")) << what << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, c.named)) << what << ": " << r.err;
+    EXPECT_EQ(readFileBytes(in), bytes) << what;
+    EXPECT_TRUE(fs::is_symlink(dir + "/soft.ply"));
+    EXPECT_FALSE(fileExists(dir + "/out.ply")) << what;
+  }
+  EXPECT_EQ(leftovers(dir, {"sphere.ply", "other.ply", "hard.ply", "soft.ply", "scene.json"}),
+            std::vector<std::string>{});
+}
+
+TEST(OutputIsInput, BatchRefusesItsInputsAsOutputsThroughHardLinksToo) {
+  const std::string dir = freshTempDir("same-file-batch");
+  const std::string in = sphere(dir);
+  const std::string bytes = readFileBytes(in);
+  // Into its own folder: refused up front by path.
+  const CliResult own = runMimesh({"batch", dir, "-o", dir, "--cells", "2000", "-q"});
+  EXPECT_EQ(own.exit_code, 2) << own.err;
+  EXPECT_TRUE(contains(own.err, in)) << own.err;
+  EXPECT_EQ(readFileBytes(in), bytes);
+  EXPECT_FALSE(fileExists(in + ".json"));
+  // Into a folder where the output's name is a hard link of the input: the same inode.
+  const std::string out_dir = freshTempDir("same-file-batch-out");
+  ASSERT_EQ(::link(in.c_str(), (out_dir + "/sphere.ply").c_str()), 0);
+  const CliResult linked = runMimesh({"batch", write(dir + "/list.txt", in + "\n"), "-o", out_dir, "--cells", "2000", "-q"});
+  EXPECT_EQ(linked.exit_code, 1) << linked.err;
+  EXPECT_EQ(readFileBytes(in), bytes);
+  const nlohmann::json report = nlohmann::json::parse(readFileBytes(out_dir + "/sphere.ply.json"));
+  EXPECT_TRUE(contains(report["error"].get<std::string>(), "the same file")) << report.dump();
+}
+
+// ---- 2. The mesh and its report are one result ----------------------------------------------
+
+TEST(OneResult, AReportThatCannotBeWrittenLeavesNoMesh) {
+  const std::string dir = freshTempDir("one-result");
+  const std::string in = sphere(dir);
+  fs::create_directory(dir + "/folder");
+  const std::string out = dir + "/out.ply";
+  for (const std::string& json : {std::string("/dev/full"), dir + "/folder", dir + "/missing/r.json"}) {
+    for (const std::vector<std::string>& mode :
+         {std::vector<std::string>{"resample", in}, {"resample", in, "--lods", "2"}, {"boolean", "union", in, in}}) {
+      std::vector<std::string> args = mode;
+      args.insert(args.end(), {"-o", out, "--json", json, "--cells", "2000", "-q"});
+      const CliResult r = runMimesh(args);
+      EXPECT_EQ(r.exit_code, 1) << json << ": " << r.err;
+      EXPECT_TRUE(contains(r.err, json)) << r.err;
+      EXPECT_FALSE(contains(r.err, "Success")) << r.err;
+      EXPECT_EQ(leftovers(dir, {"sphere.ply", "folder"}), std::vector<std::string>{}) << mode[0] << " " << json;
+    }
+  }
+  // check and compare say why as well.
+  const CliResult check = runMimesh({"check", in, "--json", dir + "/folder"});
+  EXPECT_EQ(check.exit_code, 2) << check.err;
+  EXPECT_TRUE(contains(check.err, dir + "/folder") && contains(check.err, "directory")) << check.err;
+}
+
+TEST(OneResult, AnEarlierOutputStaysWhenTheReportFails) {
+  const std::string dir = freshTempDir("one-result-earlier");
+  const std::string in = sphere(dir), out = dir + "/out.ply";
+  write(out, "earlier");
+  const CliResult r = runMimesh({"resample", in, "-o", out, "--json", "/dev/full", "--cells", "2000", "-q"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(readFileBytes(out), "earlier");
+}
+
+// ---- 3. Standard output, links, FIFOs and devices -------------------------------------------
+
+TEST(OutputKinds, DashWritesTheMeshOrTheReportToStdoutAlone) {
+  const std::string dir = freshTempDir("stdout");
+  const std::string in = sphere(dir), out = dir + "/out.ply", json = dir + "/out.json";
+  ASSERT_EQ(runMimesh({"resample", in, "-o", out, "--cells", "2000", "--json", json, "-q"}).exit_code, 0);
+  const std::string mesh = readFileBytes(out);
+  ASSERT_FALSE(mesh.empty());
+
+  const CliResult to_stdout = runMimeshKeepingStdout({"resample", in, "-o", "-", "--cells", "2000"});
+  EXPECT_EQ(to_stdout.exit_code, 0) << to_stdout.err;
+  EXPECT_TRUE(to_stdout.out == mesh) << to_stdout.out.size() << " bytes on stdout, " << mesh.size() << " in the file";
+  EXPECT_TRUE(contains(to_stdout.err, "triangles")) << "the summary goes to stderr: " << to_stdout.err;
+  EXPECT_FALSE(fileExists("-"));
+
+  const CliResult report = runMimeshKeepingStdout({"resample", in, "-o", out, "--cells", "2000", "--json", "-"});
+  EXPECT_EQ(report.exit_code, 0) << report.err;
+  const nlohmann::json j = nlohmann::json::parse(report.out);
+  EXPECT_EQ(j["output_triangles"], nlohmann::json::parse(readFileBytes(json))["output_triangles"]);
+  EXPECT_EQ(j["output_bytes"].get<uint64_t>(), mesh.size());
+
+  const CliResult check = runMimeshKeepingStdout({"check", write(dir + "/tetra.obj", kTetraObj), "--json", "-"});
+  EXPECT_EQ(check.exit_code, 0) << check.err;
+  EXPECT_TRUE(nlohmann::json::parse(check.out)["sound"].get<bool>()) << check.out;
+
+  const CliResult both = runMimesh({"resample", in, "-o", "-", "--json", "-", "--cells", "2000"});
+  EXPECT_EQ(both.exit_code, 2) << both.err;
+  EXPECT_TRUE(contains(both.err, "the same file")) << both.err;
+}
+
+TEST(OutputKinds, DevStdoutIsWrittenInPlaceNeverReplaced) {
+  const std::string dir = freshTempDir("dev-stdout");
+  const std::string in = sphere(dir), out = dir + "/out.ply";
+  ASSERT_EQ(runMimesh({"resample", in, "-o", out, "--cells", "2000", "-q"}).exit_code, 0);
+  const CliResult r =
+      runMimeshKeepingStdout({"resample", in, "-o", "/dev/stdout", "--format", "ply", "--cells", "2000", "-q"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.out == readFileBytes(out)) << r.out.size() << " bytes on stdout";
+  const CliResult j = runMimeshKeepingStdout({"resample", in, "-o", out, "--json", "/dev/stdout", "--cells", "2000", "-q"});
+  EXPECT_EQ(j.exit_code, 0) << j.err;
+  EXPECT_TRUE(nlohmann::json::parse(j.out).contains("output_triangles"));
+  EXPECT_TRUE(fs::is_symlink("/dev/stdout"));
+  const CliResult null = runMimesh({"resample", in, "-o", "/dev/null", "--format", "ply", "--json", "/dev/null",
+                                    "--cells", "2000", "-q"});
+  EXPECT_EQ(null.exit_code, 0) << null.err;
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+}
+
+TEST(OutputKinds, ASymlinkIsWrittenThroughToItsTarget) {
+  const std::string dir = freshTempDir("symlink");
+  const std::string in = sphere(dir), reference = dir + "/reference.ply";
+  ASSERT_EQ(runMimesh({"resample", in, "-o", reference, "--cells", "2000", "-q"}).exit_code, 0);
+  fs::create_directory(dir + "/store");
+  write(dir + "/store/target.ply", "old");
+  ASSERT_EQ(::symlink("store/target.ply", (dir + "/link.ply").c_str()), 0);
+  const CliResult r = runMimesh({"resample", in, "-o", dir + "/link.ply", "--cells", "2000", "-q"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(dir + "/link.ply"));
+  EXPECT_TRUE(readFileBytes(dir + "/store/target.ply") == readFileBytes(reference));
+  EXPECT_EQ(leftovers(dir + "/store", {"target.ply"}), std::vector<std::string>{});
+}
+
+TEST(OutputKinds, AFifoIsWrittenInPlace) {
+  const std::string dir = freshTempDir("fifo-out");
+  const std::string in = sphere(dir), reference = dir + "/reference.ply", fifo = dir + "/pipe";
+  ASSERT_EQ(runMimesh({"resample", in, "-o", reference, "--cells", "2000", "-q"}).exit_code, 0);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string received;
+  std::thread reader([&] { received = readFileBytes(fifo); });
+  const CliResult r = runMimesh({"resample", in, "-o", fifo, "--format", "ply", "--cells", "2000", "-q"});
+  // Should the run have failed before opening the FIFO, this writer releases the reader.
+  const int release = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+  if (release >= 0) ::close(release);
+  reader.join();
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(received == readFileBytes(reference)) << received.size() << " bytes through the FIFO";
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_EQ(leftovers(dir, {"sphere.ply", "reference.ply", "pipe"}), std::vector<std::string>{});
+}
+
 // ---- 4. Grid flags --------------------------------------------------------------------------
 
 TEST(GridFlags, ValuesThatSizeNoGridAreUsageErrorsInEveryCommand) {
@@ -107,6 +283,27 @@ TEST(GridFlags, AGridTooFineIsRefusedInFewWords) {
     EXPECT_LT(r.err.size(), 200u) << r.err;
     EXPECT_FALSE(fileExists(dir + "/out.ply"));
   }
+}
+
+// ---- 5. An empty result is a failure --------------------------------------------------------
+
+TEST(EmptyResult, AGridTooCoarseFailsWithoutOutput) {
+  const std::string dir = freshTempDir("empty-result");
+  const std::string in = sphere(dir);
+  for (const std::vector<std::string>& extra : {std::vector<std::string>{}, {"--lods", "2"}}) {
+    std::vector<std::string> args = {"resample", in, "-o", dir + "/out.ply", "--json", dir + "/out.json",
+                                     "--cells", "1", "-q"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const CliResult r = runMimesh(args);
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_TRUE(contains(r.err, in) && contains(r.err, "empty") && contains(r.err, "finer grid")) << r.err;
+    EXPECT_EQ(leftovers(dir, {"sphere.ply"}), std::vector<std::string>{});
+  }
+  // A coarse level of a pyramid that comes out empty fails the run too, naming the level.
+  const CliResult lods = runMimesh({"resample", in, "-o", dir + "/out.ply", "--cells", "60", "--lods", "4", "-q"});
+  EXPECT_EQ(lods.exit_code, 1) << lods.err;
+  EXPECT_TRUE(contains(lods.err, "level")) << lods.err;
+  EXPECT_EQ(leftovers(dir, {"sphere.ply"}), std::vector<std::string>{});
 }
 
 // ---- 6. Input problems are input errors -----------------------------------------------------

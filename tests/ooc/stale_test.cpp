@@ -52,6 +52,9 @@ TEST(StaleTemporaries, WriterRemovesOutputTemporariesOfDeadProcesses) {
   const std::string live = outputTemporaryPath((dir / "busy.ply").string(), ::getppid());
   touch(live + kVertexPartSuffix);
   touch(dir / ("notes.tmp-" + std::to_string(dead)));  // not mimesh's: no part file beside it
+  // This output's own temporary of a dead run (a report has no parts): it is this output's.
+  const std::string own = outputTemporaryPath((dir / "new.ply").string(), dead);
+  touch(own);
 
   std::unique_ptr<MeshFileWriter> writer;
   ASSERT_TRUE(MeshFileWriter::open((dir / "new.ply").string(), OutputFormat::kPlyBinary, writer).isOk());
@@ -60,6 +63,7 @@ TEST(StaleTemporaries, WriterRemovesOutputTemporariesOfDeadProcesses) {
   EXPECT_FALSE(fs::exists(stale + kTrianglePartSuffix));
   EXPECT_TRUE(fs::exists(live + kVertexPartSuffix)) << "a live process's temporary was removed";
   EXPECT_TRUE(fs::exists(dir / ("notes.tmp-" + std::to_string(dead))));
+  EXPECT_FALSE(fs::exists(own));
 }
 
 TEST(StaleTemporaries, SpillManagerRemovesSpillDirectoriesOfDeadProcesses) {

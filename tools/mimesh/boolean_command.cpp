@@ -18,6 +18,7 @@
 #include "mi/sources/boolean_source.h"
 #include "interrupt.h"
 #include "mi/progress_view.h"
+#include "run_result.h"
 #include "solid_run.h"
 
 namespace mi::cli {
@@ -44,6 +45,7 @@ Status runBoolean(const BooleanArgs& args) {
   MI_RETURN_IF_ERROR(opFromName(args.op, op));
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, std::nullopt, grid_options));
+  MI_RETURN_IF_ERROR(checkRunFiles({args.solid.output, args.solid.json}, {args.a, args.b}));
   const ThreadLimit threads(args.solid.threads);
 
   AttributeSelection attributes;

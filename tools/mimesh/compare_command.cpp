@@ -62,7 +62,8 @@ Status runCompare(const CompareArgs& args) {
     report["cell_diagonal"] = *c.cell_diagonal;
   }
   if (!args.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(args.json, report));
-  if (!args.quiet) {
+  // With --json -, standard output holds the report alone.
+  if (!args.quiet && args.json != "-") {
     std::printf("mimesh compare %s (%zu triangles) <-> %s (%zu triangles)\n", args.a.c_str(), a.triangles.size(),
                 args.b.c_str(), b.triangles.size());
     std::printf("  bbox diagonal %.6g%s\n", c.bbox_diagonal,

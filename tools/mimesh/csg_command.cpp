@@ -11,6 +11,7 @@
 #include "mi/ooc/run_planner.h"
 #include "mi/parallel.h"
 #include "interrupt.h"
+#include "run_result.h"
 #include "solid_run.h"
 
 namespace mi::cli {
@@ -35,6 +36,9 @@ Status runCsg(const CsgArgs& args) {
   CsgScene scene;
   MI_RETURN_IF_ERROR(
       CsgScene::load(args.scene, attributes, limit - std::min(limit, footprint.process_bytes), scene));
+  std::vector<std::string> inputs = scene.meshFiles();
+  inputs.push_back(args.scene);
+  MI_RETURN_IF_ERROR(checkRunFiles({args.solid.output, args.solid.json}, inputs));
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, scene.gridOptions(), grid_options));
   Aabb bounds;

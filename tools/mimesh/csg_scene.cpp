@@ -46,6 +46,7 @@ struct Reader {
   std::filesystem::path folder;
   AttributeSelection attributes;
   uint64_t max_mesh_bytes;  ///< what the scene's meshes may take in all
+  std::vector<std::string>* mesh_files;  ///< every mesh file read, in order
   mutable uint64_t mesh_bytes = 0;  ///< what the meshes read so far take (a tally of the const walk)
 
   Status fail(const std::string& where, const std::string& what) const {
@@ -198,6 +199,7 @@ struct Reader {
     if (j.contains("mesh")) {
       if (!j["mesh"].is_string()) return fail(where + "/mesh", "expected a file name");
       const std::filesystem::path p = folder / j["mesh"].get<std::string>();
+      mesh_files->push_back(p.string());
       const Status read = ooc::readMesh(p.string(), out.mesh, nullptr, max_mesh_bytes - std::min(max_mesh_bytes, mesh_bytes));
       mesh_bytes += ooc::heldMeshBytes(out.mesh);
       if (!read.isOk()) return Status(read.code(), file + ": " + where + "/mesh: " + read.message());
@@ -287,10 +289,10 @@ Status CsgScene::load(const std::string& path, const AttributeSelection& attribu
     // A number out of range ("radius": 1e999) throws out_of_range while parsing.
     return parseError(path + ": malformed JSON: " + jsonReason(e));
   }
-  Reader reader{path, std::filesystem::path(path).parent_path(), attributes, max_mesh_bytes};
-  if (!j.is_object() || !j.contains("root")) return reader.fail("", "expected an object with a \"root\" node");
   CsgScene scene;
   scene.path_ = path;
+  Reader reader{path, std::filesystem::path(path).parent_path(), attributes, max_mesh_bytes, &scene.mesh_files_};
+  if (!j.is_object() || !j.contains("root")) return reader.fail("", "expected an object with a \"root\" node");
   MI_RETURN_IF_ERROR(reader.grid(j, scene.grid_options_));
   MI_RETURN_IF_ERROR(reader.node(j["root"], "/root", Affine(), 1, scene.root_));
   out = std::move(scene);

@@ -39,6 +39,8 @@ class CsgScene {
   void planningLeaves(std::vector<std::unique_ptr<IndexedMeshView>>& views, ooc::SceneLeaves& out) const;
   /// Bytes the meshes of the scene hold.
   uint64_t meshBytes() const;
+  /// The mesh files the scene reads, as opened (an output must not replace one).
+  const std::vector<std::string>& meshFiles() const { return mesh_files_; }
 
   /// Builds the source tree on `grid` and `plan` (which must outlive the scene) and
   /// discretizes the mesh nodes. The scene owns every source; `root` points into it. Every
@@ -49,6 +51,7 @@ class CsgScene {
   std::string path_;
   CsgNode root_;
   std::optional<GridOptions> grid_options_;
+  std::vector<std::string> mesh_files_;
   std::unique_ptr<CsgSources> sources_;
 };
 

@@ -11,6 +11,7 @@
 #include "mi/pipeline.h"
 #include "progress_line.h"
 #include "run_report.h"
+#include "run_result.h"
 
 namespace mi::cli {
 
@@ -46,6 +47,9 @@ Status runPyramid(const PyramidRequest& r) {
     MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(path, r.format, writers[size_t(i)], r.budget.cancel));
     sinks.push_back(writers[size_t(i)].get());
   }
+  // Opened before the run, so that a report that cannot be written fails before the work.
+  std::unique_ptr<ooc::OutputFile> report_file;
+  if (!r.json.empty()) MI_RETURN_IF_ERROR(ooc::OutputFile::open(r.json, report_file, r.budget.cancel));
 
   // Both runs plan their slabs from the budget (ooc/run_planner.h) and spill what does not fit.
   ooc::BudgetOptions budget = r.budget;
@@ -62,14 +66,22 @@ Status runPyramid(const PyramidRequest& r) {
     MI_RETURN_IF_ERROR(ooc::resamplePyramidFileWithinBudget(r.input, r.grid, budget, sinks, budget_stats, pyramid));
   }
   const ResampleStats& level0 = budget_stats.resample;
+  if (r.lod_level >= 0) {
+    MI_RETURN_IF_ERROR(refuseEmptyOutput(r.input, level0.grid, level0.reconstruct.triangles, r.lod_level));
+  } else {
+    for (int l = 0; l < count; ++l)
+      MI_RETURN_IF_ERROR(refuseEmptyOutput(r.input, pyramid.levels[size_t(l)].grid,
+                                           pyramid.levels[size_t(l)].reconstruct.triangles, l));
+  }
   const double read_seconds = budget_stats.read_seconds;
   const auto start = std::chrono::steady_clock::now();
   budget.progress->begin(RunStage::kWrite, 0);
-  for (auto& w : writers) MI_RETURN_IF_ERROR(w->finish());
+  for (auto& w : writers) MI_RETURN_IF_ERROR(w->prepare());
   const double write_seconds = secondsSince(start);
   line.finish();
 
-  nlohmann::json report = resampleJson(r.input, r.output, read_seconds, write_seconds, level0);
+  nlohmann::json report =
+      resampleJson(r.input, r.output, read_seconds, write_seconds, level0, outputBytes(*writers[0]));
   addBudgetFigures(budget_stats, report);
   if (r.lod_level >= 0) {
     report["lod_level"] = r.lod_level;
@@ -78,7 +90,10 @@ Status runPyramid(const PyramidRequest& r) {
     for (int l = 0; l < count; ++l)
       report["lods"].push_back(levelJson(l, lodOutputPath(r.output, l), pyramid.levels[size_t(l)]));
   }
-  if (!r.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(r.json, report));
+  if (report_file) MI_RETURN_IF_ERROR(writeJson(*report_file, report));
+  std::vector<ooc::MeshFileWriter*> outputs;
+  for (auto& w : writers) outputs.push_back(w.get());
+  MI_RETURN_IF_ERROR(commitResult(outputs, report_file.get()));
   if (!r.quiet) {
     std::fputs(resampleSummary(report).c_str(), stderr);
     for (int l = 1; l < (r.lod_level >= 0 ? 0 : count); ++l)

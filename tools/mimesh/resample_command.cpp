@@ -23,6 +23,8 @@
 #include "progress_line.h"
 #include "pyramid_run.h"
 #include "run_report.h"
+#include "run_result.h"
+#include "mi/lod.h"
 #include "mi/version.h"
 #if MI_WITH_MPI
 #include "mi/dist/mpi_session.h"
@@ -87,6 +89,12 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   MI_RETURN_IF_ERROR(gridOptions(a, grid_options));
   ooc::OutputFormat format;
   MI_RETURN_IF_ERROR(outputFormatFromFlag(a.format, a.output, format));
+  std::vector<std::string> outputs = {a.output, a.json};
+  if (a.lods > 1 && a.lod_level < 0) {
+    if (a.output == "-") return invalidArgument("--lods writes OUT_lod1, OUT_lod2, ... beside OUT: give a file, not -o -");
+    for (int l = 1; l < a.lods; ++l) outputs.push_back(lodOutputPath(a.output, l));
+  }
+  MI_RETURN_IF_ERROR(checkRunFiles(outputs, {a.input}));
   const ThreadLimit threads(a.threads);
   InsideRule inside;
   if (!parseInsideRule(a.inside, inside)) return invalidArgument("--inside must be nonzero or evenodd, not '" + a.inside + "'");
@@ -133,6 +141,11 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   budget.progress = &progress;
   std::unique_ptr<ooc::MeshFileWriter> writer;
   if (run.isOk() && writes) run = ooc::MeshFileWriter::open(a.output, format, writer, budget.cancel);
+  // Opened before the run, so that a report that cannot be written fails before the work.
+  std::unique_ptr<ooc::OutputFile> report_file;
+  if (run.isOk() && writes && !a.json.empty()) run = ooc::OutputFile::open(a.json, report_file, budget.cancel);
+  if (run.isOk() && writer && writer->inPlace() && a.topology)
+    run = invalidArgument("--topology reads the output back: write it to a regular file, not " + a.output);
   // With --target-faces the output stays in RAM for the simplifier, then goes to the writer;
   // the ranks other than 0 give no output, nor a run whose input or output was refused.
   MemoryMeshSink in_ram;
@@ -144,6 +157,7 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   MI_RETURN_IF_ERROR(run);
   if (!writes) return Status::ok();
   const ResampleStats& stats = budget_stats.resample;
+  MI_RETURN_IF_ERROR(refuseEmptyOutput(a.input, stats.grid, stats.reconstruct.triangles));
   const double read_seconds = budget_stats.read_seconds;
   SimplifyReport simplified;
   double simplify_seconds = 0;
@@ -158,11 +172,11 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   }
   const auto start = std::chrono::steady_clock::now();
   progress.begin(RunStage::kWrite, 0);
-  MI_RETURN_IF_ERROR(writer->finish());
+  MI_RETURN_IF_ERROR(writer->prepare());
   const double write_seconds = secondsSince(start);
   line.finish();
 
-  nlohmann::json report = resampleJson(a.input, a.output, read_seconds, write_seconds, stats);
+  nlohmann::json report = resampleJson(a.input, a.output, read_seconds, write_seconds, stats, outputBytes(*writer));
   addBudgetFigures(budget_stats, report);
 #if MI_WITH_MPI
   if (ranks) report["ranks"] = ranksJson(ranks->figures());
@@ -179,11 +193,12 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
     // Both meshes are read back whole: this is a report step after the run, outside --max-ram.
     TopologyReport input_topology, output_topology;
     MI_RETURN_IF_ERROR(readTopology(a.input, input_topology));
-    MI_RETURN_IF_ERROR(readTopology(a.output, output_topology));
+    MI_RETURN_IF_ERROR(readTopology(writer->contentPath(), output_topology));
     report["topology"] = {{"input", topologyJson(input_topology)}, {"output", topologyJson(output_topology)}};
   }
   if (hooks.report_extra) report.update(*hooks.report_extra);
-  if (!a.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(a.json, report));
+  if (report_file) MI_RETURN_IF_ERROR(writeJson(*report_file, report));
+  MI_RETURN_IF_ERROR(commitResult({writer.get()}, report_file.get()));
   if (!a.quiet) std::fputs(resampleSummary(report).c_str(), stderr);
   if (!a.quiet && a.target_faces > 0)
     std::fprintf(stderr, "  simplified           %llu triangles (target %llu, %d attempt(s)%s)\n",

@@ -32,7 +32,7 @@ void resetPeakRss() {
 }
 
 nlohmann::json resampleJson(const std::string& input, const std::string& output, double read_seconds,
-                            double write_seconds, const ResampleStats& stats) {
+                            double write_seconds, const ResampleStats& stats, std::optional<uint64_t> output_bytes) {
   const GridSpec& g = stats.grid;
   const ReconstructStats& r = stats.reconstruct;
   nlohmann::json report = {
@@ -62,8 +62,8 @@ nlohmann::json resampleJson(const std::string& input, const std::string& output,
       {"peak_rss_bytes", peakRssBytes()},
   };
   std::error_code ec;
-  for (const auto& [key, path] : {std::pair{"input_bytes", input}, std::pair{"output_bytes", output}})
-    if (std::filesystem::is_regular_file(path, ec)) report[key] = uint64_t(std::filesystem::file_size(path, ec));
+  if (std::filesystem::is_regular_file(input, ec)) report["input_bytes"] = uint64_t(std::filesystem::file_size(input, ec));
+  if (output_bytes) report["output_bytes"] = *output_bytes;
   report["warnings"] = nlohmann::json::array();
   if (r.triangles > stats.input_triangles && stats.input_triangles > 0)
     report["warnings"].push_back("the output has more triangles than the input (" + std::to_string(r.triangles) + " > " +
@@ -220,32 +220,26 @@ std::string resampleSummary(const nlohmann::json& j) {
   return s;
 }
 
-Status writeTextFile(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      return ioError(path + ": cannot write the file");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return ioError(path + ": cannot write the file: " + ec.message());
-  }
-  return Status::ok();
-}
+Status writeTextFile(const std::string& path, const std::string& text) { return ooc::writeOutputFile(path, text); }
 
-Status writeJsonFile(const std::string& path, const nlohmann::json& report) {
-  // Every report names the version that wrote it (mi/version.h, from project(VERSION)).
+namespace {
+
+// Every report names the version that wrote it (mi/version.h, from project(VERSION)).
+std::string jsonText(const nlohmann::json& report) {
   nlohmann::json stamped = report;
   stamped["mimesh_version"] = MIMESH_VERSION;
-  return writeTextFile(path, stamped.dump(2) + "\n");
+  return stamped.dump(2) + "\n";
+}
+
+}  // namespace
+
+Status writeJsonFile(const std::string& path, const nlohmann::json& report) {
+  return writeTextFile(path, jsonText(report));
+}
+
+Status writeJson(ooc::OutputFile& out, const nlohmann::json& report) {
+  MI_RETURN_IF_ERROR(out.append(jsonText(report)));
+  return out.close();
 }
 
 }  // namespace mi::cli

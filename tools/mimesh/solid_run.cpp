@@ -11,6 +11,7 @@
 #include "mi/ooc/mesh_writer.h"
 #include "mi/ooc/ram_budget.h"
 #include "run_report.h"
+#include "run_result.h"
 
 namespace mi::cli {
 
@@ -51,18 +52,21 @@ Status writeSolid(SlabSource& source, const GridSpec& grid, const SlabPlan& plan
   std::unique_ptr<ooc::MeshFileWriter> writer;
   const CancelToken* cancel = &interruptToken();
   MI_RETURN_IF_ERROR(ooc::MeshFileWriter::open(args.output, format, writer, cancel));
+  std::unique_ptr<ooc::OutputFile> report_file;
+  if (!args.json.empty()) MI_RETURN_IF_ERROR(ooc::OutputFile::open(args.json, report_file, cancel));
   stats.grid = grid;
   stats.slabs = plan.slabCount();
   MI_RETURN_IF_ERROR(
       reconstructSlabs(source, grid, plan, *writer, stats.reconstruct, stats.seconds, cancel, &line.progress()));
   const auto start = std::chrono::steady_clock::now();
   line.progress().begin(RunStage::kWrite, 0);
-  MI_RETURN_IF_ERROR(writer->finish());
+  MI_RETURN_IF_ERROR(writer->prepare());
   const double write_seconds = secondsSince(start);
   line.finish();
 
-  nlohmann::json report = resampleJson(title, args.output, 0, write_seconds, stats);
-  if (!args.json.empty()) MI_RETURN_IF_ERROR(writeJsonFile(args.json, report));
+  nlohmann::json report = resampleJson(title, args.output, 0, write_seconds, stats, outputBytes(*writer));
+  if (report_file) MI_RETURN_IF_ERROR(writeJson(*report_file, report));
+  MI_RETURN_IF_ERROR(commitResult({writer.get()}, report_file.get()));
   if (!args.quiet) {
     const ReconstructStats& r = stats.reconstruct;
     std::fprintf(stderr,

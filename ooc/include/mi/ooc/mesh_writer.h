@@ -6,6 +6,7 @@
 #include <string>
 
 #include "mi/cancel.h"
+#include "mi/ooc/output_file.h"
 #include "mi/mesh_sink.h"
 #include "mi/status.h"
 #include "mi/types.h"
@@ -25,10 +26,13 @@ Status outputFormatFromPath(const std::string& path, OutputFormat& out);
 
 /// A MeshSink that streams to a mesh file and never holds the whole mesh in RAM.
 ///
-/// Vertices and triangles go to temporary part files next to the destination; finish()
-/// assembles "<path>.tmp-<pid>" and renames it onto `path`, so `path` only ever appears
-/// complete. If finish() is not reached or fails, every temporary file is removed and `path`
-/// is left untouched. The bytes written are a pure function of the calls made.
+/// Vertices and triangles go to temporary part files next to the destination (under $TMPDIR
+/// when the destination is written in place); the file is assembled through an OutputFile
+/// (output_file.h): at "<path>.tmp-<pid>", renamed onto `path` when complete, so `path` only
+/// ever appears complete, or in place for standard output ("-"), a FIFO or a device. A
+/// symbolic link is written through to its target. If the writer is destroyed before
+/// finish() (or commit()) succeeds, every temporary file is removed and `path` is left
+/// untouched. The bytes written are a pure function of the calls made.
 ///
 /// Vertex attributes (setAttributeLayout) are written to PLY with their names and types, after
 /// x, y, z; OBJ keeps colours only (red, green, blue as "v x y z r g b" in [0, 1]); STL none.
@@ -55,11 +59,25 @@ class MeshFileWriter final : public MeshSink {
   Status addAttributedVertex(const Vec3d& position, const uint8_t* attributes) override;
   Status addTriangle(uint32_t a, uint32_t b, uint32_t c) override;
 
-  /// Writes the destination file. Binary PLY stores coordinates as float unless rounding to
-  /// float would move some vertex by more than 1e-7 of the bounding-box diagonal of all
-  /// vertices added; then as double. STL reads the vertex part back into RAM (12 bytes per
-  /// vertex) and fails with kInvalidArgument beyond 2^32-1 triangles. Call at most once.
+  /// Writes the destination file: prepare(), then commit(). Call at most once.
   Status finish();
+  /// Writes the whole file, at its temporary name (or in place). Binary PLY stores coordinates
+  /// as float unless rounding to float would move some vertex by more than 1e-7 of the
+  /// bounding-box diagonal of all vertices added; then as double. STL reads the vertex part
+  /// back into RAM (12 bytes per vertex) and fails with kInvalidArgument beyond 2^32-1
+  /// triangles. A run whose output goes with a report prepares both before committing either.
+  Status prepare();
+  /// After prepare(): renames the file onto its path.
+  Status commit();
+  /// Removes the committed file again (the report that goes with it could not be committed).
+  void removeCommitted();
+
+  /// Written in place (standard output, FIFO, device): nothing can be read back.
+  bool inPlace() const;
+  /// After prepare(): the file holding the output (its temporary until commit()); empty in place.
+  const std::string& contentPath() const;
+  /// After prepare(): the size of the file.
+  uint64_t fileBytes() const;
 
   uint64_t vertexCount() const { return vertex_count_; }
   uint64_t triangleCount() const { return triangle_count_; }
@@ -74,13 +92,13 @@ class MeshFileWriter final : public MeshSink {
 
   std::string path_;
   OutputFormat format_;
+  std::unique_ptr<OutputFile> out_;
   AttributeLayout attributes_;
   const CancelToken* cancel_;
-  std::string tmp_path_;
   std::unique_ptr<PartFile> vertices_;
   std::unique_ptr<PartFile> triangles_;
   Status error_;
-  bool finished_ = false;
+  bool prepared_ = false, finished_ = false;
   uint64_t vertex_count_ = 0;
   uint64_t triangle_count_ = 0;
   Aabb bounds_;

@@ -25,8 +25,9 @@ std::string spillDirectoryPath(const std::string& tmp_dir, long pid, uint64_t n)
 /// Whether no process `pid` exists. A process of another user exists (EPERM): never gone.
 bool processIsGone(long pid);
 
-/// Removes the output temporaries of gone processes in the directory of `output_path` (any
-/// output name, identified by a part file). Returns the number of files removed.
+/// Removes the output temporaries of gone processes in the directory of `output_path`: those
+/// of any output name identified by a part file, and "<output_path>.tmp-<pid>" itself (a
+/// report, which has no parts). Returns the number of files removed.
 uint64_t removeStaleOutputTemporaries(const std::string& output_path);
 
 /// Removes the spill directories of gone processes under `tmp_dir`, with their spill files.
