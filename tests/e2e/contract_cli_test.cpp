@@ -370,5 +370,51 @@ TEST(CheckDegenerate, FacesOfNoAreaMakeTheMeshDefective) {
   EXPECT_EQ(tetra.exit_code, 0) << tetra.err;
 }
 
+// ---- 8. Simplification targets -------------------------------------------------------------
+
+TEST(SimplifyTargets, MetWithinFivePercentClosedOrAFailureSayingWhy) {
+  const std::string dir = freshTempDir("simplify-targets");
+  const std::string in = dir + "/tori.ply";
+  ASSERT_TRUE(ooc::writeMesh(in, merge(torus({0, 0, 0}, 2.0, 0.6, 96, 48), torus({5.5, 0.4, 0.9}, 1.5, 0.4, 80, 40)),
+                             ooc::OutputFormat::kPlyBinary)
+                  .isOk());
+  auto run = [&](std::vector<std::string> extra, nlohmann::json& report) {
+    std::vector<std::string> args = {"resample", in, "-o", dir + "/out.ply", "--cells", "200000", "--json",
+                                     dir + "/out.json", "-q"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const CliResult r = runMimesh(args);
+    if (r.exit_code == 0) report = nlohmann::json::parse(readFileBytes(dir + "/out.json"));
+    return r;
+  };
+  nlohmann::json report;
+  for (const std::vector<std::string>& target :
+       {std::vector<std::string>{"--target-faces", "3000"}, {"--target-ratio", "0.25"}}) {
+    const CliResult r = run(target, report);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const double aimed = double(report["simplify"]["target_triangles"].get<uint64_t>());
+    const double got = double(report["simplify"]["output_triangles"].get<uint64_t>());
+    EXPECT_LE(got, 1.05 * aimed) << target[0];
+    EXPECT_GE(got, 0.95 * aimed) << target[0];
+    const CliResult check = runMimesh({"check", dir + "/out.ply"});
+    EXPECT_EQ(check.exit_code, 0) << target[0] << ": " << check.err;
+  }
+  EXPECT_NEAR(double(report["simplify"]["target_triangles"].get<uint64_t>()),
+              0.25 * double(report["output_triangles"].get<uint64_t>()), 1.0);
+  // An error bound alone: fewer triangles than MI's, within the bound.
+  const CliResult bounded = run({"--target-error", "0.002"}, report);
+  ASSERT_EQ(bounded.exit_code, 0) << bounded.err;
+  EXPECT_LT(report["simplify"]["output_triangles"].get<uint64_t>(), report["output_triangles"].get<uint64_t>());
+  EXPECT_LE(report["simplify"]["relative_error"].get<double>(), 0.002);
+  // Two tori cannot keep their genus in 8 triangles: a failure that says why, no output.
+  fs::remove(dir + "/out.ply");
+  fs::remove(dir + "/out.json");
+  const CliResult tiny = run({"--target-faces", "8"}, report);
+  EXPECT_EQ(tiny.exit_code, 1) << tiny.err;
+  EXPECT_TRUE(contains(tiny.err, "closed and manifold") && contains(tiny.err, "coarser grid")) << tiny.err;
+  EXPECT_FALSE(fileExists(dir + "/out.ply"));
+  EXPECT_EQ(runMimesh({"resample", in, "-o", dir + "/x.ply", "--target-ratio", "1.5"}).exit_code, 2);
+  EXPECT_EQ(runMimesh({"resample", in, "-o", dir + "/x.ply", "--target-error", "nan"}).exit_code, 2);
+}
+
 }  // namespace
 }  // namespace mi::test

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -51,6 +52,23 @@ Status gridOptions(const ResampleArgs& a, GridOptions& o) {
   if (!a.shift.empty()) o.shift = {a.shift[0], a.shift[1], a.shift[2]};
   if (!a.anchor.empty()) o.anchor = Vec3d{a.anchor[0], a.anchor[1], a.anchor[2]};
   return Status::ok();
+}
+
+// A face target (--target-faces, --target-ratio) promises the count within 5%: a simplification
+// that stops above it fails and says why, instead of giving a larger mesh with exit 0.
+Status refuseMissedTarget(const std::string& input, const SimplifyGoal& goal, const SimplifyReport& r) {
+  if (goal.triangles == 0 || r.met_target) return Status::ok();
+  const std::string grid = "; a coarser grid (--cells, --resolution, --cell-size) gives fewer triangles from MI itself";
+  if (r.kept_input)
+    return {StatusCode::kUnsupported,
+            input + ": no simplification of MI's " + std::to_string(r.input_triangles) + " triangles towards " +
+                std::to_string(goal.triangles) + " kept the output closed and manifold, of its genus and components (" +
+                std::to_string(r.attempts) + " attempts)" + grid};
+  return {StatusCode::kUnsupported,
+          input + ": the simplification stopped at " + std::to_string(r.output_triangles) + " triangles, more than 5% above the target " +
+              std::to_string(goal.triangles) + ": no further collapse keeps the output closed and manifold (" +
+              std::to_string(r.locked_vertices) + " vertices locked around defects, " + std::to_string(r.attempts) +
+              " attempts)" + grid};
 }
 
 // Under mpirun every rank runs the command; only rank 0 writes the output and reports.
@@ -102,8 +120,8 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   MI_RETURN_IF_ERROR(AttributeSelection::parse(a.attributes, attributes));
 #if MI_WITH_MPI
   // These keep the whole output in one process, or write levels beside it.
-  if (dist::MpiSession::active() && (a.lods > 1 || a.lod_level >= 0 || a.target_faces > 0 || a.topology))
-    return invalidArgument("--lods, --lod-level, --target-faces and --topology do not run across MPI ranks "
+  if (dist::MpiSession::active() && (a.lods > 1 || a.lod_level >= 0 || a.simplifies() || a.topology))
+    return invalidArgument("--lods, --lod-level, --target-* and --topology do not run across MPI ranks "
                            "(run them without mpirun)");
 #endif
   ooc::BudgetOptions budget;
@@ -121,14 +139,15 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   budget.slabs = a.slabs;
   budget.inside = inside;
   budget.attributes = attributes;
-  budget.output_kept_for_simplify = a.target_faces > 0;
+  budget.output_kept_for_simplify = a.simplifies();
   budget.cancel = &interruptToken();
 
   // No temporary file is made before the input is known to be readable (a FIFO is refused).
   Status run = ooc::checkRegularInput(a.input);
   if (a.lods > 1 || a.lod_level >= 0) {
     MI_RETURN_IF_ERROR(run);
-    if (a.target_faces > 0) return invalidArgument("--target-faces cannot be combined with --lods or --lod-level");
+    if (a.simplifies())
+      return invalidArgument("--target-faces, --target-ratio and --target-error cannot be combined with --lods or --lod-level");
     // The pyramid seals its levels with the default rule only (lod.h).
     if (inside != InsideRule::kNonZero) return invalidArgument("--inside evenodd cannot be combined with --lods or --lod-level");
     return runPyramid(
@@ -136,7 +155,7 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   }
   ProgressLine line(ProgressLine::modeFor(a.quiet || hooks.progress || !writes, a.progress && writes));
   RunProgress& progress = hooks.progress ? *hooks.progress : line.progress();
-  if (a.target_faces > 0) progress.planLast({RunStage::kSimplify});
+  if (a.simplifies()) progress.planLast({RunStage::kSimplify});
   progress.planLast({RunStage::kWrite});
   budget.progress = &progress;
   std::unique_ptr<ooc::MeshFileWriter> writer;
@@ -149,7 +168,7 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   // With --target-faces the output stays in RAM for the simplifier, then goes to the writer;
   // the ranks other than 0 give no output, nor a run whose input or output was refused.
   MemoryMeshSink in_ram;
-  MeshSink& sink = a.target_faces > 0 || !writer ? static_cast<MeshSink&>(in_ram) : *writer;
+  MeshSink& sink = a.simplifies() || !writer ? static_cast<MeshSink&>(in_ram) : *writer;
   ooc::BudgetStats budget_stats;
   if (run.isOk()) run = ooc::resampleFileWithinBudget(a.input, grid_options, budget, sink, budget_stats);
   // Every rank learns whether all succeeded before rank 0 makes the output appear.
@@ -160,13 +179,20 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   MI_RETURN_IF_ERROR(refuseEmptyOutput(a.input, stats.grid, stats.reconstruct.triangles));
   const double read_seconds = budget_stats.read_seconds;
   SimplifyReport simplified;
+  SimplifyGoal goal;
   double simplify_seconds = 0;
-  if (a.target_faces > 0) {
+  if (a.simplifies()) {
     progress.begin(RunStage::kSimplify, 0);
     const auto simplify_start = std::chrono::steady_clock::now();
+    goal.triangles = a.target_faces > 0 ? a.target_faces
+                     : a.target_ratio > 0
+                         ? std::max<uint64_t>(1, uint64_t(std::ceil(a.target_ratio * double(in_ram.mesh.triangles.size()))))
+                         : 0;
+    goal.max_error = a.target_error;
     IndexedMesh out;
-    MI_RETURN_IF_ERROR(simplifyMesh(in_ram.mesh, a.target_faces, out, simplified, budget.cancel));
+    MI_RETURN_IF_ERROR(simplifyMesh(in_ram.mesh, goal, out, simplified, budget.cancel));
     simplify_seconds = secondsSince(simplify_start);
+    MI_RETURN_IF_ERROR(refuseMissedTarget(a.input, goal, simplified));
     for (const Vec3d& p : out.positions) MI_RETURN_IF_ERROR(writer->addVertex(p));
     for (const TriangleIndices& t : out.triangles) MI_RETURN_IF_ERROR(writer->addTriangle(t[0], t[1], t[2]));
   }
@@ -181,8 +207,10 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
 #if MI_WITH_MPI
   if (ranks) report["ranks"] = ranksJson(ranks->figures());
 #endif
-  if (a.target_faces > 0)
-    report["simplify"] = {{"target_triangles", a.target_faces},
+  if (a.simplifies())
+    report["simplify"] = {{"target_triangles", goal.triangles},
+                          {"target_error", goal.max_error},
+                          {"locked_vertices", simplified.locked_vertices},
                           {"output_triangles", simplified.output_triangles},
                           {"attempts", simplified.attempts},
                           {"accepted_target", simplified.target_triangles},
@@ -200,9 +228,9 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   if (report_file) MI_RETURN_IF_ERROR(writeJson(*report_file, report));
   MI_RETURN_IF_ERROR(commitResult({writer.get()}, report_file.get()));
   if (!a.quiet) std::fputs(resampleSummary(report).c_str(), stderr);
-  if (!a.quiet && a.target_faces > 0)
+  if (!a.quiet && a.simplifies())
     std::fprintf(stderr, "  simplified           %llu triangles (target %llu, %d attempt(s)%s)\n",
-                 (unsigned long long)simplified.output_triangles, (unsigned long long)a.target_faces,
+                 (unsigned long long)simplified.output_triangles, (unsigned long long)goal.triangles,
                  simplified.attempts, simplified.kept_input ? ", kept MI's output" : "");
   if (hooks.report) *hooks.report = std::move(report);
   return Status::ok();
@@ -241,9 +269,19 @@ void addResampleOptions(CLI::App& cmd, ResampleArgs& args) {
   cmd.add_flag("--topology", args.topology,
                "Also report components, genus and defects of the input and the output (reads both whole "
                "into RAM after the run, outside --max-ram)");
-  cmd.add_option("--target-faces", args.target_faces,
-                 "Simplify the output to about T triangles, keeping it closed and manifold (output held in RAM)")
-      ->check(CLI::PositiveNumber);
+  auto* faces = cmd.add_option("--target-faces", args.target_faces,
+                               "Simplify the output to T triangles (within 5%, or fail saying why), keeping it closed "
+                               "and manifold (output held in RAM)")
+                    ->check(CLI::PositiveNumber);
+  auto* ratio = cmd.add_option("--target-ratio", args.target_ratio,
+                               "Simplify the output to R times MI's triangle count (0 < R <= 1), as --target-faces")
+                    ->check(positiveFiniteNumber())
+                    ->check(CLI::Range(0.0, 1.0));
+  faces->excludes(ratio);
+  cmd.add_option("--target-error", args.target_error,
+                 "Simplify until the error would pass E bounding-box diagonals (e.g. 1e-3), alone or with a "
+                 "face target (the first reached stops)")
+      ->check(positiveFiniteNumber());
 }
 
 Status outputOptionsJson(const ResampleArgs& a, nlohmann::json& out) {
@@ -272,6 +310,9 @@ Status outputOptionsJson(const ResampleArgs& a, nlohmann::json& out) {
          {"target_faces", a.target_faces},
          {"topology", a.topology},
          {"mimesh_version", MIMESH_VERSION}};
+  // Only when given, so that the records of earlier batches stay equal.
+  if (a.target_ratio > 0) out["target_ratio"] = a.target_ratio;
+  if (a.target_error > 0) out["target_error"] = a.target_error;
   return Status::ok();
 }
 

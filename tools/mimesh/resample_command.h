@@ -27,6 +27,9 @@ struct ResampleArgs {
   bool quiet = false, progress = false;
   int lods = 1, lod_level = -1;  // pyramid_run.h
   uint64_t target_faces = 0;     // simplify.h; 0 = no second stage
+  double target_ratio = 0;       // the second stage aims at this fraction of MI's triangles; 0 = none
+  double target_error = 0;       // ... or stops at this error, in bounding-box diagonals; 0 = none
+  bool simplifies() const { return target_faces > 0 || target_ratio > 0 || target_error > 0; }
   std::string inside = "nonzero";  // line_rule.h
   bool topology = false;
   std::string attributes = "all";  // vertex_attributes.h
