@@ -152,7 +152,9 @@ void discretizeTriangle(const GridSpec& grid, const Triangle& world, std::vector
   const double inv_h = 1.0 / grid.cell_size;
   // Snapping moves a coordinate by at most half a grid-space unit; the margin also covers the
   // rounding of this estimate.
-  const double margin = std::ldexp(1.0, -grid.frac_bits) + 1e-9;
+  const double margin = (grid.frac_bits >= 0 && grid.frac_bits < 63 ? 1.0 / double(uint64_t(1) << grid.frac_bits)
+                                                                     : std::ldexp(1.0, -grid.frac_bits)) +
+                        1e-9;
   double lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
     const double g0 = (world[0][a] - grid.origin[a]) * inv_h;

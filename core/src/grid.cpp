@@ -42,10 +42,27 @@ double sizeFromOptions(const Vec3d& extent, const GridOptions& options) {
 
 double GridSpec::cellDiagonal() const { return cell_size * std::sqrt(3.0); }
 
+namespace {
+
+// std::llround without the library call (two per corner showed in profiles of the
+// discretizer): exact for |x| < 2^62, where truncation and the difference are exact.
+int64_t roundHalfAway(double x) {
+  if (!(std::fabs(x) < 0x1p62)) return std::llround(x);
+  int64_t i = int64_t(x);
+  const double rest = x - double(i);
+  if (rest >= 0.5) ++i;
+  else if (rest <= -0.5) --i;
+  return i;
+}
+
+}  // namespace
+
 GridPoint GridSpec::snap(const Vec3d& world) const {
-  const double scale = std::ldexp(1.0, frac_bits) / cell_size;
+  // 2^frac_bits exactly, without std::ldexp's call in the common range.
+  const double unit = frac_bits >= 0 && frac_bits < 63 ? double(uint64_t(1) << frac_bits) : std::ldexp(1.0, frac_bits);
+  const double scale = unit / cell_size;
   GridPoint p;
-  for (int a = 0; a < 3; ++a) p.c[a] = std::llround((world[a] - origin[a]) * scale);
+  for (int a = 0; a < 3; ++a) p.c[a] = roundHalfAway((world[a] - origin[a]) * scale);
   return p;
 }
 

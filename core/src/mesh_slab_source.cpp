@@ -118,31 +118,23 @@ Status MeshSlabSource::discretize() {
 
   const AttributeLayout& layout = mesh_.attributeLayout();
   const uint32_t stride = layout.stride();
-  const Status run = forEachRange(0, mesh_.triangleCount(), kTriangleGrain, cancel_, [&](size_t lo, size_t hi) {
-    DiscretizeScratch& s = scratch.local();
-    if (!s.status.isOk()) return;
-    // Attributes first: a mapped view releases the batch's pages once it gave the triangles.
-    if (stride) {
-      s.corners.resize((hi - lo) * 3 * stride);
-      s.value.resize(stride);
-      mesh_.cornerAttributes(lo, hi - lo, s.corners.data());
-    }
-    s.batch.resize(hi - lo);
-    mesh_.triangles(lo, hi - lo, s.batch.data());
-    for (size_t t = 0; t < s.batch.size(); ++t) {
+  // Discretizes `count` triangles (and their corners' attributes) into the thread's scratch.
+  auto discretizeFaces = [&](DiscretizeScratch& s, const Triangle* triangles, const uint8_t* corners, size_t count) {
+    if (stride) s.value.resize(stride);
+    for (size_t t = 0; t < count; ++t) {
       // A batch is a fixed count of faces but its cost grows with the faces' size in cells
       // (a coarse mesh on a fine grid crosses thousands of lines per face): check per face.
       if (cancel_ && cancel_->requested()) return;
       s.hits.clear();
       s.weights.clear();
-      discretizeTriangle(grid_, s.batch[t], s.hits, stride ? &s.weights : nullptr);
+      discretizeTriangle(grid_, triangles[t], s.hits, stride ? &s.weights : nullptr);
       for (size_t h = 0; h < s.hits.size(); ++h) {
         const LineHit& hit = s.hits[h];
         ++s.found;
         if (hit.axis == Axis::kZ)
           s.z_winding[size_t(hit.b) * size_t(grid_.nodes[0]) + size_t(hit.a)] += isEntering(hit.intercept) ? 1 : -1;
         if (stride) {
-          const uint8_t* corner = s.corners.data() + t * 3 * stride;
+          const uint8_t* corner = corners + t * 3 * stride;
           interpolateAttributes(layout, {corner, corner + stride, corner + 2 * stride}, s.weights[h], s.value.data());
         }
         router.route(hit, [&](int slab, uint32_t line) {
@@ -155,7 +147,24 @@ Status MeshSlabSource::discretize() {
         if (!s.status.isOk()) return;
       }
     }
+  };
+  // One pass over the faces the view gives at once, then over the ones it deferred (an
+  // out-of-core view's faces outside its vertex window): the records do not depend on the order.
+  Status run = forEachRange(0, mesh_.triangleCount(), kTriangleGrain, cancel_, [&](size_t lo, size_t hi) {
+    DiscretizeScratch& s = scratch.local();
+    if (!s.status.isOk()) return;
+    if (stride) s.corners.resize((hi - lo) * 3 * stride);
+    s.batch.resize(hi - lo);
+    const size_t served = mesh_.passTriangles(lo, hi - lo, s.batch.data(), stride ? s.corners.data() : nullptr);
+    discretizeFaces(s, s.batch.data(), s.corners.data(), served);
   });
+  if (run.isOk()) {
+    run = mesh_.finishPass([&](const FaceBlock& block) {
+      DiscretizeScratch& s = scratch.local();
+      if (s.status.isOk()) discretizeFaces(s, block.triangles, block.attributes, block.count);
+    });
+  }
+  if (run.isOk()) run = checkCancel(cancel_);
   MI_RETURN_IF_ERROR(run);
 
   found_ = 0;

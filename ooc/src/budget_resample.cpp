@@ -44,7 +44,8 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 
 // How a mapped indexed PLY is served: the whole vertex array resident when it takes at most
 // 1/kMaxVertexArrayShare of `available` (the budget beside the process), else a window of that
-// share per worker and the outlier faces dereferenced with half of what is left.
+// share per worker; the faces outside the windows are deferred to the block pass (which maps
+// as many vertex pages as the windows together) and the join, which gets half of that share.
 struct WindowPlan {
   WindowedMesh::Options options;
   bool resident = false;
@@ -59,14 +60,9 @@ WindowPlan planWindow(const MappedMesh& mesh, uint64_t available, int threads) {
   plan.options.window_vertices =
       plan.resident ? mesh.vertexCount()
                     : std::max<uint64_t>(1, share / uint64_t(threads) / std::max<uint64_t>(mesh.vertexStride(), 1));
-  const uint64_t index_bytes = plan.resident ? 0 : WindowedMesh::indexBytes(mesh.triangleCount());
-  const uint64_t per_worker = WindowedMesh::residentBytesPerWorker(mesh, plan.options.window_vertices, kBatchFaces,
-                                                                    mesh.attributeLayout().stride());
-  plan.input_bytes = (plan.resident ? mesh.vertexBytes() : index_bytes) + uint64_t(threads) * per_worker;
-  // The join runs before the discretizer: it may use what the run's later stages will take.
-  const uint64_t left =
-      available - std::min(available, index_bytes + uint64_t(threads) * mesh.residentWindowBytes(kBatchFaces));
-  plan.options.dereference.ram_bytes = std::max(left / 2, OutlierJoin::minimumRamBytes(threads));
+  plan.options.dereference.ram_bytes = std::max(share / 2, OutlierJoin::minimumRamBytes(threads));
+  plan.input_bytes = WindowedMesh::footprintBytes(mesh, plan.options.window_vertices, threads, kBatchFaces,
+                                                  plan.options.dereference.ram_bytes);
   return plan;
 }
 
@@ -135,12 +131,8 @@ Status openInput(const std::string& input, const BudgetOptions& options, uint64_
     const uint64_t held_floor = process_bytes + held.bytes + kMinSpillBufferBytes;
     if (held_floor > limit)
       return budgetTooSmall(limit, held_floor, "process " + formatByteSize(process_bytes) + ", " + held.what);
-    if (!window.resident) {
-      if (progress) progress->plan({RunStage::kDereference});
-      beginStage(progress, RunStage::kDereference, 0);
-      stats.dereferenced_vertex_bytes = held.mapped->vertexBytes();
-    }
-    MI_RETURN_IF_ERROR(WindowedMesh::open(*held.mapped, manager, window.options, held.windowed, stats.dereference));
+    if (!window.resident) stats.dereferenced_vertex_bytes = held.mapped->vertexBytes();
+    MI_RETURN_IF_ERROR(WindowedMesh::open(*held.mapped, manager, window.options, held.windowed));
     held.view = held.windowed.get();
     return Status::ok();
   }
@@ -313,6 +305,7 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
 
 // The figures of the run's disk side and the input's state after the pipeline ran.
 Status finishRun(const std::string& input, PreparedRun& run, const Status& status, BudgetStats& stats) {
+  if (run.input.windowed) stats.dereference = run.input.windowed->stats();
   stats.spill_files = run.manager->filesCreated();
   stats.spill_peak_disk_bytes = run.manager->peakBytesOnDisk();
   if (run.input.mapped) MI_RETURN_IF_ERROR(run.input.mapped->status());

@@ -89,6 +89,13 @@ Status MappedMesh::open(int fd, const std::string& name, std::unique_ptr<MappedM
   void* p = ::mmap(nullptr, m->size_, PROT_READ, MAP_SHARED, fd, 0);
   const int err = errno;
   if (p == MAP_FAILED) return ioError(name + ": cannot map: " + std::strerror(err));
+  // A descriptor of its own for readVertices (the caller closes `fd`).
+  m->fd_ = ::fcntl(fd, F_DUPFD_CLOEXEC, 0);
+  if (m->fd_ < 0) {
+    const int dup_err = errno;
+    ::munmap(p, m->size_);
+    return ioError(name + ": cannot duplicate its descriptor: " + std::strerror(dup_err));
+  }
   m->data_ = static_cast<const char*>(p);
   const bool is_ply = std::memcmp(m->data_, "ply", 3) == 0 && (m->data_[3] == '\n' || m->data_[3] == '\r');
   MI_RETURN_IF_ERROR(is_ply ? m->parsePly(name) : m->parseStl(name));
@@ -100,6 +107,7 @@ Status MappedMesh::open(int fd, const std::string& name, std::unique_ptr<MappedM
 
 MappedMesh::~MappedMesh() {
   if (data_) ::munmap(const_cast<char*>(data_), size_);
+  if (fd_ >= 0) ::close(fd_);
 }
 
 Status MappedMesh::parsePly(const std::string& path) {
@@ -164,6 +172,7 @@ Status MappedMesh::parsePly(const std::string& path) {
     offset += e.count * stride;
   }
   if (!have_vertex || !have_face || face_count_ == 0) return unsupported("no vertex or face element");
+  plain_faces_ = count_bytes_ == 1 && index_bytes_ == 4 && (!index_signed_ || vertex_count_ <= uint64_t(INT32_MAX));
   // Not all faces are triangles (or the file is truncated): the in-RAM reader says which.
   if (offset != size_) return unsupported("faces are not all triangles or the file size does not match the header");
   return Status::ok();
@@ -194,7 +203,7 @@ Status MappedMesh::status() const {
   return detail::byteError(path_, bad_byte_, bad_what_);
 }
 
-bool MappedMesh::corners(size_t face, uint32_t (&v)[3]) const {
+bool MappedMesh::decodeCorners(size_t face, uint32_t (&v)[3]) const {
   const uint64_t at = face_offset_ + face * face_stride_;
   const char* f = data_ + at + list_offset_;
   const int64_t n = count_bytes_ == 1 ? int64_t(uint8_t(f[0])) : loadInteger(f, count_bytes_, count_signed_);
@@ -222,14 +231,10 @@ bool MappedMesh::corners(size_t face, uint32_t (&v)[3]) const {
   return true;
 }
 
-Vec3d MappedMesh::position(uint32_t v) const {
-  const char* p = data_ + vertex_offset_ + size_t(v) * vertex_stride_;
-  if (coord_double_) {
-    Vec3d out;
-    for (int a = 0; a < 3; ++a) std::memcpy(&out[a], p + coord_offset_[a], 8);
-    return out;
-  }
-  return {loadFloat(p + coord_offset_[0]), loadFloat(p + coord_offset_[1]), loadFloat(p + coord_offset_[2])};
+Vec3d MappedMesh::positionOfDoubles(const char* p) const {
+  Vec3d out;
+  for (int a = 0; a < 3; ++a) std::memcpy(&out[a], p + coord_offset_[a], 8);
+  return out;
 }
 
 void MappedMesh::copyCoordinates(uint32_t v, char* out) const {
@@ -276,13 +281,15 @@ Status MappedMesh::keepAttributes(const AttributeSelection& selection) {
     else
       attribute_runs_.push_back({at, p.offset, bytes});
   }
+  const bool single = attribute_runs_.size() == 1 && attribute_runs_[0].packed_offset == 0;
+  single_run_bytes_ = single && (attribute_runs_[0].bytes == 3 || attribute_runs_[0].bytes == 4) ? attribute_runs_[0].bytes : 0;
+  single_run_offset_ = single ? attribute_runs_[0].record_offset : 0;
   return Status::ok();
 }
 
-void MappedMesh::copyAttributes(uint32_t v, uint8_t* out) const {
+void MappedMesh::copyAttributeRuns(const char* p, uint8_t* out) const {
   // Binary little-endian PLY: the bytes are the native values on the little-endian hosts
   // mimesh builds for (the file's endianness is checked when it is opened).
-  const char* p = data_ + vertex_offset_ + size_t(v) * vertex_stride_;
   for (const AttributeRun& run : attribute_runs_) {
     uint8_t* to = out + run.packed_offset;
     const char* from = p + run.record_offset;
@@ -334,12 +341,26 @@ std::optional<Aabb> MappedMesh::knownBounds() const {
   } else {
     forEachRange(0, vertex_count_, kBoundsGrain, [&](size_t lo, size_t hi) {
       PartialBounds& p = partial.local();
-      for (size_t i = lo; i < hi; ++i) {
-        const Vec3d v = position(uint32_t(i));
-        for (int a = 0; a < 3; ++a) {
-          if (!std::isfinite(v[a])) p.bad = std::min(p.bad, i);
-          p.dlo[a] = std::min(p.dlo[a], v[a]);
-          p.dhi[a] = std::max(p.dhi[a], v[a]);
+      populateVertices(lo, hi - 1);
+      if (!coord_double_) {
+        // Float coordinates compared as floats (the bounds are the same, exactly).
+        for (size_t i = lo; i < hi; ++i) {
+          const char* r = vertexRecord(uint32_t(i));
+          for (int a = 0; a < 3; ++a) {
+            const float v = loadFloat(r + coord_offset_[a]);
+            if (!std::isfinite(v)) p.bad = std::min(p.bad, i);
+            p.lo[a] = std::min(p.lo[a], v);
+            p.hi[a] = std::max(p.hi[a], v);
+          }
+        }
+      } else {
+        for (size_t i = lo; i < hi; ++i) {
+          const Vec3d v = position(uint32_t(i));
+          for (int a = 0; a < 3; ++a) {
+            if (!std::isfinite(v[a])) p.bad = std::min(p.bad, i);
+            p.dlo[a] = std::min(p.dlo[a], v[a]);
+            p.dhi[a] = std::max(p.dhi[a], v[a]);
+          }
         }
       }
       releaseVertices(lo, hi - 1);
@@ -363,9 +384,33 @@ void MappedMesh::populateFaces(size_t first, size_t count) const {
   // One call maps the batch's page-cache pages instead of a fault per fault-around window
   // (about 6% of a run's CPU on a 20M-face STL). Kernels before 5.14 refuse it; then the
   // reads fault as usual.
-  const size_t lo = (face_offset_ + first * face_stride_) & ~(pageSize() - 1);
-  const size_t hi = std::min(size_, face_offset_ + (first + count) * face_stride_);
+  populate(face_offset_ + first * face_stride_, face_offset_ + (first + count) * face_stride_);
+}
+
+bool MappedMesh::readVertices(uint32_t first, uint32_t count, char* records) const {
+  const uint64_t at = vertex_offset_ + uint64_t(first) * vertex_stride_, bytes = uint64_t(count) * vertex_stride_;
+  for (uint64_t done = 0; done < bytes;) {
+    const ssize_t n = ::pread(fd_, records + done, bytes - done, off_t(at + done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      noteBad(at, "cannot read vertex " + std::to_string(first) + ": " +
+                      (n < 0 ? std::string(std::strerror(errno)) : std::string("the file is shorter than when it was opened")));
+      std::memset(records, 0, bytes);
+      return false;
+    }
+    done += uint64_t(n);
+  }
+  return true;
+}
+
+void MappedMesh::populate(size_t lo, size_t hi) const {
+  lo &= ~(pageSize() - 1);
+  hi = std::min(size_, hi);
   if (hi > lo) ::madvise(const_cast<char*>(data_) + lo, hi - lo, MADV_POPULATE_READ);
+}
+
+void MappedMesh::populateVertices(size_t first, size_t last) const {
+  populate(vertex_offset_ + first * vertex_stride_, vertex_offset_ + (last + 1) * vertex_stride_);
 }
 
 void MappedMesh::release(size_t lo, size_t hi) const {

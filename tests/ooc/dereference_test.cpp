@@ -10,6 +10,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <string>
 
 #include "mi/mesh_sink.h"
 #include "mi/ooc/budget_resample.h"
@@ -66,11 +68,18 @@ IndexedMesh withAttributes(IndexedMesh mesh) {
   return mesh;
 }
 
-TEST(WindowedMesh, WindowAndJoinGiveTheCornersAndAttributesOfTheResidentArray) {
+// A face as bytes: its corners' coordinates, then their attributes.
+std::string faceBytes(const Triangle& t, const uint8_t* attributes, uint32_t stride) {
+  std::string bytes(reinterpret_cast<const char*>(&t), sizeof t);
+  bytes.append(reinterpret_cast<const char*>(attributes), 3 * size_t(stride));
+  return bytes;
+}
+
+TEST(WindowedMesh, WindowBlocksAndJoinGiveTheCornersAndAttributesOfTheResidentArray) {
   const std::string dir = test::tempDir();
   // Vertices ring by ring and faces in order of their lowest vertex: consecutive faces reference
   // nearby vertices, as in a scan-ordered file, and the window serves most of them (the others:
-  // batches that reach a third ring); shuffled, almost all go through the join.
+  // batches that reach a third ring); shuffled, almost all are deferred.
   IndexedMesh in_order = withAttributes(test::uvSphere({0, 0, 0}, 1.0, 300, 200));
   std::stable_sort(in_order.triangles.begin(), in_order.triangles.end(), [](const TriangleIndices& a, const TriangleIndices& b) {
     return std::min({a[0], a[1], a[2]}) < std::min({b[0], b[1], b[2]});
@@ -89,34 +98,27 @@ TEST(WindowedMesh, WindowAndJoinGiveTheCornersAndAttributesOfTheResidentArray) {
     std::vector<uint8_t> a_attributes(a.size() * 3 * stride);
     ply->cornerAttributes(0, a.size(), a_attributes.data());
     ply->triangles(0, a.size(), a.data());
+    std::vector<std::string> expected;
+    for (size_t i = 0; i < a.size(); ++i) expected.push_back(faceBytes(a[i], a_attributes.data() + i * 3 * stride, stride));
+    std::sort(expected.begin(), expected.end());
     std::unique_ptr<SpillManager> spill;
     ASSERT_TRUE(SpillManager::create(dir, 0, spill).isOk());
-    // The join's workers append to its buckets in any order: one and all threads give the same.
+    // The workers append to the buckets in any order: one and all threads give the same.
     for (const int threads : {1, tbb::this_task_arena::max_concurrency()}) {
       SCOPED_TRACE(threads);
       const ThreadLimit limit(threads);
       WindowedMesh::Options options;
-      options.window_vertices = 500;  // less than the three rings a batch of faces may reach
+      options.window_vertices = 500;  // less than the three rings (of 200) a batch of faces may reach
       options.threads = threads;
       options.dereference.ram_bytes = uint64_t(1) << 20;  // several blocks of each kind
       std::unique_ptr<WindowedMesh> view;
-      DereferenceStats stats;
-      const Status status = WindowedMesh::open(*ply, *spill, options, view, stats);
+      const Status status = WindowedMesh::open(*ply, *spill, options, view);
       ASSERT_TRUE(status.isOk()) << status.toString();
-      if (shuffled) {
-        EXPECT_GT(stats.outlier_faces, sphere.triangles.size() * 9 / 10);
-        EXPECT_GE(stats.face_blocks, 2u);
-      } else {
-        EXPECT_GT(stats.outlier_faces, 0u);
-        EXPECT_LT(stats.outlier_faces, sphere.triangles.size() / 2);  // both paths serve many
-      }
-      EXPECT_GE(stats.vertex_blocks, 2u);
-      // 36 bytes of coordinates and 21 of attributes per dereferenced face, besides the buckets.
-      EXPECT_GT(stats.bytes_written, stats.outlier_faces * (36 + 3 * stride));
       ASSERT_TRUE(view->attributeLayout() == ply->attributeLayout());
+
+      // Any range at once, attributes first, as the samplers ask for them.
       std::vector<Triangle> b(a.size());
       std::vector<uint8_t> b_attributes(a_attributes.size());
-      // Unaligned ranges, attributes first, as the discretizer asks for them.
       for (size_t first = 0; first < b.size(); first += 5000) {
         const size_t count = std::min<size_t>(5000, b.size() - first);
         view->cornerAttributes(first, count, b_attributes.data() + first * 3 * stride);
@@ -128,6 +130,43 @@ TEST(WindowedMesh, WindowAndJoinGiveTheCornersAndAttributesOfTheResidentArray) {
       for (size_t i = 0; i < a.size(); ++i)
         ASSERT_EQ(std::memcmp(a_attributes.data() + i * 3 * stride, b_attributes.data() + i * 3 * stride, 3 * stride), 0)
             << "attributes of face " << i;
+
+      // A pass (unaligned ranges, in parallel), then the deferred faces: every face once.
+      std::mutex mutex;
+      std::vector<std::string> seen;
+      forEachRange(0, a.size(), 5000, [&](size_t first, size_t last) {
+        std::vector<Triangle> t(last - first);
+        std::vector<uint8_t> t_attributes(t.size() * 3 * stride);
+        const size_t served = view->passTriangles(first, last - first, t.data(), t_attributes.data());
+        std::lock_guard lock(mutex);
+        for (size_t i = 0; i < served; ++i) seen.push_back(faceBytes(t[i], t_attributes.data() + i * 3 * stride, stride));
+      });
+      const size_t served = seen.size();
+      const Status finished = view->finishPass([&](const FaceBlock& block) {
+        ASSERT_NE(block.attributes, nullptr);
+        std::lock_guard lock(mutex);
+        for (size_t i = 0; i < block.count; ++i)
+          seen.push_back(faceBytes(block.triangles[i], block.attributes + i * 3 * stride, stride));
+      });
+      ASSERT_TRUE(finished.isOk()) << finished.toString();
+      std::sort(seen.begin(), seen.end());
+      ASSERT_TRUE(seen == expected) << "the pass gave " << seen.size() << " faces of " << expected.size();
+      const DereferenceStats stats = view->stats();
+      EXPECT_EQ(stats.outlier_faces, a.size() - served);
+      if (shuffled) {
+        EXPECT_GT(stats.outlier_faces, sphere.triangles.size() * 9 / 10);
+        EXPECT_GE(stats.face_blocks, 2u);
+      } else {
+        EXPECT_GT(stats.outlier_faces, 0u);
+        EXPECT_LT(stats.outlier_faces, sphere.triangles.size() / 2);  // both paths serve many
+      }
+      EXPECT_GE(stats.vertex_blocks, 2u);
+      // Blocks of 256 or 512 vertices (a power of two up to the windows together): the faces
+      // whose rings straddle two went through the join.
+      EXPECT_GT(stats.joined_faces, 0u);
+      EXPECT_LT(stats.joined_faces, stats.outlier_faces);
+      // 12 bytes per face of a block; the join's references and resolved corners besides.
+      EXPECT_EQ(stats.bytes_written, (stats.outlier_faces - stats.joined_faces) * 12 + stats.joined_faces * (24 + 3 * (16 + stride)));
     }
   }
 }

@@ -6,11 +6,23 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <optional>
 
+#include "mi/status.h"
 #include "mi/types.h"
 
 namespace mi {
+
+/// Faces a view hands to a pass over every face (MeshView::finishPass): `count` triangles and,
+/// when the view has attributes, their corners' values (3 * attributeLayout().stride() bytes per
+/// face, as cornerAttributes() writes them; null otherwise).
+struct FaceBlock {
+  const Triangle* triangles = nullptr;
+  const uint8_t* attributes = nullptr;
+  size_t count = 0;
+};
+using FaceBlockConsumer = std::function<void(const FaceBlock&)>;
 
 class MeshView {
  public:
@@ -31,6 +43,23 @@ class MeshView {
   /// packed values per triangle (3 * attributeLayout().stride() bytes), in triangles()' corner
   /// order. Only called when the layout is not empty. Safe to call concurrently.
   virtual void cornerAttributes(size_t /*first*/, size_t /*count*/, uint8_t* /*out*/) const {}
+
+  /// For a pass that visits every face once and whose result does not depend on the order in
+  /// which it sees them (the discretizer): writes the faces of [first, first + count) that the
+  /// view gives now to out (and their corners' attributes to `attributes` when not null), packed
+  /// in face order, and returns how many; the view keeps the others for finishPass(). A view
+  /// whose faces all cost the same gives them all (the default: cornerAttributes(), then
+  /// triangles()); an out-of-core view defers the faces whose corners are not at hand
+  /// (windowed_mesh.h). Safe to call concurrently; the ranges of one pass are disjoint.
+  virtual size_t passTriangles(size_t first, size_t count, Triangle* out, uint8_t* attributes) const {
+    if (attributes) cornerAttributes(first, count, attributes);
+    triangles(first, count, out);
+    return count;
+  }
+  /// Ends a pass whose every face went through passTriangles(): hands the deferred faces to
+  /// `consume` in blocks, from worker threads (concurrently), then forgets them. Fails with the
+  /// view's I/O errors or kCancelled; nothing to do by default.
+  virtual Status finishPass(const FaceBlockConsumer& /*consume*/) const { return Status::ok(); }
 };
 
 /// A MeshView over an IndexedMesh held by the caller.
@@ -80,6 +109,10 @@ class FaceRangeView final : public MeshView {
   void cornerAttributes(size_t first, size_t count, uint8_t* out) const override {
     whole_.cornerAttributes(first_ + first, count, out);
   }
+  size_t passTriangles(size_t first, size_t count, Triangle* out, uint8_t* attributes) const override {
+    return whole_.passTriangles(first_ + first, count, out, attributes);
+  }
+  Status finishPass(const FaceBlockConsumer& consume) const override { return whole_.finishPass(consume); }
 
  private:
   const MeshView& whole_;

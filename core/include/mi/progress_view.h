@@ -20,6 +20,13 @@ class ProgressMeshView final : public MeshView {
   void cornerAttributes(size_t first, size_t count, uint8_t* out) const override {
     inner_.cornerAttributes(first, count, out);
   }
+  /// Counts every face of the range as visited, served now or deferred.
+  size_t passTriangles(size_t first, size_t count, Triangle* out, uint8_t* attributes) const override {
+    const size_t served = inner_.passTriangles(first, count, out, attributes);
+    advanceStage(progress_, count);
+    return served;
+  }
+  Status finishPass(const FaceBlockConsumer& consume) const override { return inner_.finishPass(consume); }
 
  private:
   const MeshView& inner_;

@@ -1,16 +1,16 @@
-// External dereferencing of the faces of an indexed mesh that the resident vertex window does
-// not serve (windowed_mesh.h calls them outlier faces): a bucketed hash join with sequential
+// External dereferencing of the faces of an indexed mesh whose corners lie in two or more
+// vertex blocks (windowed_mesh.h serves the others from its vertex window or per block): a bucketed hash join with sequential
 // I/O only, after Lindstrom 2000 ("Out-of-core simplification of large polygonal models", which
 // turns indexed faces into coordinate triples before streaming them) and the partitioned joins
 // of external-memory databases.
 //
 //   1. partition: each corner reference (outlier ordinal, corner, vertex) goes to the bucket
-//      file of its vertex block (addFace, called by the classification pass);
-//   2. resolve: per vertex block, the block is read from the mapped vertex array into RAM, its
+//      file of its vertex block (addFace, called during the discretizer's pass);
+//   2. resolve: per vertex block, the block's pages of the mapped vertex array are mapped, its
 //      bucket is read front to back, and each corner becomes a resolved corner appended to the
 //      bucket file of its face block (a run of outlier ordinals);
 //   3. regroup: per face block, its resolved corners are scattered into the block's triangle
-//      records in RAM, written at their place in the dereferenced-faces file.
+//      records in RAM, which go straight to the consumer (the discretizer), never to disk.
 // Every file is written by appends and read front to back once, whatever the order of the
 // faces or of the vertices; the files are unnamed (SpillManager::createUnnamedFile), so nothing
 // is left behind on any exit.
@@ -44,11 +44,12 @@ namespace mi::ooc {
 
 struct DereferenceStats {
   uint64_t window_vertices = 0;  ///< vertices of the resident window (the vertex count: no window)
-  uint64_t outlier_faces = 0;    ///< faces the window does not serve, dereferenced by the join
+  uint64_t outlier_faces = 0;    ///< faces the window does not serve: per vertex block, or joined
+  uint64_t joined_faces = 0;     ///< outlier faces whose corners span vertex blocks, through the join
   uint64_t vertex_blocks = 0;
-  uint64_t face_blocks = 0;
-  uint64_t bytes_written = 0;  ///< to disk: references, resolved corners and triangles
-  double seconds = 0;          ///< classification and join
+  uint64_t face_blocks = 0;      ///< of the join
+  uint64_t bytes_written = 0;    ///< to disk: block faces, the join's references and resolved corners
+  double seconds = 0;            ///< the deferred faces' blocks and the join, discretizer included
 };
 
 struct DereferenceOptions {
@@ -61,31 +62,37 @@ struct DereferenceOptions {
   const CancelToken* cancel = nullptr;
 };
 
-/// The dereferenced faces: triangle records in outlier order, in an unnamed spill file mapped
-/// read-only. triangle() is thread-safe; release() drops the pages of records read.
-class DereferencedFaces {
- public:
-  ~DereferencedFaces();
-  DereferencedFaces(const DereferencedFaces&) = delete;
-  DereferencedFaces& operator=(const DereferencedFaces&) = delete;
+/// Bytes a bucket file is read back in at once by default (SpillBucket::forEachChunk).
+inline constexpr uint64_t kBucketReadChunkBytes = uint64_t(4) << 20;
 
-  uint64_t recordBytes() const { return record_bytes_; }
-  /// Corners of outlier `ordinal`.
-  Triangle triangle(uint64_t ordinal) const;
-  /// The P payload bytes of corner `corner` of outlier `ordinal`.
-  const char* payload(uint64_t ordinal, int corner) const;
-  /// Drops the pages of records [first, last].
-  void release(uint64_t first, uint64_t last) const;
+/// An unnamed spill file that workers append to concurrently (the space claimed with an atomic
+/// add, then written with pwrite), read back front to back once, then discarded.
+class SpillBucket {
+ public:
+  /// The file in `spill`'s directory (SpillManager::createUnnamedFile); `spill` outlives it.
+  static Status create(SpillManager& spill, std::unique_ptr<SpillBucket>& out);
+  ~SpillBucket();
+  SpillBucket(const SpillBucket&) = delete;
+  SpillBucket& operator=(const SpillBucket&) = delete;
+
+  /// Appends `bytes` at the end, charged to the spill's disk cap. Thread-safe; the appends of
+  /// different threads land in any order.
+  Status append(const char* data, size_t bytes);
+  uint64_t size() const { return size_.load(); }
+  /// Reads the whole file in chunks of whole records of `record_bytes` (at most `chunk_bytes`
+  /// each, at least one record) and calls body(records, count) on each; kCancelled between
+  /// chunks once `cancel` is requested.
+  Status forEachChunk(const CancelToken* cancel, uint64_t record_bytes, std::vector<char>& chunk,
+                      const std::function<void(const char*, uint64_t)>& body,
+                      uint64_t chunk_bytes = kBucketReadChunkBytes) const;
+  /// Closes the file and gives its bytes back to the disk cap.
+  void discard();
 
  private:
-  friend class OutlierJoin;
-  DereferencedFaces() = default;
-  const char* data_ = nullptr;
-  size_t size_ = 0;
+  explicit SpillBucket(SpillManager& spill) : spill_(spill) {}
+  SpillManager& spill_;
   int fd_ = -1;
-  int coordinate_bytes_ = 4;
-  uint32_t payload_bytes_ = 0;
-  uint64_t record_bytes_ = 0;
+  std::atomic<uint64_t> size_{0};
 };
 
 class OutlierJoin {
@@ -104,17 +111,24 @@ class OutlierJoin {
 
   /// Phase 1: the corners `v` of outlier face `ordinal` (ordinals dense from 0). Thread-safe.
   Status addFace(uint64_t ordinal, const uint32_t (&v)[3]);
-  /// Phases 2 and 3 for `outliers` faces (every ordinal below it added). The join's files
-  /// are closed when it returns; the result owns its own.
-  Status finish(uint64_t outliers, std::unique_ptr<DereferencedFaces>& out, DereferenceStats& stats);
+  /// Bytes of a triangle record handed to finish()'s consumer.
+  uint64_t triangleBytes() const { return triangle_bytes_; }
+  /// Phases 2 and 3 for `outliers` faces (every ordinal below it added): each face block, once
+  /// its records are complete in RAM, goes to consume(records, first, count) (triangle records
+  /// of ordinals [first, first + count), called from this thread). The join's files are closed
+  /// when it returns. Adds its figures to `stats`.
+  Status finish(uint64_t outliers, const std::function<void(const char*, uint64_t, uint64_t)>& consume,
+                DereferenceStats& stats);
+  /// The triangle of a triangle record (its payload follows the 9 coordinates).
+  static Triangle decodeTriangle(const char* record, int coordinate_bytes);
 
  private:
-  struct Bucket;
+  using Bucket = SpillBucket;
   Status flush(Bucket& bucket, const char* data, size_t bytes);
   void noteError(Status status);
   Status resolve(uint64_t face_block_faces, std::vector<std::unique_ptr<Bucket>>& face_buckets);
   Status regroup(uint64_t outliers, uint64_t face_block_faces, std::vector<std::unique_ptr<Bucket>>& face_buckets,
-                 DereferencedFaces& faces);
+                 const std::function<void(const char*, uint64_t, uint64_t)>& consume);
   Status newBuckets(size_t count, std::vector<std::unique_ptr<Bucket>>& out);
   OutlierJoin(const MappedMesh& mesh, SpillManager& spill, DereferenceOptions options, int threads);
 

@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -79,13 +80,56 @@ class MappedMesh final : public MeshView {
   int coordinateBytes() const { return coord_double_ ? 8 : 4; }
   /// The corners of face `face`; false (and status() set) when it is not a triangle of
   /// existing vertices.
-  bool corners(size_t face, uint32_t (&v)[3]) const;
+  bool corners(size_t face, uint32_t (&v)[3]) const {
+    // Inline for the common layout (`list uchar int|uint`, indices in range); the general
+    // decoder checks and reports everything else.
+    if (plain_faces_) {
+      const char* f = data_ + face_offset_ + face * face_stride_ + list_offset_;
+      uint32_t u[3];
+      std::memcpy(u, f + 1, sizeof u);
+      if (uint8_t(f[0]) == 3 && u[0] < vertex_count_ && u[1] < vertex_count_ && u[2] < vertex_count_) {
+        v[0] = u[0];
+        v[1] = u[1];
+        v[2] = u[2];
+        return true;
+      }
+    }
+    return decodeCorners(face, v);
+  }
   /// The position of vertex `v` (< vertexCount()), exactly as stored.
-  Vec3d position(uint32_t v) const;
+  Vec3d position(uint32_t v) const { return positionOf(vertexRecord(v)); }
   /// Copies the stored x, y, z of vertex `v` (3 * coordinateBytes() bytes) to `out`.
   void copyCoordinates(uint32_t v, char* out) const;
   /// Copies the kept properties of vertex `v`, packed (attributeLayout().stride() bytes), to `out`.
-  void copyAttributes(uint32_t v, uint8_t* out) const;
+  void copyAttributes(uint32_t v, uint8_t* out) const { copyAttributesOf(vertexRecord(v), out); }
+  /// The stored record of vertex `v` in the mapping (vertexStride() bytes).
+  const char* vertexRecord(uint32_t v) const { return data_ + vertex_offset_ + size_t(v) * vertex_stride_; }
+  /// The position and the kept properties stored in a vertex record (from vertexRecord() or
+  /// readVertex()).
+  Vec3d positionOf(const char* record) const {
+    if (coord_double_) return positionOfDoubles(record);
+    float c[3];
+    for (int a = 0; a < 3; ++a) std::memcpy(&c[a], record + coord_offset_[a], sizeof(float));
+    return {c[0], c[1], c[2]};
+  }
+  void copyAttributesOf(const char* record, uint8_t* out) const {
+    // One run of 3 or 4 bytes (red, green, blue[, alpha]) inline; a call per corner cost more
+    // than the copy.
+    if (single_run_bytes_ == 3) {
+      std::memcpy(out, record + single_run_offset_, 3);
+    } else if (single_run_bytes_ == 4) {
+      std::memcpy(out, record + single_run_offset_, 4);
+    } else {
+      copyAttributeRuns(record, out);
+    }
+  }
+  /// Reads the records of vertices [first, first + count) (count x vertexStride() bytes) with
+  /// pread, without mapping their pages: for vertices read at random, whose pages would each
+  /// stay mapped until dropped. False (zeros, and status() set naming the file) when the read
+  /// fails.
+  bool readVertices(uint32_t first, uint32_t count, char* records) const;
+  /// Maps the page-cache pages of vertices [first, last] before they are read at random.
+  void populateVertices(size_t first, size_t last) const;
   /// Maps the page-cache pages of faces [first, first + count) before they are decoded.
   void populateFaces(size_t first, size_t count) const;
   /// Drops the face pages of faces [first, first + count) (see the window rule in the .cpp).
@@ -98,11 +142,16 @@ class MappedMesh final : public MeshView {
   Status parsePly(const std::string& path);
   Status parseStl(const std::string& path);
   void noteBad(uint64_t byte, const std::string& what) const;
+  bool decodeCorners(size_t face, uint32_t (&v)[3]) const;
+  Vec3d positionOfDoubles(const char* record) const;
+  void copyAttributeRuns(const char* record, uint8_t* out) const;
   void decodeStl(size_t first, size_t count, Triangle* out) const;
   /// Drops the pages of bytes [lo, hi) of the file with their fault-around windows.
   void release(size_t lo, size_t hi) const;
+  void populate(size_t lo, size_t hi) const;
 
   std::string path_;
+  int fd_ = -1;  ///< kept open for readVertex()
   const char* data_ = nullptr;
   size_t size_ = 0;
   bool is_ply_ = false;
@@ -124,6 +173,11 @@ class MappedMesh final : public MeshView {
     uint32_t record_offset, packed_offset, bytes;
   };
   std::vector<AttributeRun> attribute_runs_;
+  /// The bytes (3 or 4, else 0) and record offset of the only run, packed at 0.
+  uint32_t single_run_bytes_ = 0, single_run_offset_ = 0;
+  /// Face records `list uchar int|uint` whose indices fit in 31 bits or are unsigned: corners()
+  /// decodes them inline.
+  bool plain_faces_ = false;
   mutable std::mutex error_mutex_;
   // The first bad face or vertex by byte offset, so the message does not depend on threads.
   mutable uint64_t bad_byte_ = UINT64_MAX;
