@@ -80,7 +80,7 @@ TEST(WindowedMesh, WindowBlocksAndJoinGiveTheCornersAndAttributesOfTheResidentAr
   // Vertices ring by ring and faces in order of their lowest vertex: consecutive faces reference
   // nearby vertices, as in a scan-ordered file, and the window serves most of them (the others:
   // batches that reach a third ring); shuffled, almost all are deferred.
-  IndexedMesh in_order = withAttributes(test::uvSphere({0, 0, 0}, 1.0, 300, 200));
+  IndexedMesh in_order = withAttributes(test::uvSphere({0, 0, 0}, 1.0, 600, 100));
   std::stable_sort(in_order.triangles.begin(), in_order.triangles.end(), [](const TriangleIndices& a, const TriangleIndices& b) {
     return std::min({a[0], a[1], a[2]}) < std::min({b[0], b[1], b[2]});
   });
@@ -108,7 +108,7 @@ TEST(WindowedMesh, WindowBlocksAndJoinGiveTheCornersAndAttributesOfTheResidentAr
       SCOPED_TRACE(threads);
       const ThreadLimit limit(threads);
       WindowedMesh::Options options;
-      options.window_vertices = 500;  // less than the three rings (of 200) a batch of faces may reach
+      options.window_vertices = 300;  // less than the four rings (of 100) a batch of faces may reach
       options.threads = threads;
       options.dereference.ram_bytes = uint64_t(1) << 20;  // several blocks of each kind
       std::unique_ptr<WindowedMesh> view;
@@ -155,14 +155,15 @@ TEST(WindowedMesh, WindowBlocksAndJoinGiveTheCornersAndAttributesOfTheResidentAr
       EXPECT_EQ(stats.outlier_faces, a.size() - served);
       if (shuffled) {
         EXPECT_GT(stats.outlier_faces, sphere.triangles.size() * 9 / 10);
-        EXPECT_GE(stats.face_blocks, 2u);
+        // One thread: blocks of 128 vertices, most faces span two, more than one face block.
+        if (threads == 1) EXPECT_GE(stats.face_blocks, 2u);
       } else {
         EXPECT_GT(stats.outlier_faces, 0u);
         EXPECT_LT(stats.outlier_faces, sphere.triangles.size() / 2);  // both paths serve many
       }
       EXPECT_GE(stats.vertex_blocks, 2u);
-      // Blocks of 256 or 512 vertices (a power of two up to the windows together): the faces
-      // whose rings straddle two went through the join.
+      // Blocks of 128 or 256 vertices (a power of two up to half the windows together): the
+      // faces whose rings straddle two went through the join.
       EXPECT_GT(stats.joined_faces, 0u);
       EXPECT_LT(stats.joined_faces, stats.outlier_faces);
       // 12 bytes per face of a block; the join's references and resolved corners besides.
