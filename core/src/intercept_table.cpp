@@ -12,6 +12,9 @@ namespace mi {
 namespace {
 
 constexpr size_t kLineGrain = 4096;
+// sortLine sorts lines up to this long, with attributes up to this many bytes, in place.
+constexpr size_t kInsertionSortBelow = 16;
+constexpr size_t kInsertionSortStride = 64;
 
 }  // namespace
 
@@ -35,11 +38,35 @@ Intercept* removeDiscordantPairs(Intercept* begin, Intercept* end, uint8_t* payl
 }
 
 void sortLine(Intercept* begin, Intercept* end, uint8_t* payload, uint32_t stride) {
+  const size_t n = size_t(end - begin);
   if (!payload) {
     std::sort(begin, end);
     return;
   }
-  const size_t n = size_t(end - begin);
+  if (n <= kInsertionSortBelow && stride <= kInsertionSortStride) {
+    // Lines hold a few intercepts: an insertion sort moves each with its attributes. Records
+    // that compare equal have equal values and bytes, so the result is the permutation's.
+    uint8_t held[kInsertionSortStride];
+    for (size_t i = 1; i < n; ++i) {
+      const Intercept v = begin[i];
+      const uint8_t* bytes = payload + i * stride;
+      auto before = [&](size_t j) {
+        return v != begin[j] ? v < begin[j] : std::memcmp(bytes, payload + j * stride, stride) < 0;
+      };
+      if (!before(i - 1)) continue;
+      std::memcpy(held, bytes, stride);
+      bytes = held;
+      size_t j = i;
+      do {
+        begin[j] = begin[j - 1];
+        std::memcpy(payload + j * stride, payload + (j - 1) * stride, stride);
+        --j;
+      } while (j > 0 && before(j - 1));
+      begin[j] = v;
+      std::memcpy(payload + j * stride, held, stride);
+    }
+    return;
+  }
   thread_local std::vector<uint32_t> order;
   thread_local std::vector<Intercept> values;
   thread_local std::vector<uint8_t> bytes;
@@ -59,33 +86,41 @@ void sortLine(Intercept* begin, Intercept* end, uint8_t* payload, uint32_t strid
 
 void rewriteLines(FamilyTable& table,
                   const std::function<Intercept*(uint32_t, Intercept*, Intercept*, uint8_t*)>& rewrite) {
+  // A line that shrank fills its dropped tail with kDropped (no intercept has that value, its
+  // edge being past any grid's): no per-line array is needed, and the lines are closed up
+  // only when one shrank.
+  constexpr Intercept kDropped = ~Intercept(0);
   const uint32_t lines = table.lineCount();
   const size_t stride = table.stride;
-  std::vector<uint32_t> kept(lines);
   std::atomic<bool> shrank{false};
   forEachRange(0, lines, kLineGrain, [&](size_t lo, size_t hi) {
     bool any = false;
-    for (size_t l = lo; l < hi; ++l) {
+    table.forEachOccupiedLine(uint32_t(lo), uint32_t(hi), [&](uint32_t l) {
       Intercept* b = table.values.data() + table.offsets[l];
       Intercept* e = table.values.data() + table.offsets[l + 1];
       uint8_t* payload = stride ? table.payload.data() + size_t(table.offsets[l]) * stride : nullptr;
-      kept[l] = uint32_t((b == e ? e : rewrite(uint32_t(l), b, e, payload)) - b);
-      any = any || b + kept[l] != e;
-    }
+      Intercept* kept = rewrite(l, b, e, payload);
+      if (kept == e) return;
+      std::fill(kept, e, kDropped);
+      any = true;
+    });
     if (any) shrank = true;
   });
   if (!shrank) return;
   uint32_t write = 0;
   for (uint32_t l = 0; l < lines; ++l) {
     const uint32_t read = table.offsets[l];
+    uint32_t end = table.offsets[l + 1];  // not yet rewritten
+    while (end != read && table.values[end - 1] == kDropped) --end;
+    const uint32_t kept = end - read;
     table.offsets[l] = write;
-    if (kept[l] && read != write) {
-      std::copy_n(table.values.begin() + read, kept[l], table.values.begin() + write);
+    if (kept && read != write) {
+      std::copy_n(table.values.begin() + read, kept, table.values.begin() + write);
       if (stride)
         std::memmove(table.payload.data() + size_t(write) * stride, table.payload.data() + size_t(read) * stride,
-                     size_t(kept[l]) * stride);
+                     size_t(kept) * stride);
     }
-    write += kept[l];
+    write += kept;
   }
   table.offsets[lines] = write;
   table.values.resize(write);
@@ -95,7 +130,10 @@ void rewriteLines(FamilyTable& table,
 void buildFamilyTable(uint32_t line_count, RecordBatch&& records, uint32_t stride, FamilyTable& out) {
   // Counting sort by line: offsets[l + 1] counts line l - 1 first, becomes the start of line l
   // after the prefix sum, and the end of line l (the start of l + 1) after the scatter.
-  std::vector<uint32_t> offsets(size_t(line_count) + 1, 0);
+  // `out`'s buffers are reused: a caller that seals slab after slab into one table allocates
+  // the (grid-sized) line offsets once.
+  std::vector<uint32_t>& offsets = out.offsets;
+  offsets.assign(size_t(line_count) + 1, 0);
   for (const LineRecord& r : records.records)
     if (r.line + 1 < line_count) ++offsets[r.line + 2];
   for (uint32_t l = 1; l < line_count; ++l) offsets[l + 1] += offsets[l];
@@ -112,7 +150,6 @@ void buildFamilyTable(uint32_t line_count, RecordBatch&& records, uint32_t strid
     }
   }
   records = RecordBatch();
-  out.offsets = std::move(offsets);
 
   // Sort and clean each line; lines are independent.
   rewriteLines(out, [stride](uint32_t, Intercept* b, Intercept* e, uint8_t* payload) {

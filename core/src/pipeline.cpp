@@ -76,15 +76,21 @@ Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan
   options.progress = progress;
   beginStage(progress, RunStage::kReconstruct, SlabReconstructor::progressUnits(grid));
   SlabReconstructor reconstructor(grid, sink, options);
+  // One table for all slabs: the line offsets (grid-sized for the Z lines) are allocated once;
+  // the intercepts are released before the next slab is taken, as when each slab had its own.
+  SlabTables tables;
   for (int s = 0; s < plan.slabCount(); ++s) {
     MI_RETURN_IF_ERROR(checkCancel(cancel));
     auto start = std::chrono::steady_clock::now();
-    SlabTables tables;
     MI_RETURN_IF_ERROR(source.slab(s, tables));
     seconds.seal += secondsSince(start);
     start = std::chrono::steady_clock::now();
     MI_RETURN_IF_ERROR(reconstructor.addSlab(tables));
     seconds.reconstruct += secondsSince(start);
+    for (FamilyTable& t : tables.family) {
+      t.values = {};
+      t.payload = {};
+    }
   }
   stats = reconstructor.stats();
   return Status::ok();

@@ -1,6 +1,7 @@
 #include "mi/reconstruct.h"
 
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <unordered_set>
 #include <utility>
@@ -78,6 +79,23 @@ constexpr uint16_t faceEdgeMask(uint8_t face) {
   return mask;
 }
 
+// faceSide and sharedFace of every pair of cell edges, and faceEdgeMask of every face code:
+// looked up per triangle corner.
+template <class F>
+constexpr std::array<std::array<uint8_t, 12>, 12> edgePairTable(F f) {
+  std::array<std::array<uint8_t, 12>, 12> table{};
+  for (int e0 = 0; e0 < 12; ++e0)
+    for (int e1 = 0; e1 < 12; ++e1) table[size_t(e0)][size_t(e1)] = f(e0, e1);
+  return table;
+}
+constexpr auto kFaceSide = edgePairTable(faceSide);
+constexpr auto kSharedFace = edgePairTable(sharedFace);
+constexpr auto kFaceEdgeMask = [] {
+  std::array<uint16_t, 8> masks{};
+  for (uint8_t face = 0; face < 8; ++face) masks[face] = (face & 3) == 3 ? 0 : faceEdgeMask(face);
+  return masks;
+}();
+
 // Where a face edge's twin (the same edge, walked the other way by the cell across the face)
 // comes from, so that only edges which may stay unpaired go to the hole closer. Bits 0-1: the
 // face is lateral (normal X or Y: the twin is in the same layer), the bottom or the top face
@@ -106,11 +124,44 @@ struct EdgeSpan {
   uint32_t first = 0, count = 0;
 };
 
+// Which edges of a layer carry an intercept, a bit per node column (x, y) at y * nx + x in
+// each of five planes: the X edges (x; y) of the layer's bottom and top node planes, its Y
+// edges (y; x) on both, and its Z edges (x, y). A cell reads its twelve edges from them in a
+// few loads, so that only the edges that are occupied are looked up in their lines.
+constexpr int kXPlane = 0, kYPlane = 2, kZPlane = 4, kOccupancyPlanes = 5;
+
+struct Occupancy {
+  uint64_t* planes;
+  size_t words;  // per plane
+  uint32_t nx;
+
+  bool bit(int plane, uint32_t at) const { return planes[size_t(plane) * words + (at >> 6)] >> (at & 63) & 1; }
+
+  // The occupied edges of the cell whose lowest node column is `at`, as a mask of edge ids.
+  uint16_t cellEdges(uint32_t at) const {
+    const uint32_t up = at + nx;  // the column at y + 1
+    return uint16_t(bit(kXPlane, at) | bit(kXPlane, up) << 1 | bit(kXPlane + 1, at) << 2 |
+                    bit(kXPlane + 1, up) << 3 | bit(kYPlane, at) << 4 | bit(kYPlane, at + 1) << 5 |
+                    bit(kYPlane + 1, at) << 6 | bit(kYPlane + 1, at + 1) << 7 | bit(kZPlane, at) << 8 |
+                    bit(kZPlane, at + 1) << 9 | bit(kZPlane, up) << 10 | bit(kZPlane, up + 1) << 11);
+  }
+};
+
+// What a hole-closer call a triangle corner's edge (the edge leaving the corner) makes, as
+// the low bits of LayerOutput::hole_calls (the corner's index above them).
+constexpr uint32_t kSurfaceEdgeCall = 1, kDeferredEdgeCall = 2, kFaceEdgeCall = 4, kHoleCallBits = 3;
+
 struct LayerOutput {
   std::vector<Corner> corners;  // three per triangle
   std::vector<CellCoord> noncanonical;
   uint64_t active = 0;
   std::vector<uint32_t> fresh;  // corners whose intercept this layer numbers, in first-use order
+  // Made in parallel before the layer is emitted: the fresh vertices' positions (and
+  // attributes), the triangles' vertex ids and the corners whose edges go to the hole closer.
+  std::vector<Vec3d> positions;
+  std::vector<uint8_t> attributes;
+  std::vector<uint32_t> ids;
+  std::vector<uint32_t> hole_calls;
 };
 
 class LayerBuilder {
@@ -123,29 +174,30 @@ class LayerBuilder {
   }
 
   // Cells of layer z proposed by the occupied edges of this layer, in a fixed order.
-  // `z_occupied` is scratch of one bit per Z line, all clear, left clear.
-  void build(int32_t z, const std::vector<uint32_t>& z_ordinals, std::vector<uint64_t>& z_occupied,
+  // `planes` is scratch of kOccupancyPlanes bits per (x, y) node column, all clear, left clear.
+  void build(int32_t z, const std::vector<uint32_t>& z_ordinals, std::vector<uint64_t>& planes,
              LayerOutput& out) const {
     const int32_t nx = grid_.nodes[0], ny = grid_.nodes[1];
-    z_occupied.resize((size_t(nx) * size_t(ny) + 63) / 64);
-    for (uint32_t line : z_ordinals) z_occupied[line >> 6] |= uint64_t(1) << (line & 63);
-    const uint64_t* occupied = z_occupied.data();
+    const size_t words = (size_t(nx) * size_t(ny) + 63) / 64;
+    planes.resize(kOccupancyPlanes * words);
+    Occupancy occupancy{planes.data(), words, uint32_t(nx)};
+    markPlanes(z, z_ordinals, occupancy, true);
     for (int dz = 0; dz < 2; ++dz) {
       for (int32_t y = 0; y < ny; ++y)
         forEachRun(slab_.x(), layout_.xLine(y, z + dz), [&](uint32_t edge) {
-          for (int dy = 0; dy < 2; ++dy) propose(int32_t(edge), y - dy, z, dy + 2 * dz, occupied, out);
+          for (int dy = 0; dy < 2; ++dy) propose(int32_t(edge), y - dy, z, dy + 2 * dz, occupancy, out);
         });
       for (int32_t x = 0; x < nx; ++x)
         forEachRun(slab_.y(), layout_.yLine(x, z + dz), [&](uint32_t edge) {
-          for (int dx = 0; dx < 2; ++dx) propose(x - dx, int32_t(edge), z, 4 + dx + 2 * dz, occupied, out);
+          for (int dx = 0; dx < 2; ++dx) propose(x - dx, int32_t(edge), z, 4 + dx + 2 * dz, occupancy, out);
         });
     }
     for (size_t n = 0; n < z_ordinals.size(); ++n) {
       const uint32_t line = z_ordinals[n];
       const int32_t x = int32_t(line % uint32_t(nx)), y = int32_t(line / uint32_t(nx));
-      for (int d = 0; d < 4; ++d) propose(x - (d & 1), y - (d >> 1), z, 8 + d, occupied, out);
+      for (int d = 0; d < 4; ++d) propose(x - (d & 1), y - (d >> 1), z, 8 + d, occupancy, out);
     }
-    for (uint32_t line : z_ordinals) z_occupied[line >> 6] = 0;
+    markPlanes(z, z_ordinals, occupancy, false);
   }
 
   uint32_t base(int family) const { return base_[family]; }
@@ -211,20 +263,39 @@ class LayerBuilder {
       if (i == 0 || interceptEdge(values[i]) != interceptEdge(values[i - 1])) f(interceptEdge(values[i]));
   }
 
-  void propose(int32_t x, int32_t y, int32_t z, int edge_id, const uint64_t* z_occupied, LayerOutput& out) const {
+  // Sets (or clears) the occupancy bits of layer z: its Z edges and the X and Y edges of its
+  // bottom and top planes.
+  void markPlanes(int32_t z, const std::vector<uint32_t>& z_ordinals, Occupancy& occupancy, bool set) const {
+    const int32_t nx = grid_.nodes[0], ny = grid_.nodes[1];
+    auto apply = [&](int plane, uint32_t bit) {
+      uint64_t& word = occupancy.planes[size_t(plane) * occupancy.words + (bit >> 6)];
+      word = set ? word | uint64_t(1) << (bit & 63) : 0;
+    };
+    for (int dz = 0; dz < 2; ++dz) {
+      for (int32_t y = 0; y < ny; ++y)
+        forEachRun(slab_.x(), layout_.xLine(y, z + dz),
+                   [&](uint32_t edge) { apply(kXPlane + dz, uint32_t(y) * uint32_t(nx) + edge); });
+      for (int32_t x = 0; x < nx; ++x)
+        forEachRun(slab_.y(), layout_.yLine(x, z + dz),
+                   [&](uint32_t edge) { apply(kYPlane + dz, edge * uint32_t(nx) + uint32_t(x)); });
+    }
+    for (uint32_t line : z_ordinals) apply(kZPlane, line);
+  }
+
+  void propose(int32_t x, int32_t y, int32_t z, int edge_id, const Occupancy& occupancy, LayerOutput& out) const {
     if (x < 0 || y < 0 || x >= grid_.cells(0) || y >= grid_.cells(1)) return;
+    // The cell is taken from its occupied edge of lowest id: the bits tell which edges are
+    // occupied without looking at their lines.
+    const uint16_t occupied = occupancy.cellEdges(uint32_t(y) * occupancy.nx + uint32_t(x));
+    if (occupied & ((1u << edge_id) - 1)) return;
     EdgeSpan edges[12];
     uint32_t lines[12];
-    uint16_t occupied = 0;
     for (int id = 0; id < 12; ++id) {
+      if (!(occupied >> id & 1)) continue;
       lines[id] = cellEdgeLine(x, y, z, id);
       const uint32_t along = (id >> 2) == 0 ? uint32_t(x) : (id >> 2) == 1 ? uint32_t(y) : uint32_t(z);
-      // Most Z edges are empty: the layer's bit per Z line spares their (scattered) lookups.
-      const bool empty = (id >> 2) == 2 && !(z_occupied[lines[id] >> 6] >> (lines[id] & 63) & 1);
-      edges[id] = empty ? EdgeSpan{} : span(id >> 2, lines[id], along);
-      if (!edges[id].count) continue;
-      if (id < edge_id) return;  // taken from a lower occupied edge
-      occupied = uint16_t(occupied | 1u << id);
+      edges[id] = span(id >> 2, lines[id], along);
+      MI_ASSERT(edges[id].count > 0);
     }
     ++out.active;
     uint8_t inside_mask = 0;
@@ -236,21 +307,23 @@ class LayerBuilder {
     for (int t = 0; t < mc.triangle_count; ++t)
       for (int c = 0; c < 3; ++c) {
         const int e0 = mc.triangles[t][c], e1 = mc.triangles[t][(c + 1) % 3];
-        out.corners.push_back({edges[e0].first, lines[e0], faceSide(e0, e1), twinCode(x, y, z, occupied, e0, e1),
+        out.corners.push_back({edges[e0].first, lines[e0], kFaceSide[size_t(e0)][size_t(e1)],
+                               twinCode(x, y, z, occupied, e0, e1),
                                edgePlane(e0)});
       }
   }
 
   // The twin code of the triangle edge e0 -> e1 of cell (x, y, z), zero inside the cell.
   uint8_t twinCode(int32_t x, int32_t y, int32_t z, uint16_t occupied, int e0, int e1) const {
-    const uint8_t face = sharedFace(e0, e1);
+    const uint8_t face = kSharedFace[size_t(e0)][size_t(e1)];
     if (face == kNoFace) return 0;
     const int normal = face & 3, offset = face >> 2;
     const int32_t at = normal == 0 ? x : normal == 1 ? y : z;
     const int32_t first = normal == 2 ? slab_.begin : 0;
     const int32_t last = normal == 2 ? slab_.end - 1 : grid_.cells(normal) - 1;
     const bool boundary = offset == 0 ? at == first : at == last;
-    const bool ambiguous = (occupied & faceEdgeMask(face)) == faceEdgeMask(face);  // all four edges cut
+    const uint16_t mask = kFaceEdgeMask[face];
+    const bool ambiguous = (occupied & mask) == mask;  // all four edges cut
     const uint8_t kind = normal < 2 ? kLateralFace : offset == 0 ? kBottomFace : kTopFace;
     return uint8_t(kind | (boundary || ambiguous ? kAlwaysSend : 0));
   }
@@ -298,24 +371,43 @@ class LayerBuilder {
 
 }  // namespace
 
+struct SlabReconstructor::Scratch {
+  PerThread<std::vector<uint64_t>> occupancy;  // LayerBuilder::build's planes
+};
+
 SlabReconstructor::SlabReconstructor(const GridSpec& grid, MeshSink& sink, ReconstructOptions options)
-    : grid_(grid), sink_(sink), options_(options) {}
+    : grid_(grid), sink_(sink), options_(options), scratch_(std::make_unique<Scratch>()) {}
+
+SlabReconstructor::~SlabReconstructor() = default;
 
 Status SlabReconstructor::addSlab(const SlabTables& slab) {
   const LayerBuilder builder(grid_, slab);
   const int32_t layers = std::max(slab.end - slab.begin, 0);
   const int32_t nx = grid_.nodes[0], ny = grid_.nodes[1];
 
-  // Z-line runs bucketed by layer, so a layer visits only its occupied Z edges.
+  // Z-line runs bucketed by layer, so a layer visits only its occupied Z edges. The occupied
+  // Z lines are found in parallel, in blocks concatenated in order.
   std::vector<std::vector<uint32_t>> z_lines(static_cast<size_t>(layers));
   const FamilyTable& zt = slab.z();
-  for (uint32_t line = 0; line < zt.lineCount(); ++line) {
-    const auto values = zt.line(line);
-    for (size_t i = 0; i < values.size(); ++i) {
-      const uint32_t edge = interceptEdge(values[i]);
-      if (i > 0 && edge == interceptEdge(values[i - 1])) continue;
-      z_lines[edge - uint32_t(slab.begin)].push_back(line);
-    }
+  {
+    constexpr uint32_t kBlockLines = uint32_t(1) << 16;
+    const uint32_t z_line_count = zt.lineCount();
+    std::vector<std::vector<uint32_t>> occupied((z_line_count + kBlockLines - 1) / kBlockLines);
+    forEachRange(0, occupied.size(), 1, [&](size_t lo, size_t hi) {
+      for (size_t block = lo; block < hi; ++block) {
+        const uint32_t end = uint32_t(std::min<uint64_t>(z_line_count, (block + 1) * kBlockLines));
+        zt.forEachOccupiedLine(uint32_t(block) * kBlockLines, end, [&](uint32_t line) { occupied[block].push_back(line); });
+      }
+    });
+    for (const std::vector<uint32_t>& block : occupied)
+      for (const uint32_t line : block) {
+        const auto values = zt.line(line);
+        for (size_t i = 0; i < values.size(); ++i) {
+          const uint32_t edge = interceptEdge(values[i]);
+          if (i > 0 && edge == interceptEdge(values[i - 1])) continue;
+          z_lines[edge - uint32_t(slab.begin)].push_back(line);
+        }
+      }
   }
 
   const FamilyTable& xt = slab.x();
@@ -355,10 +447,9 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
   std::vector<LayerOutput> outputs(static_cast<size_t>(layers));
   std::vector<uint8_t> has_noncanonical(static_cast<size_t>(layers), 0);
   int32_t built = 0;
-  PerThread<std::vector<uint64_t>> z_occupied;
   auto buildUpTo = [&](int32_t end) -> Status {
     MI_RETURN_IF_ERROR(forEachRange(size_t(built), size_t(end), 1, options_.cancel, [&](size_t lo, size_t hi) {
-      for (size_t l = lo; l < hi; ++l) builder.build(slab.begin + int32_t(l), z_lines[l], z_occupied.local(), outputs[l]);
+      for (size_t l = lo; l < hi; ++l) builder.build(slab.begin + int32_t(l), z_lines[l], scratch_->occupancy.local(), outputs[l]);
       advanceStage(options_.progress, hi - lo);
     }));
     for (int32_t l = built; l < end; ++l) {
@@ -399,13 +490,21 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
         }
       }
     });
+    // Each layer's first id, then the layers number their fresh intercepts in parallel.
+    std::vector<uint64_t> start(size_t(last - first));
     uint64_t next = stats_.vertices;
     for (int32_t l = first; l < last; ++l) {
-      const LayerOutput& out = outputs[size_t(l)];
-      MI_ASSERT(next + out.fresh.size() < kClaimed);
-      for (uint32_t i : out.fresh) vertex[out.corners[i].ordinal] = uint32_t(next + local[out.corners[i].ordinal]);
-      next += out.fresh.size();
+      start[size_t(l - first)] = next;
+      next += outputs[size_t(l)].fresh.size();
     }
+    MI_ASSERT(next < kClaimed);
+    forEachRange(size_t(first), size_t(last), 1, [&](size_t lo, size_t hi) {
+      for (size_t l = lo; l < hi; ++l) {
+        const LayerOutput& out = outputs[l];
+        const uint64_t base = start[l - size_t(first)];
+        for (uint32_t i : out.fresh) vertex[out.corners[i].ordinal] = uint32_t(base + local[out.corners[i].ordinal]);
+      }
+    });
   };
 
   // Whether the face edge leaving corner c of layer l may stay unpaired: its twin comes from
@@ -422,36 +521,52 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
   };
 
   const bool attributed = slab.x().stride != 0;
+  const size_t stride = slab.x().stride;
+  // Everything of a layer's emission that does not touch the sink or the hole closer.
+  auto prepare = [&](int32_t l) {
+    LayerOutput& out = outputs[size_t(l)];
+    out.positions.resize(out.fresh.size());
+    if (attributed) out.attributes.resize(out.fresh.size() * stride);
+    for (size_t n = 0; n < out.fresh.size(); ++n) {
+      const Corner& c = out.corners[out.fresh[n]];
+      out.positions[n] = builder.position(c.ordinal, c.line);
+      if (attributed) std::copy_n(builder.attributes(c.ordinal), stride, out.attributes.begin() + n * stride);
+    }
+    out.ids.resize(out.corners.size());
+    for (size_t k = 0; k < out.corners.size(); ++k) out.ids[k] = vertex[out.corners[k].ordinal];
+    if (!options_.close_holes) return;
+    for (uint32_t k = 0; k < out.corners.size(); ++k) {
+      const Corner& from = out.corners[k];
+      const Corner& to = out.corners[k % 3 == 2 ? k - 2 : k + 1];
+      const bool a_near = near_hole[from.ordinal], b_near = near_hole[to.ordinal];
+      uint32_t calls = 0;
+      if (a_near && b_near) calls |= kSurfaceEdgeCall;
+      else if ((a_near || onTopPlane(from.ordinal)) && (b_near || onTopPlane(to.ordinal))) calls |= kDeferredEdgeCall;
+      if ((from.side & kOnFace) && mayBorderHole(from, l)) calls |= kFaceEdgeCall;
+      if (calls) out.hole_calls.push_back(k << kHoleCallBits | calls);
+    }
+  };
   auto emit = [&](int32_t l) -> Status {
     LayerOutput& out = outputs[size_t(l)];
-    for (uint32_t i : out.fresh) {
-      const Corner& c = out.corners[i];
-      const Vec3d p = builder.position(c.ordinal, c.line);
-      MI_RETURN_IF_ERROR(attributed ? sink_.addAttributedVertex(p, builder.attributes(c.ordinal)) : sink_.addVertex(p));
-    }
+    MI_RETURN_IF_ERROR(sink_.addVertices(out.positions, attributed ? out.attributes.data() : nullptr, stride));
     stats_.vertices += out.fresh.size();
-    for (size_t t = 0; t + 2 < out.corners.size(); t += 3) {
-      const Corner* corner = &out.corners[t];
-      const uint32_t ids[3] = {vertex[corner[0].ordinal], vertex[corner[1].ordinal], vertex[corner[2].ordinal]};
-      MI_RETURN_IF_ERROR(sink_.addTriangle(ids[0], ids[1], ids[2]));
-      ++stats_.triangles;
-      if (!options_.close_holes) continue;
-      for (int c = 0; c < 3; ++c) {
-        const Corner& from = corner[c];
-        const Corner& to = corner[(c + 1) % 3];
-        const uint32_t a = ids[c], b = ids[(c + 1) % 3];
-        const bool a_near = near_hole[from.ordinal], b_near = near_hole[to.ordinal];
-        if (a_near && b_near) holes_.addSurfaceEdge(a, b);
-        else if ((a_near || onTopPlane(from.ordinal)) && (b_near || onTopPlane(to.ordinal)))
-          deferred_.push_back({a, b, a_near, b_near});
-        const uint8_t side = from.side;
-        if (!(side & kOnFace) || !mayBorderHole(from, l)) continue;
-        holes_.addFaceEdge(a, b, [&] {
-          return std::pair(
-              BoundaryEnd{builder.position(from.ordinal, from.line), uint8_t(side & 3), bool(side & 0x10)},
-              BoundaryEnd{builder.position(to.ordinal, to.line), uint8_t((side >> 2) & 3), bool(side & 0x20)});
-        });
-      }
+    MI_RETURN_IF_ERROR(sink_.addTriangles(out.ids));
+    stats_.triangles += out.ids.size() / 3;
+    for (const uint32_t call : out.hole_calls) {
+      const uint32_t k = call >> kHoleCallBits;
+      const uint32_t next = k % 3 == 2 ? k - 2 : k + 1;
+      const Corner& from = out.corners[k];
+      const Corner& to = out.corners[next];
+      const uint32_t a = out.ids[k], b = out.ids[next];
+      if (call & kSurfaceEdgeCall) holes_.addSurfaceEdge(a, b);
+      if (call & kDeferredEdgeCall) deferred_.push_back({a, b, bool(near_hole[from.ordinal]), bool(near_hole[to.ordinal])});
+      if (!(call & kFaceEdgeCall)) continue;
+      const uint8_t side = from.side;
+      holes_.addFaceEdge(a, b, [&] {
+        return std::pair(
+            BoundaryEnd{builder.position(from.ordinal, from.line), uint8_t(side & 3), bool(side & 0x10)},
+            BoundaryEnd{builder.position(to.ordinal, to.line), uint8_t((side >> 2) & 3), bool(side & 0x20)});
+      });
     }
     out = LayerOutput();
     return Status::ok();
@@ -474,6 +589,9 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
       deferred_.clear();
     }
     number(first, last);
+    forEachRange(size_t(first), size_t(last), 1, [&](size_t lo, size_t hi) {
+      for (size_t l = lo; l < hi; ++l) prepare(int32_t(l));
+    });
     for (int32_t l = first; l < last; ++l) MI_RETURN_IF_ERROR(emit(l));
     advanceStage(options_.progress, uint64_t(last - first));
     first = last;

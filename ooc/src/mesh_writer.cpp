@@ -327,6 +327,52 @@ Status MeshFileWriter::addTriangle(uint32_t a, uint32_t b, uint32_t c) {
   return Status::ok();
 }
 
+Status MeshFileWriter::addVertices(std::span<const Vec3d> positions, const uint8_t* attributes, size_t stride) {
+  if (!error_.isOk()) return error_;
+  if (finished_ || (attributes == nullptr) != attributes_.empty() || (attributes && stride != attributes_.stride()))
+    return MeshSink::addVertices(positions, attributes, stride);  // the per-vertex calls give the errors and zeros
+  for (size_t i = 0; i < positions.size(); ++i) {
+    const Vec3d& p = positions[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      return fail(invalidArgument(path_ + ": vertex " + std::to_string(vertex_count_ + i) + " is not finite"));
+    bounds_.add(p);
+    const Vec3d rounded{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
+    max_float_rounding_ = std::max(max_float_rounding_, length(rounded - p));
+  }
+  Status status;
+  if (!attributes) {
+    status = vertices_->append(positions.data(), positions.size_bytes());
+  } else {
+    const size_t record = sizeof(Vec3d) + stride;
+    std::string& buf = vertices_->buffer();
+    char* out = extend(buf, positions.size() * record);
+    for (size_t i = 0; i < positions.size(); ++i, out += record) {
+      std::memcpy(out, &positions[i], sizeof(Vec3d));
+      std::memcpy(out + sizeof(Vec3d), attributes + i * stride, stride);
+    }
+    status = vertices_->maybeFlush();
+  }
+  if (!status.isOk()) return fail(std::move(status));
+  vertex_count_ += positions.size();
+  return Status::ok();
+}
+
+Status MeshFileWriter::addTriangles(std::span<const uint32_t> ids) {
+  if (!error_.isOk()) return error_;
+  if (finished_) return MeshSink::addTriangles(ids);
+  const size_t count = ids.size() / 3;
+  size_t valid = 0;  // the triangles before the first that references a vertex not yet added
+  while (valid < count && ids[3 * valid] < vertex_count_ && ids[3 * valid + 1] < vertex_count_ &&
+         ids[3 * valid + 2] < vertex_count_)
+    ++valid;
+  static_assert(sizeof(StoredTriangle) == 3 * sizeof(uint32_t));
+  Status status = triangles_->append(ids.data(), valid * sizeof(StoredTriangle));
+  if (!status.isOk()) return fail(std::move(status));
+  triangle_count_ += valid;
+  if (valid < count) return addTriangle(ids[3 * valid], ids[3 * valid + 1], ids[3 * valid + 2]);  // fails
+  return Status::ok();
+}
+
 Status MeshFileWriter::finish() {
   MI_RETURN_IF_ERROR(prepare());
   return commit();

@@ -18,8 +18,10 @@ constexpr uint64_t kMiB = uint64_t(1) << 20;
 // sorted values of all three families (8 B), the reconstructor's vertex ids (4 B) and its
 // triangle corners (about two triangles per intercept, 24 B), and the compressed file (8 B).
 constexpr uint64_t kSlabBytesPerIntercept = 60;
-// Per line: offsets, the counting-sort cursor and the kept length.
-constexpr uint64_t kSlabBytesPerLine = 12;
+// Per line: its offset in the family table (the counting sort, the line rewrites of the seal
+// and the sources that fill a table line by line keep no other per-line array). A slab holds
+// every Z line of the grid, so this is most of a thin slab's tables at high resolutions.
+constexpr uint64_t kSlabBytesPerLine = 4;
 
 }  // namespace
 
@@ -173,7 +175,9 @@ uint64_t estimateProcessBytes(int threads) {
 uint64_t estimateDiscretizeBytes(const GridSpec& grid, int threads, uint32_t attribute_bytes) {
   // Per thread: a batch of 8192 triangles (72 B each as doubles, plus three corners'
   // attributes), about 2^17 buffered records (16 B and their attributes, the flush limit of
-  // mesh_slab_source.cpp plus one batch's hits) and a Z-line sum.
+  // mesh_slab_source.cpp plus one batch's hits) and a Z-line sum. Once the discretizer is
+  // done, the reconstructor's per-thread occupancy planes (5 bits per Z line, reconstruct.cpp)
+  // take part of that room.
   const uint64_t z_lines = uint64_t(grid.nodes[0]) * uint64_t(grid.nodes[1]);
   const uint64_t batch = 8192 * (72 + 3 * uint64_t(attribute_bytes));
   const uint64_t records = (uint64_t(1) << 17) * (16 + uint64_t(attribute_bytes)) * 5 / 4;

@@ -111,6 +111,68 @@ TEST(MeshWriter, StreamsAndCountsAndLeavesNoTemporaries) {
   expectSameMesh(readOk(path), cube);
 }
 
+// The reconstructor hands its vertices and triangles over a block at a time: the file is the
+// one the calls one by one give, in every format, with and without attributes, and a block
+// with a bad record fails with the message of that record's own call.
+TEST(MeshWriter, BlocksWriteWhatSingleCallsWrite) {
+  const IndexedMesh mesh = awkwardMesh();
+  AttributeLayout layout;
+  layout.add("red", AttributeType::kUint8);
+  layout.add("quality", AttributeType::kFloat32);
+  std::vector<uint8_t> attributes(mesh.positions.size() * layout.stride());
+  for (size_t i = 0; i < attributes.size(); ++i) attributes[i] = uint8_t(i * 37 + 5);  // no NaN among the floats
+  std::vector<uint32_t> ids;
+  for (const auto& t : mesh.triangles) ids.insert(ids.end(), t.begin(), t.end());
+  for (bool attributed : {false, true})
+    for (OutputFormat format : {OutputFormat::kPlyBinary, OutputFormat::kPlyAscii, OutputFormat::kObj, OutputFormat::kStl}) {
+      const std::string one = tempDir() + "/one_by_one.out", block = tempDir() + "/blocks.out";
+      std::unique_ptr<ooc::MeshFileWriter> a, b;
+      ASSERT_TRUE(ooc::MeshFileWriter::open(one, format, a).isOk());
+      ASSERT_TRUE(ooc::MeshFileWriter::open(block, format, b).isOk());
+      if (attributed) {
+        ASSERT_TRUE(a->setAttributeLayout(layout).isOk());
+        ASSERT_TRUE(b->setAttributeLayout(layout).isOk());
+      }
+      for (size_t v = 0; v < mesh.positions.size(); ++v)
+        ASSERT_TRUE((attributed ? a->addAttributedVertex(mesh.positions[v], &attributes[v * layout.stride()])
+                                : a->addVertex(mesh.positions[v])).isOk());
+      for (const auto& t : mesh.triangles) ASSERT_TRUE(a->addTriangle(t[0], t[1], t[2]).isOk());
+      // Two vertex blocks, the second empty-sized remainder included, and two triangle blocks.
+      const std::span<const Vec3d> positions(mesh.positions);
+      const uint8_t* attr = attributed ? attributes.data() : nullptr;
+      ASSERT_TRUE(b->addVertices(positions.first(3), attr, layout.stride()).isOk());
+      ASSERT_TRUE(b->addVertices(positions.subspan(3), attr ? attr + 3 * layout.stride() : nullptr, layout.stride()).isOk());
+      ASSERT_TRUE(b->addTriangles(std::span<const uint32_t>(ids).first(6)).isOk());
+      ASSERT_TRUE(b->addTriangles(std::span<const uint32_t>(ids).subspan(6)).isOk());
+      EXPECT_EQ(b->vertexCount(), mesh.positions.size());
+      EXPECT_EQ(b->triangleCount(), mesh.triangles.size());
+      ASSERT_TRUE(a->finish().isOk());
+      ASSERT_TRUE(b->finish().isOk());
+      EXPECT_EQ(readFile(one), readFile(block)) << "format " << int(format) << (attributed ? " with attributes" : "");
+    }
+
+  std::unique_ptr<ooc::MeshFileWriter> a, b;
+  ASSERT_TRUE(ooc::MeshFileWriter::open(tempDir() + "/bad_one.ply", OutputFormat::kPlyBinary, a).isOk());
+  ASSERT_TRUE(ooc::MeshFileWriter::open(tempDir() + "/bad_block.ply", OutputFormat::kPlyBinary, b).isOk());
+  const std::vector<Vec3d> three = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  const std::vector<uint32_t> bad = {0, 1, 2, 2, 1, 0, 0, 1, 3};  // the third triangle is bad
+  for (const Vec3d& p : three) ASSERT_TRUE(a->addVertex(p).isOk());
+  ASSERT_TRUE(b->addVertices(three, nullptr, 0).isOk());
+  ASSERT_TRUE(a->addTriangle(0, 1, 2).isOk());
+  ASSERT_TRUE(a->addTriangle(2, 1, 0).isOk());
+  const Status one = a->addTriangle(0, 1, 3);
+  const Status block = b->addTriangles(bad);
+  EXPECT_EQ(block.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(block.message(), one.message()) << "the failing triangle is named by its index in the stream";
+  const std::vector<Vec3d> infinite = {{0, 0, 0}, {0, std::numeric_limits<double>::infinity(), 0}};
+  std::unique_ptr<ooc::MeshFileWriter> c;
+  ASSERT_TRUE(ooc::MeshFileWriter::open(tempDir() + "/bad_vertex.ply", OutputFormat::kPlyBinary, c).isOk());
+  const Status vertex = c->addVertices(infinite, nullptr, 0);
+  EXPECT_EQ(vertex.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(vertex.message().find("vertex 1 is not finite"), std::string::npos) << vertex.message();
+  EXPECT_TRUE(filesStartingWith("bad_vertex.ply").empty());
+}
+
 TEST(MeshWriter, AbandonedOrFailedWriterRemovesEverything) {
   {
     std::unique_ptr<ooc::MeshFileWriter> writer;

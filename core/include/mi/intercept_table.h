@@ -25,6 +25,30 @@ struct FamilyTable {
     return {values.data() + offsets[l], values.data() + offsets[l + 1]};
   }
   const uint8_t* attributes(size_t value) const { return payload.data() + value * stride; }
+
+  /// Calls f(l) for every line l in [lo, hi) that holds an intercept, in order. Runs of empty
+  /// lines are skipped a block at a time (a slab holds every Z line of the grid, most of them
+  /// empty), so a sparse family costs about one offset read per block, not per line.
+  template <class F>
+  void forEachOccupiedLine(uint32_t lo, uint32_t hi, F&& f) const {
+    constexpr uint32_t kCoarse = 1024, kFine = 64;
+    for (uint32_t l = lo; l < hi;) {
+      const uint32_t coarse_end = hi - l > kCoarse ? l + kCoarse : hi;
+      if (offsets[l] == offsets[coarse_end]) {
+        l = coarse_end;
+        continue;
+      }
+      while (l < coarse_end) {
+        const uint32_t fine_end = coarse_end - l > kFine ? l + kFine : coarse_end;
+        if (offsets[l] == offsets[fine_end]) {
+          l = fine_end;
+          continue;
+        }
+        for (; l < fine_end; ++l)
+          if (offsets[l] != offsets[l + 1]) f(l);
+      }
+    }
+  }
 };
 
 /// Removes, along one sorted line, every pair of consecutive intercepts that lie on the same

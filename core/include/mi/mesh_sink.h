@@ -1,7 +1,9 @@
 // Where reconstructed geometry goes: the reconstructor streams into a MeshSink.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <span>
 
 #include "mi/status.h"
 #include "mi/types.h"
@@ -24,6 +26,20 @@ class MeshSink {
     return addVertex(position);
   }
   virtual Status addTriangle(uint32_t a, uint32_t b, uint32_t c) = 0;
+  /// Vertices in bulk, as addVertex (attributes null) or addAttributedVertex for each in turn:
+  /// vertex i is at positions[i], its attributes at attributes + i * stride. Sinks override
+  /// it to take a block at once.
+  virtual Status addVertices(std::span<const Vec3d> positions, const uint8_t* attributes, size_t stride) {
+    for (size_t i = 0; i < positions.size(); ++i)
+      MI_RETURN_IF_ERROR(attributes ? addAttributedVertex(positions[i], attributes + i * stride)
+                                    : addVertex(positions[i]));
+    return Status::ok();
+  }
+  /// Triangles in bulk, three vertex ids each, as addTriangle for each in turn.
+  virtual Status addTriangles(std::span<const uint32_t> ids) {
+    for (size_t i = 0; i + 2 < ids.size(); i += 3) MI_RETURN_IF_ERROR(addTriangle(ids[i], ids[i + 1], ids[i + 2]));
+    return Status::ok();
+  }
 };
 
 /// A MeshSink that keeps everything in an IndexedMesh, attributes included.

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "mi/cancel.h"
@@ -54,6 +55,9 @@ struct ReconstructOptions {
 class SlabReconstructor {
  public:
   SlabReconstructor(const GridSpec& grid, MeshSink& sink, ReconstructOptions options = {});
+  ~SlabReconstructor();
+  SlabReconstructor(const SlabReconstructor&) = delete;
+  SlabReconstructor& operator=(const SlabReconstructor&) = delete;
 
   /// Work units of a whole run on `grid` for the reconstruct stage of a RunProgress: each cell
   /// layer counts once when it is triangulated and once when it is emitted.
@@ -83,6 +87,8 @@ class SlabReconstructor {
   std::vector<DeferredEdge> deferred_;
   std::vector<CellCoord> noncanonical_;
   std::vector<uint32_t> carry_x_, carry_y_;  ///< vertex ids of the shared plane's X/Y intercepts
+  struct Scratch;  ///< per-thread working memory of the layer builder, kept across slabs
+  std::unique_ptr<Scratch> scratch_;
 };
 
 }  // namespace mi

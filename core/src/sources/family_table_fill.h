@@ -20,7 +20,9 @@ void fillFamilyTable(uint32_t line_count, uint32_t stride, const Fill& fill, Fam
   const uint32_t blocks = (line_count + kBlockLines - 1) / kBlockLines;
   std::vector<std::vector<Intercept>> block_values(blocks);
   std::vector<std::vector<uint8_t>> block_payload(blocks);
-  std::vector<uint32_t> counts(line_count, 0);
+  // Line l's count goes to offsets[l + 1] and becomes its end after the prefix sum: no other
+  // per-line array (the planner charges 4 B per line, ram_budget.cpp).
+  out.offsets.assign(size_t(line_count) + 1, 0);
   PerThread<Scratch> scratch;
   forEachRange(0, blocks, 1, [&](size_t lo, size_t hi) {
     Scratch& s = scratch.local();
@@ -30,12 +32,11 @@ void fillFamilyTable(uint32_t line_count, uint32_t stride, const Fill& fill, Fam
       for (uint32_t line = uint32_t(block) * kBlockLines; line < end; ++line) {
         const size_t before = values.size();
         fill(line, values, block_payload[block], s);
-        counts[line] = uint32_t(values.size() - before);
+        out.offsets[size_t(line) + 1] = uint32_t(values.size() - before);
       }
     }
   });
-  out.offsets.assign(size_t(line_count) + 1, 0);
-  for (uint32_t l = 0; l < line_count; ++l) out.offsets[l + 1] = out.offsets[l] + counts[l];
+  for (uint32_t l = 0; l < line_count; ++l) out.offsets[l + 1] += out.offsets[l];
   out.values.clear();
   out.values.reserve(out.offsets[line_count]);
   for (const std::vector<Intercept>& v : block_values) out.values.insert(out.values.end(), v.begin(), v.end());

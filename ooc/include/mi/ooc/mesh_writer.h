@@ -58,6 +58,9 @@ class MeshFileWriter final : public MeshSink {
   Status addVertex(const Vec3d& position) override;
   Status addAttributedVertex(const Vec3d& position, const uint8_t* attributes) override;
   Status addTriangle(uint32_t a, uint32_t b, uint32_t c) override;
+  /// The same records as one call per vertex or triangle, appended a block at a time.
+  Status addVertices(std::span<const Vec3d> positions, const uint8_t* attributes, size_t stride) override;
+  Status addTriangles(std::span<const uint32_t> ids) override;
 
   /// Writes the destination file: prepare(), then commit(). Call at most once.
   Status finish();
