@@ -206,6 +206,8 @@ Status refuseFlatBounds(const std::string& input, const Aabb& bounds) {
 // What the modes differ in: the slabs alive at once, the outputs written, an output kept.
 struct RunShape {
   double slab_factor = 1;
+  /// Per slab line: a resample's tables hold their offsets alone (estimateSlabBytes).
+  uint32_t bytes_per_line = kSealedSlabBytesPerLine;
   int outputs = 1;
   bool output_kept_for_simplify = false;
   bool publishes_close_holes = true;  ///< the pyramid closes its levels' holes unannounced
@@ -239,6 +241,7 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   // Measured before the input is mapped: its pages are charged separately.
   footprint.process_bytes = estimateProcessBytes(threads);
   footprint.slab_factor = shape.slab_factor;
+  footprint.bytes_per_line = shape.bytes_per_line;
   if (shape.output_kept_for_simplify) {
     footprint.held_bytes_per_record = estimateHeldOutputBytes();
     footprint.after_bytes_per_record = estimateSimplifyBytes();
@@ -299,7 +302,7 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
     // Each rank seals the slabs it owns: a slab for every rank when that takes no more RAM.
     const SlabPlan per_rank(run.grid, ranks->rankCount());
     auto largest = [&](const SlabPlan& p) {
-      return largestSlabBytes(run.grid, run.load, p, options.safety, footprint.attribute_bytes);
+      return largestSlabBytes(run.grid, run.load, p, options.safety, footprint.attribute_bytes, footprint.bytes_per_line);
     };
     if (options.slabs == 0 && run.plan.slabs.slabCount() < per_rank.slabCount() &&
         largest(per_rank) <= largest(run.plan.slabs))
@@ -363,6 +366,7 @@ Status resamplePyramidFileWithinBudget(const std::string& input, const GridOptio
   PreparedRun run;
   RunShape shape;
   shape.slab_factor = kPyramidSlabFactor;
+  shape.bytes_per_line = kSlabBytesPerLine;  // each level keeps per-line windings beside its tables
   shape.outputs = int(sinks.size());
   shape.publishes_close_holes = false;
   MI_RETURN_IF_ERROR(prepareRun(input, grid_options, options, shape, stats, run));

@@ -18,10 +18,6 @@ constexpr uint64_t kMiB = uint64_t(1) << 20;
 // sorted values of all three families (8 B), the reconstructor's vertex ids (4 B) and its
 // triangle corners (about two triangles per intercept, 24 B), and the compressed file (8 B).
 constexpr uint64_t kSlabBytesPerIntercept = 60;
-// Per line: its offset in the family table (the counting sort, the line rewrites of the seal
-// and the sources that fill a table line by line keep no other per-line array). A slab holds
-// every Z line of the grid, so this is most of a thin slab's tables at high resolutions.
-constexpr uint64_t kSlabBytesPerLine = 4;
 
 }  // namespace
 
@@ -184,12 +180,15 @@ uint64_t estimateDiscretizeBytes(const GridSpec& grid, int threads, uint32_t att
   return uint64_t(std::max(threads, 1)) * (batch + records + z_lines * 4);
 }
 
-uint64_t estimateSlabBytes(const GridSpec& grid, int32_t layers, uint64_t intercepts, uint32_t attribute_bytes) {
+uint64_t estimateSlabBytes(const GridSpec& grid, int32_t layers, uint64_t intercepts, uint32_t attribute_bytes,
+                           uint32_t bytes_per_line) {
   const uint64_t nx = uint64_t(grid.nodes[0]), ny = uint64_t(grid.nodes[1]);
   const uint64_t planes = uint64_t(layers) + 1;
   const uint64_t lines = planes * (nx + ny) + nx * ny;
   // Attributes: once with the records read back, once in the tables being built.
-  return intercepts * (kSlabBytesPerIntercept + 2 * uint64_t(attribute_bytes)) + lines * kSlabBytesPerLine;
+  // A slab holds every Z line of the grid: at high resolutions the lines are most of a thin
+  // slab's bytes, and their charge decides how thin the planned slabs are.
+  return intercepts * (kSlabBytesPerIntercept + 2 * uint64_t(attribute_bytes)) + lines * bytes_per_line;
 }
 
 uint64_t estimateOutputBytes(const GridSpec& grid) {

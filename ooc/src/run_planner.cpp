@@ -77,12 +77,12 @@ LayerLoad analyticLoad(const GridSpec& grid, const Aabb& box) {
 }  // namespace
 
 uint64_t largestSlabBytes(const GridSpec& grid, const LayerLoad& load, const SlabPlan& plan, double safety,
-                          uint32_t attribute_bytes) {
+                          uint32_t attribute_bytes, uint32_t bytes_per_line) {
   uint64_t worst = 0;
   for (int s = 0; s < plan.slabCount(); ++s)
     worst = std::max(worst, estimateSlabBytes(grid, plan.end(s) - plan.begin(s),
                                               uint64_t(std::ceil(slabRecords(load, plan.begin(s), plan.end(s), safety))),
-                                              attribute_bytes));
+                                              attribute_bytes, bytes_per_line));
   return worst;
 }
 
@@ -119,7 +119,8 @@ Status budgetTooSmall(uint64_t limit, uint64_t needed, const std::string& what) 
 }
 
 bool gridFits(const GridSpec& grid, const RunFootprint& footprint, uint64_t limit) {
-  const uint64_t lines = scaled(estimateSlabBytes(grid, 1, 0, footprint.attribute_bytes), footprint.slab_factor);
+  const uint64_t lines =
+      scaled(estimateSlabBytes(grid, 1, 0, footprint.attribute_bytes, footprint.bytes_per_line), footprint.slab_factor);
   return fixedBytes(footprint) + lines + uint64_t(footprint.spill_stores) * kMinSpillBufferBytes <= limit;
 }
 
@@ -143,10 +144,10 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
   uint64_t thinnest = 0;
   if (requested_slabs > 0) {
     out.slabs = SlabPlan(grid, requested_slabs);
-    thinnest = largestSlabBytes(grid, load, out.slabs, safety, footprint.attribute_bytes);
+    thinnest = largestSlabBytes(grid, load, out.slabs, safety, footprint.attribute_bytes, footprint.bytes_per_line);
   } else {
     SlabPlan unused;
-    (void)planSlabs(grid, load, UINT64_MAX, safety, unused, thinnest, footprint.attribute_bytes);
+    (void)planSlabs(grid, load, UINT64_MAX, safety, unused, thinnest, footprint.attribute_bytes, footprint.bytes_per_line);
   }
   const uint64_t thinnest_one = thinnest;
   thinnest = scaled(thinnest, footprint.slab_factor);
@@ -179,10 +180,12 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
     const uint64_t slab_budget = std::max(keep_all, (left - stores_min) / 2);
     uint64_t needed = 0;
     const uint64_t per_slab = std::max(uint64_t(double(slab_budget) / footprint.slab_factor), thinnest_one);
-    MI_RETURN_IF_ERROR(planSlabs(grid, load, per_slab, safety, out.slabs, needed, footprint.attribute_bytes));
+    MI_RETURN_IF_ERROR(
+        planSlabs(grid, load, per_slab, safety, out.slabs, needed, footprint.attribute_bytes, footprint.bytes_per_line));
   }
   out.slab_bytes =
-      scaled(largestSlabBytes(grid, load, out.slabs, safety, footprint.attribute_bytes), footprint.slab_factor);
+      scaled(largestSlabBytes(grid, load, out.slabs, safety, footprint.attribute_bytes, footprint.bytes_per_line),
+             footprint.slab_factor);
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kSlab, out.slab_bytes, out.slab));
   if (stores == 0) return Status::ok();
   const uint64_t spill = budget.availableBytes();

@@ -17,11 +17,12 @@ constexpr size_t kExactBelow = size_t(1) << 18;
 constexpr size_t kSampleEvery = 32;  // one run in 32
 
 uint64_t maxSlabBytes(const GridSpec& grid, const LayerLoad& load, const SlabPlan& plan, double safety,
-                      uint32_t attribute_bytes) {
+                      uint32_t attribute_bytes, uint32_t bytes_per_line) {
   uint64_t worst = 0;
   for (int s = 0; s < plan.slabCount(); ++s) {
     const double records = slabRecords(load, plan.begin(s), plan.end(s), safety);
-    worst = std::max(worst, estimateSlabBytes(grid, plan.end(s) - plan.begin(s), uint64_t(std::ceil(records)), attribute_bytes));
+    worst = std::max(worst, estimateSlabBytes(grid, plan.end(s) - plan.begin(s), uint64_t(std::ceil(records)),
+                                              attribute_bytes, bytes_per_line));
   }
   return worst;
 }
@@ -129,10 +130,10 @@ double slabRecords(const LayerLoad& load, int32_t begin, int32_t end, double saf
 }
 
 Status planSlabs(const GridSpec& grid, const LayerLoad& load, uint64_t slab_budget_bytes, double safety,
-                 SlabPlan& out, uint64_t& needed_bytes, uint32_t attribute_bytes) {
+                 SlabPlan& out, uint64_t& needed_bytes, uint32_t attribute_bytes, uint32_t bytes_per_line) {
   const int32_t layers = grid.cells(2);
   const SlabPlan finest(grid, layers);
-  needed_bytes = maxSlabBytes(grid, load, finest, safety, attribute_bytes);
+  needed_bytes = maxSlabBytes(grid, load, finest, safety, attribute_bytes, bytes_per_line);
   if (needed_bytes > slab_budget_bytes)
     return {StatusCode::kBudgetExceeded, "one cell layer needs " + formatByteSize(needed_bytes) +
                                              " for its slab tables, " + formatByteSize(slab_budget_bytes) + " are left"};
@@ -141,11 +142,14 @@ Status planSlabs(const GridSpec& grid, const LayerLoad& load, uint64_t slab_budg
   int lo = 1, hi = layers;
   while (lo < hi) {
     const int mid = lo + (hi - lo) / 2;
-    if (maxSlabBytes(grid, load, SlabPlan(grid, mid), safety, attribute_bytes) <= slab_budget_bytes) hi = mid;
+    if (maxSlabBytes(grid, load, SlabPlan(grid, mid), safety, attribute_bytes, bytes_per_line) <= slab_budget_bytes)
+      hi = mid;
     else lo = mid + 1;
   }
   int count = lo;
-  while (count < layers && maxSlabBytes(grid, load, SlabPlan(grid, count), safety, attribute_bytes) > slab_budget_bytes) ++count;
+  while (count < layers &&
+         maxSlabBytes(grid, load, SlabPlan(grid, count), safety, attribute_bytes, bytes_per_line) > slab_budget_bytes)
+    ++count;
   out = SlabPlan(grid, count);
   return Status::ok();
 }

@@ -163,7 +163,9 @@ TEST(MeshWriter, BlocksWriteWhatSingleCallsWrite) {
   const Status one = a->addTriangle(0, 1, 3);
   const Status block = b->addTriangles(bad);
   EXPECT_EQ(block.code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(block.message(), one.message()) << "the failing triangle is named by its index in the stream";
+  // The same message but for the file name.
+  EXPECT_EQ(block.message().substr(block.message().find(": ")), one.message().substr(one.message().find(": ")))
+      << "the failing triangle is named by its index in the stream";
   const std::vector<Vec3d> infinite = {{0, 0, 0}, {0, std::numeric_limits<double>::infinity(), 0}};
   std::unique_ptr<ooc::MeshFileWriter> c;
   ASSERT_TRUE(ooc::MeshFileWriter::open(tempDir() + "/bad_vertex.ply", OutputFormat::kPlyBinary, c).isOk());

@@ -100,11 +100,19 @@ uint64_t estimateProcessBytes(int threads);
 /// and the records' payloads too.
 uint64_t estimateDiscretizeBytes(const GridSpec& grid, int threads, uint32_t attribute_bytes = 0);
 
+/// Per line of a slab (every Z line of the grid, the X and Y lines of its planes): the line
+/// offsets of the sealed tables plus what the sources that build tables line by line (booleans,
+/// CSG nodes and fields) keep per line.
+inline constexpr uint32_t kSlabBytesPerLine = 12;
+/// Per line of a resample's slab (MeshSlabSource, sealed by buildFamilyTable): the offsets alone.
+inline constexpr uint32_t kSealedSlabBytesPerLine = 4;
+
 /// Bytes needed to seal and reconstruct one slab of `layers` cell layers holding
 /// `intercepts` intercept records (all three families): the records as read back (16 B),
-/// the sorted tables (8 B), the line offsets of the three families and the sort cursors;
-/// with `attribute_bytes` per record, their payload as read back and in the tables.
-uint64_t estimateSlabBytes(const GridSpec& grid, int32_t layers, uint64_t intercepts, uint32_t attribute_bytes = 0);
+/// the sorted tables (8 B), `bytes_per_line` per line of the three families; with
+/// `attribute_bytes` per record, their payload as read back and in the tables.
+uint64_t estimateSlabBytes(const GridSpec& grid, int32_t layers, uint64_t intercepts, uint32_t attribute_bytes = 0,
+                           uint32_t bytes_per_line = kSlabBytesPerLine);
 
 /// Output side: the reconstructor's vertex ids of one shared plane and the writer's buffers.
 uint64_t estimateOutputBytes(const GridSpec& grid);

@@ -44,6 +44,8 @@ struct RunFootprint {
   /// Attribute payload of every record in the slabs and spill buffers (vertex_attributes.h): the
   /// input's stride, or for a combination the sum of its inputs' (the result's records).
   uint32_t attribute_bytes = 0;
+  /// Per line of a slab (estimateSlabBytes): kSealedSlabBytesPerLine for a resample.
+  uint32_t bytes_per_line = kSlabBytesPerLine;
 };
 
 /// The limit of a run: `max_ram` parsed by parseByteSize, or defaultRamBudgetBytes() when empty.
@@ -107,7 +109,7 @@ Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFo
 
 /// estimateSlabBytes of the largest slab of `plan` under `load` (times `safety`).
 uint64_t largestSlabBytes(const GridSpec& grid, const LayerLoad& load, const SlabPlan& plan, double safety,
-                          uint32_t attribute_bytes);
+                          uint32_t attribute_bytes, uint32_t bytes_per_line = kSlabBytesPerLine);
 
 /// The fixed parts of a footprint, in the order of a budget message.
 std::string describeFootprint(const RunFootprint& footprint);

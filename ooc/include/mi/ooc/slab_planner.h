@@ -8,6 +8,7 @@
 #include "mi/cancel.h"
 #include "mi/grid.h"
 #include "mi/mesh_view.h"
+#include "mi/ooc/ram_budget.h"
 #include "mi/slab.h"
 #include "mi/status.h"
 
@@ -45,8 +46,10 @@ double slabRecords(const LayerLoad& load, int32_t begin, int32_t end, double saf
 /// The fewest near-equal slabs whose largest estimated working set (estimateSlabBytes with
 /// the loads times `safety`) is at most `slab_budget_bytes`. Fails with kBudgetExceeded when
 /// even one layer per slab does not fit; `needed_bytes` then holds what one-layer slabs need.
-/// `attribute_bytes`: the attribute payload of every record (estimateSlabBytes).
+/// `attribute_bytes`: the attribute payload of every record, `bytes_per_line` the charge per
+/// line (estimateSlabBytes).
 Status planSlabs(const GridSpec& grid, const LayerLoad& load, uint64_t slab_budget_bytes, double safety,
-                 SlabPlan& out, uint64_t& needed_bytes, uint32_t attribute_bytes = 0);
+                 SlabPlan& out, uint64_t& needed_bytes, uint32_t attribute_bytes = 0,
+                 uint32_t bytes_per_line = kSlabBytesPerLine);
 
 }  // namespace mi::ooc
