@@ -96,13 +96,6 @@ constexpr auto kFaceEdgeMask = [] {
   return masks;
 }();
 
-// mcEdgeCorners of every edge, looked up twice per edge of every cell.
-const std::array<std::array<uint8_t, 2>, 12> kEdgeCorners = [] {
-  std::array<std::array<uint8_t, 2>, 12> corners{};
-  for (int e = 0; e < 12; ++e) corners[size_t(e)] = mcEdgeCorners(e);
-  return corners;
-}();
-
 // Where a face edge's twin (the same edge, walked the other way by the cell across the face)
 // comes from, so that only edges which may stay unpaired go to the hole closer. Bits 0-1: the
 // face is lateral (normal X or Y: the twin is in the same layer), the bottom or the top face
@@ -137,50 +130,6 @@ struct EdgeSpan {
 // few loads, so that only the edges that are occupied are looked up in their lines.
 constexpr int kXPlane = 0, kYPlane = 2, kZPlane = 4, kOccupancyPlanes = 5;
 
-// A run of a Z line's intercepts on one edge: the line, the slab ordinal of its first
-// intercept and their count. A layer lists the runs on its Z edges in line order.
-struct ZRun {
-  uint32_t line, first, count;
-};
-
-// The layer's Z runs by line, in an open-addressing table the size of a few times the runs:
-// the Z lines' offsets are grid-sized (tens of MiB at high resolutions) and a cell's lookups
-// in them missed the caches; the table stays in them.
-struct ZRunIndex {
-  static constexpr uint32_t kEmpty = ~uint32_t(0);
-  struct Slot {
-    uint32_t line, run;
-  };
-  std::vector<Slot> slots;
-  uint32_t shift = 32;
-
-  void build(const std::vector<ZRun>& runs) {
-    int bits = 4;
-    while ((size_t(1) << bits) < 2 * runs.size()) ++bits;
-    shift = uint32_t(32 - bits);
-    slots.assign(size_t(1) << bits, Slot{kEmpty, 0});
-    for (uint32_t r = 0; r < runs.size(); ++r) {
-      uint32_t at = hash(runs[r].line);
-      while (slots[at].line != kEmpty) at = (at + 1) & mask();
-      slots[at] = {runs[r].line, r};
-    }
-  }
-  uint32_t mask() const { return uint32_t(slots.size() - 1); }
-  uint32_t hash(uint32_t line) const { return (line * 0x9e3779b1u) >> shift; }
-  // The run of `line`, which must be in the table.
-  uint32_t find(uint32_t line) const {
-    uint32_t at = hash(line);
-    while (slots[at].line != line) at = (at + 1) & mask();
-    return slots[at].run;
-  }
-};
-
-// Per-thread working memory of LayerBuilder::build.
-struct BuildScratch {
-  std::vector<uint64_t> planes;  // Occupancy's bits, all clear between layers
-  ZRunIndex z_runs;
-};
-
 struct Occupancy {
   uint64_t* planes;
   size_t words;  // per plane
@@ -196,13 +145,6 @@ struct Occupancy {
                     bit(kYPlane + 1, at) << 6 | bit(kYPlane + 1, at + 1) << 7 | bit(kZPlane, at) << 8 |
                     bit(kZPlane, at + 1) << 9 | bit(kZPlane, up) << 10 | bit(kZPlane, up + 1) << 11);
   }
-};
-
-// What LayerBuilder::build hands each proposed cell: the occupancy bits and the Z runs.
-struct Layer {
-  Occupancy occupancy;
-  const ZRunIndex& index;
-  const std::vector<ZRun>& runs;
 };
 
 // What a hole-closer call a triangle corner's edge (the edge leaving the corner) makes, as
@@ -231,30 +173,31 @@ class LayerBuilder {
     base_[2] = base_[1] + uint32_t(slab.y().values.size());
   }
 
-  // Cells of layer z proposed by the occupied edges of this layer, in a fixed order; `z_runs`
-  // are the layer's runs on Z edges, in line order.
-  void build(int32_t z, const std::vector<ZRun>& z_runs, BuildScratch& scratch, LayerOutput& out) const {
+  // Cells of layer z proposed by the occupied edges of this layer, in a fixed order.
+  // `planes` is scratch of kOccupancyPlanes bits per (x, y) node column, all clear, left clear.
+  void build(int32_t z, const std::vector<uint32_t>& z_ordinals, std::vector<uint64_t>& planes,
+             LayerOutput& out) const {
     const int32_t nx = grid_.nodes[0], ny = grid_.nodes[1];
     const size_t words = (size_t(nx) * size_t(ny) + 63) / 64;
-    scratch.planes.resize(kOccupancyPlanes * words);
-    scratch.z_runs.build(z_runs);
-    const Layer layer{{scratch.planes.data(), words, uint32_t(nx)}, scratch.z_runs, z_runs};
-    markPlanes(z, z_runs, layer.occupancy, true);
+    planes.resize(kOccupancyPlanes * words);
+    Occupancy occupancy{planes.data(), words, uint32_t(nx)};
+    markPlanes(z, z_ordinals, occupancy, true);
     for (int dz = 0; dz < 2; ++dz) {
       for (int32_t y = 0; y < ny; ++y)
         forEachRun(slab_.x(), layout_.xLine(y, z + dz), [&](uint32_t edge) {
-          for (int dy = 0; dy < 2; ++dy) propose(int32_t(edge), y - dy, z, dy + 2 * dz, layer, out);
+          for (int dy = 0; dy < 2; ++dy) propose(int32_t(edge), y - dy, z, dy + 2 * dz, occupancy, out);
         });
       for (int32_t x = 0; x < nx; ++x)
         forEachRun(slab_.y(), layout_.yLine(x, z + dz), [&](uint32_t edge) {
-          for (int dx = 0; dx < 2; ++dx) propose(x - dx, int32_t(edge), z, 4 + dx + 2 * dz, layer, out);
+          for (int dx = 0; dx < 2; ++dx) propose(x - dx, int32_t(edge), z, 4 + dx + 2 * dz, occupancy, out);
         });
     }
-    for (const ZRun& run : z_runs) {
-      const int32_t x = int32_t(run.line % uint32_t(nx)), y = int32_t(run.line / uint32_t(nx));
-      for (int d = 0; d < 4; ++d) propose(x - (d & 1), y - (d >> 1), z, 8 + d, layer, out);
+    for (size_t n = 0; n < z_ordinals.size(); ++n) {
+      const uint32_t line = z_ordinals[n];
+      const int32_t x = int32_t(line % uint32_t(nx)), y = int32_t(line / uint32_t(nx));
+      for (int d = 0; d < 4; ++d) propose(x - (d & 1), y - (d >> 1), z, 8 + d, occupancy, out);
     }
-    markPlanes(z, z_runs, layer.occupancy, false);
+    markPlanes(z, z_ordinals, occupancy, false);
   }
 
   uint32_t base(int family) const { return base_[family]; }
@@ -322,7 +265,7 @@ class LayerBuilder {
 
   // Sets (or clears) the occupancy bits of layer z: its Z edges and the X and Y edges of its
   // bottom and top planes.
-  void markPlanes(int32_t z, const std::vector<ZRun>& z_runs, const Occupancy& occupancy, bool set) const {
+  void markPlanes(int32_t z, const std::vector<uint32_t>& z_ordinals, Occupancy& occupancy, bool set) const {
     const int32_t nx = grid_.nodes[0], ny = grid_.nodes[1];
     auto apply = [&](int plane, uint32_t bit) {
       uint64_t& word = occupancy.planes[size_t(plane) * occupancy.words + (bit >> 6)];
@@ -336,26 +279,22 @@ class LayerBuilder {
         forEachRun(slab_.y(), layout_.yLine(x, z + dz),
                    [&](uint32_t edge) { apply(kYPlane + dz, edge * uint32_t(nx) + uint32_t(x)); });
     }
-    for (const ZRun& run : z_runs) apply(kZPlane, run.line);
+    for (uint32_t line : z_ordinals) apply(kZPlane, line);
   }
 
-  void propose(int32_t x, int32_t y, int32_t z, int edge_id, const Layer& layer, LayerOutput& out) const {
+  void propose(int32_t x, int32_t y, int32_t z, int edge_id, const Occupancy& occupancy, LayerOutput& out) const {
     if (x < 0 || y < 0 || x >= grid_.cells(0) || y >= grid_.cells(1)) return;
     // The cell is taken from its occupied edge of lowest id: the bits tell which edges are
     // occupied without looking at their lines.
-    const uint16_t occupied = layer.occupancy.cellEdges(uint32_t(y) * layer.occupancy.nx + uint32_t(x));
+    const uint16_t occupied = occupancy.cellEdges(uint32_t(y) * occupancy.nx + uint32_t(x));
     if (occupied & ((1u << edge_id) - 1)) return;
     EdgeSpan edges[12];
     uint32_t lines[12];
     for (int id = 0; id < 12; ++id) {
       if (!(occupied >> id & 1)) continue;
       lines[id] = cellEdgeLine(x, y, z, id);
-      if ((id >> 2) == 2) {
-        const ZRun& run = layer.runs[layer.index.find(lines[id])];
-        edges[id] = {run.first, run.count};
-      } else {
-        edges[id] = span(id >> 2, lines[id], id >> 2 == 0 ? uint32_t(x) : uint32_t(y));
-      }
+      const uint32_t along = (id >> 2) == 0 ? uint32_t(x) : (id >> 2) == 1 ? uint32_t(y) : uint32_t(z);
+      edges[id] = span(id >> 2, lines[id], along);
       MI_ASSERT(edges[id].count > 0);
     }
     ++out.active;
@@ -402,7 +341,7 @@ class LayerBuilder {
     for (int id = 0; id < 12; ++id) {
       if (edges[id].count > 1) return false;
       if (edges[id].count == 0) continue;
-      const auto& ends = kEdgeCorners[size_t(id)];
+      const auto ends = mcEdgeCorners(id);
       const bool entering = isEntering(valueAt(edges[id].first));
       if (!assign(ends[0], entering ? 0 : 1) || !assign(ends[1], entering ? 1 : 0)) return false;
     }
@@ -410,7 +349,7 @@ class LayerBuilder {
       changed = false;
       for (int id = 0; id < 12; ++id) {
         if (edges[id].count) continue;
-        const auto& ends = kEdgeCorners[size_t(id)];
+        const auto ends = mcEdgeCorners(id);
         const int8_t a = state[ends[0]], b = state[ends[1]];
         if (a != -1 && b != -1 && a != b) return false;
         if ((a == -1) != (b == -1)) {
@@ -433,7 +372,7 @@ class LayerBuilder {
 }  // namespace
 
 struct SlabReconstructor::Scratch {
-  PerThread<BuildScratch> build;
+  PerThread<std::vector<uint64_t>> occupancy;  // LayerBuilder::build's planes
 };
 
 SlabReconstructor::SlabReconstructor(const GridSpec& grid, MeshSink& sink, ReconstructOptions options)
@@ -448,7 +387,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
 
   // Z-line runs bucketed by layer, so a layer visits only its occupied Z edges. The occupied
   // Z lines are found in parallel, in blocks concatenated in order.
-  std::vector<std::vector<ZRun>> z_lines(static_cast<size_t>(layers));
+  std::vector<std::vector<uint32_t>> z_lines(static_cast<size_t>(layers));
   const FamilyTable& zt = slab.z();
   {
     constexpr uint32_t kBlockLines = uint32_t(1) << 16;
@@ -463,13 +402,10 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
     for (const std::vector<uint32_t>& block : occupied)
       for (const uint32_t line : block) {
         const auto values = zt.line(line);
-        for (size_t i = 0; i < values.size();) {
+        for (size_t i = 0; i < values.size(); ++i) {
           const uint32_t edge = interceptEdge(values[i]);
-          size_t end = i + 1;
-          while (end < values.size() && interceptEdge(values[end]) == edge) ++end;
-          const uint32_t first = builder.base(2) + zt.offsets[line] + uint32_t(i);
-          z_lines[edge - uint32_t(slab.begin)].push_back({line, first, uint32_t(end - i)});
-          i = end;
+          if (i > 0 && edge == interceptEdge(values[i - 1])) continue;
+          z_lines[edge - uint32_t(slab.begin)].push_back(line);
         }
       }
   }
@@ -513,7 +449,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
   int32_t built = 0;
   auto buildUpTo = [&](int32_t end) -> Status {
     MI_RETURN_IF_ERROR(forEachRange(size_t(built), size_t(end), 1, options_.cancel, [&](size_t lo, size_t hi) {
-      for (size_t l = lo; l < hi; ++l) builder.build(slab.begin + int32_t(l), z_lines[l], scratch_->build.local(), outputs[l]);
+      for (size_t l = lo; l < hi; ++l) builder.build(slab.begin + int32_t(l), z_lines[l], scratch_->occupancy.local(), outputs[l]);
       advanceStage(options_.progress, hi - lo);
     }));
     for (int32_t l = built; l < end; ++l) {
