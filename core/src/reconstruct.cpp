@@ -534,7 +534,11 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
     }
     out.ids.resize(out.corners.size());
     for (size_t k = 0; k < out.corners.size(); ++k) out.ids[k] = vertex[out.corners[k].ordinal];
-    if (!options_.close_holes) return;
+    if (!options_.close_holes) {
+      out.corners = {};
+      out.fresh = {};
+      return;
+    }
     for (uint32_t k = 0; k < out.corners.size(); ++k) {
       const Corner& from = out.corners[k];
       const Corner& to = out.corners[k % 3 == 2 ? k - 2 : k + 1];
@@ -545,11 +549,15 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
       if ((from.side & kOnFace) && mayBorderHole(from, l)) calls |= kFaceEdgeCall;
       if (calls) out.hole_calls.push_back(k << kHoleCallBits | calls);
     }
+    // The corners are needed after this only for the hole closer's calls: released before the
+    // chunk is emitted, they keep the chunk's memory at what it was before the emission blocks.
+    if (out.hole_calls.empty()) out.corners = {};
+    out.fresh = {};
   };
   auto emit = [&](int32_t l) -> Status {
     LayerOutput& out = outputs[size_t(l)];
     MI_RETURN_IF_ERROR(sink_.addVertices(out.positions, attributed ? out.attributes.data() : nullptr, stride));
-    stats_.vertices += out.fresh.size();
+    stats_.vertices += out.positions.size();
     MI_RETURN_IF_ERROR(sink_.addTriangles(out.ids));
     stats_.triangles += out.ids.size() / 3;
     for (const uint32_t call : out.hole_calls) {
