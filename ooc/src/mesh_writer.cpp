@@ -343,14 +343,18 @@ Status MeshFileWriter::addVertices(std::span<const Vec3d> positions, const uint8
   if (!attributes) {
     status = vertices_->append(positions.data(), positions.size_bytes());
   } else {
+    // Interleaved a block of records at a time, then appended.
     const size_t record = sizeof(Vec3d) + stride;
-    std::string& buf = vertices_->buffer();
-    char* out = extend(buf, positions.size() * record);
-    for (size_t i = 0; i < positions.size(); ++i, out += record) {
-      std::memcpy(out, &positions[i], sizeof(Vec3d));
-      std::memcpy(out + sizeof(Vec3d), attributes + i * stride, stride);
+    std::vector<char> block;
+    for (size_t first = 0; first < positions.size() && status.isOk(); first += 4096) {
+      const size_t n = std::min<size_t>(4096, positions.size() - first);
+      block.resize(n * record);
+      for (size_t i = 0; i < n; ++i) {
+        std::memcpy(block.data() + i * record, &positions[first + i], sizeof(Vec3d));
+        std::memcpy(block.data() + i * record + sizeof(Vec3d), attributes + (first + i) * stride, stride);
+      }
+      status = vertices_->append(block.data(), block.size());
     }
-    status = vertices_->maybeFlush();
   }
   if (!status.isOk()) return fail(std::move(status));
   vertex_count_ += positions.size();
