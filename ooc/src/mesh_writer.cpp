@@ -202,8 +202,18 @@ class MeshFileWriter::PartFile {
   const std::string& path() const { return path_; }
 
   Status append(const void* data, size_t bytes) {
-    buffer_.append(static_cast<const char*>(data), bytes);
-    return buffer_.size() >= kBufferBytes ? flush() : Status::ok();
+    // A block (MeshFileWriter::addVertices, addTriangles) fills the buffer up to its reserved
+    // size and flushes, so the buffer never grows past it.
+    const char* p = static_cast<const char*>(data);
+    while (buffer_.size() + bytes >= kBufferBytes) {
+      const size_t take = kBufferBytes - buffer_.size();
+      buffer_.append(p, take);
+      p += take;
+      bytes -= take;
+      MI_RETURN_IF_ERROR(flush());
+    }
+    buffer_.append(p, bytes);
+    return Status::ok();
   }
   Status close() {
     MI_RETURN_IF_ERROR(flush());
