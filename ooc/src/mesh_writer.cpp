@@ -202,8 +202,18 @@ class MeshFileWriter::PartFile {
   const std::string& path() const { return path_; }
 
   Status append(const void* data, size_t bytes) {
-    buffer_.append(static_cast<const char*>(data), bytes);
-    return buffer_.size() >= kBufferBytes ? flush() : Status::ok();
+    // A block (MeshFileWriter::addVertices, addTriangles) fills the buffer up to its reserved
+    // size and flushes, so the buffer never grows past it.
+    const char* p = static_cast<const char*>(data);
+    while (buffer_.size() + bytes >= kBufferBytes) {
+      const size_t take = kBufferBytes - buffer_.size();
+      buffer_.append(p, take);
+      p += take;
+      bytes -= take;
+      MI_RETURN_IF_ERROR(flush());
+    }
+    buffer_.append(p, bytes);
+    return Status::ok();
   }
   Status close() {
     MI_RETURN_IF_ERROR(flush());
@@ -324,6 +334,56 @@ Status MeshFileWriter::addTriangle(uint32_t a, uint32_t b, uint32_t c) {
   Status status = triangles_->append(&t, sizeof t);
   if (!status.isOk()) return fail(std::move(status));
   ++triangle_count_;
+  return Status::ok();
+}
+
+Status MeshFileWriter::addVertices(std::span<const Vec3d> positions, const uint8_t* attributes, size_t stride) {
+  if (!error_.isOk()) return error_;
+  if (finished_ || (attributes == nullptr) != attributes_.empty() || (attributes && stride != attributes_.stride()))
+    return MeshSink::addVertices(positions, attributes, stride);  // the per-vertex calls give the errors and zeros
+  for (size_t i = 0; i < positions.size(); ++i) {
+    const Vec3d& p = positions[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      return fail(invalidArgument(path_ + ": vertex " + std::to_string(vertex_count_ + i) + " is not finite"));
+    bounds_.add(p);
+    const Vec3d rounded{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
+    max_float_rounding_ = std::max(max_float_rounding_, length(rounded - p));
+  }
+  Status status;
+  if (!attributes) {
+    status = vertices_->append(positions.data(), positions.size_bytes());
+  } else {
+    // Interleaved a block of records at a time, then appended.
+    const size_t record = sizeof(Vec3d) + stride;
+    std::vector<char> block;
+    for (size_t first = 0; first < positions.size() && status.isOk(); first += 4096) {
+      const size_t n = std::min<size_t>(4096, positions.size() - first);
+      block.resize(n * record);
+      for (size_t i = 0; i < n; ++i) {
+        std::memcpy(block.data() + i * record, &positions[first + i], sizeof(Vec3d));
+        std::memcpy(block.data() + i * record + sizeof(Vec3d), attributes + (first + i) * stride, stride);
+      }
+      status = vertices_->append(block.data(), block.size());
+    }
+  }
+  if (!status.isOk()) return fail(std::move(status));
+  vertex_count_ += positions.size();
+  return Status::ok();
+}
+
+Status MeshFileWriter::addTriangles(std::span<const uint32_t> ids) {
+  if (!error_.isOk()) return error_;
+  if (finished_) return MeshSink::addTriangles(ids);
+  const size_t count = ids.size() / 3;
+  size_t valid = 0;  // the triangles before the first that references a vertex not yet added
+  while (valid < count && ids[3 * valid] < vertex_count_ && ids[3 * valid + 1] < vertex_count_ &&
+         ids[3 * valid + 2] < vertex_count_)
+    ++valid;
+  static_assert(sizeof(StoredTriangle) == 3 * sizeof(uint32_t));
+  Status status = triangles_->append(ids.data(), valid * sizeof(StoredTriangle));
+  if (!status.isOk()) return fail(std::move(status));
+  triangle_count_ += valid;
+  if (valid < count) return addTriangle(ids[3 * valid], ids[3 * valid + 1], ids[3 * valid + 2]);  // fails
   return Status::ok();
 }
 
