@@ -163,14 +163,19 @@ TEST(Mpi, AttributesCrossRanksWithTheirRecords) {
   EXPECT_TRUE(readFileBytes(ranked) == bytes);
 }
 
-// The pid of the mimesh process that is rank `rank` of a running job (its environment says).
-pid_t rankPid(int rank) {
+// The pid of the mimesh process that is rank `rank` of the running job whose command line
+// holds `marker` (its environment says the rank; the marker keeps other tests' jobs, which
+// ctest may run at the same time, out).
+pid_t rankPid(int rank, const std::string& marker) {
   const std::string wanted = "OMPI_COMM_WORLD_RANK=" + std::to_string(rank);
   for (const auto& entry : fs::directory_iterator("/proc")) {
     const std::string name = entry.path().filename().string();
     if (name.find_first_not_of("0123456789") != std::string::npos) continue;
     std::error_code error;
     if (fs::read_symlink(entry.path() / "exe", error) != fs::path(MI_MIMESH_MPI_BINARY)) continue;
+    std::ifstream cmdline(entry.path() / "cmdline", std::ios::binary);
+    const std::string args{std::istreambuf_iterator<char>(cmdline), {}};
+    if (args.find(marker) == std::string::npos) continue;
     std::ifstream in(entry.path() / "environ", std::ios::binary);
     std::stringstream environ;
     environ << in.rdbuf();
@@ -200,7 +205,8 @@ TEST(Mpi, AKilledRankEndsTheJobAndTheNextRunRemovesItsTemporaries) {
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   while (entryCount(tmp.string()) < 3 && elapsed() < 20) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  const pid_t ranks[3] = {rankPid(0), rankPid(1), rankPid(2)};
+  const std::string marker = out_dir.string();
+  const pid_t ranks[3] = {rankPid(0, marker), rankPid(1, marker), rankPid(2, marker)};
   ASSERT_GT(ranks[2], 0) << "rank 2 not found";
   ::kill(ranks[2], SIGKILL);
   int status = 0;
@@ -216,7 +222,9 @@ TEST(Mpi, AKilledRankEndsTheJobAndTheNextRunRemovesItsTemporaries) {
   const std::string next = (out_dir / "next.ply").string();
   const CliResult r = runMimesh({"resample", blob(), "-o", next, "--resolution", "100", "--tmp-dir", tmp.string(), "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(entryCount(out_dir.string()), 1u) << "only the next run's output";
+  std::string left;
+  for (const auto& entry : fs::directory_iterator(out_dir)) left += " " + entry.path().filename().string();
+  EXPECT_EQ(entryCount(out_dir.string()), 1u) << "only the next run's output; left:" << left;
   EXPECT_EQ(entryCount(tmp.string()), 0u) << "the spill directories of every rank are gone";
 }
 
