@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <unordered_set>
 #include <utility>
@@ -147,6 +148,18 @@ struct Occupancy {
   }
 };
 
+// The world coordinate `coord` of a vertex on a line, near the node at `node` on that line, kept a
+// different float from the node's: output files hold floats (mesh_writer.cpp), in which a vertex
+// kNodeClearance off a node rounds onto it and meets the vertices of the other lines through the
+// node. The vertex moves to the next float into its edge, as long as that stays within `limit` of
+// the node (where floats are too coarse for the grid the writer writes doubles anyway).
+double clearOfNodeInFloat(double coord, double node, double limit) {
+  const float at_node = float(node);
+  if (float(coord) != at_node) return coord;
+  const double next = double(std::nextafter(at_node, coord > node ? INFINITY : -INFINITY));
+  return std::abs(next - node) <= limit ? next : coord;
+}
+
 // What a hole-closer call a triangle corner's edge (the edge leaving the corner) makes, as
 // the low bits of LayerOutput::hole_calls (the corner's index above them).
 constexpr uint32_t kSurfaceEdgeCall = 1, kDeferredEdgeCall = 2, kFaceEdgeCall = 4, kHoleCallBits = 3;
@@ -167,7 +180,8 @@ struct LayerOutput {
 class LayerBuilder {
  public:
   LayerBuilder(const GridSpec& grid, const SlabTables& slab)
-      : grid_(grid), slab_(slab), layout_(grid, slab.begin, slab.end) {
+      : grid_(grid), slab_(slab), layout_(grid, slab.begin, slab.end),
+        float_clearance_limit_(std::ldexp(grid.cell_size * std::hypot(grid.cells(0), grid.cells(1), grid.cells(2)), -20)) {
     base_[0] = 0;
     base_[1] = uint32_t(slab.x().values.size());
     base_[2] = base_[1] + uint32_t(slab.y().values.size());
@@ -233,13 +247,18 @@ class LayerBuilder {
   /// World position of the intercept at `ordinal`, on line `line` of its family.
   Vec3d position(uint32_t ordinal, uint32_t line) const {
     const int f = ordinal >= base_[2] ? 2 : ordinal >= base_[1] ? 1 : 0;
-    const double w = interceptPosition(slab_.family[f].values[ordinal - base_[f]]);
+    const Intercept value = slab_.family[f].values[ordinal - base_[f]];
+    const double w = interceptPosition(value);
     const uint32_t nx = uint32_t(grid_.nodes[0]), ny = uint32_t(grid_.nodes[1]);
+    Vec3d p;
     switch (f) {
-      case 0: return grid_.toWorld(w, double(line % ny), double(slab_.begin + int32_t(line / ny)));
-      case 1: return grid_.toWorld(double(line % nx), w, double(slab_.begin + int32_t(line / nx)));
-      default: return grid_.toWorld(double(line % nx), double(line / nx), w);
+      case 0: p = grid_.toWorld(w, double(line % ny), double(slab_.begin + int32_t(line / ny))); break;
+      case 1: p = grid_.toWorld(double(line % nx), w, double(slab_.begin + int32_t(line / nx))); break;
+      default: p = grid_.toWorld(double(line % nx), double(line / nx), w); break;
     }
+    const double nearest_node = double(interceptEdge(value)) + (interceptFrac(value) >= kInterceptFracOne / 2 ? 1 : 0);
+    p[f] = clearOfNodeInFloat(p[f], grid_.origin[f] + grid_.cell_size * nearest_node, float_clearance_limit_);
+    return p;
   }
 
   Intercept valueAt(uint32_t ordinal) const {
@@ -366,6 +385,7 @@ class LayerBuilder {
   const GridSpec& grid_;
   const SlabTables& slab_;
   LineLayout layout_;
+  double float_clearance_limit_;  // 2^-20 of the grid's diagonal
   uint32_t base_[3];
 };
 

@@ -146,7 +146,7 @@ TEST(BooleanSource, Figure5SphereAndCube) {
       double worst = 0;
       for (const Vec3d& v : mesh.positions) worst = std::max(worst, onEitherSurface(v, fig.sphere(), fig.cube()));
       // The cube's faces lie in grid planes: their vertices keep the node clearance.
-      EXPECT_LT(worst, 1e-9 + h * std::ldexp(double(kNodeClearance), -kInterceptFracBits));
+      EXPECT_LT(worst, 1e-9 + test::nodeClearanceBound(h, mesh));
     }
   }
 }

@@ -78,7 +78,7 @@ TEST(ImplicitSource, SphereRootsAreRefinedToFullPrecision) {
     double worst = 0;
     for (const Vec3d& v : mesh.positions) worst = std::max(worst, primitiveSurfaceResidual(exact, v));
     // Intercepts store positions in units of 2^-31 cells; vertices keep the node clearance.
-    EXPECT_LT(worst, h * std::ldexp(2.0 + kNodeClearance, -kInterceptFracBits));
+    EXPECT_LT(worst, h * std::ldexp(2.0, -kInterceptFracBits) + test::nodeClearanceBound(h, mesh));
   }
 }
 

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <set>
 
 #include "support/mesh_checks.h"
 #include "mi/intercept.h"
@@ -80,7 +82,7 @@ TEST(PrimitiveSource, EveryKindIsCleanExactAndOnItsSurface) {
       previous_error = error;
       double worst = 0;
       for (const Vec3d& v : mesh.positions) worst = std::max(worst, primitiveSurfaceResidual(c.primitive, v));
-      EXPECT_LT(worst, 1e-7 * h);
+      EXPECT_LT(worst, 1e-7 * h + test::nodeClearanceBound(h, mesh));
     }
   }
 }
@@ -96,29 +98,55 @@ TEST(PrimitiveSource, OutputDoesNotDependOnThreads) {
   EXPECT_TRUE(test::areIdenticalMeshes(parallel, serial));
 }
 
-TEST(PrimitiveSource, FacesOnGridPlanesStayClean) {
-  // Box faces exactly on node planes: nodes on the surface are outside, consistently for
-  // every line family.
-  const Primitive box = Primitive::box({-1, -1, -1}, {1, 1, 1});
+// On a grid of 0.25 cells with a node at the origin, in two slabs.
+IndexedMesh convertOnNodesOfQuarterCells(const Primitive& p, GridSpec& grid) {
   GridOptions options;
   options.sizing = GridOptions::Sizing::kCellSize;
   options.value = 0.25;
   options.anchor = Vec3d{0, 0, 0};
-  GridSpec grid;
-  ASSERT_TRUE(makeGrid(box.bounds(), options, grid).isOk());
+  EXPECT_TRUE(makeGrid(p.bounds(), options, grid).isOk());
   const SlabPlan plan(grid, 2);
-  PrimitiveSource source(box, grid, plan);
-  const IndexedMesh mesh = runSource(source, grid, plan);
+  PrimitiveSource source(p, grid, plan);
+  return runSource(source, grid, plan);
+}
+
+TEST(PrimitiveSource, FacesOnGridPlanesStayClean) {
+  // Box faces exactly on node planes: nodes on the surface are outside, consistently for
+  // every line family.
+  const Primitive box = Primitive::box({-1, -1, -1}, {1, 1, 1});
+  GridSpec grid;
+  const IndexedMesh mesh = convertOnNodesOfQuarterCells(box, grid);
   EXPECT_TRUE(test::isWatertightManifoldOriented(mesh));
   EXPECT_EQ(analyzeTopology(mesh).genus, 0);
   // Vertices sit on the faces, but for the node clearance (the intercepts lie on nodes); MC
   // cuts each of the 12 box edges by a right triangle of legs h, so the volume is 8 minus 12
   // prisms of length 2 - 2h (plus the corner pieces).
   const double h = grid.cell_size, chamfers = 12 * (2 - 2 * h) * h * h / 2;
-  const double clearance = h * std::ldexp(double(kNodeClearance), -kInterceptFracBits);
+  const double clearance = test::nodeClearanceBound(h, mesh);
   for (const Vec3d& v : mesh.positions) EXPECT_LE(primitiveSurfaceResidual(box, v), clearance);
   EXPECT_LT(enclosedVolume(mesh), 8.0 - chamfers + 1e-9);
   EXPECT_GT(enclosedVolume(mesh), 8.0 - chamfers - 8 * h * h * h);
+}
+
+TEST(PrimitiveSource, VerticesOnNodesStayApartWrittenAsFloats) {
+  // A sphere of 5 cells' radius through the nodes (3, 4, 0) * h and the like, crossed there by
+  // the lines of two families: their vertices are kNodeClearance off the node in doubles, which
+  // rounds onto the node in floats unless the reconstructor keeps them a float apart.
+  const Primitive sphere = Primitive::sphere({0, 0, 0}, 1.25);
+  GridSpec grid;
+  const IndexedMesh mesh = convertOnNodesOfQuarterCells(sphere, grid);
+  ASSERT_TRUE(test::isWatertightManifoldOriented(mesh));
+  for (const Vec3d& v : mesh.positions)
+    EXPECT_LE(primitiveSurfaceResidual(sphere, v), test::nodeClearanceBound(grid.cell_size, mesh));
+
+  IndexedMesh written = mesh;
+  std::set<std::array<float, 3>> distinct;
+  for (Vec3d& v : written.positions) {
+    v = Vec3d{float(v.x), float(v.y), float(v.z)};
+    distinct.insert({float(v.x), float(v.y), float(v.z)});
+  }
+  EXPECT_EQ(distinct.size(), written.positions.size());
+  EXPECT_EQ(countZeroAreaTriangles(written), 0u);
 }
 
 TEST(PrimitiveSource, RejectsBadParameters) {

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "mi/intercept.h"
 #include "mi/self_intersection.h"
 #include "mi/surface_distance.h"
 
@@ -116,6 +117,16 @@ void expectWatertightManifoldOriented(const IndexedMesh& mesh) { EXPECT_TRUE(isW
 
 void expectIdenticalMeshes(const IndexedMesh& actual, const IndexedMesh& expected) {
   EXPECT_TRUE(areIdenticalMeshes(actual, expected));
+}
+
+double nodeClearanceBound(double cell_size, const IndexedMesh& mesh) {
+  double magnitude = 0;
+  for (const Vec3d& p : mesh.positions)
+    for (int axis = 0; axis < 3; ++axis) magnitude = std::max(magnitude, std::abs(p[axis]));
+  const float m = float(magnitude);
+  const double float_step = double(std::nextafter(m, INFINITY)) - double(m);
+  // The node's float may be half a step off the node, and the vertex one step further.
+  return std::max(cell_size * std::ldexp(double(kNodeClearance), -kInterceptFracBits), 1.5 * float_step);
 }
 
 double maxDistanceToSurface(const IndexedMesh& from, const IndexedMesh& to) {

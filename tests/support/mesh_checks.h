@@ -48,6 +48,11 @@ double maxDistanceToSurface(const IndexedMesh& from, const IndexedMesh& to);
 /// triangle, so the result is deterministic. Precondition: samples_per_triangle >= 0.
 double oneSidedHausdorff(const IndexedMesh& from, const IndexedMesh& to, int samples_per_triangle);
 
+/// How far an output vertex may sit from its intercept on a grid of cell `cell_size`: the node
+/// clearance (intercept.h), or near a node the next float off the node's (reconstruct.cpp), for
+/// the coordinates of `mesh`.
+double nodeClearanceBound(double cell_size, const IndexedMesh& mesh);
+
 /// Signed enclosed volume of every connected component (faces joined through shared
 /// vertices), for checking that each faces outward; components of zero volume are left out.
 std::vector<double> componentVolumes(const IndexedMesh& mesh);
