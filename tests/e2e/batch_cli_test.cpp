@@ -256,7 +256,9 @@ TEST(Batch, ASecondRunSkipsWhatIsDoneAndRerunsWhatChanged) {
 }
 
 TEST(Batch, SigintHalfWayLeavesOnlyCompleteOutputsAndTheNextRunFinishesTheRest) {
-  // Five meshes of a second or so each: the signal comes while the second or a later one runs.
+  // Five meshes of a few tenths of a second each (at 120 cells across they took 0.05 s, and a
+  // loaded machine let the batch end before the signal): the signal comes while the second or a
+  // later one runs.
   Tree tree;
   for (int i = 0; i < 5; ++i) {
     const std::string name = "long" + std::to_string(i) + ".ply";
@@ -265,7 +267,7 @@ TEST(Batch, SigintHalfWayLeavesOnlyCompleteOutputsAndTheNextRunFinishesTheRest) 
                     .isOk());
     tree.meshes.push_back(name);
   }
-  const std::vector<std::string> grid = {"--resolution", "120"};
+  const std::vector<std::string> grid = {"--resolution", "250"};
   const Singles singles(tree, grid);
   const fs::path out = fs::path(tempDir()) / "batch-interrupt", tmp = freshTempDir("batch-interrupt-tmp");
   fs::remove_all(out);
