@@ -100,8 +100,11 @@ void ProgressLine::loop() {
     else std::fprintf(stderr, "%s\n", line.c_str());
     std::fflush(stderr);
   };
-  while (!stop_) {
+  // After finish() one more pass: a stage entered since the last poll (often the short last
+  // one, writing) still gets its frame.
+  for (bool last = false; !last;) {
     std::this_thread::sleep_for(kPoll);
+    last = stop_;
     const RunProgress::Snapshot p = progress_.snapshot();
     if (p.stage < 0) continue;
     const auto now = Clock::now();
