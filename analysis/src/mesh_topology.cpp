@@ -46,6 +46,28 @@ uint32_t nextCorner(uint32_t h) { return h - h % 3 + (h % 3 + 1) % 3; }
 
 }  // namespace
 
+MeshComponents findComponents(const IndexedMesh& mesh) {
+  const size_t vertex_slots = mesh.positions.size();
+  MI_ASSERT(vertex_slots < MeshComponents::kNone);
+  DisjointSets vertex_sets(vertex_slots);
+  std::vector<uint8_t> referenced(vertex_slots, 0);
+  for (const TriangleIndices& f : mesh.triangles) {
+    MI_ASSERT(f[0] < vertex_slots && f[1] < vertex_slots && f[2] < vertex_slots);
+    if (isDegenerate(f)) continue;
+    vertex_sets.unite(f[0], f[1]);
+    vertex_sets.unite(f[0], f[2]);
+    referenced[f[0]] = referenced[f[1]] = referenced[f[2]] = 1;
+  }
+  MeshComponents out;
+  out.of.assign(vertex_slots, MeshComponents::kNone);
+  for (uint32_t v = 0; v < vertex_slots; ++v) {
+    if (!referenced[v]) continue;
+    // A root is the smallest id of its set, so it was labelled before any other member.
+    out.of[v] = vertex_sets.isRoot(v) ? out.count++ : out.of[vertex_sets.find(v)];
+  }
+  return out;
+}
+
 TopologyReport analyzeTopology(const IndexedMesh& mesh) {
   const std::vector<TriangleIndices>& tris = mesh.triangles;
   const size_t vertex_slots = mesh.positions.size();
@@ -54,33 +76,15 @@ TopologyReport analyzeTopology(const IndexedMesh& mesh) {
 
   TopologyReport report;
   report.triangles = tris.size();
-
-  DisjointSets vertex_sets(vertex_slots);
-  std::vector<uint8_t> referenced(vertex_slots, 0);
-  for (const TriangleIndices& f : tris) {
-    MI_ASSERT(f[0] < vertex_slots && f[1] < vertex_slots && f[2] < vertex_slots);
-    if (isDegenerate(f)) {
-      ++report.degenerate_triangles;
-      continue;
-    }
-    vertex_sets.unite(f[0], f[1]);
-    vertex_sets.unite(f[0], f[2]);
-    referenced[f[0]] = referenced[f[1]] = referenced[f[2]] = 1;
-  }
+  for (const TriangleIndices& f : tris) report.degenerate_triangles += isDegenerate(f) ? 1 : 0;
 
   // Per-component V, E, F give each component's Euler characteristic, and so the genus.
-  std::vector<uint32_t> component_of(vertex_slots);
-  std::vector<int64_t> component_chi;
+  const MeshComponents components = findComponents(mesh);
+  const std::vector<uint32_t>& component_of = components.of;
+  std::vector<int64_t> component_chi(components.count, 0);
   for (uint32_t v = 0; v < vertex_slots; ++v) {
-    if (!referenced[v]) continue;
+    if (component_of[v] == MeshComponents::kNone) continue;
     ++report.vertices;
-    if (vertex_sets.isRoot(v)) {
-      component_of[v] = static_cast<uint32_t>(component_chi.size());
-      component_chi.push_back(0);
-    } else {
-      // A root is the smallest id of its set, so it was labelled before any other member.
-      component_of[v] = component_of[vertex_sets.find(v)];
-    }
     ++component_chi[component_of[v]];
   }
   report.components = component_chi.size();

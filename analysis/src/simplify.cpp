@@ -99,31 +99,13 @@ std::vector<uint32_t> defectVertices(const IndexedMesh& mesh) {
 // Locks every vertex of each component of `in` (faces linked through shared vertices) of which
 // no vertex survives in the candidate (`input_of`: the survivors). Returns how many vanished.
 size_t lockVanishedComponents(const IndexedMesh& in, const std::vector<uint32_t>& input_of, std::vector<uint8_t>& locked) {
-  std::vector<uint32_t> parent(in.positions.size());
-  for (size_t v = 0; v < parent.size(); ++v) parent[v] = uint32_t(v);
-  auto find = [&](uint32_t v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
-  for (const TriangleIndices& t : in.triangles) {
-    parent[find(t[1])] = find(t[0]);
-    parent[find(t[2])] = find(t[0]);
-  }
-  std::vector<uint8_t> survives(parent.size(), 0), used(parent.size(), 0);
-  for (uint32_t v : input_of) survives[find(v)] = 1;
-  for (const TriangleIndices& t : in.triangles) used[t[0]] = used[t[1]] = used[t[2]] = 1;
-  size_t vanished = 0;
-  std::vector<uint8_t> counted(parent.size(), 0);
-  for (size_t v = 0; v < parent.size(); ++v) {
-    const uint32_t root = find(uint32_t(v));
-    if (!used[v] || survives[root]) continue;
-    locked[v] = 1;
-    if (!counted[root]) {
-      counted[root] = 1;
-      ++vanished;
-    }
-  }
-  return vanished;
+  const MeshComponents components = findComponents(in);
+  std::vector<uint8_t> survives(components.count, 0);
+  for (uint32_t v : input_of)
+    if (components.of[v] != MeshComponents::kNone) survives[components.of[v]] = 1;
+  for (size_t v = 0; v < in.positions.size(); ++v)
+    if (components.of[v] != MeshComponents::kNone && !survives[components.of[v]]) locked[v] = 1;
+  return size_t(std::count(survives.begin(), survives.end(), uint8_t{0}));
 }
 
 }  // namespace

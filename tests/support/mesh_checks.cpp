@@ -158,24 +158,16 @@ double oneSidedHausdorff(const IndexedMesh& from, const IndexedMesh& to, int sam
 }
 
 std::vector<double> componentVolumes(const IndexedMesh& mesh) {
-  std::vector<uint32_t> parent(mesh.positions.size());
-  for (uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
-  auto find = [&](uint32_t v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
+  const MeshComponents components = findComponents(mesh);
+  std::vector<double> volume(components.count, 0);
   for (const TriangleIndices& t : mesh.triangles) {
-    parent[find(t[1])] = find(t[0]);
-    parent[find(t[2])] = find(t[0]);
-  }
-  std::vector<double> volume(mesh.positions.size(), 0);
-  for (const TriangleIndices& t : mesh.triangles) {
+    if (components.of[t[0]] == MeshComponents::kNone) continue;  // degenerate
     const Vec3d a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
-    volume[find(t[0])] += dot(a, cross(b, c)) / 6;
+    volume[components.of[t[0]]] += dot(a, cross(b, c)) / 6;
   }
   std::vector<double> out;
-  for (uint32_t v = 0; v < parent.size(); ++v)
-    if (find(v) == v && volume[v] != 0) out.push_back(volume[v]);
+  for (double v : volume)
+    if (v != 0) out.push_back(v);
   return out;
 }
 

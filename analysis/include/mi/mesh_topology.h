@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
+#include <vector>
 
 #include "mi/types.h"
 
@@ -45,6 +47,18 @@ struct TopologyReport {
 /// as oriented index triples, not on their order.
 /// Preconditions: every index is < mesh.positions.size(); 3 * mesh.triangles.size() < 2^32.
 TopologyReport analyzeTopology(const IndexedMesh& mesh);
+
+/// The components of a mesh: face sets connected through shared vertices, degenerate triangles
+/// left out as in TopologyReport. `of[v]` numbers vertex v's component, in the order of each
+/// component's smallest vertex index, or is kNone for a vertex no such triangle references.
+struct MeshComponents {
+  static constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+  std::vector<uint32_t> of;
+  uint32_t count = 0;
+};
+
+/// O(V + F). Preconditions: every index is < mesh.positions.size() < 2^32 - 1.
+MeshComponents findComponents(const IndexedMesh& mesh);
 
 /// Signed volume enclosed by `mesh` by the divergence theorem: positive when a closed mesh is
 /// oriented counter-clockwise seen from outside, negative when it is inside out. Computed about
