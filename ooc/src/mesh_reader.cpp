@@ -126,11 +126,11 @@ Status parseDetected(const std::string& path, std::string_view bytes, IndexedMes
   return parseError(path + ": byte 0: unknown mesh format (not PLY, OBJ, STL or OFF)");
 }
 
-// Parses the uncompressed mesh `bytes` of `file`; text is parsed with its passed pages given
-// back (reader_detail.h), so that it costs a window of RAM and not its size.
+// Parses the uncompressed mesh `bytes` of `file` with its passed pages given back
+// (reader_detail.h), so that it costs a window of RAM and not its size.
 Status parseMapped(const std::string& name, const MappedFile& file, uint64_t max_mesh_bytes, IndexedMesh& out,
                    ReadReport& report) {
-  const detail::MappedTextScope mapped_text(file.bytes(), out, max_mesh_bytes);
+  const detail::MappedInputScope mapped_input(file.bytes(), out, max_mesh_bytes);
   MI_RETURN_IF_ERROR(parseDetected(name, file.bytes(), out, report));
   if (out.triangles.empty()) return parseError(name + ": no triangles");
   return Status::ok();
@@ -170,8 +170,8 @@ Status guardedRead(const std::string& name, IndexedMesh& out, ReadReport* report
     status = Status(StatusCode::kBudgetExceeded, name + ": out of memory while reading");
   } catch (const detail::MeshOverCap& over) {
     rep.mesh_over_cap_bytes = over.mesh_bytes;
-    rep.mesh_over_cap_offset = over.text_offset;
-    status = Status(StatusCode::kBudgetExceeded, name + ": byte " + std::to_string(over.text_offset) +
+    rep.mesh_over_cap_offset = over.offset;
+    status = Status(StatusCode::kBudgetExceeded, name + ": byte " + std::to_string(over.offset) +
                                                      ": the mesh read so far (" + formatByteSize(over.mesh_bytes) +
                                                      ") would grow past what the RAM budget leaves for the input");
   }
@@ -292,9 +292,9 @@ Status inflateToFile(const std::string& path, int fd, const InflatedFileSink& si
 
 namespace detail {
 
-thread_local MappedTextScope::Marked MappedTextScope::current_;
+thread_local MappedInputScope::Marked MappedInputScope::current_;
 
-void MappedTextScope::passed(const char* from, const char* to) {
+void MappedInputScope::passed(const char* from, const char* to) {
   const uintptr_t page = uintptr_t(::sysconf(_SC_PAGESIZE));
   const uintptr_t begin = (uintptr_t(from) + page - 1) & ~(page - 1), end = uintptr_t(to) & ~(page - 1);
   if (begin < end) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
@@ -305,7 +305,7 @@ void MappedTextScope::passed(const char* from, const char* to) {
   if (heldMeshBytes(mesh) + growth > current_.max_mesh_bytes) {
     const uint64_t data = mesh.positions.size() * sizeof(Vec3d) + mesh.triangles.size() * sizeof(TriangleIndices) +
                           mesh.attributes.values.size();
-    throw MeshOverCap{data, uint64_t(to - current_.text.data())};
+    throw MeshOverCap{data, uint64_t(to - current_.bytes.data())};
   }
 }
 

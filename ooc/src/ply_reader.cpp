@@ -62,7 +62,7 @@ class BinarySource {
 
   BinarySource(std::string_view name, std::string_view bytes, size_t offset, bool swap)
       : name_(name), data_(reinterpret_cast<const unsigned char*>(bytes.data())), size_(bytes.size()),
-        pos_(offset), last_(offset), swap_(swap) {}
+        pos_(offset), last_(offset), swap_(swap), passed_(bytes) {}
 
   bool readCoordinate(PlyType t, double& value) {
     if (!take(plyTypeSize(t))) return false;
@@ -101,6 +101,7 @@ class BinarySource {
     if (n > size_ - pos_) return false;
     last_ = pos_;
     pos_ += n;
+    passed_.reached(reinterpret_cast<const char*>(data_ + pos_));
     return true;
   }
 
@@ -110,6 +111,7 @@ class BinarySource {
   size_t pos_;
   size_t last_;
   bool swap_;
+  PassedPages passed_;
 };
 
 /// Ascii body values: one whitespace-separated token each, lines counted for messages.

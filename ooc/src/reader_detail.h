@@ -47,46 +47,67 @@ bool parseInt64(std::string_view token, int64_t& value);
 /// The largest vertex count an IndexedMesh can address with uint32 indices.
 inline constexpr uint64_t kMaxVertices = 0xffffffffull;
 
-/// The mesh a text reader was building when it passed its cap (MappedTextScope), thrown from
-/// the cursor and turned into kBudgetExceeded by readMesh.
+/// The mesh a reader was building when it passed its cap (MappedInputScope), thrown from
+/// PassedPages and turned into kBudgetExceeded by readMesh.
 struct MeshOverCap {
   uint64_t mesh_bytes;  ///< the mesh's data bytes (sizes, not capacities) when the cap was passed
-  uint64_t text_offset;  ///< how far into the text
+  uint64_t offset;      ///< how far into the input
 };
 
-/// While alive, marks `text` as a read-only file mapping being parsed on this thread into
-/// `mesh`: the TextCursors made over it give back the pages they have passed (MADV_DONTNEED,
-/// after which the kernel reads a page again from the file if it is touched), so a text input
-/// costs a window of RAM and not its size, and throw MeshOverCap once `mesh` could take more than
-/// `max_mesh_bytes`, checked at the same steps: its vectors' capacities and the next growth of
-/// the largest (a vector that grows holds its old and its new buffer at once). Text in memory is never marked: DONTNEED would
-/// zero it.
-class MappedTextScope {
+/// While alive, marks `bytes` as a read-only file mapping being parsed on this thread into
+/// `mesh`: the readers moving through it (PassedPages) give back the pages they have passed
+/// (MADV_DONTNEED, after which the kernel reads a page again from the file if it is touched), so
+/// an input costs a window of RAM and not its size, and throw MeshOverCap once `mesh` could take
+/// more than `max_mesh_bytes`, checked at the same steps: its vectors' capacities and the next
+/// growth of the largest (a vector that grows holds its old and its new buffer at once; that
+/// margin also covers a reader's index of the vertices, at most a third of the positions' bytes).
+/// Bytes in memory are never marked: DONTNEED would zero them.
+class MappedInputScope {
  public:
-  MappedTextScope(std::string_view text, const IndexedMesh& mesh, uint64_t max_mesh_bytes)
-      : previous_(current_) {
-    current_ = {text, &mesh, max_mesh_bytes};
+  MappedInputScope(std::string_view bytes, const IndexedMesh& mesh, uint64_t max_mesh_bytes) : previous_(current_) {
+    current_ = {bytes, &mesh, max_mesh_bytes};
   }
-  ~MappedTextScope() { current_ = previous_; }
-  MappedTextScope(const MappedTextScope&) = delete;
-  MappedTextScope& operator=(const MappedTextScope&) = delete;
+  ~MappedInputScope() { current_ = previous_; }
+  MappedInputScope(const MappedInputScope&) = delete;
+  MappedInputScope& operator=(const MappedInputScope&) = delete;
 
-  /// Whether `text` lies inside the mapping marked on this thread.
-  static bool covers(std::string_view text) {
-    const std::string_view mapped = current_.text;
-    return !mapped.empty() && text.data() >= mapped.data() && text.data() + text.size() <= mapped.data() + mapped.size();
+  /// Whether `bytes` lies inside the mapping marked on this thread.
+  static bool covers(std::string_view bytes) {
+    const std::string_view mapped = current_.bytes;
+    return !mapped.empty() && bytes.data() >= mapped.data() &&
+           bytes.data() + bytes.size() <= mapped.data() + mapped.size();
   }
   /// Gives back the whole pages of [from, to) of the marked mapping, then checks the cap.
   static void passed(const char* from, const char* to);
 
  private:
   struct Marked {
-    std::string_view text;
+    std::string_view bytes;
     const IndexedMesh* mesh = nullptr;
     uint64_t max_mesh_bytes = 0;
   };
   Marked previous_;
   static thread_local Marked current_;
+};
+
+/// A reader's progress through `bytes`: once it is two steps past the pages last given back,
+/// the pages up to one step behind it go (MappedInputScope::passed). Does nothing unless `bytes`
+/// is the marked mapping. Inline: readers call it per line or per record.
+class PassedPages {
+ public:
+  explicit PassedPages(std::string_view bytes) : released_(bytes.data()), active_(MappedInputScope::covers(bytes)) {}
+
+  void reached(const char* at) {
+    if (active_ && size_t(at - released_) >= 2 * kStep) {
+      MappedInputScope::passed(released_, at - kStep);
+      released_ = at - kStep;
+    }
+  }
+
+ private:
+  static constexpr size_t kStep = size_t(4) << 20;
+  const char* released_;
+  bool active_;
 };
 
 /// Splits text into whitespace-separated tokens while counting lines, for error messages.
@@ -95,8 +116,8 @@ class TextCursor {
  public:
   /// With `hash_comments`, a token starting with '#' comments out the rest of its line.
   TextCursor(std::string_view text, bool hash_comments)
-      : begin_(text.data()), p_(text.data()), end_(text.data() + text.size()), released_(text.data()),
-        hash_comments_(hash_comments), release_(MappedTextScope::covers(text)) {}
+      : begin_(text.data()), p_(text.data()), end_(text.data() + text.size()),
+        hash_comments_(hash_comments), passed_(text) {}
 
   uint64_t line() const { return line_; }
   size_t offset() const { return static_cast<size_t>(p_ - begin_); }
@@ -137,15 +158,9 @@ class TextCursor {
   }
 
  private:
-  // Pages are given back this far behind the cursor, in steps of as much.
-  static constexpr size_t kReleaseBytes = size_t(4) << 20;
-
   void newLine() {
     ++line_;
-    if (release_ && size_t(p_ - released_) >= 2 * kReleaseBytes) {
-      MappedTextScope::passed(released_, p_ - kReleaseBytes);
-      released_ = p_ - kReleaseBytes;
-    }
+    passed_.reached(p_);
   }
 
   static bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
@@ -153,10 +168,9 @@ class TextCursor {
   const char* begin_;
   const char* p_;
   const char* end_;
-  const char* released_;
   uint64_t line_ = 1;
   bool hash_comments_;
-  bool release_;
+  PassedPages passed_;
 };
 
 }  // namespace detail

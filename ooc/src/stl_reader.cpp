@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstring>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "mi/ooc/mesh_reader.h"
@@ -14,20 +13,33 @@ namespace mi::ooc::detail {
 namespace {
 
 /// Gives equal float32 corners the same index. -0 and +0 are merged because they are the
-/// same point (and every STL tool treats them so).
+/// same point (and every STL tool treats them so). The index is an open-addressing table of
+/// vertex numbers, the keys read back from the positions: 4 bytes a slot, at most half full, so
+/// it stays within the margin the read's cap keeps for growth (MappedInputScope), where a
+/// node-based map took 56 bytes a vertex.
 class CornerWelder {
  public:
-  CornerWelder(IndexedMesh& out, size_t expected_vertices) : out_(out) { index_.reserve(expected_vertices); }
+  CornerWelder(IndexedMesh& out, size_t expected_vertices) : out_(out) {
+    size_t slots = 16;
+    while (slots < 2 * expected_vertices) slots *= 2;
+    slots_.assign(slots, kEmpty);
+  }
 
   /// False when the mesh would need more vertices than uint32 indices address.
   bool add(const float (&p)[3], uint32_t& index) {
-    const Key key{bits(p[0]), bits(p[1]), bits(p[2])};
-    const auto [it, inserted] = index_.try_emplace(key, static_cast<uint32_t>(out_.positions.size()));
-    if (inserted) {
-      if (out_.positions.size() == kMaxVertices) return false;
-      out_.positions.push_back({p[0], p[1], p[2]});
+    const Key key = keyOf(p[0], p[1], p[2]);
+    size_t at = hash(key) & (slots_.size() - 1);
+    for (; slots_[at] != kEmpty; at = (at + 1) & (slots_.size() - 1)) {
+      if (keyAt(slots_[at]) == key) {
+        index = slots_[at];
+        return true;
+      }
     }
-    index = it->second;
+    if (out_.positions.size() == kMaxVertices) return false;
+    index = uint32_t(out_.positions.size());
+    out_.positions.push_back({p[0], p[1], p[2]});
+    slots_[at] = index;
+    if (2 * out_.positions.size() > slots_.size()) grow();
     return true;
   }
 
@@ -36,17 +48,33 @@ class CornerWelder {
     uint32_t x, y, z;
     bool operator==(const Key&) const = default;
   };
-  struct KeyHash {
-    size_t operator()(const Key& k) const {
-      uint64_t h = (uint64_t{k.x} << 32 | k.y) * 0x9e3779b97f4a7c15ull;
-      h ^= (h >> 29) + uint64_t{k.z} * 0xbf58476d1ce4e5b9ull;
-      return static_cast<size_t>(h ^ (h >> 32));
-    }
-  };
+  static constexpr uint32_t kEmpty = 0xffffffffu;  // never a vertex number (kMaxVertices is the count)
+
   static uint32_t bits(float v) { return std::bit_cast<uint32_t>(v == 0.0f ? 0.0f : v); }
+  static Key keyOf(float x, float y, float z) { return {bits(x), bits(y), bits(z)}; }
+  // The positions hold the corners' floats exactly.
+  Key keyAt(uint32_t vertex) const {
+    const Vec3d& q = out_.positions[vertex];
+    return keyOf(float(q.x), float(q.y), float(q.z));
+  }
+  static size_t hash(const Key& k) {
+    uint64_t h = (uint64_t{k.x} << 32 | k.y) * 0x9e3779b97f4a7c15ull;
+    h ^= (h >> 29) + uint64_t{k.z} * 0xbf58476d1ce4e5b9ull;
+    return static_cast<size_t>(h ^ (h >> 32));
+  }
+  void grow() {
+    std::vector<uint32_t> old(2 * slots_.size(), kEmpty);
+    old.swap(slots_);
+    for (uint32_t vertex : old) {
+      if (vertex == kEmpty) continue;
+      size_t at = hash(keyAt(vertex)) & (slots_.size() - 1);
+      while (slots_[at] != kEmpty) at = (at + 1) & (slots_.size() - 1);
+      slots_[at] = vertex;
+    }
+  }
 
   IndexedMesh& out_;
-  std::unordered_map<Key, uint32_t, KeyHash> index_;
+  std::vector<uint32_t> slots_;
 };
 
 Status tooManyVertices(std::string_view name) {
@@ -73,8 +101,12 @@ Status parseStlBinary(std::string_view name, std::string_view bytes, IndexedMesh
                                    std::to_string(bytes.size()) + " bytes");
   }
   out.triangles.reserve(count);
+  // A closed mesh has about half as many vertices as faces: no doubling of the positions then.
+  out.positions.reserve(count / 2 + 8);
   CornerWelder welder(out, count / 2);
+  PassedPages passed(bytes);
   for (uint64_t t = 0; t < count; ++t) {
+    passed.reached(bytes.data() + stl::cornerOffset(t, 0));
     TriangleIndices tri;
     for (int corner = 0; corner < 3; ++corner) {
       const uint64_t at = stl::cornerOffset(t, corner);

@@ -295,6 +295,19 @@ TEST(MaxRam, BooleanStaysUnderTheBudget) {
                             24 * kMiB, tight);
 }
 
+// Binary STL inputs of a boolean are read into RAM: welded through a compact index, with the
+// mapped pages dropped behind the reader, so the read costs the mesh and not the file too
+// (two 16 MiB STLs of blobs refused at 40M peaked at 47 MiB before, 31 MiB now).
+TEST(MaxRam, BooleanReadsStlInputsAtTheCostOfTheirMeshes) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string a = writeSphere("bool_stl_a.stl", 7, ooc::OutputFormat::kStl);
+  const std::string b = writeSphere("bool_stl_b.stl", 7, ooc::OutputFormat::kStl, {0.7, 0.1, 0});
+  const std::string output = test::tempDir() + "/bool_stl_out.ply";
+  expectWithinBudgetOrNamed({"boolean", "union", a, b, "-o", output, "--cells", "1e6", "--tmp-dir", test::tempDir(),
+                             "-q", "--threads", "2"},
+                            40 * kMiB, output);
+}
+
 TEST(MaxRam, CsgSceneStaysUnderTheBudget) {
   MI_SKIP_UNDER_SANITIZER();
   const std::string scene = test::tempDir() + "/scene.json";
