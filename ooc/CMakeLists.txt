@@ -3,6 +3,7 @@ add_library(mi_ooc
   src/mesh_reader.cpp
   src/compressed_input.cpp
   src/mesh_writer.cpp
+  src/file_io.cpp
   src/output_file.cpp
   src/obj_reader.cpp
   src/off_reader.cpp

@@ -85,39 +85,30 @@ struct HeldInput {
 
 // A compressed input is first decompressed to an unnamed file on the spill disk, so that it is
 // then held like an uncompressed one (binary PLY and STL mapped, text parsed a window at a
-// time) instead of whole in RAM. `fd` stays -1 for an uncompressed input.
+// time) instead of whole in RAM. `out` stays closed for an uncompressed input.
 Status inflateInput(const std::string& input, const BudgetOptions& options, SpillManager& manager,
-                    BudgetStats& stats, int& fd) {
+                    BudgetStats& stats, File& out) {
   std::string compression;
   MI_RETURN_IF_ERROR(inputCompression(input, compression));
   if (compression.empty()) return Status::ok();
   const auto start = std::chrono::steady_clock::now();
-  MI_RETURN_IF_ERROR(manager.createUnnamedFile(fd));
-  const InflatedFileSink sink{"spill directory " + manager.directory(),
-                              [&](uint64_t bytes) { return manager.chargeDisk(bytes); }, options.cancel};
+  MI_RETURN_IF_ERROR(manager.createUnnamedFile("the decompressed " + input, out));
+  const InflatedFileSink sink{[&](uint64_t bytes) { return manager.chargeDisk(bytes); }, options.cancel};
   uint64_t bytes = 0;
-  MI_RETURN_IF_ERROR(inflateToFile(input, fd, sink, bytes));
+  MI_RETURN_IF_ERROR(inflateToFile(input, out, sink, bytes));
   stats.read_seconds = secondsSince(start);
   return Status::ok();
 }
-
-// Closes a descriptor that is still held on every way out.
-struct HeldDescriptor {
-  int fd = -1;
-  ~HeldDescriptor() {
-    if (fd >= 0) ::close(fd);
-  }
-  int release() { return std::exchange(fd, -1); }
-};
 
 Status openInput(const std::string& input, const BudgetOptions& options, uint64_t limit, uint64_t process_bytes,
                  int threads, SpillManager& manager, BudgetStats& stats, HeldInput& held) {
   RunProgress* progress = options.progress;
   const AttributeSelection& attributes = options.attributes;
-  HeldDescriptor inflated;
-  MI_RETURN_IF_ERROR(inflateInput(input, options, manager, stats, inflated.fd));
-  const std::string name = inflated.fd >= 0 ? input + " (decompressed)" : input;
-  Status status = inflated.fd >= 0 ? MappedMesh::open(inflated.fd, name, held.mapped) : MappedMesh::open(input, held.mapped);
+  File inflated;  // closed on every way out
+  MI_RETURN_IF_ERROR(inflateInput(input, options, manager, stats, inflated));
+  const std::string name = inflated.isOpen() ? input + " (decompressed)" : input;
+  Status status =
+      inflated.isOpen() ? MappedMesh::open(inflated.fd(), name, held.mapped) : MappedMesh::open(input, held.mapped);
   if (status.isOk()) MI_RETURN_IF_ERROR(held.mapped->keepAttributes(attributes));
   if (status.isOk() && held.mapped->isPly()) {
     WindowPlan window = planWindow(*held.mapped, limit - std::min(limit, process_bytes), threads);
@@ -153,13 +144,15 @@ Status openInput(const std::string& input, const BudgetOptions& options, uint64_
   // spill buffer, and the parse stops as soon as it takes more.
   const uint64_t window = kTextWindowBytes;
   const uint64_t floor = process_bytes + window + kMinSpillBufferBytes;
-  const int fd = inflated.release();
   uint64_t text_bytes = 0;
-  {
+  if (inflated.isOpen()) {
+    (void)inflated.size(text_bytes);
+  } else {
     struct stat st {};
-    if (fd >= 0 ? ::fstat(fd, &st) == 0 : ::stat(input.c_str(), &st) == 0) text_bytes = uint64_t(st.st_size);
+    if (::stat(input.c_str(), &st) == 0) text_bytes = uint64_t(st.st_size);
   }
-  const Status read = readMeshWithinCap(input, fd, name, limit - std::min(limit, floor), held.in_ram, &read_report);
+  const Status read =
+      readMeshWithinCap(input, std::move(inflated), name, limit - std::min(limit, floor), held.in_ram, &read_report);
   if (read.code() == StatusCode::kBudgetExceeded && read_report.mesh_over_cap_offset > 0) {
     // The whole mesh's data, extrapolated from the share of the text read; while its vectors
     // grow they take up to 2.5 times that (a growing vector holds its old and new buffers).

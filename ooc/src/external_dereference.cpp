@@ -22,42 +22,11 @@ constexpr uint64_t kMaxBucketBuffer = uint64_t(256) << 10, kMinBucketBuffer = ui
 // Records per parallel range of the resolve and regroup phases.
 constexpr size_t kRecordGrain = 8192;
 
-Status fileError(const SpillManager& spill, const char* what, int err) {
-  const std::string message = "dereference spill file in " + spill.directory() + ": " + what + ": " + std::strerror(err);
-  if (err == ENOSPC || err == EDQUOT) return {StatusCode::kNoSpace, message};
-  return ioError(message);
-}
-
-Status writeAll(const SpillManager& spill, int fd, const char* data, size_t bytes, uint64_t offset) {
-  while (bytes > 0) {
-    const ssize_t n = ::pwrite(fd, data, bytes, off_t(offset));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return fileError(spill, "cannot write", n < 0 ? errno : ENOSPC);
-    data += n;
-    bytes -= size_t(n);
-    offset += uint64_t(n);
-  }
-  return Status::ok();
-}
-
-Status readAll(const SpillManager& spill, int fd, char* data, size_t bytes, uint64_t offset) {
-  while (bytes > 0) {
-    const ssize_t n = ::pread(fd, data, bytes, off_t(offset));
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) return fileError(spill, "cannot read back", errno);
-    if (n == 0) return {StatusCode::kCorruption, "dereference spill file in " + spill.directory() + ": shorter than written"};
-    data += n;
-    bytes -= size_t(n);
-    offset += uint64_t(n);
-  }
-  return Status::ok();
-}
-
 }  // namespace
 
 Status SpillBucket::create(SpillManager& spill, std::unique_ptr<SpillBucket>& out) {
   std::unique_ptr<SpillBucket> bucket(new SpillBucket(spill));
-  MI_RETURN_IF_ERROR(spill.createUnnamedFile(bucket->fd_));
+  MI_RETURN_IF_ERROR(spill.createUnnamedFile("dereference spill file", bucket->file_));
   out = std::move(bucket);
   return Status::ok();
 }
@@ -65,16 +34,15 @@ Status SpillBucket::create(SpillManager& spill, std::unique_ptr<SpillBucket>& ou
 SpillBucket::~SpillBucket() { discard(); }
 
 void SpillBucket::discard() {
-  if (fd_ < 0) return;
-  ::close(fd_);
-  fd_ = -1;
+  if (!file_.isOpen()) return;
+  file_ = File();
   spill_.releaseDisk(size_.load());
 }
 
 Status SpillBucket::append(const char* data, size_t bytes) {
   MI_RETURN_IF_ERROR(spill_.chargeDisk(bytes));
   const uint64_t at = size_.fetch_add(bytes);
-  return writeAll(spill_, fd_, data, bytes, at);
+  return file_.pwrite(data, bytes, at);
 }
 
 Status SpillBucket::forEachChunk(const CancelToken* cancel, uint64_t record_bytes, std::vector<char>& chunk,
@@ -85,7 +53,7 @@ Status SpillBucket::forEachChunk(const CancelToken* cancel, uint64_t record_byte
     MI_RETURN_IF_ERROR(checkCancel(cancel));
     const uint64_t bytes = std::min(size - at, chunk_records * record_bytes);
     chunk.resize(bytes);
-    MI_RETURN_IF_ERROR(readAll(spill_, fd_, chunk.data(), bytes, at));
+    MI_RETURN_IF_ERROR(file_.pread(chunk.data(), bytes, at));
     body(chunk.data(), bytes / record_bytes);
   }
   return Status::ok();

@@ -4,7 +4,6 @@
 #include "mi/parallel.h"
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -33,11 +32,6 @@ constexpr size_t kBoundsGrain = 8192;
 // is left to the in-RAM reader, whose parser is the same, so it gets the same message without
 // the mapped reader touching every page of a huge file.
 constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
-
-size_t pageSize() {
-  static const size_t page = size_t(sysconf(_SC_PAGESIZE));
-  return page;
-}
 
 float loadFloat(const char* p) {
   float v;
@@ -72,47 +66,35 @@ struct PartialBounds {
 }  // namespace
 
 Status MappedMesh::open(const std::string& path, std::unique_ptr<MappedMesh>& out) {
-  int fd = -1;
-  MI_RETURN_IF_ERROR(openRegularInput(path, fd));
-  const Status status = open(fd, path, out);
-  ::close(fd);
-  return status;
+  File file;
+  MI_RETURN_IF_ERROR(openRegularInput(path, file));
+  return open(file.fd(), path, out);
 }
 
 Status MappedMesh::open(int fd, const std::string& name, std::unique_ptr<MappedMesh>& out) {
   std::unique_ptr<MappedMesh> m(new MappedMesh());
   m->path_ = name;
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) return ioError(name + ": cannot stat: " + std::strerror(errno));
-  m->size_ = size_t(st.st_size);
-  if (m->size_ < detail::stl::kHeaderBytes) return {StatusCode::kUnsupported, name + ": too small to map"};
-  void* p = ::mmap(nullptr, m->size_, PROT_READ, MAP_SHARED, fd, 0);
-  const int err = errno;
-  if (p == MAP_FAILED) return ioError(name + ": cannot map: " + std::strerror(err));
   // A descriptor of its own for readVertices (the caller closes `fd`).
-  m->fd_ = ::fcntl(fd, F_DUPFD_CLOEXEC, 0);
-  if (m->fd_ < 0) {
-    const int dup_err = errno;
-    ::munmap(p, m->size_);
-    return ioError(name + ": cannot duplicate its descriptor: " + std::strerror(dup_err));
-  }
-  m->data_ = static_cast<const char*>(p);
-  const bool is_ply = std::memcmp(m->data_, "ply", 3) == 0 && (m->data_[3] == '\n' || m->data_[3] == '\r');
+  const int own = ::fcntl(fd, F_DUPFD_CLOEXEC, 0);
+  if (own < 0) return fileError(name, "duplicating its descriptor", errno);
+  m->file_ = File(own, name);
+  uint64_t size = 0;
+  MI_RETURN_IF_ERROR(m->file_.size(size));
+  if (size < detail::stl::kHeaderBytes) return {StatusCode::kUnsupported, name + ": too small to map"};
+  MI_RETURN_IF_ERROR(MappedRegion::map(m->file_, size_t(size), /*shared=*/true, m->region_));
+  const char* data = m->region_.data();
+  const bool is_ply = std::memcmp(data, "ply", 3) == 0 && (data[3] == '\n' || data[3] == '\r');
   MI_RETURN_IF_ERROR(is_ply ? m->parsePly(name) : m->parseStl(name));
-  ::madvise(const_cast<char*>(m->data_) + (m->face_offset_ & ~(pageSize() - 1)),
-            m->face_count_ * m->face_stride_, MADV_SEQUENTIAL);
+  m->region_.advise(m->face_offset_, m->face_offset_ + m->face_count_ * m->face_stride_, Access::kSequential);
   out = std::move(m);
   return Status::ok();
 }
 
-MappedMesh::~MappedMesh() {
-  if (data_) ::munmap(const_cast<char*>(data_), size_);
-  if (fd_ >= 0) ::close(fd_);
-}
+MappedMesh::~MappedMesh() = default;
 
 Status MappedMesh::parsePly(const std::string& path) {
   is_ply_ = true;
-  const std::string_view head(data_, std::min(size_, kMaxHeaderBytes));
+  const std::string_view head(region_.data(), std::min(region_.size(), kMaxHeaderBytes));
   auto unsupported = [&](const std::string& why) { return Status(StatusCode::kUnsupported, path + ": " + why); };
   if (head.find("end_header") == std::string_view::npos) return unsupported("PLY header longer than the mapped reader reads");
   detail::PlyHeader header;
@@ -174,13 +156,13 @@ Status MappedMesh::parsePly(const std::string& path) {
   if (!have_vertex || !have_face || face_count_ == 0) return unsupported("no vertex or face element");
   plain_faces_ = count_bytes_ == 1 && index_bytes_ == 4 && (!index_signed_ || vertex_count_ <= uint64_t(INT32_MAX));
   // Not all faces are triangles (or the file is truncated): the in-RAM reader says which.
-  if (offset != size_) return unsupported("faces are not all triangles or the file size does not match the header");
+  if (offset != region_.size()) return unsupported("faces are not all triangles or the file size does not match the header");
   return Status::ok();
 }
 
 Status MappedMesh::parseStl(const std::string& path) {
-  const uint32_t count = detail::stl::storedCount(data_);
-  if (!detail::stl::hasSize(size_, count)) return {StatusCode::kUnsupported, path + ": not a binary STL"};
+  const uint32_t count = detail::stl::storedCount(region_.data());
+  if (!detail::stl::hasSize(region_.size(), count)) return {StatusCode::kUnsupported, path + ": not a binary STL"};
   if (count == 0) return parseError(path + ": no triangles");
   face_count_ = count;
   face_offset_ = detail::stl::kHeaderBytes;
@@ -205,7 +187,7 @@ Status MappedMesh::status() const {
 
 bool MappedMesh::decodeCorners(size_t face, uint32_t (&v)[3]) const {
   const uint64_t at = face_offset_ + face * face_stride_;
-  const char* f = data_ + at + list_offset_;
+  const char* f = region_.data() + at + list_offset_;
   const int64_t n = count_bytes_ == 1 ? int64_t(uint8_t(f[0])) : loadInteger(f, count_bytes_, count_signed_);
   if (n != 3) {
     noteBad(at, "face " + std::to_string(face) + " has " + std::to_string(n) + " corners, the mapped reader needs triangles");
@@ -238,7 +220,7 @@ Vec3d MappedMesh::positionOfDoubles(const char* p) const {
 }
 
 void MappedMesh::copyCoordinates(uint32_t v, char* out) const {
-  const char* p = data_ + vertex_offset_ + size_t(v) * vertex_stride_;
+  const char* p = region_.data() + vertex_offset_ + size_t(v) * vertex_stride_;
   const size_t bytes = size_t(coordinateBytes());
   for (int a = 0; a < 3; ++a) std::memcpy(out + bytes * size_t(a), p + coord_offset_[a], bytes);
 }
@@ -246,7 +228,7 @@ void MappedMesh::copyCoordinates(uint32_t v, char* out) const {
 void MappedMesh::decodeStl(size_t first, size_t count, Triangle* out) const {
   for (size_t i = 0; i < count; ++i)
     for (int c = 0; c < 3; ++c) {
-      const char* p = data_ + detail::stl::cornerOffset(first + i, c);
+      const char* p = region_.data() + detail::stl::cornerOffset(first + i, c);
       out[i][c] = {loadFloat(p), loadFloat(p + 4), loadFloat(p + 8)};
     }
 }
@@ -328,7 +310,7 @@ std::optional<Aabb> MappedMesh::knownBounds() const {
       populateFaces(lo, hi - lo);
       PartialBounds& p = partial.local();
       for (size_t i = lo; i < hi; ++i) {
-        const char* f = data_ + detail::stl::cornerOffset(i, 0);
+        const char* f = region_.data() + detail::stl::cornerOffset(i, 0);
         for (int k = 0; k < 9; ++k) {
           const float v = loadFloat(f + 4 * k);
           if (!std::isfinite(v)) p.bad = std::min(p.bad, i);
@@ -375,7 +357,7 @@ std::optional<Aabb> MappedMesh::knownBounds() const {
   }
   if (bad == SIZE_MAX) return box;
   if (is_ply_) noteBad(vertex_offset_ + bad * vertex_stride_, "non-finite coordinate in vertex " + std::to_string(bad));
-  else noteBad(firstNonFinite(data_ + detail::stl::cornerOffset(bad, 0)) + detail::stl::cornerOffset(bad, 0),
+  else noteBad(firstNonFinite(region_.data() + detail::stl::cornerOffset(bad, 0)) + detail::stl::cornerOffset(bad, 0),
                "non-finite coordinate in triangle " + std::to_string(bad));
   return std::nullopt;
 }
@@ -389,25 +371,16 @@ void MappedMesh::populateFaces(size_t first, size_t count) const {
 
 bool MappedMesh::readVertices(uint32_t first, uint32_t count, char* records) const {
   const uint64_t at = vertex_offset_ + uint64_t(first) * vertex_stride_, bytes = uint64_t(count) * vertex_stride_;
-  for (uint64_t done = 0; done < bytes;) {
-    const ssize_t n = ::pread(fd_, records + done, bytes - done, off_t(at + done));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      noteBad(at, "cannot read vertex " + std::to_string(first) + ": " +
-                      (n < 0 ? std::string(std::strerror(errno)) : std::string("the file is shorter than when it was opened")));
-      std::memset(records, 0, bytes);
-      return false;
-    }
-    done += uint64_t(n);
-  }
-  return true;
+  const Status read = file_.pread(records, bytes, at, "the vertices it held when it was opened");
+  if (read.isOk()) return true;
+  std::string why = read.message();  // "<path>: ...": the path is named once, by status()
+  if (why.rfind(path_ + ": ", 0) == 0) why.erase(0, path_.size() + 2);
+  noteBad(at, "cannot read vertex " + std::to_string(first) + ": " + why);
+  std::memset(records, 0, bytes);
+  return false;
 }
 
-void MappedMesh::populate(size_t lo, size_t hi) const {
-  lo &= ~(pageSize() - 1);
-  hi = std::min(size_, hi);
-  if (hi > lo) ::madvise(const_cast<char*>(data_) + lo, hi - lo, MADV_POPULATE_READ);
-}
+void MappedMesh::populate(size_t lo, size_t hi) const { region_.advise(lo, hi, Access::kPopulate); }
 
 void MappedMesh::populateVertices(size_t first, size_t last) const {
   populate(vertex_offset_ + first * vertex_stride_, vertex_offset_ + (last + 1) * vertex_stride_);
@@ -421,8 +394,7 @@ void MappedMesh::release(size_t lo, size_t hi) const {
   // a disk read: the pages stay in the page cache). The same holds for a resident vertex array
   // sharing a window with the faces: its pages there are faulted back in.
   lo &= ~(kFaultAroundBytes - 1);
-  hi = std::min(size_, (hi + kFaultAroundBytes - 1) & ~(kFaultAroundBytes - 1));
-  if (hi > lo) ::madvise(const_cast<char*>(data_) + lo, hi - lo, MADV_DONTNEED);
+  region_.advise(lo, (hi + kFaultAroundBytes - 1) & ~(kFaultAroundBytes - 1), Access::kDrop);
 }
 
 void MappedMesh::releaseFaces(size_t first, size_t count) const {

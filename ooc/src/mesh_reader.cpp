@@ -6,7 +6,6 @@
 #include "stl_layout.h"
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <algorithm>
@@ -19,53 +18,36 @@
 namespace mi::ooc {
 namespace {
 
-std::string errnoText(int err) { return std::strerror(err); }
-
 /// The whole input file, mmapped read-only so large meshes are not copied.
 class MappedFile {
  public:
-  MappedFile() = default;
-  MappedFile(const MappedFile&) = delete;
-  MappedFile& operator=(const MappedFile&) = delete;
-  ~MappedFile() {
-    if (data_ != nullptr) ::munmap(data_, size_);
-    if (fd_ >= 0) ::close(fd_);
-  }
-
   Status open(const std::string& path) {
-    MI_RETURN_IF_ERROR(openRegularInput(path, fd_));
-    return map(path);
+    MI_RETURN_IF_ERROR(openRegularInput(path, file_));
+    return map();
   }
 
-  /// Maps the file open on `fd` (a decompressed input), which it then owns.
-  Status adopt(int fd, const std::string& name) {
-    fd_ = fd;
-    return map(name);
+  /// Maps `file` (a decompressed input), which it then owns.
+  Status adopt(File file) {
+    file_ = std::move(file);
+    return map();
   }
 
-  std::string_view bytes() const { return {static_cast<const char*>(data_), data_ ? size_ : 0}; }
+  std::string_view bytes() const { return {region_.data(), region_.size()}; }
 
   /// Gives back the pages read so far; they are read again from the file if touched.
-  void releasePages() const {
-    if (data_ != nullptr) ::madvise(data_, size_, MADV_DONTNEED);
-  }
+  void releasePages() const { region_.advise(0, region_.size(), Access::kDrop); }
 
  private:
-  Status map(const std::string& name) {
-    struct stat st {};
-    if (::fstat(fd_, &st) != 0) return ioError(name + ": cannot stat: " + errnoText(errno));
-    size_ = static_cast<size_t>(st.st_size);
-    if (size_ == 0) return Status::ok();
-    void* map = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
-    if (map == MAP_FAILED) return ioError(name + ": cannot map: " + errnoText(errno));
-    data_ = map;
-    ::madvise(data_, size_, MADV_SEQUENTIAL);
+  Status map() {
+    uint64_t size = 0;
+    MI_RETURN_IF_ERROR(file_.size(size));
+    MI_RETURN_IF_ERROR(MappedRegion::map(file_, size_t(size), /*shared=*/false, region_));
+    region_.advise(0, region_.size(), Access::kSequential);
     return Status::ok();
   }
 
-  int fd_ = -1;
-  void* data_ = nullptr;
-  size_t size_ = 0;
+  File file_;
+  MappedRegion region_;
 };
 
 bool startsWith(std::string_view s, std::string_view prefix) {
@@ -191,31 +173,26 @@ const char* meshFormatName(MeshFormat format) {
   return "?";
 }
 
-Status openRegularInput(const std::string& path, int& fd) {
+Status openRegularInput(const std::string& path, File& out) {
   // Non-blocking, so that opening a FIFO returns at once instead of waiting for a writer.
-  fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return ioError(path + ": cannot open: " + errnoText(errno));
+  File file;
+  MI_RETURN_IF_ERROR(File::open(path, O_RDONLY | O_NONBLOCK, file));
   struct stat st {};
   const char* kind = nullptr;
-  if (::fstat(fd, &st) != 0) return ioError(path + ": cannot stat: " + errnoText(errno));
+  if (::fstat(file.fd(), &st) != 0) return fileError(path, "stat", errno);
   if (S_ISFIFO(st.st_mode)) kind = "a FIFO";
   else if (S_ISDIR(st.st_mode)) kind = "a directory";
   else if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) kind = "a device";
   else if (S_ISSOCK(st.st_mode)) kind = "a socket";
-  if (kind) {
-    ::close(fd);
-    fd = -1;
-    return ioError(path + ": not a regular file (" + kind + "): inputs are read at random, give a file");
-  }
-  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  if (kind) return ioError(path + ": not a regular file (" + kind + "): inputs are read at random, give a file");
+  ::fcntl(file.fd(), F_SETFL, ::fcntl(file.fd(), F_GETFL) & ~O_NONBLOCK);
+  out = std::move(file);
   return Status::ok();
 }
 
 Status checkRegularInput(const std::string& path) {
-  int fd = -1;
-  const Status status = openRegularInput(path, fd);
-  if (fd >= 0) ::close(fd);
-  return status;
+  File file;
+  return openRegularInput(path, file);
 }
 
 uint64_t heldMeshBytes(const IndexedMesh& mesh) {
@@ -227,10 +204,10 @@ Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report, u
   return guardedRead(path, out, report, [&](ReadReport& rep) { return readMeshUnguarded(path, max_bytes, out, rep); });
 }
 
-Status readMeshWithinCap(const std::string& path, int fd, const std::string& name, uint64_t max_mesh_bytes,
+Status readMeshWithinCap(const std::string& path, File input, const std::string& name, uint64_t max_mesh_bytes,
                          IndexedMesh& out, ReadReport* report) {
   MappedFile file;
-  const Status opened = fd >= 0 ? file.adopt(fd, name) : file.open(path);
+  const Status opened = input.isOpen() ? file.adopt(std::move(input)) : file.open(path);
   return guardedRead(name, out, report, [&](ReadReport& rep) {
     MI_RETURN_IF_ERROR(opened);
     return parseMapped(name, file, max_mesh_bytes, out, rep);
@@ -238,20 +215,16 @@ Status readMeshWithinCap(const std::string& path, int fd, const std::string& nam
 }
 
 Status inputCompression(const std::string& path, std::string& compression) {
-  int fd = -1;
-  MI_RETURN_IF_ERROR(openRegularInput(path, fd));
+  File file;
+  MI_RETURN_IF_ERROR(openRegularInput(path, file));
   char head[4] = {};
-  ssize_t n;
-  do n = ::pread(fd, head, sizeof head, 0);
-  while (n < 0 && errno == EINTR);
-  const int err = errno;
-  ::close(fd);
-  if (n < 0) return ioError(path + ": cannot read: " + errnoText(err));
-  compression = detail::compressionName(detail::detectCompression(std::string_view(head, size_t(n))));
+  size_t n = 0;
+  MI_RETURN_IF_ERROR(file.preadSome(head, sizeof head, 0, n));
+  compression = detail::compressionName(detail::detectCompression(std::string_view(head, n)));
   return Status::ok();
 }
 
-Status inflateToFile(const std::string& path, int fd, const InflatedFileSink& sink, uint64_t& bytes) {
+Status inflateToFile(const std::string& path, const File& out, const InflatedFileSink& sink, uint64_t& bytes) {
   bytes = 0;
   MappedFile file;
   MI_RETURN_IF_ERROR(file.open(path));
@@ -271,16 +244,7 @@ Status inflateToFile(const std::string& path, int fd, const InflatedFileSink& si
       return parseError(path + ": decompresses to more than the " + std::to_string(bound) +
                         " bytes of the binary STL its first bytes describe (not PLY, OBJ, OFF or ASCII STL)");
     MI_RETURN_IF_ERROR(sink.charge(chunk.size()));
-    for (size_t done = 0; done < chunk.size();) {
-      const ssize_t n = ::pwrite(fd, chunk.data() + done, chunk.size() - done, off_t(bytes + done));
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        const int err = n < 0 ? errno : ENOSPC;
-        const std::string message = sink.destination + ": cannot write the decompressed " + path + ": " + errnoText(err);
-        return (err == ENOSPC || err == EDQUOT) ? Status(StatusCode::kNoSpace, message) : ioError(message);
-      }
-      done += size_t(n);
-    }
+    MI_RETURN_IF_ERROR(out.pwrite(chunk.data(), chunk.size(), bytes));
     bytes += chunk.size();
     if (bytes - released_at >= kReleaseEvery) {
       file.releasePages();
@@ -295,9 +259,7 @@ namespace detail {
 thread_local MappedInputScope::Marked MappedInputScope::current_;
 
 void MappedInputScope::passed(const char* from, const char* to) {
-  const uintptr_t page = uintptr_t(::sysconf(_SC_PAGESIZE));
-  const uintptr_t begin = (uintptr_t(from) + page - 1) & ~(page - 1), end = uintptr_t(to) & ~(page - 1);
-  if (begin < end) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
+  dropPagesWithin(from, to);
   const IndexedMesh& mesh = *current_.mesh;
   const uint64_t positions = mesh.positions.capacity() * sizeof(Vec3d);
   const uint64_t triangles = mesh.triangles.capacity() * sizeof(TriangleIndices);

@@ -29,14 +29,8 @@ class PartReader {
   PartReader(const PartReader&) = delete;
   PartReader& operator=(const PartReader&) = delete;
   explicit PartReader(std::string path) : path_(std::move(path)) {}
-  ~PartReader() {
-    if (fd_ >= 0) ::close(fd_);
-  }
 
-  Status open() {
-    fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
-    return fd_ < 0 ? fileError(path_, "open", errno) : Status::ok();
-  }
+  Status open() { return File::open(path_, O_RDONLY, file_); }
 
   /// Calls `visit(records, n)` for consecutive blocks of the `count` records of type T in the file.
   template <class T, class Visit>
@@ -81,21 +75,10 @@ class PartReader {
   }
 
  private:
-  Status readExactly(void* dst, size_t bytes) {
-    char* p = static_cast<char*>(dst);
-    while (bytes > 0) {
-      const ssize_t got = ::read(fd_, p, bytes);
-      if (got < 0 && errno == EINTR) continue;
-      if (got < 0) return fileError(path_, "read", errno);
-      if (got == 0) return ioError(path_ + ": temporary part file is shorter than written");
-      p += got;
-      bytes -= static_cast<size_t>(got);
-    }
-    return Status::ok();
-  }
+  Status readExactly(void* dst, size_t bytes) { return file_.read(dst, bytes, "what was written to this temporary part file"); }
 
   std::string path_;
-  int fd_ = -1;
+  File file_;
 };
 
 void storeLe32(char* out, uint32_t v) {
@@ -188,14 +171,14 @@ class MeshFileWriter::PartFile {
   PartFile(const PartFile&) = delete;
   PartFile& operator=(const PartFile&) = delete;
   ~PartFile() {
-    if (fd_ >= 0) ::close(fd_);
+    file_ = File();
     ::unlink(path_.c_str());
   }
 
   static Status create(const std::string& path, std::unique_ptr<PartFile>& out) {
-    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) return fileError(path, "create", errno);
-    out.reset(new PartFile(path, fd));
+    File file;
+    MI_RETURN_IF_ERROR(File::open(path, O_WRONLY | O_CREAT | O_TRUNC, file, 0644, path, "create"));
+    out.reset(new PartFile(path, std::move(file)));
     return Status::ok();
   }
 
@@ -217,23 +200,22 @@ class MeshFileWriter::PartFile {
   }
   Status close() {
     MI_RETURN_IF_ERROR(flush());
-    const int fd = fd_;
-    fd_ = -1;
-    if (::close(fd) != 0) return fileError(path_, "close", errno);
-    return Status::ok();
+    return file_.close();
   }
 
  private:
-  PartFile(std::string path, int fd) : path_(std::move(path)), fd_(fd) { buffer_.reserve(kBufferBytes + 256); }
+  PartFile(std::string path, File file) : path_(std::move(path)), file_(std::move(file)) {
+    buffer_.reserve(kBufferBytes + 256);
+  }
 
   Status flush() {
-    MI_RETURN_IF_ERROR(writeFully(fd_, buffer_.data(), buffer_.size(), path_));
+    MI_RETURN_IF_ERROR(file_.write(buffer_.data(), buffer_.size()));
     buffer_.clear();
     return Status::ok();
   }
 
   std::string path_;
-  int fd_;
+  File file_;
   std::string buffer_;
 };
 

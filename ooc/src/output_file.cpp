@@ -93,24 +93,6 @@ Status openInPlace(const std::string& path, const CancelToken* cancel, int& fd) 
 
 }  // namespace
 
-Status fileError(const std::string& path, const std::string& action, int err) {
-  const std::string message = path + ": " + action + " failed: " + std::strerror(err);
-  if (err == ENOSPC || err == EDQUOT) return {StatusCode::kNoSpace, message};
-  return ioError(message);
-}
-
-Status writeFully(int fd, const void* data, size_t bytes, const std::string& path) {
-  const char* p = static_cast<const char*>(data);
-  while (bytes > 0) {
-    const ssize_t done = ::write(fd, p, bytes);
-    if (done < 0 && errno == EINTR) continue;
-    if (done < 0) return fileError(path, "write", errno);
-    p += done;
-    bytes -= size_t(done);
-  }
-  return Status::ok();
-}
-
 bool isSameFile(const std::string& a, const std::string& b) {
   if (a == "-" || b == "-") return a == b;
   struct stat sa {}, sb {};
@@ -130,13 +112,14 @@ Status refuseSameFile(const std::string& output, const std::string& other, const
                          " (the same file): the run would replace it; name another output");
 }
 
-OutputFile::OutputFile(std::string path, std::string target, bool in_place, int fd, std::string tmp_path)
-    : path_(std::move(path)), target_(std::move(target)), in_place_(in_place), fd_(fd), tmp_path_(std::move(tmp_path)) {
+OutputFile::OutputFile(std::string path, std::string target, bool in_place, File file, std::string tmp_path)
+    : path_(std::move(path)), target_(std::move(target)), in_place_(in_place), file_(std::move(file)),
+      tmp_path_(std::move(tmp_path)) {
   buffer_.reserve(kBufferBytes + 256);
 }
 
 OutputFile::~OutputFile() {
-  if (fd_ >= 0) ::close(fd_);
+  file_ = File();
   if (!committed_ && !tmp_path_.empty()) ::unlink(tmp_path_.c_str());
 }
 
@@ -144,7 +127,7 @@ Status OutputFile::open(const std::string& path, std::unique_ptr<OutputFile>& ou
   if (path == "-") {
     const int fd = ::fcntl(STDOUT_FILENO, F_DUPFD_CLOEXEC, 0);
     if (fd < 0) return fileError("standard output", "dup", errno);
-    out.reset(new OutputFile(path, path, true, fd, ""));
+    out.reset(new OutputFile(path, path, true, File(fd, path), ""));
     return Status::ok();
   }
   Destination d;
@@ -152,14 +135,14 @@ Status OutputFile::open(const std::string& path, std::unique_ptr<OutputFile>& ou
   if (d.in_place) {
     int fd = -1;
     MI_RETURN_IF_ERROR(openInPlace(path, cancel, fd));
-    out.reset(new OutputFile(path, d.target, true, fd, ""));
+    out.reset(new OutputFile(path, d.target, true, File(fd, path), ""));
     return Status::ok();
   }
   removeStaleOutputTemporaries(d.target);
   const std::string tmp = outputTemporaryPath(d.target, ::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) return fileError(path, "creating the temporary file " + tmp, errno);
-  out.reset(new OutputFile(path, d.target, false, fd, tmp));
+  File file;
+  MI_RETURN_IF_ERROR(File::open(tmp, O_WRONLY | O_CREAT | O_TRUNC, file, 0666, path, "creating the temporary file " + tmp));
+  out.reset(new OutputFile(path, d.target, false, std::move(file), tmp));
   return Status::ok();
 }
 
@@ -171,7 +154,7 @@ Status OutputFile::append(const void* data, size_t bytes) {
 Status OutputFile::maybeFlush() { return buffer_.size() >= kBufferBytes ? flush() : Status::ok(); }
 
 Status OutputFile::flush() {
-  MI_RETURN_IF_ERROR(writeFully(fd_, buffer_.data(), buffer_.size(), path_));
+  MI_RETURN_IF_ERROR(file_.write(buffer_.data(), buffer_.size()));
   bytes_written_ += buffer_.size();
   buffer_.clear();
   return Status::ok();
@@ -181,16 +164,13 @@ Status OutputFile::close() {
   if (closed_) return invalidArgument(path_ + ": output closed twice");
   closed_ = true;
   MI_RETURN_IF_ERROR(flush());
-  const int fd = fd_;
-  fd_ = -1;
-  if (::close(fd) != 0) return fileError(path_, "close", errno);
-  return Status::ok();
+  return file_.close();
 }
 
 Status OutputFile::commit() {
   if (!closed_) return invalidArgument(path_ + ": commit before close");
   if (in_place_ || committed_) return Status::ok();
-  if (::rename(tmp_path_.c_str(), target_.c_str()) != 0) return fileError(path_, "rename onto " + target_, errno);
+  MI_RETURN_IF_ERROR(renameFile(tmp_path_, target_, path_));
   committed_ = true;
   return Status::ok();
 }

@@ -1,8 +1,6 @@
 #include "mi/ooc/spill_file.h"
 
 #include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <xxhash.h>
 #include <zstd.h>
 
@@ -11,6 +9,7 @@
 #include <cstring>
 
 #include "little_endian.h"
+#include "mi/ooc/file_io.h"
 
 namespace mi::ooc {
 
@@ -58,12 +57,6 @@ uint64_t frameChecksum(const char* header, const char* compressed, size_t compre
 Status corrupt(std::string_view name, uint64_t offset, const std::string& what) {
   return {StatusCode::kCorruption,
           "spill file " + std::string(name) + ": byte " + std::to_string(offset) + ": " + what};
-}
-
-Status osError(const std::string& path, const char* what, int err) {
-  const std::string message = "spill file " + path + ": " + what + ": " + std::strerror(err);
-  if (err == ENOSPC || err == EDQUOT) return {StatusCode::kNoSpace, message};
-  return ioError(message);
 }
 
 // Decodes one payload: a varint with the structure stream's size, the structure stream, four
@@ -239,48 +232,16 @@ Status decodeSpillFile(std::string_view name, std::string_view bytes, const Spil
 }
 
 Status appendToFile(const std::string& path, std::string_view frame) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0600);
-  if (fd < 0) return osError(path, "cannot open for writing", errno);
-  size_t done = 0;
-  while (done < frame.size()) {
-    const ssize_t n = ::write(fd, frame.data() + done, frame.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int err = n < 0 ? errno : ENOSPC;
-      ::close(fd);
-      return osError(path, "write failed", err);
-    }
-    done += size_t(n);
-  }
-  if (::close(fd) != 0) return osError(path, "close failed", errno);
-  return Status::ok();
+  File file;
+  MI_RETURN_IF_ERROR(File::open(path, O_WRONLY | O_CREAT | O_APPEND, file, 0600, "spill file " + path));
+  MI_RETURN_IF_ERROR(file.write(frame.data(), frame.size()));
+  return file.close();
 }
 
 Status readWholeFile(const std::string& path, std::string& bytes) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return osError(path, "cannot open for reading", errno);
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) {
-    const int err = errno;
-    ::close(fd);
-    return osError(path, "cannot stat", err);
-  }
-  bytes.resize(size_t(st.st_size));
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int err = errno;
-      ::close(fd);
-      return osError(path, "read failed", err);
-    }
-    if (n == 0) break;
-    done += size_t(n);
-  }
-  ::close(fd);
-  bytes.resize(done);
-  return Status::ok();
+  File file;
+  MI_RETURN_IF_ERROR(File::open(path, O_RDONLY, file, 0, "spill file " + path));
+  return file.readToEnd(bytes);
 }
 
 }  // namespace mi::ooc

@@ -69,9 +69,10 @@ Status SpillManager::chargeDisk(uint64_t bytes) {
 
 void SpillManager::releaseDisk(uint64_t bytes) { on_disk_ -= std::min<uint64_t>(on_disk_.load(), bytes); }
 
-Status SpillManager::createUnnamedFile(int& fd) const {
-  fd = ::open(dir_.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
-  if (fd < 0) return ioError("spill directory " + dir_ + ": cannot create an unnamed file: " + std::strerror(errno));
+Status SpillManager::createUnnamedFile(const std::string& what, File& out) const {
+  File file;
+  MI_RETURN_IF_ERROR(File::open(dir_, O_TMPFILE | O_RDWR, file, 0600, "spill directory " + dir_, "creating an unnamed file"));
+  out = File(file.release(), what + " in " + dir_);
   return Status::ok();
 }
 

@@ -3,7 +3,10 @@
 // allocation, quickly, with no output and no temporary file left.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -97,6 +100,26 @@ TEST(Limits, CompareSampleCountsAreBounded) {
     EXPECT_EQ(r.exit_code, 2) << samples << ": " << r.err;
     EXPECT_NE(r.err.find("--samples"), std::string::npos) << r.err;
   }
+}
+
+// An output folder on a disk that fills part-way through the output (a 256 KiB tmpfs; the
+// output takes megabytes): exit 1, one message naming the output and the byte, and the
+// folder and the spill folder left empty. Needs root to mount the tmpfs, else skipped.
+TEST(Limits, AFullOutputDiskFailsTheRunCleanly) {
+  const fs::path out_dir = freshDir("limits-full-output"), tmp = freshDir("limits-full-output-tmp");
+  const std::string mount = "mount -t tmpfs -o size=256k tmpfs '" + out_dir.string() + "' 2>/dev/null";
+  if (::geteuid() != 0 || std::system(mount.c_str()) != 0) GTEST_SKIP() << "cannot mount a small tmpfs here";
+  const std::string input = writeTempMesh("limits_full_output.ply", test::icosphere({0, 0, 0}, 1.0, 4));
+  const std::string output = (out_dir / "out.ply").string();
+  const CliResult r = runMimesh({"resample", input, "-o", output, "--resolution", "200", "--tmp-dir", tmp.string(), "-q"});
+  const size_t left = entries(out_dir);
+  EXPECT_EQ(std::system(("umount '" + out_dir.string() + "'").c_str()), 0);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("mimesh: no space left: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(": write failed at byte "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(output), std::string::npos) << r.err;
+  EXPECT_EQ(left, 0u) << "no output, no temporary or part file beside it";
+  EXPECT_EQ(entries(tmp), 0u) << "no spill directory";
 }
 
 }  // namespace

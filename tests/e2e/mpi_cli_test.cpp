@@ -245,7 +245,8 @@ TEST(Mpi, AFullSpillDiskFailsTheJobCleanly) {
   for (size_t at = r.err.find("mimesh: "); at != std::string::npos; at = r.err.find("mimesh: ", at + 1)) ++messages;
   EXPECT_EQ(messages, 1u) << r.err;
   EXPECT_NE(r.err.find("mimesh: no space left: "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find(".spill: write failed: No space left on device"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(".spill: write failed at byte "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(": No space left on device"), std::string::npos) << r.err;
   EXPECT_EQ(entryCount(out_dir.string()), 0u) << "no output, no temporary beside it";
   EXPECT_EQ(left, 0u) << "no spill directory of any rank";
 }

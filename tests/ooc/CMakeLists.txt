@@ -10,3 +10,6 @@ target_compile_definitions(ooc_dereference_test PRIVATE MI_MESHGEN_PATH="$<TARGE
 add_dependencies(ooc_dereference_test meshgen)
 target_compile_definitions(ooc_rss_test PRIVATE MI_MESHGEN_PATH="$<TARGET_FILE:meshgen>")
 add_dependencies(ooc_rss_test meshgen)
+mi_add_test(ooc_file_io_test file_io_test.cpp)
+# A compressed input is made with zstd itself.
+target_link_libraries(ooc_file_io_test PRIVATE PkgConfig::ZSTD)

@@ -91,7 +91,7 @@ class SpillBucket {
  private:
   explicit SpillBucket(SpillManager& spill) : spill_(spill) {}
   SpillManager& spill_;
-  int fd_ = -1;
+  File file_;
   std::atomic<uint64_t> size_{0};
 };
 

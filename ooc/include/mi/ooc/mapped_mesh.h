@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "mi/mesh_view.h"
+#include "mi/ooc/file_io.h"
 #include "mi/status.h"
 
 namespace mi::ooc {
@@ -69,7 +70,7 @@ class MappedMesh final : public MeshView {
   /// Most face pages one worker holds resident while it decodes a batch of `batch_faces`:
   /// the batch plus a fault-around window on either side.
   uint64_t residentWindowBytes(uint64_t batch_faces) const;
-  uint64_t fileBytes() const { return size_; }
+  uint64_t fileBytes() const { return region_.size(); }
   /// "ply" or "stl".
   const char* formatName() const { return is_ply_ ? "ply" : "stl"; }
 
@@ -84,7 +85,7 @@ class MappedMesh final : public MeshView {
     // Inline for the common layout (`list uchar int|uint`, indices in range); the general
     // decoder checks and reports everything else.
     if (plain_faces_) {
-      const char* f = data_ + face_offset_ + face * face_stride_ + list_offset_;
+      const char* f = region_.data() + face_offset_ + face * face_stride_ + list_offset_;
       uint32_t u[3];
       std::memcpy(u, f + 1, sizeof u);
       if (uint8_t(f[0]) == 3 && u[0] < vertex_count_ && u[1] < vertex_count_ && u[2] < vertex_count_) {
@@ -103,7 +104,7 @@ class MappedMesh final : public MeshView {
   /// Copies the kept properties of vertex `v`, packed (attributeLayout().stride() bytes), to `out`.
   void copyAttributes(uint32_t v, uint8_t* out) const { copyAttributesOf(vertexRecord(v), out); }
   /// The stored record of vertex `v` in the mapping (vertexStride() bytes).
-  const char* vertexRecord(uint32_t v) const { return data_ + vertex_offset_ + size_t(v) * vertex_stride_; }
+  const char* vertexRecord(uint32_t v) const { return region_.data() + vertex_offset_ + size_t(v) * vertex_stride_; }
   /// The position and the kept properties stored in a vertex record (from vertexRecord() or
   /// readVertex()).
   Vec3d positionOf(const char* record) const {
@@ -151,9 +152,8 @@ class MappedMesh final : public MeshView {
   void populate(size_t lo, size_t hi) const;
 
   std::string path_;
-  int fd_ = -1;  ///< kept open for readVertex()
-  const char* data_ = nullptr;
-  size_t size_ = 0;
+  File file_;  ///< kept open for readVertices()
+  MappedRegion region_;
   bool is_ply_ = false;
   size_t face_count_ = 0, vertex_count_ = 0;
   size_t face_offset_ = 0, face_stride_ = 0;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mi/cancel.h"
+#include "mi/ooc/file_io.h"
 #include "mi/status.h"
 #include "mi/types.h"
 
@@ -55,13 +56,13 @@ uint64_t heldMeshBytes(const IndexedMesh& mesh);
 Status readMesh(const std::string& path, IndexedMesh& out, ReadReport* report = nullptr,
                 uint64_t max_bytes = UINT64_MAX);
 
-/// readMesh of an uncompressed mesh file for a run under a RAM budget: the file open on `fd`
-/// (which it takes over and closes; a decompressed input on the spill disk, named `name` in
-/// messages), or `path` when `fd` is -1. Text formats give back the pages they have parsed, so
+/// readMesh of an uncompressed mesh file for a run under a RAM budget: the open `file` (a
+/// decompressed input on the spill disk, named `name` in messages), or `path` when `file` is
+/// closed. Text formats give back the pages they have parsed, so
 /// a text file costs a window of RAM and not its size, and stop with kBudgetExceeded as soon
 /// as the mesh holds more than `max_mesh_bytes` (heldMeshBytes), reporting how far they got in
 /// `report` (mesh_over_cap_bytes, mesh_over_cap_offset).
-Status readMeshWithinCap(const std::string& path, int fd, const std::string& name, uint64_t max_mesh_bytes,
+Status readMeshWithinCap(const std::string& path, File file, const std::string& name, uint64_t max_mesh_bytes,
                          IndexedMesh& out, ReadReport* report = nullptr);
 
 /// The compression of the file at `path` by its magic bytes: "gzip", "zstd" or "" (none).
@@ -69,22 +70,21 @@ Status inputCompression(const std::string& path, std::string& compression);
 
 /// Where inflateToFile puts a decompressed input.
 struct InflatedFileSink {
-  std::string destination;  ///< named in write errors (the spill directory)
   /// Called with the bytes of each chunk before it is written: a disk cap refuses it here.
   std::function<Status(uint64_t bytes)> charge;
   const CancelToken* cancel = nullptr;  ///< checked once per chunk
 };
 
-/// Decompresses the gzip or zstd file `path` into the empty file open on `fd`, a chunk at a
+/// Decompresses the gzip or zstd file `path` into the empty file `out`, a chunk at a
 /// time and with the compressed pages given back as it goes: a few MiB of RAM whatever the
 /// sizes. `bytes` is the decompressed size written. Corrupt data: kParseError as readMesh;
-/// a full disk: kNoSpace naming the destination.
-Status inflateToFile(const std::string& path, int fd, const InflatedFileSink& sink, uint64_t& bytes);
+/// a full disk: kNoSpace naming `out` (File::name) and the byte.
+Status inflateToFile(const std::string& path, const File& out, const InflatedFileSink& sink, uint64_t& bytes);
 
-/// Opens `path` read-only into `fd` without blocking on a FIFO, and refuses (kIoError naming
+/// Opens `path` read-only into `out` without blocking on a FIFO, and refuses (kIoError naming
 /// the file and its kind) anything but a regular file: FIFOs, devices, sockets, directories.
-/// Every input of mimesh is opened through it. On failure `fd` is -1.
-Status openRegularInput(const std::string& path, int& fd);
+/// Every input of mimesh is opened through it. On failure `out` is closed.
+Status openRegularInput(const std::string& path, File& out);
 /// openRegularInput, then close: for checking an input before creating any output.
 Status checkRegularInput(const std::string& path);
 

@@ -11,16 +11,10 @@
 #include <string>
 
 #include "mi/cancel.h"
+#include "mi/ooc/file_io.h"
 #include "mi/status.h"
 
 namespace mi::ooc {
-
-/// kIoError "<path>: <action> failed: <reason>", or kNoSpace when `err` says the disk is full.
-Status fileError(const std::string& path, const std::string& action, int err);
-
-/// Writes all `bytes` to `fd` through short writes and interrupted calls; fileError naming
-/// `path` when the system refuses.
-Status writeFully(int fd, const void* data, size_t bytes, const std::string& path);
 
 /// Whether `a` and `b` name the same file: the same device and inode when both exist (through
 /// symbolic links and hard links, as cp decides), else the same absolute path once the
@@ -70,13 +64,13 @@ class OutputFile {
   uint64_t bytesWritten() const { return bytes_written_; }
 
  private:
-  OutputFile(std::string path, std::string target, bool in_place, int fd, std::string tmp_path);
+  OutputFile(std::string path, std::string target, bool in_place, File file, std::string tmp_path);
   Status flush();
 
   std::string path_;      ///< as the user named it
   std::string target_;    ///< the file the path leads to, through symbolic links
   bool in_place_;
-  int fd_;
+  File file_;            ///< named as the user named the output
   std::string tmp_path_;  ///< empty in place
   std::string buffer_;
   uint64_t bytes_written_ = 0;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "mi/grid.h"
+#include "mi/ooc/file_io.h"
 #include "mi/ooc/ram_budget.h"
 #include "mi/ooc/spill_file.h"
 #include "mi/slab.h"
@@ -38,10 +39,11 @@ class SpillManager {
   /// Path of the spill file of (slab, family).
   std::string filePath(uint32_t slab, Axis family) const;
   /// An unnamed file in the spill directory (O_TMPFILE), for the dereference of an indexed
-  /// input (external_dereference.h): it has no name to clean up, and the kernel frees its
-  /// blocks when the descriptor is closed, also when the process dies. kIoError naming the
-  /// directory when the file system cannot make one.
-  Status createUnnamedFile(int& fd) const;
+  /// input (external_dereference.h) or a decompressed input: it has no name to clean up, and
+  /// the kernel frees its blocks when the descriptor is closed, also when the process dies.
+  /// Its errors call it `what` followed by " in <directory>". kIoError naming the directory
+  /// when the file system cannot make one.
+  Status createUnnamedFile(const std::string& what, File& out) const;
   /// Charges `bytes` about to be written to the disk cap (kNoSpace beyond it, as a full disk)
   /// and to bytesWritten(); releaseDisk() gives them back when their file is gone. Thread-safe.
   Status chargeDisk(uint64_t bytes);
