@@ -12,14 +12,11 @@
 #include "mi/mesh_slab_source.h"
 #include "mi/pipeline.h"
 #include "mi/progress_view.h"
+#include "mi/elapsed.h"
 
 namespace mi {
 
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // One level of a pyramid: remaps the records of each fine slab onto its own lines, routes them
 // to its own slabs, and seals and reconstructs each coarse slab as soon as no later fine slab

@@ -6,12 +6,12 @@
 
 #include "mi/discretize.h"
 #include "mi/parallel.h"
+#include "mi/face_batch.h"
 
 namespace mi {
 
 namespace {
 
-constexpr size_t kTriangleGrain = 8192;
 // Per-thread records buffered before they go to the store: large enough to amortize the
 // store's lock, and one buffer for all slabs, so that a thread holds the same 1.5 MiB whatever
 // the slab count (the out-of-core run plans up to thousands of slabs; a buffer per slab used to
@@ -150,7 +150,7 @@ Status MeshSlabSource::discretize() {
   };
   // One pass over the faces the view gives at once, then over the ones it deferred (an
   // out-of-core view's faces outside its vertex window): the records do not depend on the order.
-  Status run = forEachRange(0, mesh_.triangleCount(), kTriangleGrain, cancel_, [&](size_t lo, size_t hi) {
+  Status run = forEachRange(0, mesh_.triangleCount(), kFaceBatch, cancel_, [&](size_t lo, size_t hi) {
     DiscretizeScratch& s = scratch.local();
     if (!s.status.isOk()) return;
     if (stride) s.corners.resize((hi - lo) * 3 * stride);

@@ -9,18 +9,10 @@
 #include "mi/mesh_slab_source.h"
 #include "mi/parallel.h"
 #include "mi/progress_view.h"
+#include "mi/elapsed.h"
+#include "mi/face_batch.h"
 
 namespace mi {
-
-namespace {
-
-constexpr size_t kTriangleGrain = 8192;
-
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-}  // namespace
 
 Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel, size_t first_index) {
   if (mesh.triangleCount() == 0) return invalidArgument("the input has no triangles");
@@ -36,7 +28,7 @@ Status scanBounds(const MeshView& mesh, Aabb& bounds, const CancelToken* cancel,
     size_t bad = SIZE_MAX;
   };
   PerThread<Partial> partial;
-  MI_RETURN_IF_ERROR(forEachRange(0, mesh.triangleCount(), kTriangleGrain, cancel, [&](size_t lo, size_t hi) {
+  MI_RETURN_IF_ERROR(forEachRange(0, mesh.triangleCount(), kFaceBatch, cancel, [&](size_t lo, size_t hi) {
     Partial& p = partial.local();
     p.batch.resize(hi - lo);
     mesh.triangles(lo, hi - lo, p.batch.data());

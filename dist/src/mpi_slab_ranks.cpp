@@ -8,6 +8,7 @@
 
 #include "mi/mesh_slab_source.h"
 #include "mi/progress_view.h"
+#include "mi/elapsed.h"
 #include "mpi_wait.h"
 #include "record_exchange.h"
 #include "slab_stream.h"
@@ -19,10 +20,6 @@ namespace {
 // Open MPI's own buffers that grow after MPI_Init (which the process part of the budget
 // already measured): the shared-memory transport's fragments and the eager sends to each peer.
 constexpr uint64_t kMpiTransportBytes = uint64_t(8) << 20;
-
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 uint64_t peakRssBytes() {
   rusage usage{};

@@ -19,14 +19,14 @@
 #include "mi/ooc/slab_planner.h"
 #include "mi/ooc/windowed_mesh.h"
 #include "mi/progress_view.h"
+#include "mi/elapsed.h"
+#include "mi/face_batch.h"
 
 namespace mi::ooc {
 
 namespace {
 
 constexpr uint64_t kMiB = uint64_t(1) << 20;
-// Faces a worker decodes per batch (mesh_slab_source.cpp and pipeline.cpp use 8192).
-constexpr uint64_t kBatchFaces = 8192;
 // An indexed input keeps its vertex array resident only while it takes at most this share of
 // the budget left beside the process (1/4); beyond it the workers share that much as vertex
 // windows and the faces outside them are dereferenced first (windowed_mesh.h).
@@ -37,10 +37,6 @@ constexpr uint64_t kTextWindowBytes = 12 * kMiB;
 // The least the stages after the read take beside the input (discretizer, output, a slab), for
 // the budget named when a text input's mesh alone is already too large.
 constexpr uint64_t kLaterStagesFloorBytes = 16 * kMiB;
-
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // How a mapped indexed PLY is served: the whole vertex array resident when it takes at most
 // 1/kMaxVertexArrayShare of `available` (the budget beside the process), else a window of that
@@ -61,7 +57,7 @@ WindowPlan planWindow(const MappedMesh& mesh, uint64_t available, int threads) {
       plan.resident ? mesh.vertexCount()
                     : std::max<uint64_t>(1, share / uint64_t(threads) / std::max<uint64_t>(mesh.vertexStride(), 1));
   plan.options.dereference.ram_bytes = std::max(share / 2, OutlierJoin::minimumRamBytes(threads));
-  plan.input_bytes = WindowedMesh::footprintBytes(mesh, plan.options.window_vertices, threads, kBatchFaces,
+  plan.input_bytes = WindowedMesh::footprintBytes(mesh, plan.options.window_vertices, threads, kFaceBatch,
                                                   plan.options.dereference.ram_bytes);
   return plan;
 }
@@ -129,7 +125,7 @@ Status openInput(const std::string& input, const BudgetOptions& options, uint64_
   }
   if (status.isOk()) {
     stats.mapped = true;
-    held.bytes = uint64_t(threads) * held.mapped->residentWindowBytes(kBatchFaces);
+    held.bytes = uint64_t(threads) * held.mapped->residentWindowBytes(kFaceBatch);
     held.what = "mapped input";
     held.view = held.mapped.get();
     return Status::ok();

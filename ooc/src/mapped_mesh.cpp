@@ -2,6 +2,7 @@
 
 #include "mi/ooc/mesh_reader.h"
 #include "mi/parallel.h"
+#include "mi/face_batch.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -14,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "little_endian.h"
 #include "ply_header.h"
 #include "reader_detail.h"
 #include "stl_layout.h"
@@ -26,23 +28,18 @@ namespace {
 // cache (ext4 and xfs use them since Linux 6.x), at most a PMD of 2 MiB; the older fault-around
 // window is 64 KiB. Measured here: with 64 KiB windows a 10M-face STL left 35 MiB mapped.
 constexpr size_t kFaultAroundBytes = size_t(2) << 20;
-// Items per range of the bounds passes: the same resident window as a discretizer batch.
-constexpr size_t kBoundsGrain = 8192;
 // The PLY header is looked for in the first MiB only: a file whose header does not end there
 // is left to the in-RAM reader, whose parser is the same, so it gets the same message without
 // the mapped reader touching every page of a huge file.
 constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
 
-float loadFloat(const char* p) {
-  float v;
-  std::memcpy(&v, p, 4);
-  return v;
-}
+float loadFloat(const char* p) { return detail::loadLittleEndian<float>(p); }
 
 // A little-endian integer of 1, 2 or 4 bytes, sign-extended when `is_signed`.
 int64_t loadInteger(const char* p, int bytes, bool is_signed) {
-  uint32_t u = 0;
-  std::memcpy(&u, p, size_t(bytes));
+  const uint32_t u = bytes == 4   ? detail::loadLittleEndian<uint32_t>(p)
+                     : bytes == 2 ? detail::loadLittleEndian<uint16_t>(p)
+                                  : uint8_t(*p);
   if (!is_signed) return int64_t(u);
   const int shift = 64 - 8 * bytes;
   return int64_t(uint64_t(u) << shift) >> shift;
@@ -306,7 +303,7 @@ void MappedMesh::cornerAttributes(size_t first, size_t count, uint8_t* out) cons
 std::optional<Aabb> MappedMesh::knownBounds() const {
   PerThread<PartialBounds> partial;
   if (!is_ply_) {
-    forEachRange(0, face_count_, kBoundsGrain, [&](size_t lo, size_t hi) {
+    forEachRange(0, face_count_, kFaceBatch, [&](size_t lo, size_t hi) {
       populateFaces(lo, hi - lo);
       PartialBounds& p = partial.local();
       for (size_t i = lo; i < hi; ++i) {
@@ -321,7 +318,7 @@ std::optional<Aabb> MappedMesh::knownBounds() const {
       releaseFaces(lo, hi - lo);
     });
   } else {
-    forEachRange(0, vertex_count_, kBoundsGrain, [&](size_t lo, size_t hi) {
+    forEachRange(0, vertex_count_, kFaceBatch, [&](size_t lo, size_t hi) {
       PartialBounds& p = partial.local();
       populateVertices(lo, hi - 1);
       if (!coord_double_) {

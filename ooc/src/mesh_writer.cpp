@@ -16,6 +16,7 @@
 #include <limits>
 #include <vector>
 
+#include "little_endian.h"
 #include "mi/ooc/stale_temporaries.h"
 
 namespace mi::ooc {
@@ -81,22 +82,16 @@ class PartReader {
   File file_;
 };
 
-void storeLe32(char* out, uint32_t v) {
-  if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap32(v);
-  std::memcpy(out, &v, sizeof v);
-}
-void storeLe64(char* out, uint64_t v) {
-  if constexpr (std::endian::native == std::endian::big) v = __builtin_bswap64(v);
-  std::memcpy(out, &v, sizeof v);
-}
+using detail::storeLittleEndian;
+
 // Room for `bytes` more at the end of `out`, returned for the caller to fill.
 char* extend(std::string& out, size_t bytes) {
   const size_t at = out.size();
   out.resize(at + bytes);
   return out.data() + at;
 }
-void appendLe32(std::string& out, uint32_t v) { storeLe32(extend(out, sizeof v), v); }
-void appendFloat(std::string& out, float v) { appendLe32(out, std::bit_cast<uint32_t>(v)); }
+void appendLe32(std::string& out, uint32_t v) { storeLittleEndian(extend(out, sizeof v), v); }
+void appendFloat(std::string& out, float v) { storeLittleEndian(extend(out, sizeof v), v); }
 
 /// Shortest text that reads back as exactly `v`.
 void appendNumber(std::string& out, double v) {
@@ -437,7 +432,7 @@ Status writePlyBinary(const Parts& parts, bool use_double, std::string& buf, aut
     MI_RETURN_IF_ERROR(parts.vertices.forEachVertex(parts.vertex_count, stride, [&](const Vec3d& p, const uint8_t* a) {
       for (int axis = 0; axis < 3; ++axis) {
         if (use_double) {
-          storeLe64(extend(buf, 8), std::bit_cast<uint64_t>(p[axis]));
+          storeLittleEndian(extend(buf, 8), p[axis]);
         } else {
           appendFloat(buf, static_cast<float>(p[axis]));
         }
@@ -451,10 +446,10 @@ Status writePlyBinary(const Parts& parts, bool use_double, std::string& buf, aut
       for (size_t i = 0; i < n; ++i)
         for (int axis = 0; axis < 3; ++axis) {
           if (use_double) {
-            storeLe64(out, std::bit_cast<uint64_t>(p[i][axis]));
+            storeLittleEndian(out, p[i][axis]);
             out += 8;
           } else {
-            storeLe32(out, std::bit_cast<uint32_t>(static_cast<float>(p[i][axis])));
+            storeLittleEndian(out, static_cast<float>(p[i][axis]));
             out += 4;
           }
         }
@@ -465,7 +460,7 @@ Status writePlyBinary(const Parts& parts, bool use_double, std::string& buf, aut
     char* out = extend(buf, n * 13);
     for (size_t i = 0; i < n; ++i, out += 13) {
       out[0] = '\3';
-      for (int k = 0; k < 3; ++k) storeLe32(out + 1 + 4 * k, t[i].v[k]);
+      for (int k = 0; k < 3; ++k) storeLittleEndian(out + 1 + 4 * k, t[i].v[k]);
     }
     return flush();
   });

@@ -9,6 +9,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "little_endian.h"
 #include "mi/ooc/mesh_reader.h"
 #include "ply_header.h"
 #include "reader_detail.h"
@@ -16,20 +17,13 @@
 namespace mi::ooc::detail {
 namespace {
 
+// A T stored at `p` in the file's byte order (`swap`: not the host's).
 template <class T>
 T loadRaw(const unsigned char* p, bool swap) {
-  using Bits = std::conditional_t<sizeof(T) == 1, uint8_t,
-               std::conditional_t<sizeof(T) == 2, uint16_t, std::conditional_t<sizeof(T) == 4, uint32_t, uint64_t>>>;
-  Bits bits;
+  typename UnsignedOfSize<sizeof(T)>::type bits;
   std::memcpy(&bits, p, sizeof bits);
-  if (swap) {
-    if constexpr (sizeof(T) == 2) bits = __builtin_bswap16(bits);
-    if constexpr (sizeof(T) == 4) bits = __builtin_bswap32(bits);
-    if constexpr (sizeof(T) == 8) bits = __builtin_bswap64(bits);
-  }
-  T value;
-  std::memcpy(&value, &bits, sizeof value);
-  return value;
+  if (swap) bits = byteSwapped(bits);
+  return std::bit_cast<T>(bits);
 }
 
 /// One scalar of type `t` converted to `Out`. Integers are only requested for integer types

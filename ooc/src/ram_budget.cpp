@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <fstream>
 
+#include "mi/face_batch.h"
+
 namespace mi::ooc {
 
 namespace {
@@ -169,13 +171,13 @@ uint64_t estimateProcessBytes(int threads) {
 }
 
 uint64_t estimateDiscretizeBytes(const GridSpec& grid, int threads, uint32_t attribute_bytes) {
-  // Per thread: a batch of 8192 triangles (72 B each as doubles, plus three corners'
+  // Per thread: a batch of kFaceBatch triangles (72 B each as doubles, plus three corners'
   // attributes), about 2^17 buffered records (16 B and their attributes, the flush limit of
   // mesh_slab_source.cpp plus one batch's hits) and a Z-line sum. Once the discretizer is
   // done, the reconstructor's per-thread occupancy planes (5 bits per Z line, reconstruct.cpp)
   // take part of that room.
   const uint64_t z_lines = uint64_t(grid.nodes[0]) * uint64_t(grid.nodes[1]);
-  const uint64_t batch = 8192 * (72 + 3 * uint64_t(attribute_bytes));
+  const uint64_t batch = kFaceBatch * (72 + 3 * uint64_t(attribute_bytes));
   const uint64_t records = (uint64_t(1) << 17) * (16 + uint64_t(attribute_bytes)) * 5 / 4;
   return uint64_t(std::max(threads, 1)) * (batch + records + z_lines * 4);
 }

@@ -7,6 +7,9 @@
 #include <cstring>
 #include <utility>
 
+#include "mi/elapsed.h"
+#include "mi/face_batch.h"
+
 namespace mi::ooc {
 
 namespace {
@@ -23,8 +26,6 @@ constexpr uint64_t kBlockFaceBytes = 3 * sizeof(uint32_t);
 // A face read without the mapping (WindowedMesh::triangles) reads its corners' records in one
 // pread when they lie within this many bytes, else one per corner.
 constexpr uint64_t kSpanReadBytes = uint64_t(8) << 10;
-// Faces decoded per range of the block and join passes (the discretizer's batch).
-constexpr size_t kDecodeFaces = 8192;
 
 // B: a power of two (a face's block is a shift of its index) whose pages take at most half of
 // the workers' windows together: the block pass maps a block's pages instead of the windows,
@@ -87,7 +88,7 @@ uint64_t WindowedMesh::footprintBytes(const MappedMesh& mesh, uint64_t window_ve
   const uint64_t block_vertices = blockVertices(mesh, window_vertices, threads);
   const uint64_t blocks = blockCount(mesh, block_vertices);
   const uint64_t buffers = blocks * bucketBufferBytes(mesh, window_vertices, blocks);
-  const uint64_t decode = workers * kDecodeFaces * (sizeof(Triangle) + 3 * uint64_t(mesh.attributeLayout().stride()));
+  const uint64_t decode = workers * kFaceBatch * (sizeof(Triangle) + 3 * uint64_t(mesh.attributeLayout().stride()));
   const uint64_t pass =
       workers * (mesh.residentWindowBytes(batch_faces) + window_bytes + 2 * kFaultAroundBytes + buffers) + join_ram_bytes / 2;
   const uint64_t block_pass = block_vertices * mesh.vertexStride() + 2 * kFaultAroundBytes +
@@ -314,7 +315,7 @@ Status WindowedMesh::drainBlocks(const FaceBlockConsumer& consume) const {
         sorted[at + 1] = faces[3 * i + 1];
         sorted[at + 2] = faces[3 * i + 2];
       }
-      forEachRange(0, n, kDecodeFaces, [&](size_t a, size_t b) {
+      forEachRange(0, n, kFaceBatch, [&](size_t a, size_t b) {
         DecodeScratch& s = scratch.local();
         s.triangles.resize(b - a);
         if (stride) s.attributes.resize((b - a) * 3 * stride);
@@ -342,7 +343,7 @@ Status WindowedMesh::drainJoin(const FaceBlockConsumer& consume) const {
   PerThread<DecodeScratch> scratch;
   std::unique_ptr<OutlierJoin> join = std::move(join_);
   Status status = join->finish(joined, [&](const char* records, uint64_t, uint64_t count) {
-    forEachRange(0, count, kDecodeFaces, [&](size_t a, size_t b) {
+    forEachRange(0, count, kFaceBatch, [&](size_t a, size_t b) {
       DecodeScratch& s = scratch.local();
       s.triangles.resize(b - a);
       if (stride) s.attributes.resize((b - a) * 3 * stride);
@@ -386,7 +387,7 @@ Status WindowedMesh::finishPass(const FaceBlockConsumer& consume) const {
   stats_.bytes_written = block_bytes_.exchange(0);
   MI_RETURN_IF_ERROR(drainBlocks(consume));
   MI_RETURN_IF_ERROR(drainJoin(consume));
-  stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats_.seconds = secondsSince(start);
   return Status::ok();
 }
 

@@ -103,7 +103,7 @@ Status runBoolean(const BooleanArgs& args) {
     stats.input_triangles += meshes[i].triangles.size();
     stats.intercepts_found += sources[i]->interceptsFound();
   }
-  stats.seconds.discretize = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats.seconds.discretize = secondsSince(start);
   BooleanSource result(op, {sources[0].get(), sources[1].get()});
   MI_RETURN_IF_ERROR(writeSolid(result, grid, plan, args.solid,
                                 "mimesh boolean " + args.op + " " + args.a + " " + args.b, stats, line));

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "mi/elapsed.h"
 #include "mi/grid.h"
 #include "mi/ooc/mesh_writer.h"
 
@@ -41,9 +42,5 @@ void addAttributesFlag(CLI::App& cmd, std::string& spec);
 /// The output format named by --format, or from the output path's extension when empty
 /// (binary PLY for "-", standard output).
 Status outputFormatFromFlag(const std::string& format, const std::string& output, ooc::OutputFormat& out);
-
-inline double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 }  // namespace mi::cli

@@ -62,7 +62,7 @@ Status runCsg(const CsgArgs& args) {
   SlabSource* root = nullptr;
   line.progress().begin(RunStage::kDiscretize, 0);
   MI_RETURN_IF_ERROR(scene.build(grid, plan, &interruptToken(), root));
-  stats.seconds.discretize = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats.seconds.discretize = secondsSince(start);
   return writeSolid(*root, grid, plan, args.solid, "mimesh csg " + args.scene, stats, line);
 }
 
