@@ -1,7 +1,8 @@
 // The file layer (mi/ooc/file_io.h) under faults: short transfers are completed and interrupted
 // calls retried (the bytes do not change); a disk that fills part-way through an output, a part
 // file, a spill file, a dereference file or a decompressed input fails the run with kNoSpace
-// naming the file and the byte, and leaves neither output nor temporary behind.
+// naming the file and the byte, as a device error (EIO) writing a part file or reading a spill
+// file back fails it with kIoError, and neither leaves output nor temporary behind.
 #include <gtest/gtest.h>
 #include <zstd.h>
 
@@ -177,19 +178,34 @@ TEST(FileLayer, DeviceErrorInAPartFileFailsNamingItAndLeavesNothing) {
   expectNothingLeft(f);
 }
 
-TEST(FileLayer, FullDiskPartWayThroughASpillFileFailsNamingIt) {
-  const std::string tmp = test::freshTempDir("full-spill");
-  FileFaults::Rule rule;
-  rule.match = [](const std::string& name) { return contains(name, ".spill"); };
-  rule.fail_at_byte = 2000;
+// A spilled run under `rule` on the spill files of a fresh `name` folder: fails with `code`, a
+// message naming the spill file and ending in `failure`, and leaves no spill directory.
+void expectSpilledRunFails(const std::string& name, FileFaults::Rule rule, StatusCode code, const std::string& failure) {
+  const std::string tmp = test::freshTempDir(name);
+  rule.match = [](const std::string& file) { return contains(file, ".spill"); };
   FileFaults faults(rule);
   IndexedMesh out;
   uint64_t frames = 0;
   const Status run = runSpilled(test::icosphere({0, 0, 0}, 1.0, 5), tmp, out, frames);
-  EXPECT_EQ(run.code(), StatusCode::kNoSpace) << run.toString();
+  EXPECT_EQ(run.code(), code) << run.toString();
   EXPECT_TRUE(contains(run.message(), "spill file " + tmp + "/mimesh-")) << run.message();
-  EXPECT_TRUE(contains(run.message(), ".spill: write failed at byte 2000: No space left on device")) << run.message();
+  EXPECT_TRUE(contains(run.message(), ".spill: " + failure)) << run.message();
+  EXPECT_GT(faults.failed(), 0u);
   EXPECT_EQ(test::entryCount(tmp), 0u) << "spill directory left:" << othersIn(tmp);
+}
+
+TEST(FileLayer, FullDiskPartWayThroughASpillFileFailsNamingIt) {
+  FileFaults::Rule rule;
+  rule.fail_at_byte = 2000;
+  expectSpilledRunFails("full-spill", rule, StatusCode::kNoSpace, "write failed at byte 2000: No space left on device");
+}
+
+TEST(FileLayer, DeviceErrorReadingASpillFileBackFailsNamingIt) {
+  FileFaults::Rule rule;
+  rule.reads = true;
+  rule.writes = false;
+  rule.read_errno = EIO;
+  expectSpilledRunFails("eio-spill-read", rule, StatusCode::kIoError, "read failed at byte 0: Input/output error");
 }
 
 TEST(FileLayer, FullDiskInADereferenceFileFailsNamingIt) {

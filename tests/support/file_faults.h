@@ -27,6 +27,7 @@ class FileFaults final : public ooc::FileFaultInjector {
     /// the file). UINT64_MAX: never.
     uint64_t fail_at_byte = UINT64_MAX;
     int fail_errno = ENOSPC;
+    int read_errno = 0;  ///< non-zero: every matching read fails with it (a failing device)
   };
 
   explicit FileFaults(Rule rule) : rule_(std::move(rule)) { previous_ = ooc::setFileFaultInjector(this); }
@@ -42,6 +43,11 @@ class FileFaults final : public ooc::FileFaultInjector {
     if (rule_.interrupt_every_other && (calls_ & 1)) {
       ++interrupted_;
       return -EINTR;
+    }
+    if (op == ooc::FileOp::kRead && rule_.read_errno != 0) {
+      ++failed_;
+      failed_names_ += name + "\n";
+      return -rule_.read_errno;
     }
     size_t allowed = bytes;
     if (op == ooc::FileOp::kWrite && rule_.fail_at_byte != UINT64_MAX) {
