@@ -28,7 +28,7 @@ Status HoleCloser::closeLoop(std::span<const uint32_t> ids, std::span<const Vec3
     return Status::ok();
   }
   triangles_.clear();
-  if (!triangulateLoop(ids, positions, &surface_edges_, triangles_)) {
+  if (!triangulateLoop(ids, positions, &surface_edges_, triangles_, &nearby_)) {
     stats.open_edges += ids.size();
     return Status::ok();
   }
@@ -36,6 +36,7 @@ Status HoleCloser::closeLoop(std::span<const uint32_t> ids, std::span<const Vec3
   for (const auto& t : triangles_) {
     MI_RETURN_IF_ERROR(sink.addTriangle(ids[t[0]], ids[t[1]], ids[t[2]]));
     for (int c = 0; c < 3; ++c) addSurfaceEdge(ids[t[c]], ids[t[(c + 1) % 3]]);
+    nearby_.add({ids[t[0]], ids[t[1]], ids[t[2]]}, {positions[t[0]], positions[t[1]], positions[t[2]]});
   }
   stats.triangles += triangles_.size();
   return Status::ok();
@@ -50,8 +51,10 @@ Status HoleCloser::close(MeshSink& sink, HoleStats& stats, const CancelToken* ca
   pending_.clear();
   if (edges.empty()) {
     surface_edges_.clear();
+    nearby_.clear();
     return Status::ok();
   }
+  nearby_.index();
   beginStage(progress, RunStage::kCloseHoles, edges.size());
 
   // The closing loop walks boundary edges backwards: from a vertex v it continues along an
@@ -116,6 +119,7 @@ Status HoleCloser::close(MeshSink& sink, HoleStats& stats, const CancelToken* ca
     advanceStage(progress, loop_edges.size());
   }
   surface_edges_.clear();
+  nearby_.clear();
   return Status::ok();
 }
 

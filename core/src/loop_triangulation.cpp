@@ -20,6 +20,37 @@ constexpr int kExactPasses = 64;
 
 double triangleArea(const Vec3d& a, const Vec3d& b, const Vec3d& c) { return 0.5 * length(cross(b - a, c - a)); }
 
+// What a triangulation minimizes: the surface triangles its triangles meet (PatchObstacles),
+// then its area. Without obstacles every count is 0 and this is the minimum area alone.
+struct Cost {
+  uint32_t crossings = 0;
+  double area = 0;
+  bool operator<(const Cost& o) const { return crossings != o.crossings ? crossings < o.crossings : area < o.area; }
+};
+constexpr Cost kNoCost{UINT32_MAX, kInfinity};
+
+// The cost of the triangle on corners (a, b, c) of a loop; `obstacles` may be null.
+struct TriangleCost {
+  std::span<const uint32_t> ids;
+  std::span<const Vec3d> p;
+  const PatchObstacles* obstacles = nullptr;
+  // The obstacles near the loop, searched one by one when few (a patch lies in its loop's box).
+  const std::vector<uint32_t>* near = nullptr;
+  // Exact triangle tests the search may still make; counts are 0 (area alone) once it is spent.
+  uint64_t* budget = nullptr;
+
+  double area(uint32_t a, uint32_t b, uint32_t c) const { return triangleArea(p[a], p[b], p[c]); }
+  uint32_t crossings(uint32_t a, uint32_t b, uint32_t c, uint32_t limit = UINT32_MAX) const {
+    if (!obstacles || *budget == 0) return 0;
+    const TriangleIndices t{ids[a], ids[b], ids[c]};
+    uint64_t tests = 0;
+    const uint32_t count = near ? obstacles->crossings(*near, t, {p[a], p[b], p[c]}, limit, &tests)
+                                : obstacles->crossings(t, {p[a], p[b], p[c]}, limit, &tests);
+    *budget -= std::min(*budget, tests);
+    return count;
+  }
+};
+
 // Which corner pairs may be joined by a new edge: distinct ids, not already a loop edge or an
 // edge of the surface around (joining them again would give that edge three triangles), and
 // not banned. With `tips_at_repeats`, no corner whose id repeats either: each passage of the
@@ -71,29 +102,39 @@ std::optional<std::pair<CornerPair, CornerPair>> repeatedDiagonals(std::span<con
   return std::nullopt;
 }
 
+// The triangulation of least cost whose diagonals `rule` allows (the least area where no
+// triangle meets an obstacle). A triangle's crossings are counted only when it could still
+// improve on the best split found for its chord.
 template <class Rule>
 bool minimumAreaTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const Rule& rule,
-                              std::vector<std::array<uint32_t, 3>>& out) {
+                              const TriangleCost& weight, std::vector<std::array<uint32_t, 3>>& out) {
   const size_t n = ids.size();
-  // cost[i * n + j]: least area of a triangulation of the sub-polygon i..j closed by chord (i, j).
-  std::vector<double> cost(n * n, kInfinity);
+  // cost[i * n + j]: least cost of a triangulation of the sub-polygon i..j closed by chord (i, j).
+  std::vector<Cost> cost(n * n, kNoCost);
   std::vector<uint32_t> split(n * n, 0);
-  for (size_t i = 0; i + 1 < n; ++i) cost[i * n + i + 1] = 0;
+  for (size_t i = 0; i + 1 < n; ++i) cost[i * n + i + 1] = Cost{};
   for (size_t len = 2; len < n; ++len)
     for (size_t i = 0; i + len < n; ++i) {
       const size_t j = i + len;
       if (!rule.allowed(i, j)) continue;
+      Cost& best = cost[i * n + j];
       for (size_t k = i + 1; k < j; ++k) {
-        const double c = cost[i * n + k] + cost[k * n + j];
-        if (c == kInfinity) continue;
-        const double total = c + triangleArea(p[i], p[k], p[j]);
-        if (total < cost[i * n + j]) {
-          cost[i * n + j] = total;
-          split[i * n + j] = uint32_t(k);
+        const Cost& left = cost[i * n + k];
+        const Cost& right = cost[k * n + j];
+        if (left.area == kInfinity || right.area == kInfinity) continue;
+        Cost total{left.crossings + right.crossings,
+                   left.area + right.area + weight.area(uint32_t(i), uint32_t(k), uint32_t(j))};
+        if (!(total < best)) continue;  // crossings would only make it worse
+        if (weight.obstacles) {
+          const uint32_t room = best.crossings == UINT32_MAX ? UINT32_MAX : best.crossings - total.crossings + 1;
+          total.crossings += weight.crossings(uint32_t(i), uint32_t(k), uint32_t(j), room);
+          if (!(total < best)) continue;
         }
+        best = total;
+        split[i * n + j] = uint32_t(k);
       }
     }
-  if (cost[n - 1] == kInfinity) return false;
+  if (cost[n - 1].area == kInfinity) return false;
   std::vector<std::pair<uint32_t, uint32_t>> stack{{0, uint32_t(n - 1)}};
   while (!stack.empty()) {
     const auto [i, j] = stack.back();
@@ -110,10 +151,10 @@ bool minimumAreaTriangulation(std::span<const uint32_t> ids, std::span<const Vec
 // Minimum area under the rule with no diagonal made twice: where two diagonals make one edge,
 // a depth-first search bans either (the later first), within `budget` O(n^3) passes in all.
 bool exactTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
-                        int& budget, std::vector<std::array<uint32_t, 3>>& out) {
+                        const TriangleCost& weight, int& budget, std::vector<std::array<uint32_t, 3>>& out) {
   if (budget-- <= 0) return false;
   std::vector<std::array<uint32_t, 3>> triangles;
-  if (!minimumAreaTriangulation(ids, p, rule, triangles)) return false;
+  if (!minimumAreaTriangulation(ids, p, rule, weight, triangles)) return false;
   const auto repeated = repeatedDiagonals(ids, triangles);
   if (!repeated) {
     out.insert(out.end(), triangles.begin(), triangles.end());
@@ -122,7 +163,7 @@ bool exactTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p,
   for (const CornerPair& banned : {repeated->second, repeated->first}) {
     DiagonalRule narrower = rule;
     narrower.ban(banned.first, banned.second);
-    if (exactTriangulation(ids, p, narrower, budget, out)) return true;
+    if (exactTriangulation(ids, p, narrower, weight, budget, out)) return true;
   }
   return false;
 }
@@ -130,10 +171,17 @@ bool exactTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p,
 // An ear of a ring of corners, as pushed when its neighbours last changed (`stamp`); the
 // heap of both ear-cutting triangulations pops the least area first, ties the lowest corner.
 struct Ear {
-  double area;
+  Cost cost;
   uint32_t corner, stamp;
-  bool operator>(const Ear& o) const { return area != o.area ? area > o.area : corner > o.corner; }
+  bool operator>(const Ear& o) const {
+    if (cost.crossings != o.cost.crossings) return cost.crossings > o.cost.crossings;
+    return cost.area != o.cost.area ? cost.area > o.cost.area : corner > o.corner;
+  }
 };
+// The cost of the ear at corner b between a and c.
+Cost earCost(const TriangleCost& weight, uint32_t a, uint32_t b, uint32_t c) {
+  return {weight.crossings(a, b, c), weight.area(a, b, c)};
+}
 using EarHeap = std::priority_queue<Ear, std::vector<Ear>, std::greater<Ear>>;
 
 // Repeatedly cuts the ear of least area whose closing diagonal the rule allows and no earlier
@@ -143,7 +191,7 @@ using EarHeap = std::priority_queue<Ear, std::vector<Ear>, std::greater<Ear>>;
 // corner's neighbours changed since (its stamp moved on); an ear whose diagonal was made in the
 // meantime stays invalid until a neighbour changes, which recomputes it.
 bool greedyTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
-                         std::vector<std::array<uint32_t, 3>>& out) {
+                         const TriangleCost& weight, std::vector<std::array<uint32_t, 3>>& out) {
   const uint32_t n = uint32_t(ids.size());
   std::vector<uint32_t> prev(n), next(n), stamp(n, 0);
   for (uint32_t k = 0; k < n; ++k) prev[k] = (k + n - 1) % n, next[k] = (k + 1) % n;
@@ -153,7 +201,7 @@ bool greedyTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p
   };
   EarHeap heap;
   auto push = [&](uint32_t b) {
-    if (allowed(prev[b], next[b])) heap.push({triangleArea(p[prev[b]], p[b], p[next[b]]), b, stamp[b]});
+    if (allowed(prev[b], next[b])) heap.push({earCost(weight, prev[b], b, next[b]), b, stamp[b]});
   };
   for (uint32_t k = 0; k < n; ++k) push(k);
   const size_t start = out.size();
@@ -288,7 +336,7 @@ class ProjectedRule {
 // changes. An ear is a convex corner whose triangle holds no other corner; only corners that
 // are not strictly convex can be in it, and corners only ever become convex, so that list
 // shrinks as the loop is cut. Fails where the rule's banned diagonals leave no ear.
-bool projectedEars(std::span<const Vec3d> p, const Projection& q, const DiagonalRule& rule,
+bool projectedEars(std::span<const Vec3d> p, const Projection& q, const DiagonalRule& rule, const TriangleCost& weight,
                    std::vector<std::array<uint32_t, 3>>& out) {
   const uint32_t n = uint32_t(p.size());
   std::vector<uint32_t> prev(n), next(n), stamp(n, 0), pending;
@@ -308,7 +356,7 @@ bool projectedEars(std::span<const Vec3d> p, const Projection& q, const Diagonal
   };
   EarHeap heap;
   auto push = [&](uint32_t b) {
-    if (isEar(b)) heap.push({triangleArea(p[prev[b]], p[b], p[next[b]]), b, stamp[b]});
+    if (isEar(b)) heap.push({earCost(weight, prev[b], b, next[b]), b, stamp[b]});
   };
   for (uint32_t k = 0; k < n; ++k) push(k);
   const size_t start = out.size();
@@ -352,9 +400,11 @@ bool projectedEars(std::span<const Vec3d> p, const Projection& q, const Diagonal
 
 // Whether two triangles of a patch meet where they should not (a self-intersection of the
 // output, by the rule of findSelfIntersections): anywhere when they share no corner id, besides
-// their shared corners and edge when they do (a fold). Boxes swept along x first: most pairs are far apart.
-bool patchCrossesItself(std::span<const uint32_t> ids, std::span<const Vec3d> p,
-                        std::span<const std::array<uint32_t, 3>> triangles) {
+// their shared corners and edge when they do (a fold). Boxes swept along x first: most pairs are
+// far apart. Counts such pairs up to `limit`.
+uint32_t patchSelfPairs(std::span<const uint32_t> ids, std::span<const Vec3d> p,
+                        std::span<const std::array<uint32_t, 3>> triangles, uint32_t limit) {
+  uint32_t pairs = 0;
   std::vector<Aabb> boxes(triangles.size());
   std::vector<uint32_t> order(triangles.size());
   for (size_t i = 0; i < triangles.size(); ++i) {
@@ -378,10 +428,16 @@ bool patchCrossesItself(std::span<const uint32_t> ids, std::span<const Vec3d> p,
             adjacent = true;
           }
       const Triangle tt{p[t[0]], p[t[1]], p[t[2]]}, uu{p[u[0]], p[u[1]], p[u[2]]};
-      if (adjacent ? adjacentTrianglesIntersect(tt, uu, shared) : trianglesIntersect(tt, uu)) return true;
+      if ((adjacent ? adjacentTrianglesIntersect(tt, uu, shared) : trianglesIntersect(tt, uu)) && ++pairs >= limit)
+        return pairs;
     }
   }
-  return false;
+  return pairs;
+}
+
+bool patchCrossesItself(std::span<const uint32_t> ids, std::span<const Vec3d> p,
+                        std::span<const std::array<uint32_t, 3>> triangles) {
+  return patchSelfPairs(ids, p, triangles, 1) != 0;
 }
 
 // A patch that projects one to one onto a plane cannot cross itself, however far from planar
@@ -394,8 +450,11 @@ bool patchCrossesItself(std::span<const uint32_t> ids, std::span<const Vec3d> p,
 constexpr size_t kProjectedExactCorners = 200;
 constexpr size_t kProjectedCorners = 8192;  // ear clipping takes O(n r), r the reflex corners
 
-bool projectedTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
-                            std::vector<std::array<uint32_t, 3>>& out) {
+// Calls `f(patch)` for the triangulation of each simple projection of the loop, in the order
+// above, until it returns true; returns whether it did.
+template <class F>
+bool forEachProjectedPatch(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
+                           const TriangleCost& weight, F&& f) {
   const uint32_t n = uint32_t(ids.size());
   if (n > kProjectedCorners) return false;
   {
@@ -416,19 +475,198 @@ bool projectedTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d
     const std::optional<Projection> q = simpleProjection(p, normal);
     if (!q) continue;
     patch.clear();
-    const bool done = n <= kProjectedExactCorners ? minimumAreaTriangulation(ids, p, ProjectedRule(*q, rule), patch)
-                                                  : projectedEars(p, *q, rule, patch);
-    if (done && !patchCrossesItself(ids, p, patch)) {
-      out.insert(out.end(), patch.begin(), patch.end());
-      return true;
-    }
+    const bool done = n <= kProjectedExactCorners ? minimumAreaTriangulation(ids, p, ProjectedRule(*q, rule), weight, patch)
+                                                  : projectedEars(p, *q, rule, weight, patch);
+    if (done && f(patch)) return true;
   }
   return false;
 }
+
+bool projectedTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
+                            std::vector<std::array<uint32_t, 3>>& out) {
+  return forEachProjectedPatch(ids, p, rule, TriangleCost{ids, p}, [&](const std::vector<std::array<uint32_t, 3>>& patch) {
+    if (patchCrossesItself(ids, p, patch)) return false;
+    out.insert(out.end(), patch.begin(), patch.end());
+    return true;
+  });
+}
+
+// Pairs the patch would add to the output: its triangles that meet an obstacle (counted per
+// obstacle) and its own crossing pairs, counted up to `limit`.
+uint32_t patchPairs(std::span<const uint32_t> ids, std::span<const Vec3d> p, const PatchObstacles& obstacles,
+                    std::span<const std::array<uint32_t, 3>> patch, uint32_t limit) {
+  uint32_t pairs = 0;
+  for (const auto& t : patch) {
+    pairs += obstacles.crossings({ids[t[0]], ids[t[1]], ids[t[2]]}, {p[t[0]], p[t[1]], p[t[2]]}, limit - pairs);
+    if (pairs >= limit) return pairs;
+  }
+  return pairs + patchSelfPairs(ids, p, patch, limit - pairs);
+}
+
+// Replaces the patch out[start..] when it meets an obstacle or itself by the candidate with
+// fewest such pairs (ties: the one found first, the patch itself first): the minimum-area
+// search (or ears, beyond kExactTriangulationCorners) counting obstacles crossed before area,
+// then the same on each simple projection of the loop.
+constexpr uint64_t kSearchTests = uint64_t(1) << 18;
+
+void avoidObstacles(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
+                    const PatchObstacles& obstacles, size_t start, std::vector<std::array<uint32_t, 3>>& out) {
+  uint32_t best = patchPairs(ids, p, obstacles, std::span(out).subspan(start), UINT32_MAX);
+  if (best == 0) return;
+  std::vector<std::array<uint32_t, 3>> best_patch(out.begin() + std::ptrdiff_t(start), out.end()), candidate;
+  auto consider = [&](const std::vector<std::array<uint32_t, 3>>& patch) {
+    const uint32_t pairs = patchPairs(ids, p, obstacles, patch, best);
+    if (pairs < best) best = pairs, best_patch = patch;
+    return best == 0;
+  };
+  // Every candidate lies in the loop's box: the obstacles there are searched one by one.
+  constexpr size_t kScanned = 256;
+  Aabb box;
+  for (const Vec3d& c : p) box.add(c);
+  std::vector<uint32_t> near;
+  obstacles.within(box, near);
+  // The search is guided within a fixed number of exact tests (nearly coplanar surfaces make
+  // each test slow): beyond it candidates are minimum-area, still scored in full.
+  uint64_t tests = kSearchTests;
+  const TriangleCost weight{ids, p, &obstacles, near.size() <= kScanned ? &near : nullptr, &tests};
+  int passes = kExactPasses;
+  const bool found = ids.size() <= kExactTriangulationCorners ? exactTriangulation(ids, p, rule, weight, passes, candidate)
+                                                              : greedyTriangulation(ids, p, rule, weight, candidate);
+  if (!(found && consider(candidate))) forEachProjectedPatch(ids, p, rule, weight, consider);
+  out.resize(start);
+  out.insert(out.end(), best_patch.begin(), best_patch.end());
+}
 }  // namespace
 
+// A triangle goes into the grid cells its box overlaps, up to kMaxCells of them (a patch
+// triangle across a wide hole is kept aside and tested by box). A query visits the cells of
+// its own box and counts a candidate only in the cell holding the low corner of the two boxes'
+// overlap, so each once; a box wider than the whole set is tested against every triangle.
+namespace {
+constexpr int64_t kMaxCells = 512;
+bool boxesMeet(const Aabb& a, const Aabb& b) {
+  return a.min.x <= b.max.x && b.min.x <= a.max.x && a.min.y <= b.max.y && b.min.y <= a.max.y && a.min.z <= b.max.z &&
+         b.min.z <= a.max.z;
+}
+}  // namespace
+
+uint64_t PatchObstacles::key(int64_t x, int64_t y, int64_t z) {
+  constexpr uint64_t kMask = (uint64_t(1) << 21) - 1;
+  return (uint64_t(x) & kMask) << 42 | (uint64_t(y) & kMask) << 21 | (uint64_t(z) & kMask);
+}
+
+std::array<int64_t, 3> PatchObstacles::cellOf(const Vec3d& p) const {
+  return {int64_t(std::floor(p.x / cell_)), int64_t(std::floor(p.y / cell_)), int64_t(std::floor(p.z / cell_))};
+}
+
+void PatchObstacles::add(const TriangleIndices& ids, const Triangle& t) {
+  Entry e{ids, t, {}};
+  for (const Vec3d& c : t) e.box.add(c);
+  triangles_.push_back(e);
+  if (cell_ > 0) insert(uint32_t(triangles_.size() - 1));
+}
+
+void PatchObstacles::insert(uint32_t k) {
+  const Aabb& box = triangles_[k].box;
+  const auto lo = cellOf(box.min), hi = cellOf(box.max);
+  if ((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > kMaxCells) {
+    large_.push_back(k);
+    return;
+  }
+  for (int64_t x = lo[0]; x <= hi[0]; ++x)
+    for (int64_t y = lo[1]; y <= hi[1]; ++y)
+      for (int64_t z = lo[2]; z <= hi[2]; ++z) grid_[key(x, y, z)].push_back(k);
+}
+
+void PatchObstacles::index() {
+  // In order of corner ids, so that queries visit candidates in an order that does not depend
+  // on the order of add() (the slab count): the search's test budget then runs out alike.
+  std::sort(triangles_.begin(), triangles_.end(), [](const Entry& a, const Entry& b) { return a.ids < b.ids; });
+  double cell = 0;
+  for (const Entry& e : triangles_) {
+    const Vec3d d = e.box.extent();
+    cell = std::max({cell, d.x, d.y, d.z});
+  }
+  cell_ = cell > 0 ? cell : 1;
+  grid_.clear();
+  large_.clear();
+  for (uint32_t k = 0; k < triangles_.size(); ++k) insert(k);
+}
+
+void PatchObstacles::clear() {
+  triangles_.clear();
+  grid_.clear();
+  large_.clear();
+  cell_ = 0;
+}
+
+bool PatchObstacles::meets(const Entry& e, const TriangleIndices& ids, const Triangle& t, const Aabb& box,
+                           uint64_t* tests) const {
+  if (!boxesMeet(box, e.box)) return false;
+  for (uint32_t a : ids)
+    if (a == e.ids[0] || a == e.ids[1] || a == e.ids[2]) return false;
+  if (tests) ++*tests;
+  return trianglesIntersect(t, e.t);
+}
+
+template <class F>
+void PatchObstacles::forEachNear(const Aabb& box, F&& f) const {
+  const auto lo = cellOf(box.min), hi = cellOf(box.max);
+  const double cells = double(hi[0] - lo[0] + 1) * double(hi[1] - lo[1] + 1) * double(hi[2] - lo[2] + 1);
+  if (cells > double(triangles_.size())) {
+    for (uint32_t k = 0; k < triangles_.size(); ++k)
+      if (boxesMeet(box, triangles_[k].box) && f(k)) return;
+    return;
+  }
+  for (uint32_t k : large_)
+    if (boxesMeet(box, triangles_[k].box) && f(k)) return;
+  for (int64_t x = lo[0]; x <= hi[0]; ++x)
+    for (int64_t y = lo[1]; y <= hi[1]; ++y)
+      for (int64_t z = lo[2]; z <= hi[2]; ++z) {
+        const auto it = grid_.find(key(x, y, z));
+        if (it == grid_.end()) continue;
+        for (uint32_t k : it->second) {
+          // Once per triangle: in the cell holding the low corner of the boxes' overlap.
+          const Aabb& other = triangles_[k].box;
+          if (!boxesMeet(box, other)) continue;
+          const auto at = cellOf({std::max(box.min.x, other.min.x), std::max(box.min.y, other.min.y),
+                                  std::max(box.min.z, other.min.z)});
+          if (at[0] == x && at[1] == y && at[2] == z && f(k)) return;
+        }
+      }
+}
+
+uint32_t PatchObstacles::crossings(const TriangleIndices& ids, const Triangle& t, uint32_t limit,
+                                   uint64_t* tests) const {
+  Aabb box;
+  for (const Vec3d& c : t) box.add(c);
+  uint32_t count = 0;
+  forEachNear(box, [&](uint32_t k) { return meets(triangles_[k], ids, t, box, tests) && ++count >= limit; });
+  return count;
+}
+
+uint32_t PatchObstacles::crossings(std::span<const uint32_t> subset, const TriangleIndices& ids, const Triangle& t,
+                                   uint32_t limit, uint64_t* tests) const {
+  Aabb box;
+  for (const Vec3d& c : t) box.add(c);
+  uint32_t count = 0;
+  for (uint32_t k : subset)
+    if (meets(triangles_[k], ids, t, box, tests) && ++count >= limit) break;
+  return count;
+}
+
+void PatchObstacles::within(const Aabb& box, std::vector<uint32_t>& out) const {
+  const size_t start = out.size();
+  forEachNear(box, [&](uint32_t k) {
+    out.push_back(k);
+    return false;
+  });
+  std::sort(out.begin() + std::ptrdiff_t(start), out.end());
+}
+
 bool triangulateLoop(std::span<const uint32_t> ids, std::span<const Vec3d> positions,
-                     const std::unordered_set<uint64_t>* existing, std::vector<std::array<uint32_t, 3>>& out) {
+                     const std::unordered_set<uint64_t>* existing, std::vector<std::array<uint32_t, 3>>& out,
+                     const PatchObstacles* obstacles) {
   if (ids.size() < 3 || ids.size() != positions.size()) return false;
   for (size_t k = 0; k < ids.size(); ++k)
     if (ids[k] == ids[(k + 1) % ids.size()]) return false;  // a loop edge of zero length
@@ -442,16 +680,19 @@ bool triangulateLoop(std::span<const uint32_t> ids, std::span<const Vec3d> posit
   const size_t start = out.size();
   for (bool tips_at_repeats : {true, false}) {
     const DiagonalRule rule(ids, existing, tips_at_repeats);
+    const TriangleCost area{ids, positions};
     int budget = kExactPasses;
-    const bool done = ids.size() <= kExactTriangulationCorners ? exactTriangulation(ids, positions, rule, budget, out)
-                                                               : greedyTriangulation(ids, positions, rule, out);
+    const bool done = ids.size() <= kExactTriangulationCorners ? exactTriangulation(ids, positions, rule, area, budget, out)
+                                                               : greedyTriangulation(ids, positions, rule, area, out);
     if (!done) continue;
-    if (!patchCrossesItself(ids, positions, std::span(out).subspan(start))) return true;
-    std::vector<std::array<uint32_t, 3>> projected;
-    if (projectedTriangulation(ids, positions, rule, projected)) {
-      out.resize(start);
-      out.insert(out.end(), projected.begin(), projected.end());
+    if (patchCrossesItself(ids, positions, std::span(out).subspan(start))) {
+      std::vector<std::array<uint32_t, 3>> projected;
+      if (projectedTriangulation(ids, positions, rule, projected)) {
+        out.resize(start);
+        out.insert(out.end(), projected.begin(), projected.end());
+      }
     }
+    if (obstacles && obstacles->size() != 0) avoidObstacles(ids, positions, rule, *obstacles, start, out);
     return true;
   }
   return false;

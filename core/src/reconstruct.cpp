@@ -175,6 +175,10 @@ struct LayerOutput {
   std::vector<uint8_t> attributes;
   std::vector<uint32_t> ids;
   std::vector<uint32_t> hole_calls;
+  // Triangles next to a hole (obstacles for its patch, hole_closer.h) and, separately, those
+  // on the slab's top plane that wait for the next slab's non-canonical cells.
+  std::vector<uint32_t> near_triangles, top_triangles;  // first corner of each
+  std::vector<Triangle> near_positions, top_positions;
 };
 
 class LayerBuilder {
@@ -542,6 +546,7 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
 
   const bool attributed = slab.x().stride != 0;
   const size_t stride = slab.x().stride;
+  const bool last_slab = slab.end == grid_.cells(2);
   // Everything of a layer's emission that does not touch the sink or the hole closer.
   auto prepare = [&](int32_t l) {
     LayerOutput& out = outputs[size_t(l)];
@@ -558,6 +563,16 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
       out.corners = {};
       out.fresh = {};
       return;
+    }
+    for (uint32_t k = 0; k + 2 < out.corners.size(); k += 3) {
+      const Corner* corner = &out.corners[k];
+      const bool near = near_hole[corner[0].ordinal] || near_hole[corner[1].ordinal] || near_hole[corner[2].ordinal];
+      const bool top = onTopPlane(corner[0].ordinal) || onTopPlane(corner[1].ordinal) || onTopPlane(corner[2].ordinal);
+      if (!near && !(top && !last_slab)) continue;
+      (near ? out.near_triangles : out.top_triangles).push_back(k);
+      (near ? out.near_positions : out.top_positions)
+          .push_back({builder.position(corner[0].ordinal, corner[0].line), builder.position(corner[1].ordinal, corner[1].line),
+                      builder.position(corner[2].ordinal, corner[2].line)});
     }
     for (uint32_t k = 0; k < out.corners.size(); ++k) {
       const Corner& from = out.corners[k];
@@ -580,6 +595,11 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
     stats_.vertices += out.positions.size();
     MI_RETURN_IF_ERROR(sink_.addTriangles(out.ids));
     stats_.triangles += out.ids.size() / 3;
+    auto ids = [&](uint32_t k) { return TriangleIndices{out.ids[k], out.ids[k + 1], out.ids[k + 2]}; };
+    for (size_t t = 0; t < out.near_triangles.size(); ++t)
+      holes_.addNearbyTriangle(ids(out.near_triangles[t]), out.near_positions[t]);
+    for (size_t t = 0; t < out.top_triangles.size(); ++t)
+      deferred_triangles_.push_back({ids(out.top_triangles[t]), out.top_positions[t]});
     for (const uint32_t call : out.hole_calls) {
       const uint32_t k = call >> kHoleCallBits;
       const uint32_t next = k % 3 == 2 ? k - 2 : k + 1;
@@ -615,6 +635,10 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
         if ((d.a_near || bottom_near_hole.count(d.a)) && (d.b_near || bottom_near_hole.count(d.b)))
           holes_.addSurfaceEdge(d.a, d.b);
       deferred_.clear();
+      for (const DeferredTriangle& d : deferred_triangles_)
+        if (bottom_near_hole.count(d.ids[0]) || bottom_near_hole.count(d.ids[1]) || bottom_near_hole.count(d.ids[2]))
+          holes_.addNearbyTriangle(d.ids, d.t);
+      deferred_triangles_.clear();
     }
     number(first, last);
     forEachRange(size_t(first), size_t(last), 1, [&](size_t lo, size_t hi) {

@@ -172,6 +172,39 @@ TEST(LoopTriangulation, LoopsSimpleAlongAnAxisGetPatchesThatDoNotCrossThemselves
   }
 }
 
+// A saddle loop has two patches of equal area: one through the ridge of its high corners,
+// one through the valley of its low ones. A surface triangle just under the ridge (ids of its
+// own) is met by the first, which the minimum-area search picks on its own; given as an
+// obstacle, the patch goes through the valley instead, still along the loop.
+TEST(LoopTriangulation, PatchAvoidsTheSurfaceItWouldCross) {
+  const std::vector<uint32_t> ids{0, 1, 2, 3};
+  const std::vector<Vec3d> p{{0, 0, 0}, {1, 0, 1}, {1, 1, 0}, {0, 1, 1}};
+  const TriangleIndices surface_ids{10, 11, 12};
+  const Triangle surface{Vec3d{0.45, 0.45, 0.95}, Vec3d{0.55, 0.45, 0.95}, Vec3d{0.5, 0.56, 0.95}};
+  auto meetsSurface = [&](const std::vector<std::array<uint32_t, 3>>& tris) {
+    for (const auto& t : tris)
+      if (trianglesIntersect({p[t[0]], p[t[1]], p[t[2]]}, surface)) return true;
+    return false;
+  };
+  std::vector<std::array<uint32_t, 3>> plain;
+  ASSERT_TRUE(triangulateLoop(ids, p, nullptr, plain));
+  ASSERT_TRUE(meetsSurface(plain)) << "the case must start from a patch that meets the surface";
+
+  PatchObstacles obstacles;
+  obstacles.add(surface_ids, surface);
+  obstacles.index();
+  std::vector<std::array<uint32_t, 3>> tris;
+  ASSERT_TRUE(triangulateLoop(ids, p, nullptr, tris, &obstacles));
+  ASSERT_EQ(tris.size(), 2u);
+  EXPECT_FALSE(meetsSurface(tris));
+  expectEveryEdgeOnceOrTwice(ids, tris, {});
+  for (const auto& t : tris)
+    EXPECT_EQ(obstacles.crossings({ids[t[0]], ids[t[1]], ids[t[2]]}, {p[t[0]], p[t[1]], p[t[2]]}), 0u);
+  // A triangle sharing an id with the obstacle never counts, as in the strict check.
+  EXPECT_EQ(obstacles.crossings({10, 1, 3}, {p[0], p[1], p[3]}), 0u);
+  EXPECT_EQ(obstacles.crossings({0, 1, 3}, {p[0], p[1], p[3]}), 1u);
+}
+
 TEST(LoopTriangulation, RejectsLoopsWithoutAValidTriangulation) {
   const std::vector<uint32_t> ids{1, 2, 1};
   const std::vector<Vec3d> p{{0, 0, 0}, {1, 0, 0}, {0, 0, 0}};

@@ -20,6 +20,13 @@
 // joins two passages to the same vertex. Loops are triangulated by triangulateLoop
 // (loop_triangulation.h) and run against the boundary, so closing triangles are oriented
 // like their neighbours.
+//
+// Surface near the holes. The triangles emitted with a corner on an edge of a non-canonical
+// cell (the cells around the holes) are kept, with their positions, as obstacles for the
+// patches (PatchObstacles), and so are the patches already made: a patch that would meet one
+// of them is replaced by the candidate triangulation that meets fewest. They are what the
+// out-of-core run keeps of the surface besides the pending edges: a few triangles per
+// non-canonical cell.
 #pragma once
 
 #include <array>
@@ -79,6 +86,10 @@ class HoleCloser {
   /// direction, on a face or not): closing triangles never add it a second time.
   void addSurfaceEdge(uint32_t a, uint32_t b) { surface_edges_.insert(undirectedEdgeKey(a, b)); }
 
+  /// Records an emitted triangle next to a hole (corner ids and positions), which the closing
+  /// patches should not meet. Any order: the patches depend on the set, not on the order.
+  void addNearbyTriangle(const TriangleIndices& ids, const Triangle& t) { nearby_.add(ids, t); }
+
   size_t pendingEdgeCount() const { return pending_.size(); }
 
   /// Chains the pending edges into loops, triangulates them and emits the triangles into
@@ -98,6 +109,7 @@ class HoleCloser {
 
   std::unordered_map<uint64_t, Pending> pending_;
   std::unordered_set<uint64_t> surface_edges_;
+  PatchObstacles nearby_;  // the surface near the holes, then the patches made
   std::vector<std::array<uint32_t, 3>> triangles_;  // scratch of closeLoop
   uint64_t doubled_ = 0;
 };

@@ -85,6 +85,13 @@ class SlabReconstructor {
     bool a_near, b_near;
   };
   std::vector<DeferredEdge> deferred_;
+  /// Triangles with a corner on the shared plane and none near a hole yet, kept until the
+  /// next slab tells whether one of those corners is (then they are obstacles for patches).
+  struct DeferredTriangle {
+    TriangleIndices ids;
+    Triangle t;
+  };
+  std::vector<DeferredTriangle> deferred_triangles_;
   std::vector<CellCoord> noncanonical_;
   std::vector<uint32_t> carry_x_, carry_y_;  ///< vertex ids of the shared plane's X/Y intercepts
   struct Scratch;  ///< per-thread working memory of the layer builder, kept across slabs
