@@ -242,6 +242,23 @@ TEST_P(HoleSizes, SphereWithHolesComesOutClosedNearTheCleanResult) {
 
 INSTANTIATE_TEST_SUITE_P(RadiusInCells, HoleSizes, ::testing::Values(0.7, 1.5, 3.0));
 
+// A slab 0.4 thick with holes punched in its faces and around its rims: the patches of holes
+// near the edges used to fold through the surface next to them (30 strict pairs, 25 of them
+// patch-surface, at 3e4 cells and 3 slabs before the closer kept that surface); they now meet
+// nothing, for any slab count, with the same bytes.
+TEST(HoleClosing, PatchesDoNotCutThroughTheSurfaceAroundTheirHoles) {
+  const IndexedMesh holed = test::punchHoles(test::subdividedBox({-1, -1, -0.2}, {1, 1, 0.2}, 40), 8, 0.15);
+  const Resampled three = resampleCells(holed, 3e4, 3);
+  EXPECT_GT(three.stats.reconstruct.holes.loops, 0u);
+  EXPECT_EQ(three.stats.reconstruct.holes.open_edges, 0u);
+  EXPECT_TRUE(test::isWatertightManifoldOriented(three.mesh));
+  EXPECT_EQ(findSelfIntersections(three.mesh, VertexSharing::kIndex).pairs, 0u);
+  for (int slabs : {1, 7}) {
+    SCOPED_TRACE(slabs);
+    EXPECT_TRUE(test::areIdenticalMeshes(resampleCells(holed, 3e4, slabs).mesh, three.mesh));
+  }
+}
+
 TEST(HoleClosing, HolesAcrossSlabsGiveTheSameBytesForAnySlabAndThreadCount) {
   const IndexedMesh clean = test::torus({0, 0, 0}, 1.0, 0.4, 64, 32);
   const IndexedMesh holed = test::punchHoles(clean, 9, 0.12);
