@@ -175,10 +175,10 @@ struct LayerOutput {
   std::vector<uint8_t> attributes;
   std::vector<uint32_t> ids;
   std::vector<uint32_t> hole_calls;
-  // Triangles next to a hole (obstacles for its patch, hole_closer.h) and, separately, those
-  // on the slab's top plane that wait for the next slab's non-canonical cells.
-  std::vector<uint32_t> near_triangles, top_triangles;  // first corner of each
-  std::vector<Triangle> near_positions, top_positions;
+  // Triangles next to a hole (obstacles for its patch, hole_closer.h), by first corner; those
+  // on the slab's top plane go straight to SlabReconstructor::deferred_triangles_.
+  std::vector<uint32_t> near_triangles;
+  std::vector<Triangle> near_positions;
 };
 
 class LayerBuilder {
@@ -564,15 +564,29 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
       out.fresh = {};
       return;
     }
+    auto triangle = [&](const Corner* corner) -> Triangle {
+      return {builder.position(corner[0].ordinal, corner[0].line), builder.position(corner[1].ordinal, corner[1].line),
+              builder.position(corner[2].ordinal, corner[2].line)};
+    };
+    std::vector<uint32_t> top;  // triangles on the top plane, none near a hole yet
     for (uint32_t k = 0; k + 2 < out.corners.size(); k += 3) {
       const Corner* corner = &out.corners[k];
-      const bool near = near_hole[corner[0].ordinal] || near_hole[corner[1].ordinal] || near_hole[corner[2].ordinal];
-      const bool top = onTopPlane(corner[0].ordinal) || onTopPlane(corner[1].ordinal) || onTopPlane(corner[2].ordinal);
-      if (!near && !(top && !last_slab)) continue;
-      (near ? out.near_triangles : out.top_triangles).push_back(k);
-      (near ? out.near_positions : out.top_positions)
-          .push_back({builder.position(corner[0].ordinal, corner[0].line), builder.position(corner[1].ordinal, corner[1].line),
-                      builder.position(corner[2].ordinal, corner[2].line)});
+      if (near_hole[corner[0].ordinal] || near_hole[corner[1].ordinal] || near_hole[corner[2].ordinal]) {
+        out.near_triangles.push_back(k);
+        out.near_positions.push_back(triangle(corner));
+      } else if (!last_slab &&
+                 (onTopPlane(corner[0].ordinal) || onTopPlane(corner[1].ordinal) || onTopPlane(corner[2].ordinal))) {
+        top.push_back(k);
+      }
+    }
+    if (!top.empty()) {
+      // Only the top layer's cells have corners on the top plane, so one task writes here. The
+      // vector is sized exactly (its capacity stays the largest slab's): the planner charges
+      // it per slab (estimateKeptSurfaceBytes, ram_budget.h).
+      MI_ASSERT(l == layers - 1);
+      deferred_triangles_.reserve(deferred_triangles_.size() + top.size());
+      for (const uint32_t k : top)
+        deferred_triangles_.push_back({{out.ids[k], out.ids[k + 1], out.ids[k + 2]}, triangle(&out.corners[k])});
     }
     for (uint32_t k = 0; k < out.corners.size(); ++k) {
       const Corner& from = out.corners[k];
@@ -598,8 +612,6 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
     auto ids = [&](uint32_t k) { return TriangleIndices{out.ids[k], out.ids[k + 1], out.ids[k + 2]}; };
     for (size_t t = 0; t < out.near_triangles.size(); ++t)
       holes_.addNearbyTriangle(ids(out.near_triangles[t]), out.near_positions[t]);
-    for (size_t t = 0; t < out.top_triangles.size(); ++t)
-      deferred_triangles_.push_back({ids(out.top_triangles[t]), out.top_positions[t]});
     for (const uint32_t call : out.hole_calls) {
       const uint32_t k = call >> kHoleCallBits;
       const uint32_t next = k % 3 == 2 ? k - 2 : k + 1;

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -272,7 +273,11 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   footprint.discretize_bytes = estimateDiscretizeBytes(run.grid, threads, footprint.attribute_bytes);
   if (ranks) footprint.message_bytes = ranks->messageBytes(footprint.attribute_bytes);
   footprint.output_bytes = 0;
-  for (int l = 0; l < shape.outputs; ++l) footprint.output_bytes += estimateOutputBytes(coarsenGrid(run.grid, l));
+  footprint.kept_surface_factor = 0;
+  for (int l = 0; l < shape.outputs; ++l) {
+    footprint.output_bytes += estimateOutputBytes(coarsenGrid(run.grid, l));
+    footprint.kept_surface_factor += std::ldexp(1.0, -l);
+  }
   beginStage(progress, RunStage::kPlan, 0);
   MI_RETURN_IF_ERROR(
       estimateLoadFor(*run.faces, run.grid, gridFits(run.grid, footprint, limit), run.load, options.cancel));

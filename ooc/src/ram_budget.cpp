@@ -193,6 +193,12 @@ uint64_t estimateSlabBytes(const GridSpec& grid, int32_t layers, uint64_t interc
   return intercepts * (kSlabBytesPerIntercept + 2 * uint64_t(attribute_bytes)) + lines * bytes_per_line;
 }
 
+uint64_t estimateKeptSurfaceBytes(uint64_t plane_intercepts) {
+  // Three vertex ids and three double positions per triangle (SlabReconstructor::DeferredTriangle).
+  constexpr uint64_t kTriangleBytes = 3 * 4 + 3 * 24, kTrianglesPerIntercept = 2;
+  return plane_intercepts * kTrianglesPerIntercept * kTriangleBytes;
+}
+
 uint64_t estimateOutputBytes(const GridSpec& grid) {
   // Shared-plane vertex ids stay below one id per plane line pair; the writer buffers 2 x 1 MiB.
   const uint64_t nx = uint64_t(grid.nodes[0]), ny = uint64_t(grid.nodes[1]);

@@ -138,6 +138,10 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
   const uint64_t stores = uint64_t(footprint.spill_stores);
   const uint64_t stores_min = stores * kMinSpillBufferBytes;
   const uint64_t held = recordsBytes(load, safety, footprint.held_bytes_per_record);
+  // A reconstructor keeps the triangles of one shared plane at a time (any plan's boundary).
+  const double densest_plane = load.xy_plane.empty() ? 0 : *std::max_element(load.xy_plane.begin(), load.xy_plane.end());
+  const uint64_t kept = scaled(estimateKeptSurfaceBytes(uint64_t(std::ceil(densest_plane * safety))),
+                               footprint.kept_surface_factor);
   const uint64_t after = footprint.process_bytes + held + recordsBytes(load, safety, footprint.after_bytes_per_record);
 
   // The smallest slab working set this request allows: the requested slabs, else one layer each.
@@ -151,12 +155,13 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
   }
   const uint64_t thinnest_one = thinnest;
   thinnest = scaled(thinnest, footprint.slab_factor);
-  const uint64_t during = fixedBytes(footprint) + held + thinnest + stores_min;
+  const uint64_t during = fixedBytes(footprint) + held + kept + thinnest + stores_min;
   if (std::max(during, after) > limit) {
     std::string what = describeFootprint(footprint) + ", " +
                        (requested_slabs > 0 ? "a slab of the requested --slabs " + std::to_string(requested_slabs)
                                             : std::string("thinnest slab")) +
                        " " + formatByteSize(thinnest);
+    if (kept) what += ", surface kept for the hole closer " + formatByteSize(kept);
     if (held) what += ", output kept in RAM " + formatByteSize(held);
     if (after > footprint.process_bytes + held) what += ", then simplifying it " + formatByteSize(after - footprint.process_bytes);
     return budgetTooSmall(limit, std::max(during, after), what);
@@ -168,6 +173,8 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kMessages, footprint.message_bytes, out.messages));
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kOutput, held, out.held_output));
   out.held_output_bytes = held;
+  MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kSlab, kept, out.kept_surface));
+  out.kept_surface_bytes = kept;
 
   if (requested_slabs <= 0) {
     // Aim for the spill buffers to hold everything (no disk at all) when that fits, else give

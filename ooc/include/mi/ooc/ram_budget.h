@@ -114,6 +114,12 @@ inline constexpr uint32_t kSealedSlabBytesPerLine = 4;
 uint64_t estimateSlabBytes(const GridSpec& grid, int32_t layers, uint64_t intercepts, uint32_t attribute_bytes = 0,
                            uint32_t bytes_per_line = kSlabBytesPerLine);
 
+/// What the reconstructor keeps for the hole closer from one node plane while the slab above it
+/// is sealed: every triangle with a corner on the plane (ids and positions, 84 B; measured two
+/// per intercept of the plane), until the non-canonical cells above the plane are known
+/// (reconstruct.h, deferred_triangles_). `plane_intercepts`: the X and Y records of the plane.
+uint64_t estimateKeptSurfaceBytes(uint64_t plane_intercepts);
+
 /// Output side: the reconstructor's vertex ids of one shared plane and the writer's buffers.
 uint64_t estimateOutputBytes(const GridSpec& grid);
 

@@ -40,6 +40,10 @@ struct RunFootprint {
   /// RAM per estimated record of the stage that runs after the slabs are gone and reads the
   /// held output (the simplifier's working set, estimateSimplifyBytes).
   double after_bytes_per_record = 0;
+  /// Shared planes whose triangles are kept for the hole closer at once, in units of the
+  /// plane with the most intercepts (estimateKeptSurfaceBytes): 1 per reconstructor, a coarse
+  /// level's plane crossing about half the lines of the level below.
+  double kept_surface_factor = 1;
   int spill_stores = 1;           ///< stores sharing the spill buffers (one per discretized input; 0: none)
   /// Attribute payload of every record in the slabs and spill buffers (vertex_attributes.h): the
   /// input's stride, or for a combination the sum of its inputs' (the result's records).
@@ -61,7 +65,8 @@ struct RunPlan {
   uint64_t slab_bytes = 0;          ///< estimateSlabBytes of the largest slab, times slab_factor
   uint64_t spill_buffer_bytes = 0;  ///< per spill store
   uint64_t held_output_bytes = 0;
-  Reservation process, input, discretize, output, messages, held_output, slab, spill;
+  uint64_t kept_surface_bytes = 0;  ///< triangles of a shared plane kept for the hole closer
+  Reservation process, input, discretize, output, messages, held_output, kept_surface, slab, spill;
 };
 
 /// Up front, before the intercepts are estimated by sampling (which discretizes a share of the
