@@ -187,6 +187,21 @@ int smallestBudgetMiB(const std::vector<std::string>& args) {
   return hi;
 }
 
+// Runs `args` at the smallest budget that works (smallestBudgetMiB), or 1 MiB above it when
+// that is refused this time: the process part of the plan is measured at start and varies by a
+// fraction of a MiB between runs. `budget` says which ran (0 when none was found).
+test::CliResult runAtTheSmallestBudget(const std::vector<std::string>& args, int& budget) {
+  budget = smallestBudgetMiB(args);
+  test::CliResult r;
+  for (int tries = 0; budget > 0 && tries < 2; ++tries, ++budget) {
+    std::vector<std::string> a = args;
+    a.insert(a.end(), {"--max-ram", std::to_string(budget) + "M"});
+    r = test::runMimesh(a);
+    if (r.exit_code == 0) break;
+  }
+  return r;
+}
+
 TEST(Cli, SpilledRunReportsTheSpillAndMatchesTheInMemoryRun) {
   MI_SKIP_UNDER_SANITIZER();  // it runs at the smallest budget found, an absolute memory figure
   const std::string input = test::writeTempMesh("lattice.ply", sphereLattice());
@@ -198,10 +213,9 @@ TEST(Cli, SpilledRunReportsTheSpillAndMatchesTheInMemoryRun) {
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   };
-  const int budget = smallestBudgetMiB(withOutput("spilled", {"--slabs", "8"}));
+  int budget = 0;
+  const test::CliResult spilled = runAtTheSmallestBudget(withOutput("spilled", {"--slabs", "8"}), budget);
   ASSERT_GT(budget, 0);
-  const test::CliResult spilled =
-      test::runMimesh(withOutput("spilled", {"--slabs", "8", "--max-ram", std::to_string(budget) + "M"}));
   ASSERT_EQ(spilled.exit_code, 0) << spilled.err;
   const test::CliResult memory = test::runMimesh(withOutput("memory", {}));
   ASSERT_EQ(memory.exit_code, 0) << memory.err;
@@ -249,10 +263,9 @@ TEST(Cli, SpilledRunCarriesVertexColoursAndCountsThemInTheSpillFigures) {
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   };
-  const int budget = smallestBudgetMiB(withOutput("spilled", {"--slabs", "8"}));
+  int budget = 0;
+  const test::CliResult spilled = runAtTheSmallestBudget(withOutput("spilled", {"--slabs", "8"}), budget);
   ASSERT_GT(budget, 0);
-  const test::CliResult spilled =
-      test::runMimesh(withOutput("spilled", {"--slabs", "8", "--max-ram", std::to_string(budget) + "M"}));
   ASSERT_EQ(spilled.exit_code, 0) << spilled.err;
   const test::CliResult memory = test::runMimesh(withOutput("memory", {"--threads", "1"}));
   ASSERT_EQ(memory.exit_code, 0) << memory.err;
