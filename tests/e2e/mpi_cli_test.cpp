@@ -232,6 +232,7 @@ TEST(Mpi, AKilledRankEndsTheJobAndTheNextRunRemovesItsTemporaries) {
 // message naming the spill file, no output, and no spill directory of any rank left. The disk is
 // a 512 KiB tmpfs, so the test needs to mount one (root, outside a restricted container).
 TEST(Mpi, AFullSpillDiskFailsTheJobCleanly) {
+  MI_SKIP_UNDER_SANITIZER();  // it spills under a 96M budget, which an instrumented process passes (81 MiB)
   const fs::path out_dir = freshTempDir("mpi-full-out"), tmp = freshTempDir("mpi-full-tmp");
   const std::string mount = "mount -t tmpfs -o size=512k tmpfs '" + tmp.string() + "' 2>/dev/null";
   if (::geteuid() != 0 || std::system(mount.c_str()) != 0) GTEST_SKIP() << "cannot mount a small tmpfs here";
