@@ -6,6 +6,7 @@ add_library(mi_dist
   src/record_exchange.cpp
   src/slab_stream.cpp
   src/mpi_slab_ranks.cpp
+  src/mpi_batch_ranks.cpp
 )
 target_include_directories(mi_dist PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(mi_dist PUBLIC mi_ooc mi_core MPI::MPI_CXX PRIVATE mi_warnings)

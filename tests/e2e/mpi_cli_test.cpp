@@ -3,7 +3,9 @@
 // or not, attributes included; every rank stays within --max-ram; a rank that cannot read its
 // range of the faces fails the whole job with one message, no output and no temporary file; a
 // killed rank ends the job without output, and the next run removes what it left; a full spill
-// disk fails the job the same way.
+// disk fails the job the same way. `mpirun mimesh-mpi batch` shares the meshes of a folder out
+// across the ranks: the outputs, reports and summary rows of the single-process batch, each
+// mesh run by exactly one rank.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -14,14 +16,18 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <regex>
 #include <thread>
 #include <vector>
 
 #include "cli_run.h"
+#include "mi/ooc/mesh_writer.h"
 #include "support/test_env.h"
+#include "support/test_meshes.h"
 
 namespace mi::test {
 namespace {
@@ -250,6 +256,107 @@ TEST(Mpi, AFullSpillDiskFailsTheJobCleanly) {
   EXPECT_NE(r.err.find(": No space left on device"), std::string::npos) << r.err;
   EXPECT_EQ(entryCount(out_dir.string()), 0u) << "no output, no temporary beside it";
   EXPECT_EQ(left, 0u) << "no spill directory of any rank";
+}
+
+// Every regular file under `dir`, relative to it, with its bytes.
+std::map<std::string, std::string> filesUnder(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = readFileBytes(e.path().string());
+  return out;
+}
+
+// A summary's rows as the figures that do not depend on who ran them or how fast.
+std::vector<std::vector<std::string>> summaryRows(const fs::path& out_dir) {
+  std::vector<std::vector<std::string>> rows;
+  const nlohmann::json summary = readJson((out_dir / "summary.json").string());
+  for (const auto& row : summary["rows"])
+    rows.push_back({row["input"].dump(), row["status"].dump(), row["faces"].dump(),
+                    row["output_faces"].dump(), row["closed"].dump(), row["error"].dump()});
+  return rows;
+}
+
+TEST(Mpi, ABatchSharesItsMeshesAcrossRanksEachRunOnceAsTheSingleBatchRunsThem) {
+  const fs::path in = freshTempDir("mpi-batch-in");
+  const std::vector<std::pair<std::string, IndexedMesh>> meshes = {
+      {"ball.ply", icosphere({0, 0, 0}, 1.0, 3)},
+      {"small-ball.ply", icosphere({0, 0, 0}, 1.0, 1)},
+      {"ring.stl", torus({0, 0, 0}, 1.0, 0.3, 40, 16)},
+      {"thin-ring.stl", torus({0, 0, 0}, 1.0, 0.1, 24, 8)},
+      {"cube.obj", subdividedBox({0, 0, 0}, {1, 2, 1}, 4)},
+      {"egg.ply", scale(uvSphere({0, 0, 0}, 1.0, 12, 24), {1, 1, 1.6})},
+  };
+  for (const auto& [name, mesh] : meshes) {
+    ooc::OutputFormat format;
+    ASSERT_TRUE(ooc::outputFormatFromPath(name, format).isOk());
+    ASSERT_TRUE(ooc::writeMesh((in / name).string(), mesh, format).isOk()) << name;
+  }
+  // A broken mesh: recorded as failed by whichever rank takes it, and the batch goes on.
+  writeFileBytes((in / "broken.ply").string(), "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                               "end_header\n0\n");
+  const size_t total = meshes.size() + 1;
+  const std::vector<std::string> grid{"--cells", "4000", "--threads", "1"};
+  const auto batchArgs = [&](const fs::path& out) {
+    std::vector<std::string> args{"batch", in.string(), "-o", out.string()};
+    args.insert(args.end(), grid.begin(), grid.end());
+    return args;
+  };
+
+  const fs::path single = freshTempDir("mpi-batch-single");
+  const CliResult s = runMimesh(batchArgs(single));
+  ASSERT_EQ(s.exit_code, 1) << "the broken mesh failed: " << s.err;
+  std::map<std::string, std::string> single_files = filesUnder(single);
+  single_files.erase("summary.json");
+  single_files.erase("summary.csv");
+  ASSERT_EQ(single_files.size(), 2 * meshes.size() + 1) << "an output and a report per mesh, the broken one's report";
+
+  const std::regex mesh_line(R"(mimesh batch (\d+)/(\d+) ([^:]+): )");
+  for (int ranks : {2, 3}) {
+    const std::string label = std::to_string(ranks) + " ranks";
+    const fs::path out = freshTempDir("mpi-batch-" + std::to_string(ranks));
+    const CliResult r = runRanked(ranks, batchArgs(out));
+    EXPECT_EQ(r.exit_code, 1) << label << ": " << r.err;
+    // Every mesh has exactly one line, from the one rank that ran it.
+    std::map<std::string, int> lines;
+    for (auto it = std::sregex_iterator(r.err.begin(), r.err.end(), mesh_line); it != std::sregex_iterator(); ++it) {
+      EXPECT_EQ((*it)[2].str(), std::to_string(total)) << label;
+      ++lines[(*it)[3].str()];
+    }
+    EXPECT_EQ(lines.size(), total) << label << ": " << r.err;
+    for (const auto& [input, count] : lines) EXPECT_EQ(count, 1) << label << ": " << input << " run more than once";
+    std::map<std::string, std::string> files = filesUnder(out);
+    const std::string summary_json = files["summary.json"];
+    files.erase("summary.json");
+    files.erase("summary.csv");
+    ASSERT_EQ(files.size(), single_files.size()) << label;
+    for (const auto& [name, bytes] : single_files) {
+      if (name.size() > 5 && name.compare(name.size() - 5, 5, ".json") == 0) {
+        nlohmann::json a = nlohmann::json::parse(bytes), b = nlohmann::json::parse(files[name]);
+        for (nlohmann::json* report : {&a, &b})
+          for (const char* key : {"output", "seconds", "peak_rss_bytes", "budget"}) report->erase(key);
+        EXPECT_EQ(a, b) << label << ": report " << name;
+      } else {
+        EXPECT_TRUE(files[name] == bytes) << label << ": " << name << " differs from the single batch's";
+      }
+    }
+    ASSERT_EQ(summaryRows(single).size(), total);
+    EXPECT_EQ(summaryRows(out), summaryRows(single)) << label;
+    const nlohmann::json summary = nlohmann::json::parse(summary_json);
+    EXPECT_EQ(summary["counts"]["run"], meshes.size()) << label;
+    EXPECT_EQ(summary["counts"]["failed"], 1) << label;
+    EXPECT_EQ(summary["counts"]["skipped"], 0) << label;
+    EXPECT_FALSE(summary["interrupted"].get<bool>()) << label;
+
+    // Run again: every good mesh is found done by the rank that claims it, the broken one
+    // fails again, and nothing is rewritten.
+    const CliResult again = runRanked(ranks, batchArgs(out));
+    EXPECT_EQ(again.exit_code, 1) << label << ": " << again.err;
+    const nlohmann::json second = readJson((out / "summary.json").string());
+    EXPECT_EQ(second["counts"]["skipped"], meshes.size()) << label;
+    EXPECT_EQ(second["counts"]["run"], 0) << label;
+    EXPECT_EQ(second["counts"]["failed"], 1) << label;
+    EXPECT_EQ(summaryRows(out).size(), total) << label;
+  }
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 // tree resampled in this process, one after the other, each through runBatchItem (the code
 // of `mimesh resample`), outputs mirrored under OUTDIR, then a summary. Exit status: 0 when
 // every mesh is done, 1 when one failed (the others still run), 130 / 143 after SIGINT /
-// SIGTERM (the mesh under way leaves nothing; the summary says what was not run).
+// SIGTERM (the mesh under way leaves nothing; the summary says what was not run). Across the
+// ranks of an MPI job (BatchRanks, ooc/batch_ranks.h) each rank runs the next unclaimed mesh of
+// the same order whenever it is free, and rank 0 writes the summary of the whole batch.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -18,6 +20,7 @@
 #include "batch_summary.h"
 #include "commands.h"
 #include "interrupt.h"
+#include "mi/ooc/batch_ranks.h"
 #include "progress_line.h"
 #include "resample_command.h"
 
@@ -37,7 +40,16 @@ std::string extensionOf(const std::string& format) {
   return ".ply";
 }
 
-Status runBatch(BatchArgs& b) {
+// What the batch did with its meshes (this rank's share of them, under ranks).
+struct BatchCounts {
+  size_t run = 0, skipped = 0, failed = 0, not_run = 0;
+};
+
+// The single-process batch over `items`, or, with `ranks`, this rank's share of it.
+Status runBatch(BatchArgs& b, ooc::BatchRanks* ranks) {
+  const bool is_main = !ranks || ranks->rank() == 0;
+  // Each rank prints the lines of its meshes; the header and the summary line are rank 0's.
+  const bool talks = !b.quiet && is_main;
   int shard = 0, shards = 1;
   if (!b.shard.empty()) MI_RETURN_IF_ERROR(parseShard(b.shard, shard, shards));
   ResampleArgs& args = b.resample;
@@ -45,11 +57,14 @@ Status runBatch(BatchArgs& b) {
   nlohmann::json options;
   MI_RETURN_IF_ERROR(outputOptionsJson(args, options));
   std::vector<BatchItem> all;
-  MI_RETURN_IF_ERROR(listBatch(b.source, b.out_dir, extensionOf(args.format), all));
-  const std::vector<BatchItem> items = shardOf(all, shard, shards);
+  Status listed = listBatch(b.source, b.out_dir, extensionOf(args.format), all);
   std::error_code ec;
-  std::filesystem::create_directories(b.out_dir, ec);
-  if (ec) return ioError(b.out_dir + ": cannot create the output directory: " + ec.message());
+  if (listed.isOk()) std::filesystem::create_directories(b.out_dir, ec);
+  if (ec) listed = ioError(b.out_dir + ": cannot create the output directory: " + ec.message());
+  // Every rank lists the same files in the same order; no rank claims a mesh before all have.
+  if (ranks) listed = ranks->agree(listed);
+  MI_RETURN_IF_ERROR(listed);
+  const std::vector<BatchItem> items = shardOf(all, shard, shards);
 
   const auto start = std::chrono::steady_clock::now();
   uint64_t bytes_to_run = 0;
@@ -58,25 +73,23 @@ Status runBatch(BatchArgs& b) {
     if (doneReport(item, options)) ++done_before;
     else bytes_to_run += item.input_bytes;
   }
-  if (!b.quiet)
+  if (talks)
     std::fprintf(stderr, "mimesh batch: %zu mesh(es)%s, %zu done by an earlier run (skipped), %zu to run\n", items.size(),
                  shards > 1 ? fmt::format(" in shard {}/{} of {}", shard, shards, all.size()).c_str() : "", done_before,
                  items.size() - done_before);
 
-  const ProgressLine::Mode mode = ProgressLine::modeFor(b.quiet, b.progress);
+  const ProgressLine::Mode mode = ProgressLine::modeFor(b.quiet || !is_main, b.progress && is_main);
   BatchPosition position;
   position.total = int(items.size());
   position.start = start;
   position.bytes_after = bytes_to_run;
+  // Rows by position in `items`: all of them here, or this rank's share under ranks.
+  std::vector<std::pair<size_t, std::string>> texts;
   std::vector<nlohmann::json> rows;
-  size_t run = 0, skipped = 0, failed = 0, not_run = 0;
+  BatchCounts counts;
   bool interrupted = false;
-  for (const BatchItem& item : items) {
-    if (interrupted) {
-      rows.push_back(batchRow(item, nullptr));
-      ++not_run;
-      continue;
-    }
+  const auto runItem = [&](size_t at) {
+    const BatchItem& item = items[at];
     position.name = item.input;
     const bool will_run = !doneReport(item, options);
     if (will_run) {
@@ -90,30 +103,69 @@ Status runBatch(BatchArgs& b) {
       outcome = runBatchItem(item, args, options, &line.progress());
     }
     ++position.done;
-    rows.push_back(batchRow(item, &outcome));
-    const nlohmann::json& row = rows.back();
+    const nlohmann::json row = batchRow(item, &outcome);
+    const int shown = ranks ? int(at) + 1 : position.done;  // the mesh's place in the batch order
     switch (outcome.state) {
-      case BatchOutcome::State::kSkipped: ++skipped; break;
+      case BatchOutcome::State::kSkipped: ++counts.skipped; break;
       case BatchOutcome::State::kCancelled:
         interrupted = true;
-        ++not_run;
+        ++counts.not_run;
         break;
       case BatchOutcome::State::kFailed:
-        ++failed;
-        if (!b.quiet) std::fprintf(stderr, "mimesh batch %d/%d %s: %s\n", position.done, position.total,
-                                   item.input.c_str(), outcome.status.toString().c_str());
+        ++counts.failed;
+        if (!b.quiet)
+          std::fprintf(stderr, "mimesh batch %d/%d %s: %s\n", shown, position.total, item.input.c_str(),
+                       outcome.status.toString().c_str());
         break;
       case BatchOutcome::State::kRun:
-        ++run;
+        ++counts.run;
         position.seconds_run += outcome.seconds;
         position.bytes_run += item.input_bytes;
         position.faces_run += row["faces"].get<uint64_t>();
         if (!b.quiet)
-          std::fprintf(stderr, "mimesh batch %d/%d %s: %llu -> %llu triangles, %.2f s%s\n", position.done,
-                       position.total, item.input.c_str(), (unsigned long long)row["faces"].get<uint64_t>(),
+          std::fprintf(stderr, "mimesh batch %d/%d %s: %llu -> %llu triangles, %.2f s%s\n", shown, position.total,
+                       item.input.c_str(), (unsigned long long)row["faces"].get<uint64_t>(),
                        (unsigned long long)row["output_faces"].get<uint64_t>(), outcome.seconds,
                        row["closed"].get<bool>() ? "" : ", NOT closed");
         break;
+    }
+    if (ranks) texts.emplace_back(at, row.dump());
+    else rows.push_back(row);
+  };
+  if (!ranks) {
+    for (size_t at = 0; at < items.size(); ++at) {
+      if (interrupted) {
+        rows.push_back(batchRow(items[at], nullptr));
+        ++counts.not_run;
+      } else {
+        runItem(at);
+      }
+    }
+  } else {
+    for (;;) {
+      size_t at = 0;
+      const Status claimed = ranks->claim(at);
+      if (claimed.code() == StatusCode::kCancelled) return claimed;
+      MI_RETURN_IF_ERROR(claimed);
+      if (at >= items.size()) break;
+      runItem(at);
+      // An interrupted rank leaves at once (main() abandons MPI): its peers, signalled alike,
+      // do the same, and no summary is written; a re-run skips what was done and writes it.
+      if (interrupted) return {StatusCode::kCancelled, "interrupted"};
+    }
+    MI_RETURN_IF_ERROR(ranks->gatherRows(texts));
+    if (is_main) {
+      counts = {};
+      for (const auto& [at, text] : texts) {
+        rows.push_back(nlohmann::json::parse(text));
+        const std::string state = rows.back()["status"].get<std::string>();
+        if (state == "run") ++counts.run;
+        else if (state == "skipped") ++counts.skipped;
+        else if (state == "failed") ++counts.failed;
+        else ++counts.not_run;
+      }
+      if (rows.size() != items.size())
+        return ioError(fmt::format("{}: the ranks returned {} rows for {} meshes", b.source, rows.size(), items.size()));
     }
   }
 
@@ -124,19 +176,26 @@ Status runBatch(BatchArgs& b) {
                            {"interrupted", interrupted},
                            {"seconds", secondsSince(start)}};
   const std::string stem = shards > 1 ? fmt::format("summary-shard-{}-of-{}", shard, shards) : "summary";
-  MI_RETURN_IF_ERROR(writeBatchSummary(b.out_dir, stem, header, rows));
-  if (!b.quiet)
+  Status written = is_main ? writeBatchSummary(b.out_dir, stem, header, rows) : Status::ok();
+  // Every rank exits as rank 0 does: 1 when its summary was not written or a mesh failed.
+  if (ranks) {
+    written = ranks->agree(written);
+    const Status all_ok = ranks->agree(counts.failed > 0 ? Status(StatusCode::kIoError, "a mesh failed") : Status::ok());
+    if (!all_ok.isOk() && all_ok.code() != StatusCode::kCancelled) counts.failed = std::max<size_t>(counts.failed, 1);
+  }
+  MI_RETURN_IF_ERROR(written);
+  if (talks)
     std::fprintf(stderr, "mimesh batch: %zu mesh(es): %zu run, %zu skipped (done earlier), %zu failed, %zu not run%s; "
                  "%.1f s; summary in %s\n",
-                 rows.size(), run, skipped, failed, not_run, interrupted ? " (interrupted)" : "", secondsSince(start),
+                 rows.size(), counts.run, counts.skipped, counts.failed, counts.not_run, interrupted ? " (interrupted)" : "", secondsSince(start),
                  (std::filesystem::path(b.out_dir) / (stem + ".json")).c_str());
-  if (failed > 0) setExitCode(1);
+  if (counts.failed > 0) setExitCode(1);
   return Status::ok();
 }
 
 }  // namespace
 
-void addBatchCommand(CLI::App& app) {
+void addBatchCommand(CLI::App& app, BatchRanksMaker make_ranks) {
   auto args = std::make_shared<BatchArgs>();
   CLI::App* cmd = app.add_subcommand("batch", "Resample every mesh of a list file or a directory tree, resumably");
   cmd->add_option("source", args->source,
@@ -162,9 +221,10 @@ void addBatchCommand(CLI::App& app) {
       "      every mesh under archive/, each within 8 GiB, outputs as resampled/<same path>.ply\n"
       "  mimesh batch list.txt -o out/ --cells 1e6 --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT\n"
       "      one job of an array splits the list with the others");
-  cmd->callback([args] {
+  cmd->callback([args, make_ranks] {
     installInterruptHandlers();
-    const Status status = runBatch(*args);
+    std::unique_ptr<ooc::BatchRanks> ranks = make_ranks ? make_ranks() : nullptr;
+    const Status status = runBatch(*args, ranks.get());
     if (!status.isOk()) reportFailure(status);
   });
 }

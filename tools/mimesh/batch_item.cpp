@@ -69,7 +69,8 @@ BatchOutcome runBatchItem(const BatchItem& item, const ResampleArgs& args, const
     malloc_trim(0);
 #endif
     resetPeakRss();
-    outcome.status = runResample(a, {progress, &extra, &outcome.report});
+    // alone: under mpirun each rank runs its own meshes (batch_command.cpp).
+    outcome.status = runResample(a, {progress, &extra, &outcome.report, /*alone=*/true});
   }
   outcome.seconds = secondsSince(start);
   if (outcome.status.isOk()) {

@@ -2,17 +2,26 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <functional>
+#include <memory>
 
 #include "mi/status.h"
 
+namespace mi::ooc {
+class BatchRanks;
+}
+
 namespace mi::cli {
+
+/// Makes the ranks a batch shares its meshes with (mimesh-mpi under mpirun), or null: one process.
+using BatchRanksMaker = std::function<std::unique_ptr<ooc::BatchRanks>()>;
 
 void addResampleCommand(CLI::App& app);
 void addCompareCommand(CLI::App& app);
 void addCheckCommand(CLI::App& app);
 void addBooleanCommand(CLI::App& app);
 void addCsgCommand(CLI::App& app);
-void addBatchCommand(CLI::App& app);
+void addBatchCommand(CLI::App& app, BatchRanksMaker make_ranks = nullptr);
 
 /// Prints a failed Status as "mimesh: <message>" and remembers the exit code.
 void reportFailure(const Status& status);

@@ -11,6 +11,7 @@
 #include "interrupt.h"
 #include "mi/version.h"
 #if MI_WITH_MPI
+#include "mi/dist/mpi_batch_ranks.h"
 #include "mi/dist/mpi_session.h"
 #endif
 
@@ -18,8 +19,10 @@ int main(int argc, char** argv) {
 #if MI_WITH_MPI
   // Under mpirun every rank runs the command (docs/distributed.md); alone, MPI stays untouched.
   mi::dist::MpiSession mpi(argc, argv);
-  if (mi::dist::MpiSession::active() && (argc < 2 || std::string(argv[1]) != "resample")) {
-    if (mi::dist::MpiSession::worldRank() == 0) std::fputs("mimesh: only `resample` runs across MPI ranks\n", stderr);
+  if (mi::dist::MpiSession::active() &&
+      (argc < 2 || (std::string(argv[1]) != "resample" && std::string(argv[1]) != "batch"))) {
+    if (mi::dist::MpiSession::worldRank() == 0)
+      std::fputs("mimesh: only `resample` and `batch` run across MPI ranks\n", stderr);
     return 2;
   }
 #endif
@@ -31,7 +34,14 @@ int main(int argc, char** argv) {
   mi::cli::addCheckCommand(app);
   mi::cli::addBooleanCommand(app);
   mi::cli::addCsgCommand(app);
+#if MI_WITH_MPI
+  mi::cli::addBatchCommand(app, []() -> std::unique_ptr<mi::ooc::BatchRanks> {
+    if (!mi::dist::MpiSession::active()) return nullptr;
+    return std::make_unique<mi::dist::MpiBatchRanks>(&mi::cli::interruptToken());
+  });
+#else
   mi::cli::addBatchCommand(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -71,10 +71,11 @@ Status refuseMissedTarget(const std::string& input, const SimplifyGoal& goal, co
               " attempts)" + grid};
 }
 
-// Under mpirun every rank runs the command; only rank 0 writes the output and reports.
-bool isReportingRank() {
+// Under mpirun every rank runs the command; only rank 0 writes the output and reports, unless
+// each rank runs its own mesh (`alone`).
+bool isReportingRank(bool alone = false) {
 #if MI_WITH_MPI
-  return dist::MpiSession::worldRank() == 0;
+  return alone || dist::MpiSession::worldRank() == 0;
 #else
   return true;
 #endif
@@ -120,19 +121,20 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   MI_RETURN_IF_ERROR(AttributeSelection::parse(a.attributes, attributes));
 #if MI_WITH_MPI
   // These keep the whole output in one process, or write levels beside it.
-  if (dist::MpiSession::active() && (a.lods > 1 || a.lod_level >= 0 || a.simplifies() || a.topology))
+  const bool across_ranks = dist::MpiSession::active() && !hooks.alone;
+  if (across_ranks && (a.lods > 1 || a.lod_level >= 0 || a.simplifies() || a.topology))
     return invalidArgument("--lods, --lod-level, --target-* and --topology do not run across MPI ranks "
                            "(run them without mpirun)");
 #endif
   ooc::BudgetOptions budget;
 #if MI_WITH_MPI
   std::unique_ptr<dist::MpiSlabRanks> ranks;
-  if (dist::MpiSession::active()) {
+  if (across_ranks) {
     ranks = std::make_unique<dist::MpiSlabRanks>(&interruptToken());
     budget.ranks = ranks.get();
   }
 #endif
-  const bool writes = isReportingRank();
+  const bool writes = isReportingRank(hooks.alone);
   if (!a.max_ram.empty()) MI_RETURN_IF_ERROR(ooc::parseByteSize(a.max_ram, budget.max_ram_bytes));
   budget.tmp_dir = a.tmp_dir;
   budget.threads = a.threads;

@@ -54,6 +54,9 @@ struct ResampleHooks {
   const nlohmann::json* report_extra = nullptr;
   /// Receives the report once the outputs are in place.
   nlohmann::json* report = nullptr;
+  /// Run in this process alone even under mpirun (a mesh of a batch whose meshes are shared out
+  /// across the ranks): this process reads, writes and reports as without MPI.
+  bool alone = false;
 };
 
 /// Resamples args.input into args.output (and args.json), each written to a temporary file
