@@ -280,7 +280,7 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   }
   beginStage(progress, RunStage::kPlan, 0);
   MI_RETURN_IF_ERROR(
-      estimateLoadFor(*run.faces, run.grid, gridFits(run.grid, footprint, limit), run.load, options.cancel));
+      estimateLoadFor(*run.faces, run.grid, samplingFits(run.grid, limit), run.load, options.cancel));
   if (ranks) MI_RETURN_IF_ERROR(ranks->reduceLoad(run.load));
   stats.estimated_records = run.load.total;
   MI_RETURN_IF_ERROR(planRun(run.grid, run.load, footprint, *run.budget, options.slabs, options.safety, run.plan));

@@ -118,15 +118,15 @@ Status budgetTooSmall(uint64_t limit, uint64_t needed, const std::string& what) 
                                            formatByteSize(suggestion)};
 }
 
-bool gridFits(const GridSpec& grid, const RunFootprint& footprint, uint64_t limit) {
-  const uint64_t lines =
-      scaled(estimateSlabBytes(grid, 1, 0, footprint.attribute_bytes, footprint.bytes_per_line), footprint.slab_factor);
-  return fixedBytes(footprint) + lines + uint64_t(footprint.spill_stores) * kMinSpillBufferBytes <= limit;
+bool samplingFits(const GridSpec& grid, uint64_t limit) {
+  const uint64_t counters = 2 * (uint64_t(grid.nodes[2]) + 1) * sizeof(uint64_t) *
+                            uint64_t(tbb::this_task_arena::max_concurrency());
+  return counters <= limit / 16;
 }
 
-Status estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool grid_fits, LayerLoad& out,
+Status estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool sample, LayerLoad& out,
                        const CancelToken* cancel) {
-  if (grid_fits && estimateSamplingHits(mesh, grid) <= kMaxSamplingHits)
+  if (sample && estimateSamplingHits(mesh, grid) <= kMaxSamplingHits)
     return estimateLayerLoad(mesh, grid, out, cancel);
   estimateLayerLoadFromAreas(mesh, grid, out);
   return Status::ok();
@@ -215,7 +215,7 @@ Status planMeshesRun(const GridSpec& grid, std::span<const MeshView* const> inpu
   footprint.output_bytes = estimateOutputBytes(grid);
   // Each input's slab tables and the combined result (at most their sum) are held together.
   footprint.slab_factor = 2;
-  const bool fits = gridFits(grid, footprint, budget.limitBytes());
+  const bool fits = samplingFits(grid, budget.limitBytes());
   LayerLoad load;
   for (const MeshView* input : inputs) {
     LayerLoad one;
@@ -239,7 +239,7 @@ Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFo
   footprint.output_bytes = estimateOutputBytes(grid);
   // Every node holds one slab's tables; an operator's result is at most its children's sum.
   footprint.slab_factor = std::max(2, leaves.sources);
-  const bool fits = gridFits(grid, footprint, budget.limitBytes());
+  const bool fits = samplingFits(grid, budget.limitBytes());
   LayerLoad load;
   for (const MeshView* mesh : leaves.meshes) {
     LayerLoad one;

@@ -268,6 +268,19 @@ TEST(MaxRam, LodPyramidStaysUnderTheBudget) {
   for (int level = 0; level < 3; ++level) expectClosedOutput(lodOutputPath(output, level));
 }
 
+// Refused without --slabs, a pyramid names a budget at which it then runs. (The refusal and the
+// run now plan from the same sampled load; before, a refused budget the grid did not fit planned
+// from the faces' areas: a 1M-face meshgen statue at --resolution 800 under 64M named 79M, which
+// named 93M. A smooth sphere's areas predict its load, so this case passed before too.)
+TEST(MaxRam, LodPyramidRefusalNamesABudgetThatWorks) {
+  MI_SKIP_UNDER_SANITIZER();
+  const std::string input = writeSphere("lods_named.ply", 6, ooc::OutputFormat::kPlyBinary);
+  const std::string output = test::tempDir() + "/lods_named_out.ply";
+  expectWithinBudgetOrNamed({"resample", input, "-o", output, "--resolution", "1500", "--lods", "3", "--tmp-dir",
+                             test::tempDir(), "-q", "--threads", "2"},
+                            24 * kMiB, output, 2);
+}
+
 // The simplifier needs the whole output in RAM: the run fits or is refused before
 // discretizing, naming a budget that holds the output and the simplifier's working set.
 TEST(MaxRam, TargetFacesFitsOrIsRefusedUpFront) {

@@ -69,17 +69,18 @@ struct RunPlan {
   Reservation process, input, discretize, output, messages, held_output, kept_surface, slab, spill;
 };
 
-/// Up front, before the intercepts are estimated by sampling (which discretizes a share of the
-/// faces: minutes on a grid far too large): whether the parts that depend only on the grid and
-/// the input fit in `limit` beside one layer's lines. When they do not, the caller estimates
-/// the load from the faces' areas instead (estimateLayerLoadFromAreas, one cheap pass) and
-/// planRun refuses naming the budget. No allocation proportional to the grid.
-bool gridFits(const GridSpec& grid, const RunFootprint& footprint, uint64_t limit);
+/// Whether the load can be sampled within `limit`: the per-layer counters of every thread
+/// (estimateLayerLoad) take at most a sixteenth of it. The sample is taken whether or not the
+/// grid fits the budget, so that a refusal and the run at the budget it names plan from the same
+/// load (from the faces' areas at a refused budget, the named one planned from a larger sampled
+/// load and named another). No allocation proportional to the grid.
+bool samplingFits(const GridSpec& grid, uint64_t limit);
 
-/// The load of `mesh` on `grid`: sampled when gridFits and the sample would discretize at
-/// most about 2^25 hits (estimateSamplingHits), else from the faces' areas (a grid so fine that
-/// sampling would take as long as the run). Fails with kCancelled as estimateLayerLoad does.
-Status estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool grid_fits, LayerLoad& out,
+/// The load of `mesh` on `grid`: sampled when `sample` (samplingFits) and the sample would
+/// discretize at most about 2^25 hits (estimateSamplingHits), else from the faces' areas (a grid
+/// so fine that sampling would take as long as the run). Fails with kCancelled as
+/// estimateLayerLoad does.
+Status estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool sample, LayerLoad& out,
                        const CancelToken* cancel = nullptr);
 
 /// Plans the run in `budget`: `requested_slabs` slabs when > 0, else the fewest slabs whose
@@ -93,7 +94,7 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
 /// Plans a run that discretizes each of `inputs` (meshes already held in RAM and charged in
 /// `base`: process_bytes measured before they were read, input_bytes, input_what) into its
 /// own spill store on `grid`, and holds one slab of every input plus their combination at once
-/// (a boolean, section 3.2): gridFits, the summed loads, then planRun. Fails as planRun does.
+/// (a boolean, section 3.2): samplingFits, the summed loads, then planRun. Fails as planRun does.
 Status planMeshesRun(const GridSpec& grid, std::span<const MeshView* const> inputs, const RunFootprint& base,
                      RamBudget& budget, int requested_slabs, RunPlan& out);
 
