@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <unordered_set>
@@ -148,6 +149,33 @@ struct Occupancy {
   }
 };
 
+// mcEdgeCorners of every cell edge, and for every set of occupied edges (a 12-bit mask of edge
+// ids) the components of the corners joined by the empty edges: 3 bits per corner (corner c at
+// bit 3c), the lowest corner of its component. Looked up per cell by classify().
+const std::array<std::array<uint8_t, 2>, 12> kEdgeCorners = [] {
+  std::array<std::array<uint8_t, 2>, 12> ends{};
+  for (int e = 0; e < 12; ++e) ends[size_t(e)] = mcEdgeCorners(e);
+  return ends;
+}();
+const std::array<uint32_t, 4096> kCornerComponents = [] {
+  std::array<uint32_t, 4096> table{};
+  for (uint32_t occupied = 0; occupied < 4096; ++occupied) {
+    int root[8];
+    for (int c = 0; c < 8; ++c) root[c] = c;
+    auto find = [&](int c) {
+      while (root[c] != c) c = root[c];
+      return c;
+    };
+    for (int e = 0; e < 12; ++e) {
+      if (occupied >> e & 1) continue;
+      const int a = find(kEdgeCorners[size_t(e)][0]), b = find(kEdgeCorners[size_t(e)][1]);
+      root[std::max(a, b)] = std::min(a, b);
+    }
+    for (int c = 0; c < 8; ++c) table[occupied] |= uint32_t(find(c)) << (3 * c);
+  }
+  return table;
+}();
+
 // The world coordinate `coord` of a vertex on a line, near the node at `node` on that line, kept a
 // different float from the node's: output files hold floats (mesh_writer.cpp), in which a vertex
 // kNodeClearance off a node rounds onto it and meets the vertices of the other lines through the
@@ -265,12 +293,6 @@ class LayerBuilder {
     return p;
   }
 
-  Intercept valueAt(uint32_t ordinal) const {
-    int f = 2;
-    while (ordinal < base_[f]) --f;
-    return slab_.family[f].values[ordinal - base_[f]];
-  }
-
   /// The vertex attributes the intercept at `ordinal` carries (interpolated on its triangle).
   const uint8_t* attributes(uint32_t ordinal) const {
     int f = 2;
@@ -322,7 +344,7 @@ class LayerBuilder {
     }
     ++out.active;
     uint8_t inside_mask = 0;
-    if (!classify(edges, inside_mask)) {
+    if (!classify(edges, occupied, inside_mask)) {
       out.noncanonical.push_back({x, y, z});
       return;
     }
@@ -353,36 +375,29 @@ class LayerBuilder {
 
   // MC classification of the corners from the edge intercepts (paper, section 2.2): a single
   // intercept fixes both corners of its edge, an empty edge makes them equal. The cell is
-  // canonical when one assignment satisfies all twelve edges.
-  bool classify(const EdgeSpan (&edges)[12], uint8_t& inside_mask) const {
+  // canonical when one assignment satisfies all twelve edges: the corners joined by empty
+  // edges (a component of kCornerComponents) take one state, which the intercepts of the
+  // occupied edges must agree on; a component no intercept fixes stays outside.
+  bool classify(const EdgeSpan (&edges)[12], uint16_t occupied, uint8_t& inside_mask) const {
+    const uint32_t components = kCornerComponents[occupied];
+    auto component = [&](int corner) { return int(components >> (3 * corner) & 7); };
     int8_t state[8];
     std::fill(std::begin(state), std::end(state), int8_t(-1));
     auto assign = [&](int corner, int8_t value) {
-      if (state[corner] == -1) state[corner] = value;
-      return state[corner] == value;
+      int8_t& s = state[component(corner)];
+      if (s == -1) s = value;
+      return s == value;
     };
-    for (int id = 0; id < 12; ++id) {
+    for (uint32_t bits = occupied; bits != 0; bits &= bits - 1) {
+      const int id = std::countr_zero(bits);
       if (edges[id].count > 1) return false;
-      if (edges[id].count == 0) continue;
-      const auto ends = mcEdgeCorners(id);
-      const bool entering = isEntering(valueAt(edges[id].first));
-      if (!assign(ends[0], entering ? 0 : 1) || !assign(ends[1], entering ? 1 : 0)) return false;
-    }
-    for (bool changed = true; changed;) {
-      changed = false;
-      for (int id = 0; id < 12; ++id) {
-        if (edges[id].count) continue;
-        const auto ends = mcEdgeCorners(id);
-        const int8_t a = state[ends[0]], b = state[ends[1]];
-        if (a != -1 && b != -1 && a != b) return false;
-        if ((a == -1) != (b == -1)) {
-          state[a == -1 ? ends[0] : ends[1]] = a == -1 ? b : a;
-          changed = true;
-        }
-      }
+      const int f = id >> 2;
+      const bool entering = isEntering(slab_.family[f].values[edges[id].first - base_[f]]);
+      if (!assign(kEdgeCorners[id][0], entering ? 0 : 1) || !assign(kEdgeCorners[id][1], entering ? 1 : 0))
+        return false;
     }
     inside_mask = 0;
-    for (int c = 0; c < 8; ++c) inside_mask |= uint8_t(state[c] == 1) << c;
+    for (int c = 0; c < 8; ++c) inside_mask |= uint8_t(state[component(c)] == 1) << c;
     return true;
   }
 
