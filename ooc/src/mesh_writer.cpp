@@ -158,6 +158,26 @@ struct StoredTriangle {
   uint32_t v[3];
 };
 
+// Calls write(offset, bytes, size) for the part-file records of `positions` (and their
+// `stride` attribute bytes each, when `attributes` is not null), a block at a time from the
+// first record's byte `offset` on: the positions as they are, or interleaved with attributes.
+template <class Write>
+Status forEachVertexBlock(std::span<const Vec3d> positions, const uint8_t* attributes, size_t stride, Write&& write) {
+  if (!attributes) return write(0, positions.data(), positions.size_bytes());
+  const size_t record = sizeof(Vec3d) + stride;
+  std::vector<char> block;
+  for (size_t first = 0; first < positions.size(); first += 4096) {
+    const size_t n = std::min<size_t>(4096, positions.size() - first);
+    block.resize(n * record);
+    for (size_t i = 0; i < n; ++i) {
+      std::memcpy(block.data() + i * record, &positions[first + i], sizeof(Vec3d));
+      std::memcpy(block.data() + i * record + sizeof(Vec3d), attributes + (first + i) * stride, stride);
+    }
+    MI_RETURN_IF_ERROR(write(first * record, block.data(), block.size()));
+  }
+  return Status::ok();
+}
+
 }  // namespace
 
 /// A temporary part file written through a buffer; removed on destruction.
@@ -193,6 +213,14 @@ class MeshFileWriter::PartFile {
     buffer_.append(p, bytes);
     return Status::ok();
   }
+  /// Writes `bytes` at `offset`, past what was appended; thread-safe (pwrite).
+  Status writeAt(uint64_t offset, const void* data, size_t bytes) const { return file_.pwrite(data, bytes, offset); }
+  /// The next `bytes` were written by writeAt: appends continue after them.
+  Status skip(uint64_t bytes) {
+    MI_RETURN_IF_ERROR(flush());
+    end_ += bytes;
+    return Status::ok();
+  }
   Status close() {
     MI_RETURN_IF_ERROR(flush());
     return file_.close();
@@ -204,7 +232,9 @@ class MeshFileWriter::PartFile {
   }
 
   Status flush() {
-    MI_RETURN_IF_ERROR(file_.write(buffer_.data(), buffer_.size()));
+    // Positional, so that the blocks placed past the end (writeAt) need no seek.
+    MI_RETURN_IF_ERROR(file_.pwrite(buffer_.data(), buffer_.size(), end_));
+    end_ += buffer_.size();
     buffer_.clear();
     return Status::ok();
   }
@@ -212,6 +242,7 @@ class MeshFileWriter::PartFile {
   std::string path_;
   File file_;
   std::string buffer_;
+  uint64_t end_ = 0;  // bytes in the file (appended and flushed, or skipped)
 };
 
 Status outputFormatFromPath(const std::string& path, OutputFormat& out) {
@@ -326,23 +357,10 @@ Status MeshFileWriter::addVertices(std::span<const Vec3d> positions, const uint8
     const Vec3d rounded{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
     max_float_rounding_ = std::max(max_float_rounding_, length(rounded - p));
   }
-  Status status;
-  if (!attributes) {
-    status = vertices_->append(positions.data(), positions.size_bytes());
-  } else {
-    // Interleaved a block of records at a time, then appended.
-    const size_t record = sizeof(Vec3d) + stride;
-    std::vector<char> block;
-    for (size_t first = 0; first < positions.size() && status.isOk(); first += 4096) {
-      const size_t n = std::min<size_t>(4096, positions.size() - first);
-      block.resize(n * record);
-      for (size_t i = 0; i < n; ++i) {
-        std::memcpy(block.data() + i * record, &positions[first + i], sizeof(Vec3d));
-        std::memcpy(block.data() + i * record + sizeof(Vec3d), attributes + (first + i) * stride, stride);
-      }
-      status = vertices_->append(block.data(), block.size());
-    }
-  }
+  // Interleaved with their attributes a block of records at a time, then appended.
+  Status status = forEachVertexBlock(positions, attributes, stride, [&](uint64_t, const void* data, size_t bytes) {
+    return vertices_->append(data, bytes);
+  });
   if (!status.isOk()) return fail(std::move(status));
   vertex_count_ += positions.size();
   return Status::ok();
@@ -361,6 +379,47 @@ Status MeshFileWriter::addTriangles(std::span<const uint32_t> ids) {
   if (!status.isOk()) return fail(std::move(status));
   triangle_count_ += valid;
   if (valid < count) return addTriangle(ids[3 * valid], ids[3 * valid + 1], ids[3 * valid + 2]);  // fails
+  return Status::ok();
+}
+
+Status MeshFileWriter::placeVertices(uint64_t first, std::span<const Vec3d> positions, const uint8_t* attributes,
+                                     size_t stride) {
+  if (positions.empty()) return Status::ok();
+  if ((attributes == nullptr) != attributes_.empty() || (attributes && stride != attributes_.stride()))
+    return invalidArgument(path_ + ": placed vertices without the attribute layout");
+  Aabb bounds;
+  double rounding = 0;
+  for (size_t i = 0; i < positions.size(); ++i) {
+    const Vec3d& p = positions[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      return invalidArgument(path_ + ": vertex " + std::to_string(first + i) + " is not finite");
+    bounds.add(p);
+    const Vec3d rounded{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
+    rounding = std::max(rounding, length(rounded - p));
+  }
+  const uint64_t at = first * (sizeof(Vec3d) + stride);
+  MI_RETURN_IF_ERROR(forEachVertexBlock(positions, attributes, stride, [&](uint64_t offset, const void* data, size_t bytes) {
+    return vertices_->writeAt(at + offset, data, bytes);
+  }));
+  std::lock_guard lock(placed_mutex_);  // a box and a maximum: the same whatever the order
+  bounds_.add(bounds);
+  max_float_rounding_ = std::max(max_float_rounding_, rounding);
+  return Status::ok();
+}
+
+Status MeshFileWriter::placeTriangles(uint64_t first, std::span<const uint32_t> ids) {
+  return triangles_->writeAt(first * sizeof(StoredTriangle), ids.data(), ids.size_bytes());
+}
+
+Status MeshFileWriter::addPlaced(uint64_t vertices, uint64_t triangles, Status placed) {
+  if (!error_.isOk()) return error_;
+  if (prepared_) return invalidArgument(path_ + ": addPlaced after finish()");
+  if (!placed.isOk()) return fail(std::move(placed));
+  Status status = vertices_->skip(vertices * (sizeof(Vec3d) + attributes_.stride()));
+  if (status.isOk()) status = triangles_->skip(triangles * sizeof(StoredTriangle));
+  if (!status.isOk()) return fail(std::move(status));
+  vertex_count_ += vertices;
+  triangle_count_ += triangles;
   return Status::ok();
 }
 
