@@ -18,6 +18,7 @@
 
 #include "little_endian.h"
 #include "mi/ooc/stale_temporaries.h"
+#include "mi/parallel.h"
 
 namespace mi::ooc {
 namespace {
@@ -66,6 +67,25 @@ class PartReader {
     return Status::ok();
   }
 
+  /// Reads `bytes` at `offset`. Unlike the sequential reads, safe from several threads at once.
+  Status readAt(uint64_t offset, void* dst, size_t bytes) const {
+    return file_.pread(dst, bytes, offset, "what was written to this temporary part file");
+  }
+
+  /// Calls `visit(records, n)` for consecutive blocks of the `count` records of `record`
+  /// bytes each in the file.
+  template <class Visit>
+  Status forEachRawBlock(uint64_t count, size_t record, Visit&& visit) {
+    std::vector<char> block(std::max<size_t>(1, kBufferBytes / record) * record);
+    while (count > 0) {
+      const size_t n = static_cast<size_t>(std::min<uint64_t>(count, block.size() / record));
+      MI_RETURN_IF_ERROR(readExactly(block.data(), n * record));
+      MI_RETURN_IF_ERROR(visit(block.data(), n));
+      count -= n;
+    }
+    return Status::ok();
+  }
+
   /// Calls `visit(record)` for each of the `count` records of type T in the file.
   template <class T, class Visit>
   Status forEach(uint64_t count, Visit&& visit) {
@@ -103,17 +123,6 @@ void appendNumber(std::string& out, uint64_t v) {
   char text[24];
   const auto result = std::to_chars(text, text + sizeof text, v);
   out.append(text, result.ptr);
-}
-
-/// One vertex's attributes in a binary little-endian PLY.
-void appendAttributesLe(std::string& out, const AttributeLayout& layout, const uint8_t* values) {
-  for (const AttributeProperty& prop : layout.properties()) {
-    const uint32_t size = attributeTypeSize(prop.type);
-    uint8_t bytes[8];
-    std::memcpy(bytes, values + prop.offset, size);
-    if constexpr (std::endian::native == std::endian::big) std::reverse(bytes, bytes + size);
-    out.append(reinterpret_cast<const char*>(bytes), size);
-  }
 }
 
 /// One vertex's attributes as text: integers exactly, floats as the shortest text that reads
@@ -482,47 +491,113 @@ std::string plyHeader(const char* encoding, const char* coordinate_type, const P
   return h;
 }
 
-// Binary PLY is written a block of records at a time: the bulk of a large output.
+// The records of a binary PLY: its vertices (coordinates as floats or doubles, then the
+// attributes) and faces, converted from the part files' records a block at a time.
+struct PlyBinaryRecords {
+  const AttributeLayout& layout;
+  bool use_double;
+  size_t coordinate_bytes = use_double ? 8 : 4;
+  size_t vertex_in = sizeof(Vec3d) + layout.stride();
+  size_t vertex_out = 3 * coordinate_bytes + [this] {
+    size_t bytes = 0;
+    for (const AttributeProperty& prop : layout.properties()) bytes += attributeTypeSize(prop.type);
+    return bytes;
+  }();
+  static constexpr size_t kFaceIn = sizeof(StoredTriangle), kFaceOut = 13;
+
+  void vertices(const char* in, char* to, size_t n) const {
+    for (size_t i = 0; i < n; ++i, in += vertex_in) {
+      Vec3d p;
+      std::memcpy(&p, in, sizeof p);
+      for (int axis = 0; axis < 3; ++axis, to += coordinate_bytes) {
+        if (use_double) storeLittleEndian(to, p[axis]);
+        else storeLittleEndian(to, static_cast<float>(p[axis]));
+      }
+      const uint8_t* values = reinterpret_cast<const uint8_t*>(in + sizeof p);
+      for (const AttributeProperty& prop : layout.properties()) {
+        const uint32_t size = attributeTypeSize(prop.type);
+        std::memcpy(to, values + prop.offset, size);
+        if constexpr (std::endian::native == std::endian::big) std::reverse(to, to + size);
+        to += size;
+      }
+    }
+  }
+  static void faces(const char* in, char* to, size_t n) {
+    for (size_t i = 0; i < n; ++i, to += kFaceOut, in += kFaceIn) {
+      StoredTriangle t;
+      std::memcpy(&t, in, sizeof t);
+      to[0] = '\3';
+      for (int k = 0; k < 3; ++k) storeLittleEndian(to + 1 + 4 * k, t.v[k]);
+    }
+  }
+};
+
+// Binary PLY through the output's buffer (a stream: standard output, a FIFO, a device).
 Status writePlyBinary(const Parts& parts, bool use_double, std::string& buf, auto&& flush) {
   buf += plyHeader("binary_little_endian", use_double ? "double" : "float", parts);
-  const uint32_t stride = parts.attributes.stride();
-  if (stride != 0) {
-    // Vertices with attributes differ in layout record by record: written one at a time.
-    MI_RETURN_IF_ERROR(parts.vertices.forEachVertex(parts.vertex_count, stride, [&](const Vec3d& p, const uint8_t* a) {
-      for (int axis = 0; axis < 3; ++axis) {
-        if (use_double) {
-          storeLittleEndian(extend(buf, 8), p[axis]);
-        } else {
-          appendFloat(buf, static_cast<float>(p[axis]));
-        }
-      }
-      appendAttributesLe(buf, parts.attributes, a);
-      return flush();
-    }));
-  } else {
-    MI_RETURN_IF_ERROR(parts.vertices.forEachBlock<Vec3d>(parts.vertex_count, [&](const Vec3d* p, size_t n) {
-      char* out = extend(buf, n * 3 * (use_double ? 8 : 4));
-      for (size_t i = 0; i < n; ++i)
-        for (int axis = 0; axis < 3; ++axis) {
-          if (use_double) {
-            storeLittleEndian(out, p[i][axis]);
-            out += 8;
-          } else {
-            storeLittleEndian(out, static_cast<float>(p[i][axis]));
-            out += 4;
-          }
-        }
-      return flush();
-    }));
-  }
-  return parts.triangles.forEachBlock<StoredTriangle>(parts.triangle_count, [&](const StoredTriangle* t, size_t n) {
-    char* out = extend(buf, n * 13);
-    for (size_t i = 0; i < n; ++i, out += 13) {
-      out[0] = '\3';
-      for (int k = 0; k < 3; ++k) storeLittleEndian(out + 1 + 4 * k, t[i].v[k]);
-    }
+  const PlyBinaryRecords records{parts.attributes, use_double};
+  MI_RETURN_IF_ERROR(parts.vertices.forEachRawBlock(parts.vertex_count, records.vertex_in, [&](const char* in, size_t n) {
+    records.vertices(in, extend(buf, n * records.vertex_out), n);
+    return flush();
+  }));
+  return parts.triangles.forEachRawBlock(parts.triangle_count, records.kFaceIn, [&](const char* in, size_t n) {
+    records.faces(in, extend(buf, n * records.kFaceOut), n);
     return flush();
   });
+}
+
+// Converts the `count` records of `in_record` bytes of `part` into records of `out_record`
+// bytes at `at` in `out`, a block at a time, blocks in parallel: convert(in, out, n) turns n
+// records. The error reported is the first failing block's.
+template <class Convert>
+Status convertBlocks(const PartReader& part, uint64_t count, size_t in_record, size_t out_record, uint64_t at,
+                     const OutputFile& out, const CancelToken* cancel, Convert&& convert) {
+  // Two buffers per thread, each of half the stream writer's block.
+  const uint64_t block = std::max<uint64_t>(1, kBufferBytes / 2 / std::max(in_record, out_record));
+  struct Scratch {
+    std::vector<char> in, out;
+    uint64_t failed_block = UINT64_MAX;
+    Status status;
+  };
+  PerThread<Scratch> scratch;
+  const uint64_t blocks = (count + block - 1) / block;
+  MI_RETURN_IF_ERROR(forEachRange(0, blocks, 1, cancel, [&](size_t lo, size_t hi) {
+    Scratch& s = scratch.local();
+    for (uint64_t b = lo; b < hi && s.failed_block == UINT64_MAX; ++b) {
+      const uint64_t first = b * block;
+      const size_t n = size_t(std::min(block, count - first));
+      s.in.resize(n * in_record);
+      s.out.resize(n * out_record);
+      Status status = part.readAt(first * in_record, s.in.data(), s.in.size());
+      if (status.isOk()) {
+        convert(s.in.data(), s.out.data(), n);
+        status = out.writeAt(at + first * out_record, s.out.data(), s.out.size());
+      }
+      if (!status.isOk()) {
+        s.failed_block = b;
+        s.status = std::move(status);
+      }
+    }
+  }));
+  const Scratch* failed = nullptr;
+  for (const Scratch& s : scratch)
+    if (s.failed_block != UINT64_MAX && (!failed || s.failed_block < failed->failed_block)) failed = &s;
+  return failed ? failed->status : Status::ok();
+}
+
+// Binary PLY into a seekable output: the header fixes where every record goes, so the records
+// are converted and written a block at a time by all threads, each block at its place (the
+// bulk of a large output: the same bytes as writePlyBinary, in parallel).
+Status writePlyBinaryAt(const Parts& parts, bool use_double, OutputFile& out, const CancelToken* cancel) {
+  MI_RETURN_IF_ERROR(out.append(plyHeader("binary_little_endian", use_double ? "double" : "float", parts)));
+  const PlyBinaryRecords records{parts.attributes, use_double};
+  uint64_t vertex_at = 0, face_at = 0;
+  MI_RETURN_IF_ERROR(out.reserve(parts.vertex_count * records.vertex_out, vertex_at));
+  MI_RETURN_IF_ERROR(out.reserve(parts.triangle_count * records.kFaceOut, face_at));
+  MI_RETURN_IF_ERROR(convertBlocks(parts.vertices, parts.vertex_count, records.vertex_in, records.vertex_out, vertex_at,
+                                   out, cancel, [&](const char* in, char* to, size_t n) { records.vertices(in, to, n); }));
+  return convertBlocks(parts.triangles, parts.triangle_count, records.kFaceIn, records.kFaceOut, face_at, out, cancel,
+                       PlyBinaryRecords::faces);
 }
 
 Status writeText(const Parts& parts, bool obj, std::string& buf, auto&& flush) {
@@ -604,7 +679,8 @@ Status MeshFileWriter::assemble() {
   switch (format_) {
     case OutputFormat::kPlyBinary: {
       const bool use_double = max_float_rounding_ > 1e-7 * bounds_.diagonal();
-      MI_RETURN_IF_ERROR(writePlyBinary(parts, use_double, buf, flush));
+      if (out->seekable()) MI_RETURN_IF_ERROR(writePlyBinaryAt(parts, use_double, *out, cancel_));
+      else MI_RETURN_IF_ERROR(writePlyBinary(parts, use_double, buf, flush));
       break;
     }
     case OutputFormat::kPlyAscii: MI_RETURN_IF_ERROR(writeText(parts, /*obj=*/false, buf, flush)); break;
