@@ -207,10 +207,6 @@ struct LayerOutput {
   // on the slab's top plane go straight to SlabReconstructor::deferred_triangles_.
   std::vector<uint32_t> near_triangles;
   std::vector<Triangle> near_positions;
-  // With a sink that takes placed blocks, prepare() writes the layer's vertices and triangles
-  // at their numbers (from first_vertex and first_triangle) and emit() only counts them.
-  uint64_t first_vertex = 0, first_triangle = 0, vertex_count = 0;
-  Status placed;
 };
 
 class LayerBuilder {
@@ -534,19 +530,17 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
       }
     });
     // Each layer's first id, then the layers number their fresh intercepts in parallel.
-    uint64_t next = stats_.vertices, next_triangle = stats_.triangles;
+    std::vector<uint64_t> start(size_t(last - first));
+    uint64_t next = stats_.vertices;
     for (int32_t l = first; l < last; ++l) {
-      LayerOutput& out = outputs[size_t(l)];
-      out.first_vertex = next;
-      out.first_triangle = next_triangle;
-      next += out.fresh.size();
-      next_triangle += out.corners.size() / 3;
+      start[size_t(l - first)] = next;
+      next += outputs[size_t(l)].fresh.size();
     }
     MI_ASSERT(next < kClaimed);
     forEachRange(size_t(first), size_t(last), 1, [&](size_t lo, size_t hi) {
       for (size_t l = lo; l < hi; ++l) {
         const LayerOutput& out = outputs[l];
-        const uint64_t base = out.first_vertex;
+        const uint64_t base = start[l - size_t(first)];
         for (uint32_t i : out.fresh) vertex[out.corners[i].ordinal] = uint32_t(base + local[out.corners[i].ordinal]);
       }
     });
@@ -568,9 +562,6 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
   const bool attributed = slab.x().stride != 0;
   const size_t stride = slab.x().stride;
   const bool last_slab = slab.end == grid_.cells(2);
-  // The layers' records go to the sink from the threads that prepare them when it can take
-  // them so (a file writer: its part files take up the kernel's copying, a serial cost otherwise).
-  const bool placed = sink_.takesPlacedBlocks();
   // Everything of a layer's emission that does not touch the sink or the hole closer.
   auto prepare = [&](int32_t l) {
     LayerOutput& out = outputs[size_t(l)];
@@ -583,14 +574,6 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
     }
     out.ids.resize(out.corners.size());
     for (size_t k = 0; k < out.corners.size(); ++k) out.ids[k] = vertex[out.corners[k].ordinal];
-    out.vertex_count = out.positions.size();
-    if (placed) {
-      out.placed = sink_.placeVertices(out.first_vertex, out.positions, attributed ? out.attributes.data() : nullptr,
-                                       stride);
-      if (out.placed.isOk()) out.placed = sink_.placeTriangles(out.first_triangle, out.ids);
-      out.positions = {};
-      out.attributes = {};
-    }
     if (!options_.close_holes) {
       out.corners = {};
       out.fresh = {};
@@ -637,13 +620,9 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
   };
   auto emit = [&](int32_t l) -> Status {
     LayerOutput& out = outputs[size_t(l)];
-    if (placed) {
-      MI_RETURN_IF_ERROR(sink_.addPlaced(out.vertex_count, out.ids.size() / 3, std::move(out.placed)));
-    } else {
-      MI_RETURN_IF_ERROR(sink_.addVertices(out.positions, attributed ? out.attributes.data() : nullptr, stride));
-      MI_RETURN_IF_ERROR(sink_.addTriangles(out.ids));
-    }
-    stats_.vertices += out.vertex_count;
+    MI_RETURN_IF_ERROR(sink_.addVertices(out.positions, attributed ? out.attributes.data() : nullptr, stride));
+    stats_.vertices += out.positions.size();
+    MI_RETURN_IF_ERROR(sink_.addTriangles(out.ids));
     stats_.triangles += out.ids.size() / 3;
     auto ids = [&](uint32_t k) { return TriangleIndices{out.ids[k], out.ids[k + 1], out.ids[k + 2]}; };
     for (size_t t = 0; t < out.near_triangles.size(); ++t)

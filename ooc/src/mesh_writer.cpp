@@ -18,7 +18,6 @@
 
 #include "little_endian.h"
 #include "mi/ooc/stale_temporaries.h"
-#include "mi/parallel.h"
 
 namespace mi::ooc {
 namespace {
@@ -67,25 +66,6 @@ class PartReader {
     return Status::ok();
   }
 
-  /// Reads `bytes` at `offset`. Unlike the sequential reads, safe from several threads at once.
-  Status readAt(uint64_t offset, void* dst, size_t bytes) const {
-    return file_.pread(dst, bytes, offset, "what was written to this temporary part file");
-  }
-
-  /// Calls `visit(records, n)` for consecutive blocks of the `count` records of `record`
-  /// bytes each in the file.
-  template <class Visit>
-  Status forEachRawBlock(uint64_t count, size_t record, Visit&& visit) {
-    std::vector<char> block(std::max<size_t>(1, kBufferBytes / record) * record);
-    while (count > 0) {
-      const size_t n = static_cast<size_t>(std::min<uint64_t>(count, block.size() / record));
-      MI_RETURN_IF_ERROR(readExactly(block.data(), n * record));
-      MI_RETURN_IF_ERROR(visit(block.data(), n));
-      count -= n;
-    }
-    return Status::ok();
-  }
-
   /// Calls `visit(record)` for each of the `count` records of type T in the file.
   template <class T, class Visit>
   Status forEach(uint64_t count, Visit&& visit) {
@@ -123,6 +103,17 @@ void appendNumber(std::string& out, uint64_t v) {
   char text[24];
   const auto result = std::to_chars(text, text + sizeof text, v);
   out.append(text, result.ptr);
+}
+
+/// One vertex's attributes in a binary little-endian PLY.
+void appendAttributesLe(std::string& out, const AttributeLayout& layout, const uint8_t* values) {
+  for (const AttributeProperty& prop : layout.properties()) {
+    const uint32_t size = attributeTypeSize(prop.type);
+    uint8_t bytes[8];
+    std::memcpy(bytes, values + prop.offset, size);
+    if constexpr (std::endian::native == std::endian::big) std::reverse(bytes, bytes + size);
+    out.append(reinterpret_cast<const char*>(bytes), size);
+  }
 }
 
 /// One vertex's attributes as text: integers exactly, floats as the shortest text that reads
@@ -167,26 +158,6 @@ struct StoredTriangle {
   uint32_t v[3];
 };
 
-// Calls write(offset, bytes, size) for the part-file records of `positions` (and their
-// `stride` attribute bytes each, when `attributes` is not null), a block at a time from the
-// first record's byte `offset` on: the positions as they are, or interleaved with attributes.
-template <class Write>
-Status forEachVertexBlock(std::span<const Vec3d> positions, const uint8_t* attributes, size_t stride, Write&& write) {
-  if (!attributes) return write(0, positions.data(), positions.size_bytes());
-  const size_t record = sizeof(Vec3d) + stride;
-  std::vector<char> block;
-  for (size_t first = 0; first < positions.size(); first += 4096) {
-    const size_t n = std::min<size_t>(4096, positions.size() - first);
-    block.resize(n * record);
-    for (size_t i = 0; i < n; ++i) {
-      std::memcpy(block.data() + i * record, &positions[first + i], sizeof(Vec3d));
-      std::memcpy(block.data() + i * record + sizeof(Vec3d), attributes + (first + i) * stride, stride);
-    }
-    MI_RETURN_IF_ERROR(write(first * record, block.data(), block.size()));
-  }
-  return Status::ok();
-}
-
 }  // namespace
 
 /// A temporary part file written through a buffer; removed on destruction.
@@ -222,14 +193,6 @@ class MeshFileWriter::PartFile {
     buffer_.append(p, bytes);
     return Status::ok();
   }
-  /// Writes `bytes` at `offset`, past what was appended; thread-safe (pwrite).
-  Status writeAt(uint64_t offset, const void* data, size_t bytes) const { return file_.pwrite(data, bytes, offset); }
-  /// The next `bytes` were written by writeAt: appends continue after them.
-  Status skip(uint64_t bytes) {
-    MI_RETURN_IF_ERROR(flush());
-    end_ += bytes;
-    return Status::ok();
-  }
   Status close() {
     MI_RETURN_IF_ERROR(flush());
     return file_.close();
@@ -241,9 +204,7 @@ class MeshFileWriter::PartFile {
   }
 
   Status flush() {
-    // Positional, so that the blocks placed past the end (writeAt) need no seek.
-    MI_RETURN_IF_ERROR(file_.pwrite(buffer_.data(), buffer_.size(), end_));
-    end_ += buffer_.size();
+    MI_RETURN_IF_ERROR(file_.write(buffer_.data(), buffer_.size()));
     buffer_.clear();
     return Status::ok();
   }
@@ -251,7 +212,6 @@ class MeshFileWriter::PartFile {
   std::string path_;
   File file_;
   std::string buffer_;
-  uint64_t end_ = 0;  // bytes in the file (appended and flushed, or skipped)
 };
 
 Status outputFormatFromPath(const std::string& path, OutputFormat& out) {
@@ -366,10 +326,23 @@ Status MeshFileWriter::addVertices(std::span<const Vec3d> positions, const uint8
     const Vec3d rounded{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
     max_float_rounding_ = std::max(max_float_rounding_, length(rounded - p));
   }
-  // Interleaved with their attributes a block of records at a time, then appended.
-  Status status = forEachVertexBlock(positions, attributes, stride, [&](uint64_t, const void* data, size_t bytes) {
-    return vertices_->append(data, bytes);
-  });
+  Status status;
+  if (!attributes) {
+    status = vertices_->append(positions.data(), positions.size_bytes());
+  } else {
+    // Interleaved a block of records at a time, then appended.
+    const size_t record = sizeof(Vec3d) + stride;
+    std::vector<char> block;
+    for (size_t first = 0; first < positions.size() && status.isOk(); first += 4096) {
+      const size_t n = std::min<size_t>(4096, positions.size() - first);
+      block.resize(n * record);
+      for (size_t i = 0; i < n; ++i) {
+        std::memcpy(block.data() + i * record, &positions[first + i], sizeof(Vec3d));
+        std::memcpy(block.data() + i * record + sizeof(Vec3d), attributes + (first + i) * stride, stride);
+      }
+      status = vertices_->append(block.data(), block.size());
+    }
+  }
   if (!status.isOk()) return fail(std::move(status));
   vertex_count_ += positions.size();
   return Status::ok();
@@ -388,47 +361,6 @@ Status MeshFileWriter::addTriangles(std::span<const uint32_t> ids) {
   if (!status.isOk()) return fail(std::move(status));
   triangle_count_ += valid;
   if (valid < count) return addTriangle(ids[3 * valid], ids[3 * valid + 1], ids[3 * valid + 2]);  // fails
-  return Status::ok();
-}
-
-Status MeshFileWriter::placeVertices(uint64_t first, std::span<const Vec3d> positions, const uint8_t* attributes,
-                                     size_t stride) {
-  if (positions.empty()) return Status::ok();
-  if ((attributes == nullptr) != attributes_.empty() || (attributes && stride != attributes_.stride()))
-    return invalidArgument(path_ + ": placed vertices without the attribute layout");
-  Aabb bounds;
-  double rounding = 0;
-  for (size_t i = 0; i < positions.size(); ++i) {
-    const Vec3d& p = positions[i];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-      return invalidArgument(path_ + ": vertex " + std::to_string(first + i) + " is not finite");
-    bounds.add(p);
-    const Vec3d rounded{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
-    rounding = std::max(rounding, length(rounded - p));
-  }
-  const uint64_t at = first * (sizeof(Vec3d) + stride);
-  MI_RETURN_IF_ERROR(forEachVertexBlock(positions, attributes, stride, [&](uint64_t offset, const void* data, size_t bytes) {
-    return vertices_->writeAt(at + offset, data, bytes);
-  }));
-  std::lock_guard lock(placed_mutex_);  // a box and a maximum: the same whatever the order
-  bounds_.add(bounds);
-  max_float_rounding_ = std::max(max_float_rounding_, rounding);
-  return Status::ok();
-}
-
-Status MeshFileWriter::placeTriangles(uint64_t first, std::span<const uint32_t> ids) {
-  return triangles_->writeAt(first * sizeof(StoredTriangle), ids.data(), ids.size_bytes());
-}
-
-Status MeshFileWriter::addPlaced(uint64_t vertices, uint64_t triangles, Status placed) {
-  if (!error_.isOk()) return error_;
-  if (prepared_) return invalidArgument(path_ + ": addPlaced after finish()");
-  if (!placed.isOk()) return fail(std::move(placed));
-  Status status = vertices_->skip(vertices * (sizeof(Vec3d) + attributes_.stride()));
-  if (status.isOk()) status = triangles_->skip(triangles * sizeof(StoredTriangle));
-  if (!status.isOk()) return fail(std::move(status));
-  vertex_count_ += vertices;
-  triangle_count_ += triangles;
   return Status::ok();
 }
 
@@ -491,113 +423,47 @@ std::string plyHeader(const char* encoding, const char* coordinate_type, const P
   return h;
 }
 
-// The records of a binary PLY: its vertices (coordinates as floats or doubles, then the
-// attributes) and faces, converted from the part files' records a block at a time.
-struct PlyBinaryRecords {
-  const AttributeLayout& layout;
-  bool use_double;
-  size_t coordinate_bytes = use_double ? 8 : 4;
-  size_t vertex_in = sizeof(Vec3d) + layout.stride();
-  size_t vertex_out = 3 * coordinate_bytes + [this] {
-    size_t bytes = 0;
-    for (const AttributeProperty& prop : layout.properties()) bytes += attributeTypeSize(prop.type);
-    return bytes;
-  }();
-  static constexpr size_t kFaceIn = sizeof(StoredTriangle), kFaceOut = 13;
-
-  void vertices(const char* in, char* to, size_t n) const {
-    for (size_t i = 0; i < n; ++i, in += vertex_in) {
-      Vec3d p;
-      std::memcpy(&p, in, sizeof p);
-      for (int axis = 0; axis < 3; ++axis, to += coordinate_bytes) {
-        if (use_double) storeLittleEndian(to, p[axis]);
-        else storeLittleEndian(to, static_cast<float>(p[axis]));
-      }
-      const uint8_t* values = reinterpret_cast<const uint8_t*>(in + sizeof p);
-      for (const AttributeProperty& prop : layout.properties()) {
-        const uint32_t size = attributeTypeSize(prop.type);
-        std::memcpy(to, values + prop.offset, size);
-        if constexpr (std::endian::native == std::endian::big) std::reverse(to, to + size);
-        to += size;
-      }
-    }
-  }
-  static void faces(const char* in, char* to, size_t n) {
-    for (size_t i = 0; i < n; ++i, to += kFaceOut, in += kFaceIn) {
-      StoredTriangle t;
-      std::memcpy(&t, in, sizeof t);
-      to[0] = '\3';
-      for (int k = 0; k < 3; ++k) storeLittleEndian(to + 1 + 4 * k, t.v[k]);
-    }
-  }
-};
-
-// Binary PLY through the output's buffer (a stream: standard output, a FIFO, a device).
+// Binary PLY is written a block of records at a time: the bulk of a large output.
 Status writePlyBinary(const Parts& parts, bool use_double, std::string& buf, auto&& flush) {
   buf += plyHeader("binary_little_endian", use_double ? "double" : "float", parts);
-  const PlyBinaryRecords records{parts.attributes, use_double};
-  MI_RETURN_IF_ERROR(parts.vertices.forEachRawBlock(parts.vertex_count, records.vertex_in, [&](const char* in, size_t n) {
-    records.vertices(in, extend(buf, n * records.vertex_out), n);
-    return flush();
-  }));
-  return parts.triangles.forEachRawBlock(parts.triangle_count, records.kFaceIn, [&](const char* in, size_t n) {
-    records.faces(in, extend(buf, n * records.kFaceOut), n);
+  const uint32_t stride = parts.attributes.stride();
+  if (stride != 0) {
+    // Vertices with attributes differ in layout record by record: written one at a time.
+    MI_RETURN_IF_ERROR(parts.vertices.forEachVertex(parts.vertex_count, stride, [&](const Vec3d& p, const uint8_t* a) {
+      for (int axis = 0; axis < 3; ++axis) {
+        if (use_double) {
+          storeLittleEndian(extend(buf, 8), p[axis]);
+        } else {
+          appendFloat(buf, static_cast<float>(p[axis]));
+        }
+      }
+      appendAttributesLe(buf, parts.attributes, a);
+      return flush();
+    }));
+  } else {
+    MI_RETURN_IF_ERROR(parts.vertices.forEachBlock<Vec3d>(parts.vertex_count, [&](const Vec3d* p, size_t n) {
+      char* out = extend(buf, n * 3 * (use_double ? 8 : 4));
+      for (size_t i = 0; i < n; ++i)
+        for (int axis = 0; axis < 3; ++axis) {
+          if (use_double) {
+            storeLittleEndian(out, p[i][axis]);
+            out += 8;
+          } else {
+            storeLittleEndian(out, static_cast<float>(p[i][axis]));
+            out += 4;
+          }
+        }
+      return flush();
+    }));
+  }
+  return parts.triangles.forEachBlock<StoredTriangle>(parts.triangle_count, [&](const StoredTriangle* t, size_t n) {
+    char* out = extend(buf, n * 13);
+    for (size_t i = 0; i < n; ++i, out += 13) {
+      out[0] = '\3';
+      for (int k = 0; k < 3; ++k) storeLittleEndian(out + 1 + 4 * k, t[i].v[k]);
+    }
     return flush();
   });
-}
-
-// Converts the `count` records of `in_record` bytes of `part` into records of `out_record`
-// bytes at `at` in `out`, a block at a time, blocks in parallel: convert(in, out, n) turns n
-// records. The error reported is the first failing block's.
-template <class Convert>
-Status convertBlocks(const PartReader& part, uint64_t count, size_t in_record, size_t out_record, uint64_t at,
-                     const OutputFile& out, const CancelToken* cancel, Convert&& convert) {
-  // Two buffers per thread, each of half the stream writer's block.
-  const uint64_t block = std::max<uint64_t>(1, kBufferBytes / 2 / std::max(in_record, out_record));
-  struct Scratch {
-    std::vector<char> in, out;
-    uint64_t failed_block = UINT64_MAX;
-    Status status;
-  };
-  PerThread<Scratch> scratch;
-  const uint64_t blocks = (count + block - 1) / block;
-  MI_RETURN_IF_ERROR(forEachRange(0, blocks, 1, cancel, [&](size_t lo, size_t hi) {
-    Scratch& s = scratch.local();
-    for (uint64_t b = lo; b < hi && s.failed_block == UINT64_MAX; ++b) {
-      const uint64_t first = b * block;
-      const size_t n = size_t(std::min(block, count - first));
-      s.in.resize(n * in_record);
-      s.out.resize(n * out_record);
-      Status status = part.readAt(first * in_record, s.in.data(), s.in.size());
-      if (status.isOk()) {
-        convert(s.in.data(), s.out.data(), n);
-        status = out.writeAt(at + first * out_record, s.out.data(), s.out.size());
-      }
-      if (!status.isOk()) {
-        s.failed_block = b;
-        s.status = std::move(status);
-      }
-    }
-  }));
-  const Scratch* failed = nullptr;
-  for (const Scratch& s : scratch)
-    if (s.failed_block != UINT64_MAX && (!failed || s.failed_block < failed->failed_block)) failed = &s;
-  return failed ? failed->status : Status::ok();
-}
-
-// Binary PLY into a seekable output: the header fixes where every record goes, so the records
-// are converted and written a block at a time by all threads, each block at its place (the
-// bulk of a large output: the same bytes as writePlyBinary, in parallel).
-Status writePlyBinaryAt(const Parts& parts, bool use_double, OutputFile& out, const CancelToken* cancel) {
-  MI_RETURN_IF_ERROR(out.append(plyHeader("binary_little_endian", use_double ? "double" : "float", parts)));
-  const PlyBinaryRecords records{parts.attributes, use_double};
-  uint64_t vertex_at = 0, face_at = 0;
-  MI_RETURN_IF_ERROR(out.reserve(parts.vertex_count * records.vertex_out, vertex_at));
-  MI_RETURN_IF_ERROR(out.reserve(parts.triangle_count * records.kFaceOut, face_at));
-  MI_RETURN_IF_ERROR(convertBlocks(parts.vertices, parts.vertex_count, records.vertex_in, records.vertex_out, vertex_at,
-                                   out, cancel, [&](const char* in, char* to, size_t n) { records.vertices(in, to, n); }));
-  return convertBlocks(parts.triangles, parts.triangle_count, records.kFaceIn, records.kFaceOut, face_at, out, cancel,
-                       PlyBinaryRecords::faces);
 }
 
 Status writeText(const Parts& parts, bool obj, std::string& buf, auto&& flush) {
@@ -679,8 +545,7 @@ Status MeshFileWriter::assemble() {
   switch (format_) {
     case OutputFormat::kPlyBinary: {
       const bool use_double = max_float_rounding_ > 1e-7 * bounds_.diagonal();
-      if (out->seekable()) MI_RETURN_IF_ERROR(writePlyBinaryAt(parts, use_double, *out, cancel_));
-      else MI_RETURN_IF_ERROR(writePlyBinary(parts, use_double, buf, flush));
+      MI_RETURN_IF_ERROR(writePlyBinary(parts, use_double, buf, flush));
       break;
     }
     case OutputFormat::kPlyAscii: MI_RETURN_IF_ERROR(writeText(parts, /*obj=*/false, buf, flush)); break;

@@ -154,24 +154,10 @@ Status OutputFile::append(const void* data, size_t bytes) {
 Status OutputFile::maybeFlush() { return buffer_.size() >= kBufferBytes ? flush() : Status::ok(); }
 
 Status OutputFile::flush() {
-  // A regular file is written positionally, so that the bytes set aside by reserve() need no seek.
-  if (in_place_) MI_RETURN_IF_ERROR(file_.write(buffer_.data(), buffer_.size()));
-  else MI_RETURN_IF_ERROR(file_.pwrite(buffer_.data(), buffer_.size(), bytes_written_));
+  MI_RETURN_IF_ERROR(file_.write(buffer_.data(), buffer_.size()));
   bytes_written_ += buffer_.size();
   buffer_.clear();
   return Status::ok();
-}
-
-Status OutputFile::reserve(uint64_t bytes, uint64_t& offset) {
-  if (in_place_) return invalidArgument(path_ + ": cannot set bytes aside in a stream");
-  MI_RETURN_IF_ERROR(flush());
-  offset = bytes_written_;
-  bytes_written_ += bytes;
-  return Status::ok();
-}
-
-Status OutputFile::writeAt(uint64_t offset, const void* data, size_t bytes) const {
-  return file_.pwrite(data, bytes, offset);
 }
 
 Status OutputFile::close() {

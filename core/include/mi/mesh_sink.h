@@ -40,28 +40,6 @@ class MeshSink {
     for (size_t i = 0; i + 2 < ids.size(); i += 3) MI_RETURN_IF_ERROR(addTriangle(ids[i], ids[i + 1], ids[i + 2]));
     return Status::ok();
   }
-
-  /// Placed blocks, for sinks that can take records at their final numbers from several
-  /// threads at once (a file writer: pwrite), so that a producer writes its blocks while it
-  /// still makes the next ones. When true, placeVertices and placeTriangles may be called
-  /// concurrently on disjoint ranges at or after the records added so far; the records count
-  /// only once addPlaced is called (from one thread, in order, as addVertices would be).
-  virtual bool takesPlacedBlocks() const { return false; }
-  /// Vertices first, first + 1, ... as addVertices gives them (attributes null, or `stride`
-  /// bytes each in the layout given to setAttributeLayout).
-  virtual Status placeVertices(uint64_t /*first*/, std::span<const Vec3d> /*positions*/,
-                               const uint8_t* /*attributes*/, size_t /*stride*/) {
-    return invalidArgument("this sink takes no placed blocks");
-  }
-  /// Triangles first, first + 1, ..., three vertex ids each, as addTriangles gives them.
-  virtual Status placeTriangles(uint64_t /*first*/, std::span<const uint32_t> /*ids*/) {
-    return invalidArgument("this sink takes no placed blocks");
-  }
-  /// Counts the next `vertices` and `triangles`, placed before; `placed` is the first failure
-  /// of those placing calls (ok when none failed), which the sink then reports as its own.
-  virtual Status addPlaced(uint64_t /*vertices*/, uint64_t /*triangles*/, Status placed) {
-    return placed.isOk() ? invalidArgument("this sink takes no placed blocks") : placed;
-  }
 };
 
 /// A MeshSink that keeps everything in an IndexedMesh, attributes included.

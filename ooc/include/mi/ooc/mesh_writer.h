@@ -3,7 +3,6 @@
 
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include "mi/cancel.h"
@@ -40,8 +39,7 @@ Status outputFormatFromPath(const std::string& path, OutputFormat& out);
 ///
 /// Errors are sticky: after one call fails, every later call returns the same Status.
 /// kIoError or kNoSpace (disk full) name the file concerned; kInvalidArgument reports a
-/// non-finite vertex or a triangle referencing a vertex not yet added. Not thread-safe, but for
-/// the placed blocks (placeVertices, placeTriangles).
+/// non-finite vertex or a triangle referencing a vertex not yet added. Not thread-safe.
 class MeshFileWriter final : public MeshSink {
  public:
   /// Also removes the temporary files that writers of processes no longer alive left in the
@@ -63,14 +61,6 @@ class MeshFileWriter final : public MeshSink {
   /// The same records as one call per vertex or triangle, appended a block at a time.
   Status addVertices(std::span<const Vec3d> positions, const uint8_t* attributes, size_t stride) override;
   Status addTriangles(std::span<const uint32_t> ids) override;
-  /// Placed blocks go to the part files at their records' places (pwrite): the one part of
-  /// the writer that is thread-safe. A triangle's ids are not checked against the vertices
-  /// (the producer numbers both); a non-finite vertex fails as in addVertices.
-  bool takesPlacedBlocks() const override { return true; }
-  Status placeVertices(uint64_t first, std::span<const Vec3d> positions, const uint8_t* attributes,
-                       size_t stride) override;
-  Status placeTriangles(uint64_t first, std::span<const uint32_t> ids) override;
-  Status addPlaced(uint64_t vertices, uint64_t triangles, Status placed) override;
 
   /// Writes the destination file: prepare(), then commit(). Call at most once.
   Status finish();
@@ -116,7 +106,6 @@ class MeshFileWriter final : public MeshSink {
   uint64_t triangle_count_ = 0;
   Aabb bounds_;
   double max_float_rounding_ = 0;  ///< largest distance a vertex moves when stored as float
-  std::mutex placed_mutex_;        ///< guards bounds_ and max_float_rounding_ in placeVertices
 };
 
 /// Writes `mesh` to `path` through a MeshFileWriter.

@@ -48,17 +48,6 @@ class OutputFile {
   std::string& buffer() { return buffer_; }
   Status maybeFlush();
 
-  /// Whether reserve() and writeAt() may be used: a regular file written at its temporary,
-  /// not a stream written in place.
-  bool seekable() const { return !in_place_; }
-  /// Writes what is buffered, then sets the next `bytes` of the file aside for writeAt() and
-  /// gives their offset in `offset`; what is appended afterwards follows them. Only when
-  /// seekable(); the bytes count as written.
-  Status reserve(uint64_t bytes, uint64_t& offset);
-  /// Writes `bytes` at `offset`, inside bytes set aside by reserve(). Unlike the rest of the
-  /// class, safe to call from several threads at once (on disjoint ranges).
-  Status writeAt(uint64_t offset, const void* data, size_t bytes) const;
-
   /// Writes what is buffered and closes the file: the content is complete. Call once.
   Status close();
   /// After close(): renames the temporary onto the target (nothing to do in place).
