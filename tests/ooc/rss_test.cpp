@@ -80,6 +80,16 @@ std::string writeSphere(const std::string& name, int subdivisions, ooc::OutputFo
   return path;
 }
 
+// A bumpy scanned statue (tools/meshgen --statue, indexed PLY with colours) of about `faces`
+// faces, with meshgen's `flags` (e.g. --shuffle).
+std::string writeStatue(const std::string& name, uint64_t faces, const std::string& flags) {
+  const std::string path = test::tempDir() + "/" + name;
+  const std::string command = std::string(MI_MESHGEN_PATH) + " --statue -n " + std::to_string(faces) + " " + flags +
+                              " " + path + " 2>/dev/null";
+  EXPECT_EQ(std::system(command.c_str()), 0) << command;
+  return path;
+}
+
 void expectClosedOutput(const std::string& path) {
   IndexedMesh out;
   ASSERT_TRUE(ooc::readMesh(path, out).isOk()) << path;
@@ -268,17 +278,16 @@ TEST(MaxRam, LodPyramidStaysUnderTheBudget) {
   for (int level = 0; level < 3; ++level) expectClosedOutput(lodOutputPath(output, level));
 }
 
-// Refused without --slabs, a pyramid names a budget at which it then runs. (The refusal and the
-// run now plan from the same sampled load; before, a refused budget the grid did not fit planned
-// from the faces' areas: a 1M-face meshgen statue at --resolution 800 under 64M named 79M, which
-// named 93M. A smooth sphere's areas predict its load, so this case passed before too.)
+// Refused without --slabs, a pyramid names a budget at which it then runs: the refusal and the
+// run plan from the same sampled load. (A refused budget the grid did not fit used to plan from
+// the faces' areas, which a bumpy statue's load passes: 48M named 63M, which named 72M.)
 TEST(MaxRam, LodPyramidRefusalNamesABudgetThatWorks) {
   MI_SKIP_UNDER_SANITIZER();
-  const std::string input = writeSphere("lods_named.ply", 6, ooc::OutputFormat::kPlyBinary);
+  const std::string input = writeStatue("lods_named.ply", 600000, "");
   const std::string output = test::tempDir() + "/lods_named_out.ply";
-  expectWithinBudgetOrNamed({"resample", input, "-o", output, "--resolution", "1500", "--lods", "3", "--tmp-dir",
+  expectWithinBudgetOrNamed({"resample", input, "-o", output, "--resolution", "600", "--lods", "3", "--tmp-dir",
                              test::tempDir(), "-q", "--threads", "2"},
-                            24 * kMiB, output, 2);
+                            48 * kMiB, output, 2);
 }
 
 // The simplifier needs the whole output in RAM: the run fits or is refused before
@@ -347,9 +356,7 @@ TEST(MaxRam, WindowedIndexedPlyStaysUnderTheBudget) {
   const std::string dir = test::tempDir();
   const uint64_t budget = uint64_t(64) << 20;
   for (const std::string flags : {"", "--shuffle"}) {
-    const std::string input = dir + "/statue.ply", output = dir + "/out.ply";
-    const std::string command = std::string(MI_MESHGEN_PATH) + " --statue -n 4000000 " + flags + " " + input + " 2>/dev/null";
-    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    const std::string input = writeStatue("statue.ply", 4000000, flags), output = dir + "/out.ply";
     ASSERT_GT(std::filesystem::file_size(input), budget);
     const Child c = runMimesh({"resample", input, "-o", output, "--cells", "2000000", "--max-ram", "64M", "--tmp-dir",
                                dir, "-q", "--threads", "2"});
