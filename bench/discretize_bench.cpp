@@ -28,8 +28,8 @@ void BM_DiscretizeTriangle(benchmark::State& state) {
     benchmark::DoNotOptimize(hits.data());
   }
   state.SetItemsProcessed(int64_t(state.iterations() * mesh.triangles.size()));
-  state.counters["faces/s"] = benchmark::Counter(double(state.iterations() * mesh.triangles.size()),
-                                                 benchmark::Counter::kIsRate);
+  state.counters["faces/s"] =
+      benchmark::Counter(double(state.iterations() * mesh.triangles.size()), benchmark::Counter::kIsRate);
   state.counters["intercepts/face"] = double(intercepts) / double(state.iterations() * mesh.triangles.size());
 }
 
@@ -43,8 +43,8 @@ void BM_DiscretizePass(benchmark::State& state) {
     MeshSlabSource source(view, grid, plan, store);
     if (!source.discretize().isOk()) state.SkipWithError("discretize failed");
   }
-  state.counters["faces/s"] = benchmark::Counter(double(state.iterations() * mesh.triangles.size()),
-                                                 benchmark::Counter::kIsRate);
+  state.counters["faces/s"] =
+      benchmark::Counter(double(state.iterations() * mesh.triangles.size()), benchmark::Counter::kIsRate);
 }
 
 BENCHMARK(BM_DiscretizeTriangle)->Args({8, 100000})->Args({8, 10000000})->Unit(benchmark::kMillisecond);

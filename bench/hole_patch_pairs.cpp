@@ -125,13 +125,15 @@ int main(int argc, char** argv) {
       }
     }
     const mi::TopologyReport topology = mi::analyzeTopology(sink.mesh);
-    std::printf("%s triangles %zu loops %llu strict_pairs %llu patch_surface %llu patch_patch %llu inside_one_patch %llu "
-                "closed %d manifold %d rings %llu/%llu/%llu/%llu/%llu loops<=96/<=200/more %llu/%llu/%llu resample_cpu_s %.3f\n",
-                argv[a], sink.mesh.triangles.size(), (unsigned long long)stats.reconstruct.holes.loops,
-                (unsigned long long)report.pairs, (unsigned long long)patch_surface, (unsigned long long)patch_patch,
-                (unsigned long long)inside_one, topology.closed, topology.manifold, (unsigned long long)by_ring[0],
-                (unsigned long long)by_ring[1], (unsigned long long)by_ring[2], (unsigned long long)by_ring[3],
-                (unsigned long long)by_ring[4], (unsigned long long)by_loop[0], (unsigned long long)by_loop[1],
-                (unsigned long long)by_loop[2], resample_cpu);
+    std::printf(
+        "%s triangles %zu loops %llu strict_pairs %llu patch_surface %llu patch_patch %llu inside_one_patch %llu "
+        "closed %d manifold %d rings %llu/%llu/%llu/%llu/%llu loops<=96/<=200/more %llu/%llu/%llu resample_cpu_s "
+        "%.3f\n",
+        argv[a], sink.mesh.triangles.size(), (unsigned long long)stats.reconstruct.holes.loops,
+        (unsigned long long)report.pairs, (unsigned long long)patch_surface, (unsigned long long)patch_patch,
+        (unsigned long long)inside_one, topology.closed, topology.manifold, (unsigned long long)by_ring[0],
+        (unsigned long long)by_ring[1], (unsigned long long)by_ring[2], (unsigned long long)by_ring[3],
+        (unsigned long long)by_ring[4], (unsigned long long)by_loop[0], (unsigned long long)by_loop[1],
+        (unsigned long long)by_loop[2], resample_cpu);
   }
 }

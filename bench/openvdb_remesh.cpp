@@ -13,6 +13,9 @@
 // resetHighWaterMark), the JSON gives the peak reached while reading (mimesh's
 // reader holds the file and a double-precision mesh) and the peak of the two OpenVDB stages
 // alone, with the float input resident as OpenVDB needs it.
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/MeshToVolume.h>
+#include <openvdb/tools/VolumeToMesh.h>
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
@@ -21,9 +24,6 @@
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <openvdb/openvdb.h>
-#include <openvdb/tools/MeshToVolume.h>
-#include <openvdb/tools/VolumeToMesh.h>
 #include <string>
 #include <vector>
 
@@ -169,8 +169,11 @@ int main(int argc, char** argv) {
   app.add_option("--voxel-size", a.voxel_size, "Voxel size (world units): mimesh's cell size")
       ->required()
       ->check(CLI::PositiveNumber);
-  app.add_option("--origin", a.origin, "World position of voxel (0,0,0): mimesh's grid origin")->expected(3)->delimiter(',');
-  app.add_option("--half-width", a.half_width, "Narrow-band half width in voxels (default 3)")->check(CLI::PositiveNumber);
+  app.add_option("--origin", a.origin, "World position of voxel (0,0,0): mimesh's grid origin")
+      ->expected(3)
+      ->delimiter(',');
+  app.add_option("--half-width", a.half_width, "Narrow-band half width in voxels (default 3)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--threads", a.threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
   try {

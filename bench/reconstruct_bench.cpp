@@ -50,7 +50,11 @@ void BM_ReconstructSlab(benchmark::State& state) {
       benchmark::Counter(double(triangles) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK(BM_ReconstructSlab)->Args({8, 100000})->Args({8, 1000000})->Args({8, 10000000})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReconstructSlab)
+    ->Args({8, 100000})
+    ->Args({8, 1000000})
+    ->Args({8, 10000000})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace mi::bench

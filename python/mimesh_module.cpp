@@ -24,11 +24,18 @@ void raiseIfFailed(const mi::Status& status) {
   if (status.isOk()) return;
   const std::string& what = status.message();
   switch (status.code()) {
-    case mi::StatusCode::kInvalidArgument: throw py::value_error(what);
+    case mi::StatusCode::kInvalidArgument:
+      throw py::value_error(what);
     case mi::StatusCode::kIoError:
-    case mi::StatusCode::kNoSpace: PyErr_SetString(PyExc_OSError, what.c_str()); break;
-    case mi::StatusCode::kCancelled: PyErr_SetString(g_cancelled.ptr(), what.c_str()); break;
-    default: PyErr_SetString(g_error.ptr(), status.toString().c_str()); break;
+    case mi::StatusCode::kNoSpace:
+      PyErr_SetString(PyExc_OSError, what.c_str());
+      break;
+    case mi::StatusCode::kCancelled:
+      PyErr_SetString(g_cancelled.ptr(), what.c_str());
+      break;
+    default:
+      PyErr_SetString(g_error.ptr(), status.toString().c_str());
+      break;
   }
   throw py::error_already_set();
 }
@@ -103,16 +110,22 @@ struct ArrayInput {
     ref.index_count = size_t(faces.shape(0)) * 3;
   }
 
-  static std::string shapeOf(const py::array& a) { return py::str(py::tuple(py::cast(std::vector<ssize_t>(a.shape(), a.shape() + a.ndim())))); }
+  static std::string shapeOf(const py::array& a) {
+    return py::str(py::tuple(py::cast(std::vector<ssize_t>(a.shape(), a.shape() + a.ndim()))));
+  }
 
   static mi::MeshRef::Scalar indexScalar(const py::array& a) {
     using S = mi::MeshRef::Scalar;
     const bool s = a.dtype().kind() == 'i';
     switch (a.itemsize()) {
-      case 1: return s ? S::kInt8 : S::kUInt8;
-      case 2: return s ? S::kInt16 : S::kUInt16;
-      case 4: return s ? S::kInt32 : S::kUInt32;
-      default: return s ? S::kInt64 : S::kUInt64;
+      case 1:
+        return s ? S::kInt8 : S::kUInt8;
+      case 2:
+        return s ? S::kInt16 : S::kUInt16;
+      case 4:
+        return s ? S::kInt32 : S::kUInt32;
+      default:
+        return s ? S::kInt64 : S::kUInt64;
     }
   }
 };
@@ -156,10 +169,10 @@ uint64_t maxRamBytes(const py::object& max_ram) {
   return uint64_t(bytes);
 }
 
-#define MI_GRID_ARGS                                                                                           \
+#define MI_GRID_ARGS                                                                                             \
   py::arg("cells") = py::none(), py::arg("cell_size") = py::none(), py::arg("resolution") = py::none(),          \
-      py::arg("grid_shift") = std::array<double, 3>{0, 0, 0}, py::arg("inside") = "nonzero", py::arg("threads") = 0, \
-      py::arg("progress") = py::none()
+  py::arg("grid_shift") = std::array<double, 3>{0, 0, 0}, py::arg("inside") = "nonzero", py::arg("threads") = 0, \
+  py::arg("progress") = py::none()
 
 }  // namespace
 
@@ -194,9 +207,9 @@ PYBIND11_MODULE(mimesh, m) {
 
   m.def(
       "resample_lods",
-      [](py::handle vertices, py::handle faces, int levels, std::optional<double> cells, std::optional<double> cell_size,
-         std::optional<double> resolution, std::array<double, 3> shift, const std::string& inside, int threads,
-         py::object progress) {
+      [](py::handle vertices, py::handle faces, int levels, std::optional<double> cells,
+         std::optional<double> cell_size, std::optional<double> resolution, std::array<double, 3> shift,
+         const std::string& inside, int threads, py::object progress) {
         ArrayInput input(vertices, faces);
         PyRun run(cells, cell_size, resolution, shift, inside, threads, progress);
         std::vector<mi::Mesh> out;

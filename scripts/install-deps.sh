@@ -11,7 +11,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev libmeshoptimizer-dev
   libxxhash-dev time
   libopenmpi-dev openmpi-bin
-  clang-14 libclang-rt-14-dev
+  clang-14 libclang-rt-14-dev clang-format-14
   python3-matplotlib
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
 )

@@ -44,8 +44,7 @@ DistanceStats oneSided(const SurfaceSamples& from, const SurfaceDistance& to) {
 
 }  // namespace
 
-Status compareMeshes(const IndexedMesh& a, const IndexedMesh& b, const CompareOptions& options,
-                     MeshComparison& out) {
+Status compareMeshes(const IndexedMesh& a, const IndexedMesh& b, const CompareOptions& options, MeshComparison& out) {
   if (options.samples == 0) return invalidArgument("the sample count must be positive");
   if (!(options.cell_size >= 0) || !std::isfinite(options.cell_size))
     return invalidArgument("the cell size must be a non-negative number");

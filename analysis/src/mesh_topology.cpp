@@ -14,9 +14,7 @@ namespace {
 // roots do not depend on the order in which unions happen.
 class DisjointSets {
  public:
-  explicit DisjointSets(size_t count) : parent_(count) {
-    std::iota(parent_.begin(), parent_.end(), uint32_t{0});
-  }
+  explicit DisjointSets(size_t count) : parent_(count) { std::iota(parent_.begin(), parent_.end(), uint32_t{0}); }
 
   uint32_t find(uint32_t x) {
     while (parent_[x] != x) {

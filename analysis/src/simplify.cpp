@@ -30,7 +30,8 @@ bool noWorseThan(const TopologyReport& r, const TopologyReport& in) {
 
 // The triangles of `indices` over the vertices of `in` still used, kept in input order;
 // `input_of` receives the input index of every output vertex.
-IndexedMesh compacted(const IndexedMesh& in, const std::vector<unsigned int>& indices, std::vector<uint32_t>& input_of) {
+IndexedMesh compacted(const IndexedMesh& in, const std::vector<unsigned int>& indices,
+                      std::vector<uint32_t>& input_of) {
   std::vector<uint32_t> remap(in.positions.size(), kUnused);
   for (unsigned int v : indices) remap[v] = 0;
   IndexedMesh out;
@@ -98,7 +99,8 @@ std::vector<uint32_t> defectVertices(const IndexedMesh& mesh) {
 
 // Locks every vertex of each component of `in` (faces linked through shared vertices) of which
 // no vertex survives in the candidate (`input_of`: the survivors). Returns how many vanished.
-size_t lockVanishedComponents(const IndexedMesh& in, const std::vector<uint32_t>& input_of, std::vector<uint8_t>& locked) {
+size_t lockVanishedComponents(const IndexedMesh& in, const std::vector<uint32_t>& input_of,
+                              std::vector<uint8_t>& locked) {
   const MeshComponents components = findComponents(in);
   std::vector<uint8_t> survives(components.count, 0);
   for (uint32_t v : input_of)
@@ -125,7 +127,8 @@ Status simplifyMesh(const IndexedMesh& in, const SimplifyGoal& goal, IndexedMesh
   if (!(goal.max_error >= 0) || !std::isfinite(goal.max_error))
     return invalidArgument("the largest simplification error must be a finite number >= 0");
   const uint64_t faces = in.triangles.size();
-  if (faces * 3 > std::numeric_limits<uint32_t>::max() || in.positions.size() > std::numeric_limits<uint32_t>::max() / 2)
+  if (faces * 3 > std::numeric_limits<uint32_t>::max() ||
+      in.positions.size() > std::numeric_limits<uint32_t>::max() / 2)
     return Status(StatusCode::kUnsupported, "the simplifier takes at most 2^32 - 1 indices");
   report = SimplifyReport();
   report.input_triangles = faces;
@@ -145,7 +148,8 @@ Status simplifyMesh(const IndexedMesh& in, const SimplifyGoal& goal, IndexedMesh
   // meshoptimizer's errors are relative to the largest extent of the mesh; ours to its diagonal.
   const float scale = meshopt_simplifyScale(positions.data(), vertex_count, sizeof(float) * 3);
   const double diagonal = in.bounds().diagonal();
-  const float error_bound = goal.max_error > 0 && scale > 0 ? float(goal.max_error * diagonal / scale) : kUnboundedError;
+  const float error_bound =
+      goal.max_error > 0 && scale > 0 ? float(goal.max_error * diagonal / scale) : kUnboundedError;
   const uint64_t target_floor = goal.triangles > 0 ? goal.triangles : 1;
 
   // Locks are made by giving each corner at a locked vertex a vertex of its own: its edges
@@ -159,8 +163,9 @@ Status simplifyMesh(const IndexedMesh& in, const SimplifyGoal& goal, IndexedMesh
     MI_RETURN_IF_ERROR(checkCancel(cancel));
     const int back_off = std::max(0, attempt - kLockRounds - 1);
     const uint64_t step = uint64_t(back_off) * uint64_t(back_off);
-    const uint64_t target = std::min<uint64_t>(
-        faces, target_floor + (target_floor * step + kBackOffSteps * kBackOffSteps - 1) / (kBackOffSteps * kBackOffSteps));
+    const uint64_t target =
+        std::min<uint64_t>(faces, target_floor + (target_floor * step + kBackOffSteps * kBackOffSteps - 1) /
+                                                     (kBackOffSteps * kBackOffSteps));
     indices.clear();
     split_positions = positions;
     std::vector<uint32_t> original;  // input vertex of each copy

@@ -82,8 +82,7 @@ Vec3d closestPointOnTriangle(Vec3d p, const Triangle& tri) {
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
 
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
-    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
 
   // va + vb + vc is |n|^2 in exact arithmetic; a sliver can round it to nothing.
   const double sum = va + vb + vc;

@@ -44,9 +44,8 @@ SurfaceSamples sampleSurface(const IndexedMesh& mesh, uint64_t face_samples) {
     uint64_t assigned = 0;
     for (size_t t = 0; t < areas.size(); ++t) {
       cumulative += areas[t];
-      const uint64_t upto = t + 1 == areas.size()
-                                ? face_samples
-                                : std::min(face_samples, uint64_t(std::floor(cumulative * per_area)));
+      const uint64_t upto =
+          t + 1 == areas.size() ? face_samples : std::min(face_samples, uint64_t(std::floor(cumulative * per_area)));
       if (upto > assigned) addFacePoints(mesh.triangle(t), assigned, upto - assigned, samples.face_points);
       assigned = std::max(assigned, upto);
     }

@@ -13,15 +13,32 @@ using Scalar = MeshRef::Scalar;
 template <class F>
 bool withIndexType(Scalar s, F&& f) {
   switch (s) {
-    case Scalar::kInt8: f(int8_t{}); return true;
-    case Scalar::kUInt8: f(uint8_t{}); return true;
-    case Scalar::kInt16: f(int16_t{}); return true;
-    case Scalar::kUInt16: f(uint16_t{}); return true;
-    case Scalar::kInt32: f(int32_t{}); return true;
-    case Scalar::kUInt32: f(uint32_t{}); return true;
-    case Scalar::kInt64: f(int64_t{}); return true;
-    case Scalar::kUInt64: f(uint64_t{}); return true;
-    default: return false;
+    case Scalar::kInt8:
+      f(int8_t{});
+      return true;
+    case Scalar::kUInt8:
+      f(uint8_t{});
+      return true;
+    case Scalar::kInt16:
+      f(int16_t{});
+      return true;
+    case Scalar::kUInt16:
+      f(uint16_t{});
+      return true;
+    case Scalar::kInt32:
+      f(int32_t{});
+      return true;
+    case Scalar::kUInt32:
+      f(uint32_t{});
+      return true;
+    case Scalar::kInt64:
+      f(int64_t{});
+      return true;
+    case Scalar::kUInt64:
+      f(uint64_t{});
+      return true;
+    default:
+      return false;
   }
 }
 
@@ -53,9 +70,9 @@ Status MeshRefView::validate() const {
     for (size_t i = 0; i < m.index_count; ++i) {
       const bool negative = std::is_signed_v<T> && idx[i] < 0;
       if (negative || uint64_t(idx[i]) >= m.vertex_count) {
-        status = invalidArgument("triangle " + std::to_string(i / 3) + " has vertex index " +
-                                 std::to_string(int64_t(idx[i])) + ", outside [0, " + std::to_string(m.vertex_count) +
-                                 ")");
+        status =
+            invalidArgument("triangle " + std::to_string(i / 3) + " has vertex index " +
+                            std::to_string(int64_t(idx[i])) + ", outside [0, " + std::to_string(m.vertex_count) + ")");
         return;
       }
     }

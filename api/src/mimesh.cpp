@@ -3,6 +3,7 @@
 
 #include <memory>
 
+#include "flat_mesh_sink.h"
 #include "mesh_ref_view.h"
 #include "mi/lod.h"
 #include "mi/ooc/budget_resample.h"
@@ -10,7 +11,6 @@
 #include "mi/ooc/mesh_writer.h"
 #include "mi/pipeline.h"
 #include "run_control.h"
-#include "flat_mesh_sink.h"
 
 namespace mi {
 

@@ -29,5 +29,4 @@ Status gridOptionsOf(const ResampleOptions& options, GridOptions& out);
 /// The pipeline's rule for options.inside.
 InsideRule insideRuleOf(const ResampleOptions& options);
 
-
 }  // namespace mi::api

@@ -6,8 +6,8 @@
 #include "flat_mesh_sink.h"
 #include "mesh_ref_view.h"
 #include "mi/mimesh.h"
-#include "mi/pipeline.h"
 #include "mi/ooc/budget_resample.h"
+#include "mi/pipeline.h"
 #include "mi/sources/csg_tree.h"
 #include "run_control.h"
 
@@ -49,7 +49,9 @@ Status resolve(const Solid::Node& node, const Affine& parent, const std::string&
       if (!valid.isOk()) return invalidArgument(where + ": " + valid.message());
       return Status::ok();
     }
-    case CsgNode::Kind::kImplicit: out.expression = *node.expression; return Status::ok();
+    case CsgNode::Kind::kImplicit:
+      out.expression = *node.expression;
+      return Status::ok();
     case CsgNode::Kind::kMesh:
       out.mesh = *node.mesh;
       for (Vec3d& v : out.mesh.positions) v = out.to_world.applyPoint(v);
@@ -57,7 +59,8 @@ Status resolve(const Solid::Node& node, const Affine& parent, const std::string&
       if (out.to_world.determinant() < 0)
         for (TriangleIndices& t : out.mesh.triangles) std::swap(t[1], t[2]);
       return Status::ok();
-    case CsgNode::Kind::kOperator: break;
+    case CsgNode::Kind::kOperator:
+      break;
   }
   out.op = node.op;
   out.children.resize(node.children.size());
@@ -68,7 +71,9 @@ Status resolve(const Solid::Node& node, const Affine& parent, const std::string&
 
 }  // namespace
 
-Solid Solid::sphere(const std::array<double, 3>& center, double radius) { return Solid(leaf(Primitive::sphere(vec(center), radius))); }
+Solid Solid::sphere(const std::array<double, 3>& center, double radius) {
+  return Solid(leaf(Primitive::sphere(vec(center), radius)));
+}
 Solid Solid::box(const std::array<double, 3>& min, const std::array<double, 3>& max) {
   auto n = leaf(Primitive::box(vec(min), vec(max)));
   if (!(min[0] < max[0] && min[1] < max[1] && min[2] < max[2])) n->error = invalidArgument("box min must be below max");

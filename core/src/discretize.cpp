@@ -32,8 +32,8 @@ struct Projected {
 };
 
 // Scan conversion of one triangle against the lines parallel to axis w.
-void scanFamily(const GridSpec& grid, const std::array<GridPoint, 3>& tri, int w,
-                std::vector<LineHit>& out, std::vector<HitWeights>* weights) {
+void scanFamily(const GridSpec& grid, const std::array<GridPoint, 3>& tri, int w, std::vector<LineHit>& out,
+                std::vector<HitWeights>* weights) {
   // (u, v, w) is a cyclic permutation of (x, y, z), so the u-v orientation is the sign of the
   // normal's w component.
   const int u_axis = (w + 1) % 3, v_axis = (w + 2) % 3;
@@ -142,8 +142,8 @@ void scanFamily(const GridSpec& grid, const std::array<GridPoint, 3>& tri, int w
 
 }  // namespace
 
-void discretizeTriangle(const GridSpec& grid, const std::array<GridPoint, 3>& tri,
-                        std::vector<LineHit>& out, std::vector<HitWeights>* weights) {
+void discretizeTriangle(const GridSpec& grid, const std::array<GridPoint, 3>& tri, std::vector<LineHit>& out,
+                        std::vector<HitWeights>* weights) {
   for (int w = 0; w < 3; ++w) scanFamily(grid, tri, w, out, weights);
 }
 
@@ -153,7 +153,7 @@ void discretizeTriangle(const GridSpec& grid, const Triangle& world, std::vector
   // Snapping moves a coordinate by at most half a grid-space unit; the margin also covers the
   // rounding of this estimate.
   const double margin = (grid.frac_bits >= 0 && grid.frac_bits < 63 ? 1.0 / double(uint64_t(1) << grid.frac_bits)
-                                                                     : std::ldexp(1.0, -grid.frac_bits)) +
+                                                                    : std::ldexp(1.0, -grid.frac_bits)) +
                         1e-9;
   double lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {

@@ -27,8 +27,8 @@ double sizeFromOptions(const Vec3d& extent, const GridOptions& options) {
       // The paper's convention: about N cells over the bounding box. A flat or thin box would
       // give a vanishing cell, so each extent counts as at least 1/1000 of the longest one.
       const double floor_extent = longest * 1e-3;
-      const double volume = std::max(extent.x, floor_extent) * std::max(extent.y, floor_extent) *
-                            std::max(extent.z, floor_extent);
+      const double volume =
+          std::max(extent.x, floor_extent) * std::max(extent.y, floor_extent) * std::max(extent.z, floor_extent);
       return std::cbrt(volume / options.value);
     }
     case GridOptions::Sizing::kOutputTriangles:
@@ -101,8 +101,8 @@ Status makeGrid(const Aabb& bounds, const GridOptions& options, GridSpec& out) {
     if (!(cells + 1 <= double(kMaxNodesPerAxis))) {
       // %g: a cell size of 1e-300 asks for about 1e300 cells, not a number of 300 digits.
       char text[160];
-      std::snprintf(text, sizeof text, "grid too large: %.3g cells along axis %c (at most %d), cell size %.3g",
-                    cells, "xyz"[a], int(kMaxNodesPerAxis - 1), h);
+      std::snprintf(text, sizeof text, "grid too large: %.3g cells along axis %c (at most %d), cell size %.3g", cells,
+                    "xyz"[a], int(kMaxNodesPerAxis - 1), h);
       return invalidArgument(text);
     }
     grid.origin[a] = origin;

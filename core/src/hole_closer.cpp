@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 
-
 namespace mi {
 
 namespace {
@@ -22,7 +21,7 @@ int turnSteps(const BoundaryEnd& arrive, uint8_t leave) {
 }  // namespace
 
 Status HoleCloser::closeLoop(std::span<const uint32_t> ids, std::span<const Vec3d> positions, MeshSink& sink,
-                                   HoleStats& stats) {
+                             HoleStats& stats) {
   if (ids.size() < 3) {
     stats.open_edges += ids.size();
     return Status::ok();
@@ -63,7 +62,8 @@ Status HoleCloser::close(MeshSink& sink, HoleStats& stats, const CancelToken* ca
             [](const BoundaryEdge& a, const BoundaryEdge& b) { return a.to != b.to ? a.to < b.to : a.from < b.from; });
   std::vector<bool> used(edges.size(), false);
   auto candidates = [&](uint32_t v) {
-    auto lo = std::lower_bound(edges.begin(), edges.end(), v, [](const BoundaryEdge& e, uint32_t x) { return e.to < x; });
+    auto lo =
+        std::lower_bound(edges.begin(), edges.end(), v, [](const BoundaryEdge& e, uint32_t x) { return e.to < x; });
     auto hi = std::upper_bound(lo, edges.end(), v, [](uint32_t x, const BoundaryEdge& e) { return x < e.to; });
     return std::pair<size_t, size_t>(size_t(lo - edges.begin()), size_t(hi - edges.begin()));
   };

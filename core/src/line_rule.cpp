@@ -55,8 +55,7 @@ int32_t windingChange(std::span<const Intercept> line) {
   return w;
 }
 
-void applyInsideRule(InsideRule rule, std::span<int32_t> winding, std::span<const int32_t> total,
-                     FamilyTable& table) {
+void applyInsideRule(InsideRule rule, std::span<int32_t> winding, std::span<const int32_t> total, FamilyTable& table) {
   rewriteLines(table, [&](uint32_t l, Intercept* b, Intercept* e, uint8_t* payload) {
     const int32_t start = winding.empty() ? 0 : winding[l];
     const int32_t change = windingChange({b, e});

@@ -7,12 +7,12 @@
 #include <memory>
 #include <string>
 
+#include "mi/elapsed.h"
 #include "mi/intercept_table.h"
 #include "mi/line_rule.h"
 #include "mi/mesh_slab_source.h"
 #include "mi/pipeline.h"
 #include "mi/progress_view.h"
-#include "mi/elapsed.h"
 
 namespace mi {
 
@@ -25,8 +25,8 @@ class LevelBuilder {
  public:
   // `fine_windings`: the winding change of each whole fine Z line (MeshSlabSource).
   // `stride`: attribute payload bytes per record.
-  LevelBuilder(const GridSpec& fine, int level, int slab_count, InsideRule rule,
-               std::span<const int32_t> fine_windings, uint32_t stride, MeshSink& sink, const CancelToken* cancel)
+  LevelBuilder(const GridSpec& fine, int level, int slab_count, InsideRule rule, std::span<const int32_t> fine_windings,
+               uint32_t stride, MeshSink& sink, const CancelToken* cancel)
       : fine_(fine),
         level_(level),
         grid_(coarsenGrid(fine, level)),
@@ -185,8 +185,7 @@ Status resamplePyramid(const MeshView& mesh, const GridSpec& fine, const SlabPla
   std::vector<std::unique_ptr<LevelBuilder>> levels;
   for (size_t l = 0; l < sinks.size(); ++l)
     levels.push_back(std::make_unique<LevelBuilder>(fine, int(l), plan.slabCount(), InsideRule::kNonZero,
-                                                    source.zLineWindings(), attributes.stride(), *sinks[l],
-                                                    cancel));
+                                                    source.zLineWindings(), attributes.stride(), *sinks[l], cancel));
 
   // Every level reconstructs as the slabs arrive: the stage's work is the slabs.
   beginStage(progress, RunStage::kReconstruct, uint64_t(plan.slabCount()));

@@ -236,7 +236,6 @@ bool greedyTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p
   return true;
 }
 
-
 // A loop projected onto a plane: corner k at (u[k], v[k]). The 2D predicates are exact for
 // these (rounded) coordinates; the patch built on them is checked again in 3D before use.
 struct Projection {
@@ -275,7 +274,8 @@ std::optional<Projection> simpleProjection(std::span<const Vec3d> p, const Vec3d
   for (uint32_t k = 0; k < n; ++k) order[k] = k;
   auto lowU = [&](uint32_t e) { return std::min(q.u[e], q.u[(e + 1) % n]); };
   auto highU = [&](uint32_t e) { return std::max(q.u[e], q.u[(e + 1) % n]); };
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return lowU(a) != lowU(b) ? lowU(a) < lowU(b) : a < b; });
+  std::sort(order.begin(), order.end(),
+            [&](uint32_t a, uint32_t b) { return lowU(a) != lowU(b) ? lowU(a) < lowU(b) : a < b; });
   for (uint32_t i = 0; i < n; ++i) {
     const uint32_t e = order[i], e_end = (e + 1) % n;
     for (uint32_t j = i + 1; j < n && lowU(order[j]) <= highU(e); ++j) {
@@ -283,7 +283,8 @@ std::optional<Projection> simpleProjection(std::span<const Vec3d> p, const Vec3d
       if (f_end == e || e_end == f) {
         // Consecutive edges share one corner; they must not fold back onto each other.
         const uint32_t corner = f_end == e ? e : f, before = (corner + n - 1) % n, after = (corner + 1) % n;
-        if (q.orient(before, corner, after) == 0 && (q.between(before, corner, after) || q.between(after, before, corner)))
+        if (q.orient(before, corner, after) == 0 &&
+            (q.between(before, corner, after) || q.between(after, before, corner)))
           return std::nullopt;
         continue;
       }
@@ -465,18 +466,20 @@ bool forEachProjectedPatch(std::span<const uint32_t> ids, std::span<const Vec3d>
   Vec3d newell{};
   for (uint32_t k = 0; k < n; ++k) newell = newell + cross(p[k], p[(k + 1) % n]);
   // Then the 13 directions of the cube's symmetry axes, those nearest the normal first.
-  std::vector<Vec3d> normals{{1, 0, 0}, {0, 1, 0}, {0, 0, 1},  {1, 1, 0},  {1, -1, 0}, {1, 0, 1},  {1, 0, -1},
+  std::vector<Vec3d> normals{{1, 0, 0}, {0, 1, 0},  {0, 0, 1}, {1, 1, 0},  {1, -1, 0}, {1, 0, 1}, {1, 0, -1},
                              {0, 1, 1}, {0, 1, -1}, {1, 1, 1}, {1, 1, -1}, {1, -1, 1}, {-1, 1, 1}};
   auto alignment = [&](const Vec3d& d) { return std::abs(dot(d, newell)) / length(d); };
-  std::stable_sort(normals.begin(), normals.end(), [&](const Vec3d& a, const Vec3d& b) { return alignment(a) > alignment(b); });
+  std::stable_sort(normals.begin(), normals.end(),
+                   [&](const Vec3d& a, const Vec3d& b) { return alignment(a) > alignment(b); });
   if (length(newell) > 0) normals.insert(normals.begin(), newell);
   std::vector<std::array<uint32_t, 3>> patch;
   for (const Vec3d& normal : normals) {
     const std::optional<Projection> q = simpleProjection(p, normal);
     if (!q) continue;
     patch.clear();
-    const bool done = n <= kProjectedExactCorners ? minimumAreaTriangulation(ids, p, ProjectedRule(*q, rule), weight, patch)
-                                                  : projectedEars(p, *q, rule, weight, patch);
+    const bool done = n <= kProjectedExactCorners
+                          ? minimumAreaTriangulation(ids, p, ProjectedRule(*q, rule), weight, patch)
+                          : projectedEars(p, *q, rule, weight, patch);
     if (done && f(patch)) return true;
   }
   return false;
@@ -484,11 +487,12 @@ bool forEachProjectedPatch(std::span<const uint32_t> ids, std::span<const Vec3d>
 
 bool projectedTriangulation(std::span<const uint32_t> ids, std::span<const Vec3d> p, const DiagonalRule& rule,
                             std::vector<std::array<uint32_t, 3>>& out) {
-  return forEachProjectedPatch(ids, p, rule, TriangleCost{ids, p}, [&](const std::vector<std::array<uint32_t, 3>>& patch) {
-    if (patchCrossesItself(ids, p, patch)) return false;
-    out.insert(out.end(), patch.begin(), patch.end());
-    return true;
-  });
+  return forEachProjectedPatch(ids, p, rule, TriangleCost{ids, p},
+                               [&](const std::vector<std::array<uint32_t, 3>>& patch) {
+                                 if (patchCrossesItself(ids, p, patch)) return false;
+                                 out.insert(out.end(), patch.begin(), patch.end());
+                                 return true;
+                               });
 }
 
 // Pairs the patch would add to the output: its triangles that meet an obstacle (counted per
@@ -530,8 +534,9 @@ void avoidObstacles(std::span<const uint32_t> ids, std::span<const Vec3d> p, con
   uint64_t tests = kSearchTests;
   const TriangleCost weight{ids, p, &obstacles, near.size() <= kScanned ? &near : nullptr, &tests};
   int passes = kExactPasses;
-  const bool found = ids.size() <= kExactTriangulationCorners ? exactTriangulation(ids, p, rule, weight, passes, candidate)
-                                                              : greedyTriangulation(ids, p, rule, weight, candidate);
+  const bool found = ids.size() <= kExactTriangulationCorners
+                         ? exactTriangulation(ids, p, rule, weight, passes, candidate)
+                         : greedyTriangulation(ids, p, rule, weight, candidate);
   if (!(found && consider(candidate))) forEachProjectedPatch(ids, p, rule, weight, consider);
   out.resize(start);
   out.insert(out.end(), best_patch.begin(), best_patch.end());
@@ -629,8 +634,8 @@ void PatchObstacles::forEachNear(const Aabb& box, F&& f) const {
           // Once per triangle: in the cell holding the low corner of the boxes' overlap.
           const Aabb& other = triangles_[k].box;
           if (!boxesMeet(box, other)) continue;
-          const auto at = cellOf({std::max(box.min.x, other.min.x), std::max(box.min.y, other.min.y),
-                                  std::max(box.min.z, other.min.z)});
+          const auto at = cellOf(
+              {std::max(box.min.x, other.min.x), std::max(box.min.y, other.min.y), std::max(box.min.z, other.min.z)});
           if (at[0] == x && at[1] == y && at[2] == z && f(k)) return;
         }
       }
@@ -682,8 +687,9 @@ bool triangulateLoop(std::span<const uint32_t> ids, std::span<const Vec3d> posit
     const DiagonalRule rule(ids, existing, tips_at_repeats);
     const TriangleCost area{ids, positions};
     int budget = kExactPasses;
-    const bool done = ids.size() <= kExactTriangulationCorners ? exactTriangulation(ids, positions, rule, area, budget, out)
-                                                               : greedyTriangulation(ids, positions, rule, area, out);
+    const bool done = ids.size() <= kExactTriangulationCorners
+                          ? exactTriangulation(ids, positions, rule, area, budget, out)
+                          : greedyTriangulation(ids, positions, rule, area, out);
     if (!done) continue;
     if (patchCrossesItself(ids, positions, std::span(out).subspan(start))) {
       std::vector<std::array<uint32_t, 3>> projected;

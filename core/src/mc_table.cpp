@@ -129,7 +129,8 @@ void triangulateCycle(const std::vector<int>& cycle, McCase& out) {
   for (const auto& t : candidates) {
     double angle = std::numeric_limits<double>::infinity();
     for (const CycleTriangle& c : t)
-      angle = std::min(angle, minAngle(edgeMidpoint(cycle[c[0]]), edgeMidpoint(cycle[c[1]]), edgeMidpoint(cycle[c[2]])));
+      angle =
+          std::min(angle, minAngle(edgeMidpoint(cycle[c[0]]), edgeMidpoint(cycle[c[1]]), edgeMidpoint(cycle[c[2]])));
     const int pairs = disjointPairs(t);
     if (pairs < best_pairs || (pairs == best_pairs && angle > best_angle)) {
       best = &t;

@@ -5,8 +5,8 @@
 #include <utility>
 
 #include "mi/discretize.h"
-#include "mi/parallel.h"
 #include "mi/face_batch.h"
+#include "mi/parallel.h"
 
 namespace mi {
 
@@ -38,8 +38,8 @@ struct DiscretizeScratch {
   std::vector<RoutedRecord> records;
   std::vector<uint8_t> payload;
   std::vector<uint32_t> route_counts;
-  std::vector<uint32_t> order;  // record indices grouped by route
-  RecordBatch group;            // one route's records, handed to the store
+  std::vector<uint32_t> order;     // record indices grouped by route
+  RecordBatch group;               // one route's records, handed to the store
   std::vector<int32_t> z_winding;  // signs summed per Z line
   uint64_t found = 0;
   Status status;

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <string>
 
+#include "mi/elapsed.h"
+#include "mi/face_batch.h"
 #include "mi/grid_sizing.h"
 #include "mi/mesh_slab_source.h"
 #include "mi/parallel.h"
 #include "mi/progress_view.h"
-#include "mi/elapsed.h"
-#include "mi/face_batch.h"
 
 namespace mi {
 
@@ -88,9 +88,8 @@ Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan
   return Status::ok();
 }
 
-Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
-                MeshSink& sink, ResampleStats& stats, InsideRule inside, const CancelToken* cancel,
-                RunProgress* progress) {
+Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store, MeshSink& sink,
+                ResampleStats& stats, InsideRule inside, const CancelToken* cancel, RunProgress* progress) {
   stats.input_triangles = mesh.triangleCount();
   stats.grid = grid;
   stats.slabs = plan.slabCount();
@@ -101,8 +100,7 @@ Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan
   beginStage(progress, RunStage::kDiscretize, mesh.triangleCount());
   MI_RETURN_IF_ERROR(source.discretize());
   stats.seconds.discretize = secondsSince(start);
-  MI_RETURN_IF_ERROR(
-      reconstructSlabs(source, grid, plan, sink, stats.reconstruct, stats.seconds, cancel, progress));
+  MI_RETURN_IF_ERROR(reconstructSlabs(source, grid, plan, sink, stats.reconstruct, stats.seconds, cancel, progress));
   stats.intercepts_found = source.interceptsFound();
   stats.intercepts_kept = source.interceptsKept();
   return Status::ok();

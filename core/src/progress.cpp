@@ -6,15 +6,24 @@ namespace mi {
 
 const char* runStageName(RunStage stage) {
   switch (stage) {
-    case RunStage::kRead: return "read";
-    case RunStage::kDereference: return "dereference";
-    case RunStage::kScan: return "scan";
-    case RunStage::kPlan: return "plan";
-    case RunStage::kDiscretize: return "discretize";
-    case RunStage::kReconstruct: return "reconstruct";
-    case RunStage::kCloseHoles: return "close holes";
-    case RunStage::kSimplify: return "simplify";
-    case RunStage::kWrite: return "write";
+    case RunStage::kRead:
+      return "read";
+    case RunStage::kDereference:
+      return "dereference";
+    case RunStage::kScan:
+      return "scan";
+    case RunStage::kPlan:
+      return "plan";
+    case RunStage::kDiscretize:
+      return "discretize";
+    case RunStage::kReconstruct:
+      return "reconstruct";
+    case RunStage::kCloseHoles:
+      return "close holes";
+    case RunStage::kSimplify:
+      return "simplify";
+    case RunStage::kWrite:
+      return "write";
   }
   return "?";
 }

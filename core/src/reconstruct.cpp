@@ -142,10 +142,10 @@ struct Occupancy {
   // The occupied edges of the cell whose lowest node column is `at`, as a mask of edge ids.
   uint16_t cellEdges(uint32_t at) const {
     const uint32_t up = at + nx;  // the column at y + 1
-    return uint16_t(bit(kXPlane, at) | bit(kXPlane, up) << 1 | bit(kXPlane + 1, at) << 2 |
-                    bit(kXPlane + 1, up) << 3 | bit(kYPlane, at) << 4 | bit(kYPlane, at + 1) << 5 |
-                    bit(kYPlane + 1, at) << 6 | bit(kYPlane + 1, at + 1) << 7 | bit(kZPlane, at) << 8 |
-                    bit(kZPlane, at + 1) << 9 | bit(kZPlane, up) << 10 | bit(kZPlane, up + 1) << 11);
+    return uint16_t(bit(kXPlane, at) | bit(kXPlane, up) << 1 | bit(kXPlane + 1, at) << 2 | bit(kXPlane + 1, up) << 3 |
+                    bit(kYPlane, at) << 4 | bit(kYPlane, at + 1) << 5 | bit(kYPlane + 1, at) << 6 |
+                    bit(kYPlane + 1, at + 1) << 7 | bit(kZPlane, at) << 8 | bit(kZPlane, at + 1) << 9 |
+                    bit(kZPlane, up) << 10 | bit(kZPlane, up + 1) << 11);
   }
 };
 
@@ -212,8 +212,11 @@ struct LayerOutput {
 class LayerBuilder {
  public:
   LayerBuilder(const GridSpec& grid, const SlabTables& slab)
-      : grid_(grid), slab_(slab), layout_(grid, slab.begin, slab.end),
-        float_clearance_limit_(std::ldexp(grid.cell_size * std::hypot(grid.cells(0), grid.cells(1), grid.cells(2)), -20)) {
+      : grid_(grid),
+        slab_(slab),
+        layout_(grid, slab.begin, slab.end),
+        float_clearance_limit_(
+            std::ldexp(grid.cell_size * std::hypot(grid.cells(0), grid.cells(1), grid.cells(2)), -20)) {
     base_[0] = 0;
     base_[1] = uint32_t(slab.x().values.size());
     base_[2] = base_[1] + uint32_t(slab.y().values.size());
@@ -265,9 +268,12 @@ class LayerBuilder {
   uint32_t cellEdgeLine(int32_t x, int32_t y, int32_t z, int id) const {
     const int d0 = id & 1, d1 = (id >> 1) & 1;
     switch (id >> 2) {
-      case 0: return layout_.xLine(y + d0, z + d1);
-      case 1: return layout_.yLine(x + d0, z + d1);
-      default: return layout_.zLine(x + d0, y + d1);
+      case 0:
+        return layout_.xLine(y + d0, z + d1);
+      case 1:
+        return layout_.yLine(x + d0, z + d1);
+      default:
+        return layout_.zLine(x + d0, y + d1);
     }
   }
 
@@ -284,9 +290,15 @@ class LayerBuilder {
     const uint32_t nx = uint32_t(grid_.nodes[0]), ny = uint32_t(grid_.nodes[1]);
     Vec3d p;
     switch (f) {
-      case 0: p = grid_.toWorld(w, double(line % ny), double(slab_.begin + int32_t(line / ny))); break;
-      case 1: p = grid_.toWorld(double(line % nx), w, double(slab_.begin + int32_t(line / nx))); break;
-      default: p = grid_.toWorld(double(line % nx), double(line / nx), w); break;
+      case 0:
+        p = grid_.toWorld(w, double(line % ny), double(slab_.begin + int32_t(line / ny)));
+        break;
+      case 1:
+        p = grid_.toWorld(double(line % nx), w, double(slab_.begin + int32_t(line / nx)));
+        break;
+      default:
+        p = grid_.toWorld(double(line % nx), double(line / nx), w);
+        break;
     }
     const double nearest_node = double(interceptEdge(value)) + (interceptFrac(value) >= kInterceptFracOne / 2 ? 1 : 0);
     p[f] = clearOfNodeInFloat(p[f], grid_.origin[f] + grid_.cell_size * nearest_node, float_clearance_limit_);
@@ -353,8 +365,7 @@ class LayerBuilder {
       for (int c = 0; c < 3; ++c) {
         const int e0 = mc.triangles[t][c], e1 = mc.triangles[t][(c + 1) % 3];
         out.corners.push_back({edges[e0].first, lines[e0], kFaceSide[size_t(e0)][size_t(e1)],
-                               twinCode(x, y, z, occupied, e0, e1),
-                               edgePlane(e0)});
+                               twinCode(x, y, z, occupied, e0, e1), edgePlane(e0)});
       }
   }
 
@@ -435,7 +446,8 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
     forEachRange(0, occupied.size(), 1, [&](size_t lo, size_t hi) {
       for (size_t block = lo; block < hi; ++block) {
         const uint32_t end = uint32_t(std::min<uint64_t>(z_line_count, (block + 1) * kBlockLines));
-        zt.forEachOccupiedLine(uint32_t(block) * kBlockLines, end, [&](uint32_t line) { occupied[block].push_back(line); });
+        zt.forEachOccupiedLine(uint32_t(block) * kBlockLines, end,
+                               [&](uint32_t line) { occupied[block].push_back(line); });
       }
     });
     for (const std::vector<uint32_t>& block : occupied)
@@ -488,7 +500,8 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
   int32_t built = 0;
   auto buildUpTo = [&](int32_t end) -> Status {
     MI_RETURN_IF_ERROR(forEachRange(size_t(built), size_t(end), 1, options_.cancel, [&](size_t lo, size_t hi) {
-      for (size_t l = lo; l < hi; ++l) builder.build(slab.begin + int32_t(l), z_lines[l], scratch_->occupancy.local(), outputs[l]);
+      for (size_t l = lo; l < hi; ++l)
+        builder.build(slab.begin + int32_t(l), z_lines[l], scratch_->occupancy.local(), outputs[l]);
       advanceStage(options_.progress, hi - lo);
     }));
     for (int32_t l = built; l < end; ++l) {
@@ -552,10 +565,14 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
     if (c.twin & kAlwaysSend) return true;
     const bool here = has_noncanonical[size_t(l)];
     switch (c.twin & 3) {
-      case kLateralFace: return here;
-      case kBottomFace: return here || has_noncanonical[size_t(l - 1)];
-      case kTopFace: return here || has_noncanonical[size_t(l + 1)];
-      default: return false;
+      case kLateralFace:
+        return here;
+      case kBottomFace:
+        return here || has_noncanonical[size_t(l - 1)];
+      case kTopFace:
+        return here || has_noncanonical[size_t(l + 1)];
+      default:
+        return false;
     }
   };
 
@@ -634,7 +651,8 @@ Status SlabReconstructor::addSlab(const SlabTables& slab) {
       const Corner& to = out.corners[next];
       const uint32_t a = out.ids[k], b = out.ids[next];
       if (call & kSurfaceEdgeCall) holes_.addSurfaceEdge(a, b);
-      if (call & kDeferredEdgeCall) deferred_.push_back({a, b, bool(near_hole[from.ordinal]), bool(near_hole[to.ordinal])});
+      if (call & kDeferredEdgeCall)
+        deferred_.push_back({a, b, bool(near_hole[from.ordinal]), bool(near_hole[to.ordinal])});
       if (!(call & kFaceEdgeCall)) continue;
       const uint8_t side = from.side;
       holes_.addFaceEdge(a, b, [&] {

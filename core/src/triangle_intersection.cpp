@@ -123,7 +123,8 @@ bool adjacentTrianglesIntersect(const Triangle& t, const Triangle& u, const std:
   // One shared corner v: the common part of the two triangles, if it is more than v, runs from v
   // to a point on the edge of one of them opposite v, which then meets the other triangle.
   const int v = first, w = shared[first];
-  return segmentMeetsTriangle(t[(v + 1) % 3], t[(v + 2) % 3], u) || segmentMeetsTriangle(u[(w + 1) % 3], u[(w + 2) % 3], t);
+  return segmentMeetsTriangle(t[(v + 1) % 3], t[(v + 2) % 3], u) ||
+         segmentMeetsTriangle(u[(w + 1) % 3], u[(w + 2) % 3], t);
 }
 
 }  // namespace mi

@@ -20,8 +20,8 @@ template <class T>
 void storeRounded(double value, uint8_t* p) {
   // Rounded half away from zero, then clamped: interpolated values stay within the corners'
   // range, so clamping only guards against the sum's last-bit excursions.
-  const double r = std::clamp(std::round(value), double(std::numeric_limits<T>::lowest()),
-                              double(std::numeric_limits<T>::max()));
+  const double r =
+      std::clamp(std::round(value), double(std::numeric_limits<T>::lowest()), double(std::numeric_limits<T>::max()));
   const T v = T(r);
   std::memcpy(p, &v, sizeof v);
 }
@@ -31,27 +31,39 @@ void storeRounded(double value, uint8_t* p) {
 uint32_t attributeTypeSize(AttributeType type) {
   switch (type) {
     case AttributeType::kInt8:
-    case AttributeType::kUint8: return 1;
+    case AttributeType::kUint8:
+      return 1;
     case AttributeType::kInt16:
-    case AttributeType::kUint16: return 2;
+    case AttributeType::kUint16:
+      return 2;
     case AttributeType::kInt32:
     case AttributeType::kUint32:
-    case AttributeType::kFloat32: return 4;
-    case AttributeType::kFloat64: return 8;
+    case AttributeType::kFloat32:
+      return 4;
+    case AttributeType::kFloat64:
+      return 8;
   }
   return 1;
 }
 
 const char* attributeTypeName(AttributeType type) {
   switch (type) {
-    case AttributeType::kInt8: return "char";
-    case AttributeType::kUint8: return "uchar";
-    case AttributeType::kInt16: return "short";
-    case AttributeType::kUint16: return "ushort";
-    case AttributeType::kInt32: return "int";
-    case AttributeType::kUint32: return "uint";
-    case AttributeType::kFloat32: return "float";
-    case AttributeType::kFloat64: return "double";
+    case AttributeType::kInt8:
+      return "char";
+    case AttributeType::kUint8:
+      return "uchar";
+    case AttributeType::kInt16:
+      return "short";
+    case AttributeType::kUint16:
+      return "ushort";
+    case AttributeType::kInt32:
+      return "int";
+    case AttributeType::kUint32:
+      return "uint";
+    case AttributeType::kFloat32:
+      return "float";
+    case AttributeType::kFloat64:
+      return "double";
   }
   return "?";
 }
@@ -87,14 +99,22 @@ bool operator==(const AttributeLayout& a, const AttributeLayout& b) {
 double attributeValue(const AttributeProperty& property, const uint8_t* vertex) {
   const uint8_t* p = vertex + property.offset;
   switch (property.type) {
-    case AttributeType::kInt8: return load<int8_t>(p);
-    case AttributeType::kUint8: return load<uint8_t>(p);
-    case AttributeType::kInt16: return load<int16_t>(p);
-    case AttributeType::kUint16: return load<uint16_t>(p);
-    case AttributeType::kInt32: return load<int32_t>(p);
-    case AttributeType::kUint32: return load<uint32_t>(p);
-    case AttributeType::kFloat32: return load<float>(p);
-    case AttributeType::kFloat64: return load<double>(p);
+    case AttributeType::kInt8:
+      return load<int8_t>(p);
+    case AttributeType::kUint8:
+      return load<uint8_t>(p);
+    case AttributeType::kInt16:
+      return load<int16_t>(p);
+    case AttributeType::kUint16:
+      return load<uint16_t>(p);
+    case AttributeType::kInt32:
+      return load<int32_t>(p);
+    case AttributeType::kUint32:
+      return load<uint32_t>(p);
+    case AttributeType::kFloat32:
+      return load<float>(p);
+    case AttributeType::kFloat64:
+      return load<double>(p);
   }
   return 0;
 }
@@ -102,18 +122,26 @@ double attributeValue(const AttributeProperty& property, const uint8_t* vertex) 
 void storeAttributeValue(const AttributeProperty& property, double value, uint8_t* vertex) {
   uint8_t* p = vertex + property.offset;
   switch (property.type) {
-    case AttributeType::kInt8: return storeRounded<int8_t>(value, p);
-    case AttributeType::kUint8: return storeRounded<uint8_t>(value, p);
-    case AttributeType::kInt16: return storeRounded<int16_t>(value, p);
-    case AttributeType::kUint16: return storeRounded<uint16_t>(value, p);
-    case AttributeType::kInt32: return storeRounded<int32_t>(value, p);
-    case AttributeType::kUint32: return storeRounded<uint32_t>(value, p);
+    case AttributeType::kInt8:
+      return storeRounded<int8_t>(value, p);
+    case AttributeType::kUint8:
+      return storeRounded<uint8_t>(value, p);
+    case AttributeType::kInt16:
+      return storeRounded<int16_t>(value, p);
+    case AttributeType::kUint16:
+      return storeRounded<uint16_t>(value, p);
+    case AttributeType::kInt32:
+      return storeRounded<int32_t>(value, p);
+    case AttributeType::kUint32:
+      return storeRounded<uint32_t>(value, p);
     case AttributeType::kFloat32: {
       const float v = float(value);
       std::memcpy(p, &v, sizeof v);
       return;
     }
-    case AttributeType::kFloat64: std::memcpy(p, &value, sizeof value); return;
+    case AttributeType::kFloat64:
+      std::memcpy(p, &value, sizeof value);
+      return;
   }
 }
 

@@ -68,7 +68,8 @@ Status MpiBatchRanks::gatherRows(std::vector<std::pair<size_t, std::string>>& ro
     MI_RETURN_IF_ERROR(detail::recvBytes(comm_, peer, kRowsTag, sizes, sizeof(sizes), cancel_));
     std::vector<uint64_t> heads(2 * sizes[0]);
     std::string texts(sizes[1], '\0');
-    MI_RETURN_IF_ERROR(detail::recvBytes(comm_, peer, kRowsTag, heads.data(), heads.size() * sizeof(uint64_t), cancel_));
+    MI_RETURN_IF_ERROR(
+        detail::recvBytes(comm_, peer, kRowsTag, heads.data(), heads.size() * sizeof(uint64_t), cancel_));
     MI_RETURN_IF_ERROR(detail::recvBytes(comm_, peer, kRowsTag, texts.data(), texts.size(), cancel_));
     size_t at = 0;
     for (size_t r = 0; r < size_t(sizes[0]); ++r) {

@@ -6,9 +6,9 @@
 #include <climits>
 #include <type_traits>
 
+#include "mi/elapsed.h"
 #include "mi/mesh_slab_source.h"
 #include "mi/progress_view.h"
-#include "mi/elapsed.h"
 #include "mpi_wait.h"
 #include "record_exchange.h"
 #include "slab_stream.h"
@@ -101,9 +101,9 @@ uint64_t MpiSlabRanks::messageBytes(uint32_t attribute_bytes) const {
   return detail::exchangeBufferBytes(attribute_bytes) + kMpiTransportBytes;
 }
 
-Status MpiSlabRanks::resample(const MeshView& faces, const GridSpec& grid, const SlabPlan& plan, ooc::SpillSlabStore& store,
-                              MeshSink& sink, ResampleStats& stats, InsideRule inside, const CancelToken* cancel,
-                              RunProgress* progress) {
+Status MpiSlabRanks::resample(const MeshView& faces, const GridSpec& grid, const SlabPlan& plan,
+                              ooc::SpillSlabStore& store, MeshSink& sink, ResampleStats& stats, InsideRule inside,
+                              const CancelToken* cancel, RunProgress* progress) {
   const detail::SlabOwners owners(plan.slabCount(), ranks_);
   const size_t z_lines = size_t(grid.nodes[0]) * size_t(grid.nodes[1]);
   if (z_lines > size_t(INT_MAX)) return {StatusCode::kUnsupported, "a grid of more than 2^31 Z lines across ranks"};

@@ -27,7 +27,8 @@ Status waitAll(std::span<MPI_Request> requests, MPI_Status* statuses, const Canc
   auto pause = std::chrono::microseconds(1);
   for (;;) {
     int done = 0;
-    const int code = MPI_Testall(int(requests.size()), requests.data(), &done, statuses ? statuses : MPI_STATUSES_IGNORE);
+    const int code =
+        MPI_Testall(int(requests.size()), requests.data(), &done, statuses ? statuses : MPI_STATUSES_IGNORE);
     if (code != MPI_SUCCESS) return mpiError(code, "MPI_Testall");
     if (done) return Status::ok();
     MI_RETURN_IF_ERROR(checkCancel(cancel));

@@ -117,18 +117,20 @@ Status exchangeRecords(MPI_Comm comm, const SlabOwners& owners, SlabStore& store
         int bytes = 0;
         MPI_Get_count(&statuses[0], MPI_BYTE, &bytes);
         ChunkHeader in;
-        if (size_t(bytes) < sizeof in) return ioError("rank " + std::to_string(from) + " sent a truncated record message");
+        if (size_t(bytes) < sizeof in)
+          return ioError("rank " + std::to_string(from) + " sent a truncated record message");
         std::memcpy(&in, receiving.data(), sizeof in);
         const size_t record_bytes = in.count * sizeof(LineRecord), payload_bytes = size_t(in.count) * stride;
         if (in.count > kExchangeRecords || size_t(bytes) != sizeof in + record_bytes + payload_bytes ||
-            (in.count > 0 && (int(in.slab) >= owners.slabCount() || owners.ownerOf(int(in.slab)) != rank ||
-                              in.family >= kAxisCount)))
+            (in.count > 0 &&
+             (int(in.slab) >= owners.slabCount() || owners.ownerOf(int(in.slab)) != rank || in.family >= kAxisCount)))
           return ioError("rank " + std::to_string(from) + " sent a malformed record message");
         if (local.isOk() && in.count > 0) {
           received.records.resize(in.count);
           received.payload.resize(payload_bytes);
           std::memcpy(received.records.data(), receiving.data() + sizeof in, record_bytes);
-          if (payload_bytes) std::memcpy(received.payload.data(), receiving.data() + sizeof in + record_bytes, payload_bytes);
+          if (payload_bytes)
+            std::memcpy(received.payload.data(), receiving.data() + sizeof in + record_bytes, payload_bytes);
           local = store.append(int(in.slab), Axis(in.family), received);
         }
         received_all = in.last != 0;

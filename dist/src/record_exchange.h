@@ -55,7 +55,7 @@ class OwnedWindingStore final : public SlabStore {
 
 /// What a rank sent to the others.
 struct Traffic {
-  uint64_t records_sent = 0;     ///< intercept records routed to another rank's slabs
+  uint64_t records_sent = 0;  ///< intercept records routed to another rank's slabs
   uint64_t record_bytes_sent = 0;
   uint64_t slab_bytes_sent = 0;  ///< sealed slab tables sent to rank 0
   uint64_t messages = 0;
@@ -68,10 +68,10 @@ uint64_t exchangeBufferBytes(uint32_t stride);
 
 /// Moves every record of `store` whose slab another rank owns to that rank's store, in R - 1
 /// pairwise rounds (round j: to rank + j, from rank - j), each a stream of messages of at most
-/// kExchangeRecords records (with their `stride` payload bytes each); a rank holds one (slab, family) taken from its store and two
-/// message buffers at a time. A local failure (a spill file that does not read back, a full
-/// disk) ends this rank's sending early and drops what it still receives, so the peers never
-/// wait; it is returned at the end. kCancelled at once when `cancel` is requested.
+/// kExchangeRecords records (with their `stride` payload bytes each); a rank holds one (slab, family) taken from its
+/// store and two message buffers at a time. A local failure (a spill file that does not read back, a full disk) ends
+/// this rank's sending early and drops what it still receives, so the peers never wait; it is returned at the end.
+/// kCancelled at once when `cancel` is requested.
 Status exchangeRecords(MPI_Comm comm, const SlabOwners& owners, SlabStore& store, uint32_t stride,
                        const CancelToken* cancel, Traffic& traffic);
 

@@ -41,7 +41,7 @@ class RankedSlabSource final : public SlabSource {
   const SlabOwners& owners_;
   SlabSource& own_;
   const CancelToken* cancel_;
-  int next_ = 0;               ///< the next slab to give
+  int next_ = 0;                 ///< the next slab to give
   std::vector<uint8_t> failed_;  ///< per rank: its stream ended with a failure
 };
 

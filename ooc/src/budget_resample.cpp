@@ -1,7 +1,7 @@
 #include "mi/ooc/budget_resample.h"
 
-#include <tbb/task_arena.h>
 #include <sys/stat.h>
+#include <tbb/task_arena.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -11,6 +11,8 @@
 #include <memory>
 #include <utility>
 
+#include "mi/elapsed.h"
+#include "mi/face_batch.h"
 #include "mi/grid_sizing.h"
 #include "mi/ooc/external_dereference.h"
 #include "mi/ooc/mapped_mesh.h"
@@ -20,8 +22,6 @@
 #include "mi/ooc/slab_planner.h"
 #include "mi/ooc/windowed_mesh.h"
 #include "mi/progress_view.h"
-#include "mi/elapsed.h"
-#include "mi/face_batch.h"
 
 namespace mi::ooc {
 
@@ -83,8 +83,8 @@ struct HeldInput {
 // A compressed input is first decompressed to an unnamed file on the spill disk, so that it is
 // then held like an uncompressed one (binary PLY and STL mapped, text parsed a window at a
 // time) instead of whole in RAM. `out` stays closed for an uncompressed input.
-Status inflateInput(const std::string& input, const BudgetOptions& options, SpillManager& manager,
-                    BudgetStats& stats, File& out) {
+Status inflateInput(const std::string& input, const BudgetOptions& options, SpillManager& manager, BudgetStats& stats,
+                    File& out) {
   std::string compression;
   MI_RETURN_IF_ERROR(inputCompression(input, compression));
   if (compression.empty()) return Status::ok();
@@ -112,9 +112,10 @@ Status openInput(const std::string& input, const BudgetOptions& options, uint64_
     window.options.dereference.cancel = options.cancel;
     stats.mapped = true;
     held.bytes = window.input_bytes;
-    held.what = "mapped input: " + (window.resident ? "vertex array " + formatByteSize(held.mapped->vertexBytes())
-                                                    : "vertex window of " + std::to_string(window.options.window_vertices) +
-                                                          " vertices per thread");
+    held.what = "mapped input: " +
+                (window.resident
+                     ? "vertex array " + formatByteSize(held.mapped->vertexBytes())
+                     : "vertex window of " + std::to_string(window.options.window_vertices) + " vertices per thread");
     // Checked before the join, which may take a while: the rest is checked after planning.
     const uint64_t held_floor = process_bytes + held.bytes + kMinSpillBufferBytes;
     if (held_floor > limit)
@@ -279,8 +280,7 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
     footprint.kept_surface_factor += std::ldexp(1.0, -l);
   }
   beginStage(progress, RunStage::kPlan, 0);
-  MI_RETURN_IF_ERROR(
-      estimateLoadFor(*run.faces, run.grid, samplingFits(run.grid, limit), run.load, options.cancel));
+  MI_RETURN_IF_ERROR(estimateLoadFor(*run.faces, run.grid, samplingFits(run.grid, limit), run.load, options.cancel));
   if (ranks) MI_RETURN_IF_ERROR(ranks->reduceLoad(run.load));
   stats.estimated_records = run.load.total;
   MI_RETURN_IF_ERROR(planRun(run.grid, run.load, footprint, *run.budget, options.slabs, options.safety, run.plan));
@@ -288,7 +288,8 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
     // Each rank seals the slabs it owns: a slab for every rank when that takes no more RAM.
     const SlabPlan per_rank(run.grid, ranks->rankCount());
     auto largest = [&](const SlabPlan& p) {
-      return largestSlabBytes(run.grid, run.load, p, options.safety, footprint.attribute_bytes, footprint.bytes_per_line);
+      return largestSlabBytes(run.grid, run.load, p, options.safety, footprint.attribute_bytes,
+                              footprint.bytes_per_line);
     };
     if (options.slabs == 0 && run.plan.slabs.slabCount() < per_rank.slabCount() &&
         largest(per_rank) <= largest(run.plan.slabs))
@@ -313,8 +314,7 @@ Status finishRun(const std::string& input, PreparedRun& run, const Status& statu
 // Runs `pipeline(faces, store)` on the prepared run's faces and spill store (the pipeline
 // publishes its own stages), then collects the figures of the disk side.
 template <class Pipeline>
-Status runThroughStore(const std::string& input, PreparedRun& run, BudgetStats& stats,
-                       Pipeline&& pipeline) {
+Status runThroughStore(const std::string& input, PreparedRun& run, BudgetStats& stats, Pipeline&& pipeline) {
   Status status;
   {
     SpillSlabStore store(run.grid, run.plan.slabs, *run.manager, run.plan.spill_buffer_bytes,

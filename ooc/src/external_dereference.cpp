@@ -97,8 +97,8 @@ Status OutlierJoin::create(const MappedMesh& mesh, SpillManager& spill, Derefere
                            std::unique_ptr<OutlierJoin>& out) {
   std::unique_ptr<OutlierJoin> join(new OutlierJoin(mesh, spill, std::move(options), threads));
   const uint64_t vertices = std::max<uint64_t>(mesh.vertexCount(), 1);
-  MI_RETURN_IF_ERROR(join->newBuckets(size_t((vertices + join->vertex_block_ - 1) / join->vertex_block_),
-                                      join->vertex_buckets_));
+  MI_RETURN_IF_ERROR(
+      join->newBuckets(size_t((vertices + join->vertex_block_ - 1) / join->vertex_block_), join->vertex_buckets_));
   out = std::move(join);
   return Status::ok();
 }
@@ -167,8 +167,9 @@ Status OutlierJoin::finish(uint64_t outliers, const std::function<void(const cha
 Status OutlierJoin::resolve(uint64_t face_block, std::vector<std::unique_ptr<Bucket>>& face_buckets) {
   const uint64_t coordinate_bytes = 3 * uint64_t(mesh_.coordinateBytes());
   const uint64_t blocks = face_buckets.size();
-  const uint64_t buffer_limit = std::clamp<uint64_t>(options_.ram_bytes / 2 / (uint64_t(threads_) * std::max<uint64_t>(blocks, 1)),
-                                                     kMinBucketBuffer, kMaxBucketBuffer);
+  const uint64_t buffer_limit =
+      std::clamp<uint64_t>(options_.ram_bytes / 2 / (uint64_t(threads_) * std::max<uint64_t>(blocks, 1)),
+                           kMinBucketBuffer, kMaxBucketBuffer);
   PerThread<std::vector<std::vector<char>>> buffers([&] { return std::vector<std::vector<char>>(blocks); });
   std::vector<char> chunk;
   for (size_t k = 0; k < vertex_buckets_.size(); ++k) {

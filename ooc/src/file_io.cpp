@@ -96,7 +96,8 @@ Status fileError(const std::string& name, const std::string& action, int err) {
 }
 
 Status fileErrorAt(const std::string& name, const std::string& action, uint64_t offset, int err) {
-  return fileFailure(name + ": " + action + " failed at byte " + std::to_string(offset) + ": " + std::strerror(err), err);
+  return fileFailure(name + ": " + action + " failed at byte " + std::to_string(offset) + ": " + std::strerror(err),
+                     err);
 }
 
 File::File(File&& other) noexcept

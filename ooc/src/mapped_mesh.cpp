@@ -1,9 +1,5 @@
 #include "mi/ooc/mapped_mesh.h"
 
-#include "mi/ooc/mesh_reader.h"
-#include "mi/parallel.h"
-#include "mi/face_batch.h"
-
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -16,6 +12,9 @@
 #include <vector>
 
 #include "little_endian.h"
+#include "mi/face_batch.h"
+#include "mi/ooc/mesh_reader.h"
+#include "mi/parallel.h"
 #include "ply_header.h"
 #include "reader_detail.h"
 #include "stl_layout.h"
@@ -93,7 +92,8 @@ Status MappedMesh::parsePly(const std::string& path) {
   is_ply_ = true;
   const std::string_view head(region_.data(), std::min(region_.size(), kMaxHeaderBytes));
   auto unsupported = [&](const std::string& why) { return Status(StatusCode::kUnsupported, path + ": " + why); };
-  if (head.find("end_header") == std::string_view::npos) return unsupported("PLY header longer than the mapped reader reads");
+  if (head.find("end_header") == std::string_view::npos)
+    return unsupported("PLY header longer than the mapped reader reads");
   detail::PlyHeader header;
   MI_RETURN_IF_ERROR(detail::parseHeader(path, head, header));
   uint64_t vertex_count = 0;
@@ -153,7 +153,8 @@ Status MappedMesh::parsePly(const std::string& path) {
   if (!have_vertex || !have_face || face_count_ == 0) return unsupported("no vertex or face element");
   plain_faces_ = count_bytes_ == 1 && index_bytes_ == 4 && (!index_signed_ || vertex_count_ <= uint64_t(INT32_MAX));
   // Not all faces are triangles (or the file is truncated): the in-RAM reader says which.
-  if (offset != region_.size()) return unsupported("faces are not all triangles or the file size does not match the header");
+  if (offset != region_.size())
+    return unsupported("faces are not all triangles or the file size does not match the header");
   return Status::ok();
 }
 
@@ -187,7 +188,8 @@ bool MappedMesh::decodeCorners(size_t face, uint32_t (&v)[3]) const {
   const char* f = region_.data() + at + list_offset_;
   const int64_t n = count_bytes_ == 1 ? int64_t(uint8_t(f[0])) : loadInteger(f, count_bytes_, count_signed_);
   if (n != 3) {
-    noteBad(at, "face " + std::to_string(face) + " has " + std::to_string(n) + " corners, the mapped reader needs triangles");
+    noteBad(at, "face " + std::to_string(face) + " has " + std::to_string(n) +
+                    " corners, the mapped reader needs triangles");
     return false;
   }
   f += count_bytes_;
@@ -257,11 +259,11 @@ Status MappedMesh::keepAttributes(const AttributeSelection& selection) {
     AttributeRun* last = attribute_runs_.empty() ? nullptr : &attribute_runs_.back();
     if (last && last->record_offset + last->bytes == at && last->packed_offset + last->bytes == p.offset)
       last->bytes += bytes;
-    else
-      attribute_runs_.push_back({at, p.offset, bytes});
+    else attribute_runs_.push_back({at, p.offset, bytes});
   }
   const bool single = attribute_runs_.size() == 1 && attribute_runs_[0].packed_offset == 0;
-  single_run_bytes_ = single && (attribute_runs_[0].bytes == 3 || attribute_runs_[0].bytes == 4) ? attribute_runs_[0].bytes : 0;
+  single_run_bytes_ =
+      single && (attribute_runs_[0].bytes == 3 || attribute_runs_[0].bytes == 4) ? attribute_runs_[0].bytes : 0;
   single_run_offset_ = single ? attribute_runs_[0].record_offset : 0;
   return Status::ok();
 }
@@ -274,13 +276,26 @@ void MappedMesh::copyAttributeRuns(const char* p, uint8_t* out) const {
     const char* from = p + run.record_offset;
     // Fixed sizes are inlined; a library call per corner cost more than the copy (RGB: 3 bytes).
     switch (run.bytes) {
-      case 1: std::memcpy(to, from, 1); break;
-      case 2: std::memcpy(to, from, 2); break;
-      case 3: std::memcpy(to, from, 3); break;
-      case 4: std::memcpy(to, from, 4); break;
-      case 8: std::memcpy(to, from, 8); break;
-      case 12: std::memcpy(to, from, 12); break;
-      default: std::memcpy(to, from, run.bytes);
+      case 1:
+        std::memcpy(to, from, 1);
+        break;
+      case 2:
+        std::memcpy(to, from, 2);
+        break;
+      case 3:
+        std::memcpy(to, from, 3);
+        break;
+      case 4:
+        std::memcpy(to, from, 4);
+        break;
+      case 8:
+        std::memcpy(to, from, 8);
+        break;
+      case 12:
+        std::memcpy(to, from, 12);
+        break;
+      default:
+        std::memcpy(to, from, run.bytes);
     }
   }
 }
@@ -349,13 +364,16 @@ std::optional<Aabb> MappedMesh::knownBounds() const {
   size_t bad = SIZE_MAX;
   for (const PartialBounds& p : partial) {
     bad = std::min(bad, p.bad);
-    box.add(Vec3d{std::min<double>(p.lo[0], p.dlo[0]), std::min<double>(p.lo[1], p.dlo[1]), std::min<double>(p.lo[2], p.dlo[2])});
-    box.add(Vec3d{std::max<double>(p.hi[0], p.dhi[0]), std::max<double>(p.hi[1], p.dhi[1]), std::max<double>(p.hi[2], p.dhi[2])});
+    box.add(Vec3d{std::min<double>(p.lo[0], p.dlo[0]), std::min<double>(p.lo[1], p.dlo[1]),
+                  std::min<double>(p.lo[2], p.dlo[2])});
+    box.add(Vec3d{std::max<double>(p.hi[0], p.dhi[0]), std::max<double>(p.hi[1], p.dhi[1]),
+                  std::max<double>(p.hi[2], p.dhi[2])});
   }
   if (bad == SIZE_MAX) return box;
   if (is_ply_) noteBad(vertex_offset_ + bad * vertex_stride_, "non-finite coordinate in vertex " + std::to_string(bad));
-  else noteBad(firstNonFinite(region_.data() + detail::stl::cornerOffset(bad, 0)) + detail::stl::cornerOffset(bad, 0),
-               "non-finite coordinate in triangle " + std::to_string(bad));
+  else
+    noteBad(firstNonFinite(region_.data() + detail::stl::cornerOffset(bad, 0)) + detail::stl::cornerOffset(bad, 0),
+            "non-finite coordinate in triangle " + std::to_string(bad));
   return std::nullopt;
 }
 

@@ -1,19 +1,21 @@
 // readMesh: opening, decompression, format detection and the helpers shared by the readers.
 #include "mi/ooc/mesh_reader.h"
-#include "mi/ooc/ram_budget.h"
-#include "compressed_input.h"
-#include "reader_detail.h"
-#include "stl_layout.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
 #include <memory>
 #include <new>
+
+#include "compressed_input.h"
+#include "mi/ooc/ram_budget.h"
+#include "reader_detail.h"
+#include "stl_layout.h"
 
 namespace mi::ooc {
 namespace {
@@ -90,8 +92,7 @@ std::string extensionHint(std::string name) {
   return name.substr(dot + 1);
 }
 
-Status parseDetected(const std::string& path, std::string_view bytes, IndexedMesh& out,
-                     ReadReport& report) {
+Status parseDetected(const std::string& path, std::string_view bytes, IndexedMesh& out, ReadReport& report) {
   using namespace detail;
   // Binary STL first: its free-form header may well start with "solid".
   if (hasBinaryStlSize(bytes)) return parseStlBinary(path, bytes, out, report);
@@ -165,10 +166,14 @@ Status guardedRead(const std::string& name, IndexedMesh& out, ReadReport* report
 
 const char* meshFormatName(MeshFormat format) {
   switch (format) {
-    case MeshFormat::kPly: return "PLY";
-    case MeshFormat::kObj: return "OBJ";
-    case MeshFormat::kStl: return "STL";
-    case MeshFormat::kOff: return "OFF";
+    case MeshFormat::kPly:
+      return "PLY";
+    case MeshFormat::kObj:
+      return "OBJ";
+    case MeshFormat::kStl:
+      return "STL";
+    case MeshFormat::kOff:
+      return "OFF";
   }
   return "?";
 }

@@ -14,14 +14,13 @@ namespace {
 
 // Recognised so that anything else (including binary garbage) is reported, not skipped.
 constexpr std::string_view kSkippedStatements[] = {
-    "vt",    "vn",   "vp",      "g",        "o",        "s",      "usemtl", "mtllib",     "l",
-    "p",     "cstype", "deg",   "bmat",     "step",     "curv",   "curv2",  "surf",       "parm",
-    "trim",  "hole", "scrv",    "sp",       "end",      "con",    "mg",     "bevel",      "c_interp",
-    "d_interp", "lod", "maplib", "usemap", "shadow_obj", "trace_obj", "ctech", "stech", "call", "csh"};
+    "vt",     "vn",         "vp",        "g",     "o",     "s",     "usemtl",   "mtllib",   "l",    "p",
+    "cstype", "deg",        "bmat",      "step",  "curv",  "curv2", "surf",     "parm",     "trim", "hole",
+    "scrv",   "sp",         "end",       "con",   "mg",    "bevel", "c_interp", "d_interp", "lod",  "maplib",
+    "usemap", "shadow_obj", "trace_obj", "ctech", "stech", "call",  "csh"};
 
 bool isSkippedStatement(std::string_view token) {
-  return std::find(std::begin(kSkippedStatements), std::end(kSkippedStatements), token) !=
-         std::end(kSkippedStatements);
+  return std::find(std::begin(kSkippedStatements), std::end(kSkippedStatements), token) != std::end(kSkippedStatements);
 }
 
 }  // namespace
@@ -93,8 +92,9 @@ Status parseObj(std::string_view name, std::string_view bytes, IndexedMesh& out,
           }
         } else if (k < 0) {
           if (-k > defined) {
-            return lineError(name, line, "relative face index " + std::to_string(k) + " out of range (" +
-                                             std::to_string(defined) + " vertices so far)");
+            return lineError(name, line,
+                             "relative face index " + std::to_string(k) + " out of range (" + std::to_string(defined) +
+                                 " vertices so far)");
           }
           index = defined + k;
         } else {
@@ -112,8 +112,9 @@ Status parseObj(std::string_view name, std::string_view bytes, IndexedMesh& out,
     cursor.skipLine();
   }
   if (max_index >= static_cast<int64_t>(out.positions.size())) {
-    return lineError(name, max_index_line, "face index " + std::to_string(max_index + 1) + " out of range (" +
-                                               std::to_string(out.positions.size()) + " vertices)");
+    return lineError(name, max_index_line,
+                     "face index " + std::to_string(max_index + 1) + " out of range (" +
+                         std::to_string(out.positions.size()) + " vertices)");
   }
   out.attributes = std::move(colours);
   return Status::ok();

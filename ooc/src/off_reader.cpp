@@ -58,8 +58,8 @@ Status parseOff(std::string_view name, std::string_view bytes, IndexedMesh& out,
   std::string_view next;
   const bool counts_on_header_line = cursor.lineToken(next);
   if (counts_on_header_line && next == "BINARY") {
-    return {StatusCode::kUnsupported, std::string(name) + ": line " + std::to_string(header_line) +
-                                          ": binary OFF is not supported"};
+    return {StatusCode::kUnsupported,
+            std::string(name) + ": line " + std::to_string(header_line) + ": binary OFF is not supported"};
   }
   int64_t vertex_count = 0;
   int64_t face_count = 0;
@@ -82,9 +82,9 @@ Status parseOff(std::string_view name, std::string_view bytes, IndexedMesh& out,
   }
   const uint64_t available = cursor.remaining() + 1;  // the last line needs no newline
   if (nv > available / kMinVertexBytes || nf > (available - nv * kMinVertexBytes) / kMinFaceBytes) {
-    return lineError(name, count_line, "header declares " + std::to_string(nv) + " vertices and " +
-                                           std::to_string(nf) + " faces but only " +
-                                           std::to_string(cursor.remaining()) + " bytes follow");
+    return lineError(name, count_line,
+                     "header declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+                         " faces but only " + std::to_string(cursor.remaining()) + " bytes follow");
   }
 
   out.positions.reserve(nv);
@@ -94,8 +94,7 @@ Status parseOff(std::string_view name, std::string_view bytes, IndexedMesh& out,
     for (int axis = 0; axis < (homogeneous ? 4 : 3); ++axis) {
       double& value = axis < 3 ? p[axis] : w;
       if (!cursor.nextToken(tok)) {
-        return fail("file ends after " + std::to_string(v) + " of " + std::to_string(nv) +
-                                                  " vertices");
+        return fail("file ends after " + std::to_string(v) + " of " + std::to_string(nv) + " vertices");
       }
       if (!parseDouble(tok, value)) return fail("malformed vertex coordinate " + quoted(tok));
     }
@@ -112,8 +111,7 @@ Status parseOff(std::string_view name, std::string_view bytes, IndexedMesh& out,
   for (uint64_t f = 0; f < nf; ++f) {
     int64_t n = 0;
     if (!cursor.nextToken(tok)) {
-      return fail("file ends after " + std::to_string(f) + " of " + std::to_string(nf) +
-                                                " faces");
+      return fail("file ends after " + std::to_string(f) + " of " + std::to_string(nf) + " faces");
     }
     if (!parseInt64(tok, n)) return fail("malformed face vertex count " + quoted(tok));
     if (n < 3) return fail("face with " + std::to_string(n) + " vertices (at least 3 needed)");
@@ -121,13 +119,11 @@ Status parseOff(std::string_view name, std::string_view bytes, IndexedMesh& out,
     for (int64_t k = 0; k < n; ++k) {
       int64_t index = 0;
       if (!cursor.lineToken(tok)) {
-        return fail("face lists " + std::to_string(k) + " of its " + std::to_string(n) +
-                                                  " vertex indices");
+        return fail("face lists " + std::to_string(k) + " of its " + std::to_string(n) + " vertex indices");
       }
       if (!parseInt64(tok, index)) return fail("malformed face index " + quoted(tok));
       if (index < 0 || static_cast<uint64_t>(index) >= nv) {
-        return fail("face index " + std::to_string(index) + " out of range (" +
-                                                  std::to_string(nv) + " vertices)");
+        return fail("face index " + std::to_string(index) + " out of range (" + std::to_string(nv) + " vertices)");
       }
       polygon.push_back(static_cast<uint32_t>(index));
     }

@@ -95,8 +95,10 @@ Status openInPlace(const std::string& path, const CancelToken* cancel, int& fd) 
 
 bool isSameFile(const std::string& a, const std::string& b) {
   if (a == "-" || b == "-") return a == b;
-  struct stat sa {}, sb {};
-  if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0) return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+  struct stat sa {
+  }, sb{};
+  if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0)
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
   std::error_code ec_a, ec_b;
   const fs::path pa = fs::weakly_canonical(fs::absolute(a, ec_a), ec_a);
   const fs::path pb = fs::weakly_canonical(fs::absolute(b, ec_b), ec_b);
@@ -113,7 +115,10 @@ Status refuseSameFile(const std::string& output, const std::string& other, const
 }
 
 OutputFile::OutputFile(std::string path, std::string target, bool in_place, File file, std::string tmp_path)
-    : path_(std::move(path)), target_(std::move(target)), in_place_(in_place), file_(std::move(file)),
+    : path_(std::move(path)),
+      target_(std::move(target)),
+      in_place_(in_place),
+      file_(std::move(file)),
       tmp_path_(std::move(tmp_path)) {
   buffer_.reserve(kBufferBytes + 256);
 }
@@ -141,7 +146,8 @@ Status OutputFile::open(const std::string& path, std::unique_ptr<OutputFile>& ou
   removeStaleOutputTemporaries(d.target);
   const std::string tmp = outputTemporaryPath(d.target, ::getpid());
   File file;
-  MI_RETURN_IF_ERROR(File::open(tmp, O_WRONLY | O_CREAT | O_TRUNC, file, 0666, path, "creating the temporary file " + tmp));
+  MI_RETURN_IF_ERROR(
+      File::open(tmp, O_WRONLY | O_CREAT | O_TRUNC, file, 0666, path, "creating the temporary file " + tmp));
   out.reset(new OutputFile(path, d.target, false, std::move(file), tmp));
   return Status::ok();
 }

@@ -34,13 +34,17 @@ bool plyTypeFromName(std::string_view name, PlyType& type) {
 size_t plyTypeSize(PlyType t) {
   switch (t) {
     case PlyType::kInt8:
-    case PlyType::kUint8: return 1;
+    case PlyType::kUint8:
+      return 1;
     case PlyType::kInt16:
-    case PlyType::kUint16: return 2;
+    case PlyType::kUint16:
+      return 2;
     case PlyType::kInt32:
     case PlyType::kUint32:
-    case PlyType::kFloat32: return 4;
-    case PlyType::kFloat64: return 8;
+    case PlyType::kFloat32:
+      return 4;
+    case PlyType::kFloat64:
+      return 8;
   }
   return 1;
 }
@@ -81,8 +85,7 @@ Status parseHeader(std::string_view name, std::string_view bytes, PlyHeader& hea
       PlyElement element;
       std::string_view count_tok;
       int64_t count = 0;
-      if (!cursor.lineToken(tok) || !cursor.lineToken(count_tok) || !parseInt64(count_tok, count) ||
-          count < 0) {
+      if (!cursor.lineToken(tok) || !cursor.lineToken(count_tok) || !parseInt64(count_tok, count) || count < 0) {
         return lineError(name, line, "malformed element line (expected: element <name> <count>)");
       }
       element.name = std::string(tok);
@@ -136,7 +139,8 @@ Status assignRoles(std::string_view name, PlyHeader& header, uint64_t& vertex_co
           }
         }
         if (!found) {
-          return lineError(name, element.line, std::string("vertex element has no '") + axis_names[axis] + "' property");
+          return lineError(name, element.line,
+                           std::string("vertex element has no '") + axis_names[axis] + "' property");
         }
       }
       for (PlyProperty& prop : element.props) {
@@ -145,8 +149,8 @@ Status assignRoles(std::string_view name, PlyHeader& header, uint64_t& vertex_co
         attributes.add(prop.name, attributeType(prop.type));
       }
       if (element.count > kMaxVertices) {
-        return lineError(name, element.line, std::to_string(element.count) +
-                                                 " vertices exceed the limit of 2^32-1 (uint32 indices)");
+        return lineError(name, element.line,
+                         std::to_string(element.count) + " vertices exceed the limit of 2^32-1 (uint32 indices)");
       }
       vertex_count = element.count;
     } else if (element.name == "face") {

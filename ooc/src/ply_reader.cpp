@@ -31,12 +31,18 @@ T loadRaw(const unsigned char* p, bool swap) {
 template <class Out>
 Out loadAs(const unsigned char* p, PlyType t, bool swap) {
   switch (t) {
-    case PlyType::kInt8: return static_cast<Out>(loadRaw<int8_t>(p, swap));
-    case PlyType::kUint8: return static_cast<Out>(loadRaw<uint8_t>(p, swap));
-    case PlyType::kInt16: return static_cast<Out>(loadRaw<int16_t>(p, swap));
-    case PlyType::kUint16: return static_cast<Out>(loadRaw<uint16_t>(p, swap));
-    case PlyType::kInt32: return static_cast<Out>(loadRaw<int32_t>(p, swap));
-    case PlyType::kUint32: return static_cast<Out>(loadRaw<uint32_t>(p, swap));
+    case PlyType::kInt8:
+      return static_cast<Out>(loadRaw<int8_t>(p, swap));
+    case PlyType::kUint8:
+      return static_cast<Out>(loadRaw<uint8_t>(p, swap));
+    case PlyType::kInt16:
+      return static_cast<Out>(loadRaw<int16_t>(p, swap));
+    case PlyType::kUint16:
+      return static_cast<Out>(loadRaw<uint16_t>(p, swap));
+    case PlyType::kInt32:
+      return static_cast<Out>(loadRaw<int32_t>(p, swap));
+    case PlyType::kUint32:
+      return static_cast<Out>(loadRaw<uint32_t>(p, swap));
     case PlyType::kFloat32:
       MI_ASSERT(std::is_floating_point_v<Out>);
       if constexpr (std::is_floating_point_v<Out>) return static_cast<Out>(loadRaw<float>(p, swap));
@@ -55,8 +61,13 @@ class BinarySource {
   static constexpr bool kAscii = false;
 
   BinarySource(std::string_view name, std::string_view bytes, size_t offset, bool swap)
-      : name_(name), data_(reinterpret_cast<const unsigned char*>(bytes.data())), size_(bytes.size()),
-        pos_(offset), last_(offset), swap_(swap), passed_(bytes) {}
+      : name_(name),
+        data_(reinterpret_cast<const unsigned char*>(bytes.data())),
+        size_(bytes.size()),
+        pos_(offset),
+        last_(offset),
+        swap_(swap),
+        passed_(bytes) {}
 
   bool readCoordinate(PlyType t, double& value) {
     if (!take(plyTypeSize(t))) return false;
@@ -169,7 +180,8 @@ class AsciiSource {
   // A finite number beyond the float range would be stored as an infinity (1e39 in a float
   // property): refused like a malformed number, naming its line.
   bool fitsFloat(bool is_float, double value) {
-    if (!is_float || !std::isfinite(value) || std::fabs(value) <= double(std::numeric_limits<float>::max())) return true;
+    if (!is_float || !std::isfinite(value) || std::fabs(value) <= double(std::numeric_limits<float>::max()))
+      return true;
     overflow_ = true;
     return false;
   }
@@ -204,8 +216,8 @@ uint64_t minItemBytes(const PlyElement& element, bool ascii, bool valid_faces) {
 template <class Source>
 Status parseElement(const PlyElement& element, uint64_t vertex_count, Source& src, std::vector<uint32_t>& polygon,
                     IndexedMesh& out, ReadReport& report) {
-  const bool is_vertex = std::any_of(element.props.begin(), element.props.end(),
-                                     [](const PlyProperty& p) { return p.role == Role::kX; });
+  const bool is_vertex =
+      std::any_of(element.props.begin(), element.props.end(), [](const PlyProperty& p) { return p.role == Role::kX; });
   const bool is_face = std::any_of(element.props.begin(), element.props.end(),
                                    [](const PlyProperty& p) { return p.role == Role::kIndices; });
   if (is_vertex) out.positions.reserve(element.count);
@@ -277,8 +289,8 @@ Status parseBody(std::string_view name, const PlyHeader& header, uint64_t vertex
     const uint64_t available = src.remaining() + (ascii ? 1 : 0);  // the last ascii token needs no separator
     if (element.count > available / min_bytes) {
       return src.failAt(src.position(), "element '" + element.name + "' declares " + std::to_string(element.count) +
-                                            " items (header line " + std::to_string(element.line) +
-                                            ") but only " + std::to_string(src.remaining()) + " bytes remain");
+                                            " items (header line " + std::to_string(element.line) + ") but only " +
+                                            std::to_string(src.remaining()) + " bytes remain");
     }
     MI_RETURN_IF_ERROR(parseElement(element, vertex_count, src, polygon, out, report));
   }

@@ -45,12 +45,23 @@ Status parseByteSize(std::string_view text, uint64_t& bytes) {
     const bool plain = rest.empty() || rest == "B" || rest == "b" || rest == "iB" || rest == "ib";
     if (!plain) return bad();
     switch (unit) {
-      case 'B': if (!rest.empty()) return bad(); break;
-      case 'K': scale = 1024.0; break;
-      case 'M': scale = 1024.0 * 1024; break;
-      case 'G': scale = 1024.0 * 1024 * 1024; break;
-      case 'T': scale = 1024.0 * 1024 * 1024 * 1024; break;
-      default: return bad();
+      case 'B':
+        if (!rest.empty()) return bad();
+        break;
+      case 'K':
+        scale = 1024.0;
+        break;
+      case 'M':
+        scale = 1024.0 * 1024;
+        break;
+      case 'G':
+        scale = 1024.0 * 1024 * 1024;
+        break;
+      case 'T':
+        scale = 1024.0 * 1024 * 1024 * 1024;
+        break;
+      default:
+        return bad();
     }
   }
   const double b = std::floor(value * scale);
@@ -62,7 +73,7 @@ Status parseByteSize(std::string_view text, uint64_t& bytes) {
 std::string formatByteSize(uint64_t bytes) {
   static const char* kUnits[] = {"", "K", "M", "G", "T"};
   int u = 0;
-  while (u < 4 && bytes >= (uint64_t(1024) << (10 * u)) ) ++u;
+  while (u < 4 && bytes >= (uint64_t(1024) << (10 * u))) ++u;
   const uint64_t unit = uint64_t(1) << (10 * u);
   char buf[64];
   if (bytes % unit == 0) std::snprintf(buf, sizeof buf, "%llu%s", (unsigned long long)(bytes / unit), kUnits[u]);
@@ -90,13 +101,20 @@ uint64_t defaultRamBudgetBytes() {
 
 const char* memoryTagName(MemoryTag tag) {
   switch (tag) {
-    case MemoryTag::kProcess: return "process";
-    case MemoryTag::kInputPages: return "input pages";
-    case MemoryTag::kDiscretize: return "discretizer buffers";
-    case MemoryTag::kSpillBuffers: return "spill buffers";
-    case MemoryTag::kSlab: return "slab tables";
-    case MemoryTag::kOutput: return "output";
-    case MemoryTag::kMessages: return "message buffers";
+    case MemoryTag::kProcess:
+      return "process";
+    case MemoryTag::kInputPages:
+      return "input pages";
+    case MemoryTag::kDiscretize:
+      return "discretizer buffers";
+    case MemoryTag::kSpillBuffers:
+      return "spill buffers";
+    case MemoryTag::kSlab:
+      return "slab tables";
+    case MemoryTag::kOutput:
+      return "output";
+    case MemoryTag::kMessages:
+      return "message buffers";
   }
   return "?";
 }

@@ -18,10 +18,8 @@ namespace detail {
 Status parsePly(std::string_view name, std::string_view bytes, IndexedMesh& out, ReadReport& report);
 Status parseObj(std::string_view name, std::string_view bytes, IndexedMesh& out, ReadReport& report);
 Status parseOff(std::string_view name, std::string_view bytes, IndexedMesh& out, ReadReport& report);
-Status parseStlAscii(std::string_view name, std::string_view bytes, IndexedMesh& out,
-                     ReadReport& report);
-Status parseStlBinary(std::string_view name, std::string_view bytes, IndexedMesh& out,
-                      ReadReport& report);
+Status parseStlAscii(std::string_view name, std::string_view bytes, IndexedMesh& out, ReadReport& report);
+Status parseStlBinary(std::string_view name, std::string_view bytes, IndexedMesh& out, ReadReport& report);
 
 /// True when `bytes` is exactly as long as a binary STL with the count stored at byte 80.
 bool hasBinaryStlSize(std::string_view bytes);
@@ -116,8 +114,11 @@ class TextCursor {
  public:
   /// With `hash_comments`, a token starting with '#' comments out the rest of its line.
   TextCursor(std::string_view text, bool hash_comments)
-      : begin_(text.data()), p_(text.data()), end_(text.data() + text.size()),
-        hash_comments_(hash_comments), passed_(text) {}
+      : begin_(text.data()),
+        p_(text.data()),
+        end_(text.data() + text.size()),
+        hash_comments_(hash_comments),
+        passed_(text) {}
 
   uint64_t line() const { return line_; }
   size_t offset() const { return static_cast<size_t>(p_ - begin_); }

@@ -1,9 +1,9 @@
 #include "mi/ooc/run_planner.h"
 
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <tbb/task_arena.h>
 
 namespace mi::ooc {
 
@@ -80,9 +80,10 @@ uint64_t largestSlabBytes(const GridSpec& grid, const LayerLoad& load, const Sla
                           uint32_t attribute_bytes, uint32_t bytes_per_line) {
   uint64_t worst = 0;
   for (int s = 0; s < plan.slabCount(); ++s)
-    worst = std::max(worst, estimateSlabBytes(grid, plan.end(s) - plan.begin(s),
-                                              uint64_t(std::ceil(slabRecords(load, plan.begin(s), plan.end(s), safety))),
-                                              attribute_bytes, bytes_per_line));
+    worst =
+        std::max(worst, estimateSlabBytes(grid, plan.end(s) - plan.begin(s),
+                                          uint64_t(std::ceil(slabRecords(load, plan.begin(s), plan.end(s), safety))),
+                                          attribute_bytes, bytes_per_line));
   return worst;
 }
 
@@ -119,15 +120,14 @@ Status budgetTooSmall(uint64_t limit, uint64_t needed, const std::string& what) 
 }
 
 bool samplingFits(const GridSpec& grid, uint64_t limit) {
-  const uint64_t counters = 2 * (uint64_t(grid.nodes[2]) + 1) * sizeof(uint64_t) *
-                            uint64_t(tbb::this_task_arena::max_concurrency());
+  const uint64_t counters =
+      2 * (uint64_t(grid.nodes[2]) + 1) * sizeof(uint64_t) * uint64_t(tbb::this_task_arena::max_concurrency());
   return counters <= limit / 16;
 }
 
 Status estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool sample, LayerLoad& out,
                        const CancelToken* cancel) {
-  if (sample && estimateSamplingHits(mesh, grid) <= kMaxSamplingHits)
-    return estimateLayerLoad(mesh, grid, out, cancel);
+  if (sample && estimateSamplingHits(mesh, grid) <= kMaxSamplingHits) return estimateLayerLoad(mesh, grid, out, cancel);
   estimateLayerLoadFromAreas(mesh, grid, out);
   return Status::ok();
 }
@@ -139,9 +139,10 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
   const uint64_t stores_min = stores * kMinSpillBufferBytes;
   const uint64_t held = recordsBytes(load, safety, footprint.held_bytes_per_record);
   // A reconstructor keeps the triangles of one shared plane at a time (any plan's boundary).
-  const double densest_plane = load.xy_plane.empty() ? 0 : *std::max_element(load.xy_plane.begin(), load.xy_plane.end());
-  const uint64_t kept = scaled(estimateKeptSurfaceBytes(uint64_t(std::ceil(densest_plane * safety))),
-                               footprint.kept_surface_factor);
+  const double densest_plane =
+      load.xy_plane.empty() ? 0 : *std::max_element(load.xy_plane.begin(), load.xy_plane.end());
+  const uint64_t kept =
+      scaled(estimateKeptSurfaceBytes(uint64_t(std::ceil(densest_plane * safety))), footprint.kept_surface_factor);
   const uint64_t after = footprint.process_bytes + held + recordsBytes(load, safety, footprint.after_bytes_per_record);
 
   // The smallest slab working set this request allows: the requested slabs, else one layer each.
@@ -151,7 +152,8 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
     thinnest = largestSlabBytes(grid, load, out.slabs, safety, footprint.attribute_bytes, footprint.bytes_per_line);
   } else {
     SlabPlan unused;
-    (void)planSlabs(grid, load, UINT64_MAX, safety, unused, thinnest, footprint.attribute_bytes, footprint.bytes_per_line);
+    (void)planSlabs(grid, load, UINT64_MAX, safety, unused, thinnest, footprint.attribute_bytes,
+                    footprint.bytes_per_line);
   }
   const uint64_t thinnest_one = thinnest;
   thinnest = scaled(thinnest, footprint.slab_factor);
@@ -163,7 +165,8 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
                        " " + formatByteSize(thinnest);
     if (kept) what += ", surface kept for the hole closer " + formatByteSize(kept);
     if (held) what += ", output kept in RAM " + formatByteSize(held);
-    if (after > footprint.process_bytes + held) what += ", then simplifying it " + formatByteSize(after - footprint.process_bytes);
+    if (after > footprint.process_bytes + held)
+      what += ", then simplifying it " + formatByteSize(after - footprint.process_bytes);
     return budgetTooSmall(limit, std::max(during, after), what);
   }
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kProcess, footprint.process_bytes, out.process));
@@ -181,14 +184,15 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
     // the slabs half of what is left.
     const uint64_t left = budget.availableBytes();
     const uint64_t spill_need =
-        stores ? std::max(recordsBytes(load, safety, double(sizeof(LineRecord) + footprint.attribute_bytes)), stores_min)
-               : 0;
+        stores
+            ? std::max(recordsBytes(load, safety, double(sizeof(LineRecord) + footprint.attribute_bytes)), stores_min)
+            : 0;
     const uint64_t keep_all = left > spill_need ? left - spill_need : 0;
     const uint64_t slab_budget = std::max(keep_all, (left - stores_min) / 2);
     uint64_t needed = 0;
     const uint64_t per_slab = std::max(uint64_t(double(slab_budget) / footprint.slab_factor), thinnest_one);
-    MI_RETURN_IF_ERROR(
-        planSlabs(grid, load, per_slab, safety, out.slabs, needed, footprint.attribute_bytes, footprint.bytes_per_line));
+    MI_RETURN_IF_ERROR(planSlabs(grid, load, per_slab, safety, out.slabs, needed, footprint.attribute_bytes,
+                                 footprint.bytes_per_line));
   }
   out.slab_bytes =
       scaled(largestSlabBytes(grid, load, out.slabs, safety, footprint.attribute_bytes, footprint.bytes_per_line),
@@ -244,7 +248,8 @@ Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFo
   for (const MeshView* mesh : leaves.meshes) {
     LayerLoad one;
     MI_RETURN_IF_ERROR(estimateLoadFor(*mesh, grid, fits, one));
-    footprint.input_bytes += recordsBytes(one, kDefaultSafety, kStoredBytesPerRecord + mesh->attributeLayout().stride());
+    footprint.input_bytes +=
+        recordsBytes(one, kDefaultSafety, kStoredBytesPerRecord + mesh->attributeLayout().stride());
     addLoad(one, load);
   }
   if (!leaves.meshes.empty()) footprint.input_what += " and their intercepts";

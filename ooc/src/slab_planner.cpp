@@ -103,7 +103,8 @@ void estimateLayerLoadFromAreas(const MeshView& mesh, const GridSpec& grid, Laye
       const double z_hits = std::abs(area.z) / 2, xy_hits = (std::abs(area.x) + std::abs(area.y)) / 2;
       const double lo = std::clamp(std::min({g[0].z, g[1].z, g[2].z}), 0.0, double(nz));
       const double hi = std::clamp(std::max({g[0].z, g[1].z, g[2].z}), 0.0, double(nz));
-      const size_t l0 = size_t(std::min(std::floor(lo), double(nz - 1))), l1 = size_t(std::min(std::floor(hi), double(nz - 1)));
+      const size_t l0 = size_t(std::min(std::floor(lo), double(nz - 1))),
+                   l1 = size_t(std::min(std::floor(hi), double(nz - 1)));
       const double layers = double(l1 - l0 + 1);
       z_step[l0] += z_hits / layers;
       z_step[l1 + 1] -= z_hits / layers;
@@ -129,14 +130,15 @@ double slabRecords(const LayerLoad& load, int32_t begin, int32_t end, double saf
   return records * safety;
 }
 
-Status planSlabs(const GridSpec& grid, const LayerLoad& load, uint64_t slab_budget_bytes, double safety,
-                 SlabPlan& out, uint64_t& needed_bytes, uint32_t attribute_bytes, uint32_t bytes_per_line) {
+Status planSlabs(const GridSpec& grid, const LayerLoad& load, uint64_t slab_budget_bytes, double safety, SlabPlan& out,
+                 uint64_t& needed_bytes, uint32_t attribute_bytes, uint32_t bytes_per_line) {
   const int32_t layers = grid.cells(2);
   const SlabPlan finest(grid, layers);
   needed_bytes = maxSlabBytes(grid, load, finest, safety, attribute_bytes, bytes_per_line);
   if (needed_bytes > slab_budget_bytes)
     return {StatusCode::kBudgetExceeded, "one cell layer needs " + formatByteSize(needed_bytes) +
-                                             " for its slab tables, " + formatByteSize(slab_budget_bytes) + " are left"};
+                                             " for its slab tables, " + formatByteSize(slab_budget_bytes) +
+                                             " are left"};
   // The worst slab shrinks (almost) monotonically with the count: bisect, then step to the
   // first count that fits.
   int lo = 1, hi = layers;

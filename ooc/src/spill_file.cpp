@@ -166,7 +166,8 @@ Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> reco
   frame.resize(kSpillHeaderBytes + ZSTD_compressBound(payload.size()));
   const size_t compressed = ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(cctx_), frame.data() + kSpillHeaderBytes,
                                               frame.size() - kSpillHeaderBytes, payload.data(), payload.size(), level_);
-  if (ZSTD_isError(compressed)) return ioError(std::string("zstd compression failed: ") + ZSTD_getErrorName(compressed));
+  if (ZSTD_isError(compressed))
+    return ioError(std::string("zstd compression failed: ") + ZSTD_getErrorName(compressed));
   frame.resize(kSpillHeaderBytes + compressed);
   char* h = frame.data();
   storeLittleEndian<uint32_t>(h + 0, kSpillMagic);
@@ -192,20 +193,24 @@ Status decodeSpillFile(std::string_view name, std::string_view bytes, const Spil
     const char* h = bytes.data() + at;
     if (bytes.size() - at < kSpillHeaderBytes)
       return corrupt(name, at, "truncated frame header (" + std::to_string(bytes.size() - at) + " bytes left)");
-    if (loadLittleEndian<uint32_t>(h) != kSpillMagic) return corrupt(name, at, "bad frame magic (trailing or overwritten bytes)");
+    if (loadLittleEndian<uint32_t>(h) != kSpillMagic)
+      return corrupt(name, at, "bad frame magic (trailing or overwritten bytes)");
     if (loadLittleEndian<uint16_t>(h + 4) != kSpillVersion)
       return corrupt(name, at, "unsupported format version " + std::to_string(loadLittleEndian<uint16_t>(h + 4)));
-    const uint64_t count = loadLittleEndian<uint64_t>(h + 16), payload_bytes = loadLittleEndian<uint64_t>(h + 24), compressed = loadLittleEndian<uint64_t>(h + 32);
+    const uint64_t count = loadLittleEndian<uint64_t>(h + 16), payload_bytes = loadLittleEndian<uint64_t>(h + 24),
+                   compressed = loadLittleEndian<uint64_t>(h + 32);
     if (compressed > bytes.size() - at - kSpillHeaderBytes)
-      return corrupt(name, at, "truncated frame (" + std::to_string(compressed) + " compressed bytes announced, " +
-                                   std::to_string(bytes.size() - at - kSpillHeaderBytes) + " present)");
+      return corrupt(name, at,
+                     "truncated frame (" + std::to_string(compressed) + " compressed bytes announced, " +
+                         std::to_string(bytes.size() - at - kSpillHeaderBytes) + " present)");
     if (loadLittleEndian<uint64_t>(h + kChecksumOffset) != frameChecksum(h, h + kSpillHeaderBytes, compressed))
       return corrupt(name, at, "checksum mismatch");
     if (uint8_t(h[6]) != uint8_t(key.family) || loadLittleEndian<uint32_t>(h + 8) != key.slab)
       return corrupt(name, at, "frame belongs to another slab or family");
     if (loadLittleEndian<uint32_t>(h + 12) != key.stride)
-      return corrupt(name, at, "frame holds " + std::to_string(loadLittleEndian<uint32_t>(h + 12)) + " attribute bytes per record, not " +
-                                   std::to_string(key.stride));
+      return corrupt(name, at,
+                     "frame holds " + std::to_string(loadLittleEndian<uint32_t>(h + 12)) +
+                         " attribute bytes per record, not " + std::to_string(key.stride));
     // Checked before allocating: a record takes at least five payload bytes besides its
     // attributes. No buffer holds 2^40 records, and below that the products cannot overflow.
     const uint64_t per_record = 5 + uint64_t(key.stride);
@@ -226,8 +231,9 @@ Status decodeSpillFile(std::string_view name, std::string_view bytes, const Spil
     at += kSpillHeaderBytes + compressed;
   }
   if (total != expected_records)
-    return corrupt(name, at, "holds " + std::to_string(total) + " records, " + std::to_string(expected_records) +
-                                 " were written (truncated file?)");
+    return corrupt(name, at,
+                   "holds " + std::to_string(total) + " records, " + std::to_string(expected_records) +
+                       " were written (truncated file?)");
   return Status::ok();
 }
 

@@ -25,8 +25,7 @@ SpillManager::SpillManager(std::string dir, uint64_t cap) : dir_(std::move(dir))
 
 Status SpillManager::create(const std::string& tmp_dir, uint64_t disk_cap_bytes, std::unique_ptr<SpillManager>& out) {
   struct stat st {};
-  if (::stat(tmp_dir.c_str(), &st) != 0)
-    return ioError("temporary directory " + tmp_dir + ": " + std::strerror(errno));
+  if (::stat(tmp_dir.c_str(), &st) != 0) return ioError("temporary directory " + tmp_dir + ": " + std::strerror(errno));
   if (!S_ISDIR(st.st_mode)) return ioError("temporary directory " + tmp_dir + ": not a directory");
   removeStaleSpillDirectories(tmp_dir);
   const std::string dir = spillDirectoryPath(tmp_dir, ::getpid(), g_dir_counter.fetch_add(1));
@@ -71,7 +70,8 @@ void SpillManager::releaseDisk(uint64_t bytes) { on_disk_ -= std::min<uint64_t>(
 
 Status SpillManager::createUnnamedFile(const std::string& what, File& out) const {
   File file;
-  MI_RETURN_IF_ERROR(File::open(dir_, O_TMPFILE | O_RDWR, file, 0600, "spill directory " + dir_, "creating an unnamed file"));
+  MI_RETURN_IF_ERROR(
+      File::open(dir_, O_TMPFILE | O_RDWR, file, 0600, "spill directory " + dir_, "creating an unnamed file"));
   out = File(file.release(), what + " in " + dir_);
   return Status::ok();
 }
@@ -106,9 +106,12 @@ struct SpillSlabStore::Bucket {
   uint64_t spilled = 0;
 };
 
-SpillSlabStore::SpillSlabStore(const GridSpec& grid, const SlabPlan& plan, SpillManager& manager,
-                               uint64_t buffer_bytes, uint32_t attribute_stride)
-    : grid_(grid), plan_(plan), manager_(manager), stride_(attribute_stride),
+SpillSlabStore::SpillSlabStore(const GridSpec& grid, const SlabPlan& plan, SpillManager& manager, uint64_t buffer_bytes,
+                               uint32_t attribute_stride)
+    : grid_(grid),
+      plan_(plan),
+      manager_(manager),
+      stride_(attribute_stride),
       buffer_records_(std::max<uint64_t>(buffer_bytes / (sizeof(LineRecord) + attribute_stride), 1)) {
   buckets_.resize(size_t(plan.slabCount()) * kAxisCount);
   for (auto& b : buckets_) b = std::make_unique<Bucket>();

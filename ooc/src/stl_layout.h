@@ -20,7 +20,9 @@ inline constexpr uint64_t kCornersOffset = 12;
 inline uint32_t storedCount(const char* file) { return loadLittleEndian<uint32_t>(file + kCountOffset); }
 
 /// True when a file of `size` bytes is exactly as long as a binary STL of `count` triangles.
-inline bool hasSize(uint64_t size, uint32_t count) { return size >= kHeaderBytes && kHeaderBytes + kRecordBytes * count == size; }
+inline bool hasSize(uint64_t size, uint32_t count) {
+  return size >= kHeaderBytes && kHeaderBytes + kRecordBytes * count == size;
+}
 
 /// Offset of corner `corner` (0..2) of triangle `t` in the file.
 inline uint64_t cornerOffset(uint64_t t, int corner) {

@@ -96,9 +96,9 @@ Status parseStlBinary(std::string_view name, std::string_view bytes, IndexedMesh
   const uint64_t count = stl::storedCount(bytes.data());
   const uint64_t needed = stl::kHeaderBytes + stl::kRecordBytes * count;
   if (needed != bytes.size()) {
-    return byteError(name, stl::kCountOffset, "binary STL declares " + std::to_string(count) + " triangles (" +
-                                   std::to_string(needed) + " bytes) but the file has " +
-                                   std::to_string(bytes.size()) + " bytes");
+    return byteError(name, stl::kCountOffset,
+                     "binary STL declares " + std::to_string(count) + " triangles (" + std::to_string(needed) +
+                         " bytes) but the file has " + std::to_string(bytes.size()) + " bytes");
   }
   out.triangles.reserve(count);
   // A closed mesh has about half as many vertices as faces: no doubling of the positions then.

@@ -83,14 +83,16 @@ WindowedMesh::WindowedMesh(const MappedMesh& mesh, SpillManager& spill, const Op
 uint64_t WindowedMesh::footprintBytes(const MappedMesh& mesh, uint64_t window_vertices, int threads,
                                       uint64_t batch_faces, uint64_t join_ram_bytes) {
   const uint64_t workers = uint64_t(std::max(threads, 1));
-  if (window_vertices >= mesh.vertexCount()) return mesh.vertexBytes() + workers * mesh.residentWindowBytes(batch_faces);
+  if (window_vertices >= mesh.vertexCount())
+    return mesh.vertexBytes() + workers * mesh.residentWindowBytes(batch_faces);
   const uint64_t window_bytes = window_vertices * mesh.vertexStride();
   const uint64_t block_vertices = blockVertices(mesh, window_vertices, threads);
   const uint64_t blocks = blockCount(mesh, block_vertices);
   const uint64_t buffers = blocks * bucketBufferBytes(mesh, window_vertices, blocks);
   const uint64_t decode = workers * kFaceBatch * (sizeof(Triangle) + 3 * uint64_t(mesh.attributeLayout().stride()));
   const uint64_t pass =
-      workers * (mesh.residentWindowBytes(batch_faces) + window_bytes + 2 * kFaultAroundBytes + buffers) + join_ram_bytes / 2;
+      workers * (mesh.residentWindowBytes(batch_faces) + window_bytes + 2 * kFaultAroundBytes + buffers) +
+      join_ram_bytes / 2;
   const uint64_t block_pass = block_vertices * mesh.vertexStride() + 2 * kFaultAroundBytes +
                               2 * blockChunkBytes(mesh, window_vertices, threads) + decode;
   const uint64_t join = join_ram_bytes + decode;
@@ -298,36 +300,41 @@ Status WindowedMesh::drainBlocks(const FaceBlockConsumer& consume) const {
   for (size_t k = 0; k < blocks_.size(); ++k) {
     SpillBucket& bucket = *blocks_[k];
     if (bucket.size() == 0) continue;
-    const uint64_t lo = uint64_t(k) * block_vertices_, hi = std::min<uint64_t>(mesh_.vertexCount(), lo + block_vertices_) - 1;
+    const uint64_t lo = uint64_t(k) * block_vertices_,
+                   hi = std::min<uint64_t>(mesh_.vertexCount(), lo + block_vertices_) - 1;
     // The block's faces read its vertices at random: one call maps all their pages.
     mesh_.populateVertices(lo, hi);
-    MI_RETURN_IF_ERROR(bucket.forEachChunk(cancel_, kBlockFaceBytes, chunk, [&](const char* data, uint64_t n) {
-      // A counting sort by sub-block, so that the faces read one sub-block's vertices at a time.
-      std::fill(counts.begin(), counts.end(), 0);
-      const uint32_t* faces = reinterpret_cast<const uint32_t*>(data);
-      for (uint64_t i = 0; i < n; ++i) ++counts[(faces[3 * i] - lo) >> sub_shift];
-      uint32_t sum = 0;
-      for (uint32_t& c : counts) sum += std::exchange(c, sum);  // counts become starts
-      sorted.resize(3 * n);
-      for (uint64_t i = 0; i < n; ++i) {
-        const uint32_t at = 3 * counts[(faces[3 * i] - lo) >> sub_shift]++;
-        sorted[at] = faces[3 * i];
-        sorted[at + 1] = faces[3 * i + 1];
-        sorted[at + 2] = faces[3 * i + 2];
-      }
-      forEachRange(0, n, kFaceBatch, [&](size_t a, size_t b) {
-        DecodeScratch& s = scratch.local();
-        s.triangles.resize(b - a);
-        if (stride) s.attributes.resize((b - a) * 3 * stride);
-        for (size_t i = a; i < b; ++i) {
-          const uint32_t* v = sorted.data() + 3 * i;
-          for (int c = 0; c < 3; ++c) s.triangles[i - a][c] = mesh_.position(v[c]);
-          if (stride)
-            for (int c = 0; c < 3; ++c) mesh_.copyAttributes(v[c], s.attributes.data() + (3 * (i - a) + size_t(c)) * stride);
-        }
-        consume({s.triangles.data(), stride ? s.attributes.data() : nullptr, b - a});
-      });
-    }, chunk_bytes));
+    MI_RETURN_IF_ERROR(bucket.forEachChunk(
+        cancel_, kBlockFaceBytes, chunk,
+        [&](const char* data, uint64_t n) {
+          // A counting sort by sub-block, so that the faces read one sub-block's vertices at a time.
+          std::fill(counts.begin(), counts.end(), 0);
+          const uint32_t* faces = reinterpret_cast<const uint32_t*>(data);
+          for (uint64_t i = 0; i < n; ++i) ++counts[(faces[3 * i] - lo) >> sub_shift];
+          uint32_t sum = 0;
+          for (uint32_t& c : counts) sum += std::exchange(c, sum);  // counts become starts
+          sorted.resize(3 * n);
+          for (uint64_t i = 0; i < n; ++i) {
+            const uint32_t at = 3 * counts[(faces[3 * i] - lo) >> sub_shift]++;
+            sorted[at] = faces[3 * i];
+            sorted[at + 1] = faces[3 * i + 1];
+            sorted[at + 2] = faces[3 * i + 2];
+          }
+          forEachRange(0, n, kFaceBatch, [&](size_t a, size_t b) {
+            DecodeScratch& s = scratch.local();
+            s.triangles.resize(b - a);
+            if (stride) s.attributes.resize((b - a) * 3 * stride);
+            for (size_t i = a; i < b; ++i) {
+              const uint32_t* v = sorted.data() + 3 * i;
+              for (int c = 0; c < 3; ++c) s.triangles[i - a][c] = mesh_.position(v[c]);
+              if (stride)
+                for (int c = 0; c < 3; ++c)
+                  mesh_.copyAttributes(v[c], s.attributes.data() + (3 * (i - a) + size_t(c)) * stride);
+            }
+            consume({s.triangles.data(), stride ? s.attributes.data() : nullptr, b - a});
+          });
+        },
+        chunk_bytes));
     mesh_.releaseVertices(lo, hi);
     // Read back: its disk is given back, and a later pass gets a new file.
     MI_RETURN_IF_ERROR(SpillBucket::create(spill_, blocks_[k]));
@@ -342,19 +349,22 @@ Status WindowedMesh::drainJoin(const FaceBlockConsumer& consume) const {
   const uint64_t record_bytes = join_->triangleBytes(), coordinates = 9 * uint64_t(coordinate_bytes);
   PerThread<DecodeScratch> scratch;
   std::unique_ptr<OutlierJoin> join = std::move(join_);
-  Status status = join->finish(joined, [&](const char* records, uint64_t, uint64_t count) {
-    forEachRange(0, count, kFaceBatch, [&](size_t a, size_t b) {
-      DecodeScratch& s = scratch.local();
-      s.triangles.resize(b - a);
-      if (stride) s.attributes.resize((b - a) * 3 * stride);
-      for (size_t i = a; i < b; ++i) {
-        const char* r = records + i * record_bytes;
-        s.triangles[i - a] = OutlierJoin::decodeTriangle(r, coordinate_bytes);
-        if (stride) std::memcpy(s.attributes.data() + (i - a) * 3 * stride, r + coordinates, 3 * stride);
-      }
-      consume({s.triangles.data(), stride ? s.attributes.data() : nullptr, b - a});
-    });
-  }, stats_);
+  Status status = join->finish(
+      joined,
+      [&](const char* records, uint64_t, uint64_t count) {
+        forEachRange(0, count, kFaceBatch, [&](size_t a, size_t b) {
+          DecodeScratch& s = scratch.local();
+          s.triangles.resize(b - a);
+          if (stride) s.attributes.resize((b - a) * 3 * stride);
+          for (size_t i = a; i < b; ++i) {
+            const char* r = records + i * record_bytes;
+            s.triangles[i - a] = OutlierJoin::decodeTriangle(r, coordinate_bytes);
+            if (stride) std::memcpy(s.attributes.data() + (i - a) * 3 * stride, r + coordinates, 3 * stride);
+          }
+          consume({s.triangles.data(), stride ? s.attributes.data() : nullptr, b - a});
+        });
+      },
+      stats_);
   join.reset();
   MI_RETURN_IF_ERROR(status);
   // A later pass gets a new join.

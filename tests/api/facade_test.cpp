@@ -74,8 +74,10 @@ TEST(Facade, AnyVertexAndIndexTypeGivesTheSameBytes) {
     }
   Mesh reference, from16, from64;
   ASSERT_TRUE(resample(refOf(input), cellsOptions(20000), reference).isOk());
-  ASSERT_TRUE(resample(meshRef(xyz.data(), xyz.size() / 3, i16.data(), i16.size()), cellsOptions(20000), from16).isOk());
-  ASSERT_TRUE(resample(meshRef(xyz.data(), xyz.size() / 3, i64.data(), i64.size()), cellsOptions(20000), from64).isOk());
+  ASSERT_TRUE(
+      resample(meshRef(xyz.data(), xyz.size() / 3, i16.data(), i16.size()), cellsOptions(20000), from16).isOk());
+  ASSERT_TRUE(
+      resample(meshRef(xyz.data(), xyz.size() / 3, i64.data(), i64.size()), cellsOptions(20000), from64).isOk());
   EXPECT_EQ(from16.vertices, reference.vertices);
   EXPECT_EQ(from16.indices, reference.indices);
   EXPECT_EQ(from64.vertices, reference.vertices);

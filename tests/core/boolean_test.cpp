@@ -1,22 +1,21 @@
 // Booleans as interval logic on intercept lists: the paper's Figure 5 (sphere and cube),
 // mesh booleans against the same analytic booleans, a real mesh, and the Figure 6 datasets
 // (Temple and Cubes) whose overlapping and touching boxes MI fuses into one clean solid.
-#include "mi/sources/boolean_source.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <memory>
 #include <numbers>
 
-#include "support/mesh_checks.h"
 #include "mi/intercept.h"
 #include "mi/mesh_topology.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/parallel.h"
+#include "mi/sources/boolean_source.h"
 #include "mi/sources/primitive_source.h"
 #include "mi/surface_distance.h"
 #include "source_run.h"
+#include "support/mesh_checks.h"
 #include "support/test_env.h"
 #include "support/test_meshes.h"
 
@@ -182,8 +181,9 @@ TEST(BooleanSource, MeshBooleansMatchAnalyticOnes) {
   std::vector<Pair> pairs;
   pairs.push_back({"two spheres", test::icosphere({0, 0, 0}, 1.0, 4), test::icosphere({0.9, 0.3, 0.1}, 0.8, 4),
                    Primitive::sphere({0, 0, 0}, 1.0), Primitive::sphere({0.9, 0.3, 0.1}, 0.8), 0.003});
-  pairs.push_back({"torus and box", test::torus({0, 0, 0}, 1.0, 0.35, 96, 48), test::box({0.2, -1.5, -0.2}, {1.6, 1.5, 0.6}),
-                   Primitive::torus(1.0, 0.35), Primitive::box({0.2, -1.5, -0.2}, {1.6, 1.5, 0.6}), 0.002});
+  pairs.push_back({"torus and box", test::torus({0, 0, 0}, 1.0, 0.35, 96, 48),
+                   test::box({0.2, -1.5, -0.2}, {1.6, 1.5, 0.6}), Primitive::torus(1.0, 0.35),
+                   Primitive::box({0.2, -1.5, -0.2}, {1.6, 1.5, 0.6}), 0.002});
   const double h = 0.05;
   for (Pair& p : pairs) {
     Aabb bounds = p.prim_a.bounds();

@@ -2,7 +2,6 @@
 // requested, and a run cancelled part-way stops promptly. The signal side is tested through
 // the binary (tests/e2e/interrupt_cli_test.cpp).
 #include <gtest/gtest.h>
-
 #include <time.h>
 
 #include <atomic>
@@ -31,7 +30,9 @@ struct SphereRun {
   IndexedMesh mesh = test::icosphere({0, 0, 0}, 1, 4);
   IndexedMeshView view{mesh};
   GridSpec grid;
-  SphereRun() { EXPECT_TRUE(scanGrid(view, GridOptions{.sizing = GridOptions::Sizing::kResolution, .value = 40}, grid).isOk()); }
+  SphereRun() {
+    EXPECT_TRUE(scanGrid(view, GridOptions{.sizing = GridOptions::Sizing::kResolution, .value = 40}, grid).isOk());
+  }
 };
 
 TEST(Cancel, NullAndUnrequestedTokensNeverCancel) {

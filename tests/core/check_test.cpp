@@ -42,7 +42,8 @@ TEST(TrianglesIntersect, IsExactForTouchingAndNearlyTouchingPairs) {
   EXPECT_FALSE(trianglesIntersect(slope, standingOn({d / 4, d / 4, std::nextafter(d / 2, 1.0)})));
   // On the edge from (d, 0, 0) to (0, d, 0), and one ulp beyond it, in the plane z = 0.
   const Vec3d edge_point{d / 2, d / 2, 0};
-  EXPECT_TRUE(trianglesIntersect(slope, {edge_point, edge_point + Vec3d{0.05, 0, -0.01}, edge_point + Vec3d{0, 0.05, -0.02}}));
+  EXPECT_TRUE(
+      trianglesIntersect(slope, {edge_point, edge_point + Vec3d{0.05, 0, -0.01}, edge_point + Vec3d{0, 0.05, -0.02}}));
   const Vec3d beyond{d / 2, std::nextafter(d / 2, 1.0), 0};
   EXPECT_FALSE(trianglesIntersect(slope, {beyond, beyond + Vec3d{0.05, 0, -0.01}, beyond + Vec3d{0, 0.05, -0.02}}));
   // Far from the origin (large coordinates, small triangles): a shared edge line, touching.

@@ -100,7 +100,8 @@ TEST(Defects, SixFlippedPatchesGiveTheCleanOutputUnderTheDefaultRule) {
   const RuleRun clean = resampleRule(sphere(), sphere(), InsideRule::kNonZero);
   IndexedMesh flipped = sphere();
   const Vec3d c{0.03, 0.01, -0.02};
-  for (const Vec3d d : {Vec3d{1, 0, 0}, Vec3d{-1, 0, 0}, Vec3d{0, 1, 0}, Vec3d{0, -1, 0}, Vec3d{0, 0, 1}, Vec3d{0, 0, -1}})
+  for (const Vec3d d :
+       {Vec3d{1, 0, 0}, Vec3d{-1, 0, 0}, Vec3d{0, 1, 0}, Vec3d{0, -1, 0}, Vec3d{0, 0, 1}, Vec3d{0, 0, -1}})
     flipped = test::flipPatch(std::move(flipped), {c.x + d.x, c.y + d.y, c.z + d.z}, 0.4);
   const RuleRun evenodd = resampleRule(flipped, sphere(), InsideRule::kEvenOdd);
   const RuleRun run = resampleRule(flipped, sphere(), InsideRule::kNonZero);

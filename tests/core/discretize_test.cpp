@@ -128,8 +128,8 @@ TEST(Discretize, FlippedOrientationFlipsSigns) {
 }
 
 TEST(Removal, CancelsDiscordantPairsOnOneEdgeRepeatedly) {
-  std::vector<Intercept> v = {makeIntercept(3, 10, true), makeIntercept(3, 20, true), makeIntercept(3, 30, false),
-                              makeIntercept(3, 40, false), makeIntercept(4, 5, true), makeIntercept(5, 1, false)};
+  std::vector<Intercept> v = {makeIntercept(3, 10, true),  makeIntercept(3, 20, true), makeIntercept(3, 30, false),
+                              makeIntercept(3, 40, false), makeIntercept(4, 5, true),  makeIntercept(5, 1, false)};
   v.resize(size_t(removeDiscordantPairs(v.data(), v.data() + v.size()) - v.data()));
   EXPECT_EQ(v, (std::vector<Intercept>{makeIntercept(4, 5, true), makeIntercept(5, 1, false)}));
 }

@@ -1,9 +1,10 @@
 // The default grid chosen from the input (grid_sizing.h).
+#include "mi/grid_sizing.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "mi/grid_sizing.h"
 #include "mi/pipeline.h"
 #include "support/test_meshes.h"
 

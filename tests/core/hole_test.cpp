@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <array>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -15,15 +15,15 @@
 #include "mi/pipeline.h"
 #include "mi/self_intersection.h"
 #include "support/defect_meshes.h"
-#include "support/resample_run.h"
 #include "support/mesh_checks.h"
+#include "support/resample_run.h"
 #include "support/test_meshes.h"
 
 namespace mi {
 namespace {
 
-using test::Resampled;
 using test::resampleCells;
+using test::Resampled;
 
 TEST(LoopTriangulation, SquareGivesTwoTrianglesAlongTheLoop) {
   const std::vector<uint32_t> ids{10, 11, 12, 13};
@@ -40,12 +40,12 @@ TEST(LoopTriangulation, SquareGivesTwoTrianglesAlongTheLoop) {
 TEST(LoopTriangulation, LoopTouchingItselfNeverJoinsTheRepeatedVertex) {
   // A figure eight through vertex 0: two squares sharing one corner.
   const std::vector<uint32_t> ids{0, 1, 2, 3, 0, 4, 5, 6};
-  const std::vector<Vec3d> p{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 0}, {-1, 0, 0}, {-1, -1, 0}, {0, -1, 0}};
+  const std::vector<Vec3d> p{{0, 0, 0}, {1, 0, 0},  {1, 1, 0},   {0, 1, 0},
+                             {0, 0, 0}, {-1, 0, 0}, {-1, -1, 0}, {0, -1, 0}};
   std::vector<std::array<uint32_t, 3>> tris;
   ASSERT_TRUE(triangulateLoop(ids, p, nullptr, tris));
   EXPECT_EQ(tris.size(), 6u);
-  for (const auto& t : tris)
-    EXPECT_TRUE(ids[t[0]] != ids[t[1]] && ids[t[1]] != ids[t[2]] && ids[t[0]] != ids[t[2]]);
+  for (const auto& t : tris) EXPECT_TRUE(ids[t[0]] != ids[t[1]] && ids[t[1]] != ids[t[2]] && ids[t[0]] != ids[t[2]]);
 }
 
 // The patch closes the loop without doubling anything: each loop edge gets one closing
@@ -67,7 +67,8 @@ void expectEveryEdgeOnceOrTwice(const std::vector<uint32_t>& ids, const std::vec
 // already has (6-1 and 3-4): both passages need diagonals, never to the same vertex.
 TEST(LoopTriangulation, RepeatedVertexWithoutEarTipsGetsDistinctDiagonals) {
   const std::vector<uint32_t> ids{0, 1, 2, 3, 0, 4, 5, 6};
-  const std::vector<Vec3d> p{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 0}, {-1, 0, 0}, {-1, -1, 0}, {0, -1, 0}};
+  const std::vector<Vec3d> p{{0, 0, 0}, {1, 0, 0},  {1, 1, 0},   {0, 1, 0},
+                             {0, 0, 0}, {-1, 0, 0}, {-1, -1, 0}, {0, -1, 0}};
   const std::unordered_set<uint64_t> existing{undirectedEdgeKey(6, 1), undirectedEdgeKey(3, 4)};
   std::vector<std::array<uint32_t, 3>> tris;
   ASSERT_TRUE(triangulateLoop(ids, p, &existing, tris));
@@ -162,8 +163,9 @@ TEST(LoopTriangulation, LoopsSimpleAlongAnAxisGetPatchesThatDoNotCrossThemselves
       ASSERT_TRUE(triangulateLoop(ids, p, nullptr, tris)) << n << " corners, trial " << trial;
       ASSERT_EQ(tris.size(), n - 2);
       expectEveryEdgeOnceOrTwice(ids, tris, {});
-      for (const auto& t : tris) EXPECT_TRUE(t[0] < t[1] ? (t[1] < t[2] || t[2] < t[0]) : (t[1] < t[2] && t[2] < t[0]))
-                                     << "triangle against the loop's direction";
+      for (const auto& t : tris)
+        EXPECT_TRUE(t[0] < t[1] ? (t[1] < t[2] || t[2] < t[0]) : (t[1] < t[2] && t[2] < t[0]))
+            << "triangle against the loop's direction";
       IndexedMesh patch;
       patch.positions = p;
       for (const auto& t : tris) patch.triangles.push_back({t[0], t[1], t[2]});

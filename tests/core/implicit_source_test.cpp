@@ -8,12 +8,12 @@
 #include <numbers>
 #include <string>
 
-#include "support/mesh_checks.h"
 #include "mi/mesh_topology.h"
 #include "mi/sources/boolean_source.h"
 #include "mi/sources/expression.h"
 #include "mi/sources/primitive_source.h"
 #include "source_run.h"
+#include "support/mesh_checks.h"
 
 namespace mi {
 namespace {

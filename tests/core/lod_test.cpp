@@ -1,9 +1,10 @@
 // LOD pyramids: every level of the one-pass pyramid equals a separate run on that level's grid.
+#include "mi/lod.h"
+
 #include <gtest/gtest.h>
 
 #include <vector>
 
-#include "mi/lod.h"
 #include "mi/mesh_topology.h"
 #include "mi/pipeline.h"
 #include "support/mesh_checks.h"
@@ -75,8 +76,8 @@ TEST(Lod, EveryLevelEqualsASeparateRunOnItsGrid) {
   const std::vector<Vec3d> shifts = {{0, 0, 0}, {0.5, 0.25, 0.75}, {0.13, 0.71, 0.37}};
   for (const Vec3d& shift : shifts) {
     for (int slabs : {1, 5}) {
-      SCOPED_TRACE(::testing::Message() << "shift " << shift.x << "," << shift.y << "," << shift.z << ", "
-                                        << slabs << " slabs");
+      SCOPED_TRACE(::testing::Message() << "shift " << shift.x << "," << shift.y << "," << shift.z << ", " << slabs
+                                        << " slabs");
       GridOptions options;
       options.value = 6e4;
       options.shift = shift;
@@ -104,7 +105,8 @@ TEST(Lod, EveryLevelEqualsASeparateRunOnItsGrid) {
       EXPECT_EQ(stats.levels[0].intercepts_kept, plain_stats.intercepts_kept);
       // Each level has about a quarter of the faces of the one above.
       for (int level = 1; level < kLevels; ++level) {
-        const double ratio = double(sinks[level].mesh.triangles.size()) / double(sinks[level - 1].mesh.triangles.size());
+        const double ratio =
+            double(sinks[level].mesh.triangles.size()) / double(sinks[level - 1].mesh.triangles.size());
         EXPECT_GT(ratio, 0.15);
         EXPECT_LT(ratio, 0.35);
       }
@@ -119,8 +121,7 @@ TEST(Lod, DefectiveInputLevelsEqualSeparateRunsToo) {
   IndexedMesh holed = test::icosphere({0.1, 0.2, -2.3}, 0.9, 4);
   for (size_t t = 0; t < holed.triangles.size(); t += 97) holed.triangles[t] = holed.triangles.back();
   holed.triangles.resize(holed.triangles.size() - 3);
-  const IndexedMesh mesh =
-      test::merge(test::merge(torusAndSphere(), test::icosphere({2.0, 0.1, -0.1}, 0.9, 4)), holed);
+  const IndexedMesh mesh = test::merge(test::merge(torusAndSphere(), test::icosphere({2.0, 0.1, -0.1}, 0.9, 4)), holed);
   const IndexedMeshView view(mesh);
   constexpr int kLevels = 3;
   for (int slabs : {1, 4}) {

@@ -123,9 +123,15 @@ TEST(MeshTopology, LatticeShapesSitOnIntegers) {
 TEST(MeshTopology, OpenBoxHasOneLoop) {
   IndexedMesh open = test::box({0, 0, 0}, {1, 1, 1});
   open.triangles.resize(10);
-  EXPECT_EQ(analyzeTopology(open),
-            (TopologyReport{.vertices = 8, .triangles = 10, .edges = 17, .boundary_edges = 4, .components = 1,
-                            .boundary_loops = 1, .euler = 1, .manifold = true, .oriented = true}));
+  EXPECT_EQ(analyzeTopology(open), (TopologyReport{.vertices = 8,
+                                                   .triangles = 10,
+                                                   .edges = 17,
+                                                   .boundary_edges = 4,
+                                                   .components = 1,
+                                                   .boundary_loops = 1,
+                                                   .euler = 1,
+                                                   .manifold = true,
+                                                   .oriented = true}));
 }
 
 TEST(MeshTopology, SeparateHolesAreSeparateLoops) {
@@ -141,8 +147,15 @@ TEST(MeshTopology, SeparateHolesAreSeparateLoops) {
 
 TEST(MeshTopology, SingleTriangle) {
   const TopologyReport r = analyzeTopology(indexMesh(3, {{0, 1, 2}}));
-  EXPECT_EQ(r, (TopologyReport{.vertices = 3, .triangles = 1, .edges = 3, .boundary_edges = 3, .components = 1,
-                               .boundary_loops = 1, .euler = 1, .manifold = true, .oriented = true}));
+  EXPECT_EQ(r, (TopologyReport{.vertices = 3,
+                               .triangles = 1,
+                               .edges = 3,
+                               .boundary_edges = 3,
+                               .components = 1,
+                               .boundary_loops = 1,
+                               .euler = 1,
+                               .manifold = true,
+                               .oriented = true}));
 }
 
 TEST(MeshTopology, FlippedFacesAreCountedExactly) {
@@ -169,40 +182,73 @@ TEST(MeshTopology, FlippedFacesAreCountedExactly) {
 
 TEST(MeshTopology, ThreeFacesOnAnEdge) {
   // The three faces form one fan at either end of the shared edge, so one boundary chain.
-  EXPECT_EQ(analyzeTopology(indexMesh(5, {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}})),
-            (TopologyReport{.vertices = 5, .triangles = 3, .edges = 7, .boundary_edges = 6, .nonmanifold_edges = 1,
-                            .components = 1, .boundary_loops = 1, .euler = 1, .oriented = true}));
+  EXPECT_EQ(analyzeTopology(indexMesh(5, {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}})), (TopologyReport{.vertices = 5,
+                                                                                              .triangles = 3,
+                                                                                              .edges = 7,
+                                                                                              .boundary_edges = 6,
+                                                                                              .nonmanifold_edges = 1,
+                                                                                              .components = 1,
+                                                                                              .boundary_loops = 1,
+                                                                                              .euler = 1,
+                                                                                              .oriented = true}));
 }
 
 TEST(MeshTopology, CubesTouchingAlongAnEdge) {
   const std::vector<std::array<int, 3>> cells = {{0, 0, 0}, {1, 1, 0}};
-  EXPECT_EQ(analyzeTopology(test::polycube(cells)),
-            (TopologyReport{.vertices = 14, .triangles = 24, .edges = 35, .nonmanifold_edges = 1, .components = 1,
-                            .euler = 3, .oriented = true}));
+  EXPECT_EQ(analyzeTopology(test::polycube(cells)), (TopologyReport{.vertices = 14,
+                                                                    .triangles = 24,
+                                                                    .edges = 35,
+                                                                    .nonmanifold_edges = 1,
+                                                                    .components = 1,
+                                                                    .euler = 3,
+                                                                    .oriented = true}));
 }
 
 TEST(MeshTopology, BowTieVertex) {
-  EXPECT_EQ(analyzeTopology(indexMesh(5, {{0, 1, 2}, {0, 3, 4}})),
-            (TopologyReport{.vertices = 5, .triangles = 2, .edges = 6, .boundary_edges = 6, .nonmanifold_vertices = 1,
-                            .components = 1, .boundary_loops = 2, .euler = 1, .oriented = true}));
+  EXPECT_EQ(analyzeTopology(indexMesh(5, {{0, 1, 2}, {0, 3, 4}})), (TopologyReport{.vertices = 5,
+                                                                                   .triangles = 2,
+                                                                                   .edges = 6,
+                                                                                   .boundary_edges = 6,
+                                                                                   .nonmanifold_vertices = 1,
+                                                                                   .components = 1,
+                                                                                   .boundary_loops = 2,
+                                                                                   .euler = 1,
+                                                                                   .oriented = true}));
 }
 
 TEST(MeshTopology, FanSplitInTwoAtItsCentre) {
   std::vector<TriangleIndices> fan;
   for (uint32_t i = 1; i <= 6; ++i) fan.push_back({0, i, i % 6 + 1});
-  EXPECT_EQ(analyzeTopology(indexMesh(7, fan)),
-            (TopologyReport{.vertices = 7, .triangles = 6, .edges = 12, .boundary_edges = 6, .components = 1,
-                            .boundary_loops = 1, .euler = 1, .manifold = true, .oriented = true}));
-  EXPECT_EQ(analyzeTopology(withoutTriangles(indexMesh(7, fan), {0, 3})),
-            (TopologyReport{.vertices = 7, .triangles = 4, .edges = 10, .boundary_edges = 8, .nonmanifold_vertices = 1,
-                            .components = 1, .boundary_loops = 2, .euler = 1, .oriented = true}));
+  EXPECT_EQ(analyzeTopology(indexMesh(7, fan)), (TopologyReport{.vertices = 7,
+                                                                .triangles = 6,
+                                                                .edges = 12,
+                                                                .boundary_edges = 6,
+                                                                .components = 1,
+                                                                .boundary_loops = 1,
+                                                                .euler = 1,
+                                                                .manifold = true,
+                                                                .oriented = true}));
+  EXPECT_EQ(analyzeTopology(withoutTriangles(indexMesh(7, fan), {0, 3})), (TopologyReport{.vertices = 7,
+                                                                                          .triangles = 4,
+                                                                                          .edges = 10,
+                                                                                          .boundary_edges = 8,
+                                                                                          .nonmanifold_vertices = 1,
+                                                                                          .components = 1,
+                                                                                          .boundary_loops = 2,
+                                                                                          .euler = 1,
+                                                                                          .oriented = true}));
 }
 
 TEST(MeshTopology, CubesTouchingAtACorner) {
   const std::vector<std::array<int, 3>> cells = {{0, 0, 0}, {1, 1, 1}};
-  EXPECT_EQ(analyzeTopology(test::polycube(cells)),
-            (TopologyReport{.vertices = 15, .triangles = 24, .edges = 36, .nonmanifold_vertices = 1, .components = 1,
-                            .euler = 3, .closed = true, .oriented = true}));
+  EXPECT_EQ(analyzeTopology(test::polycube(cells)), (TopologyReport{.vertices = 15,
+                                                                    .triangles = 24,
+                                                                    .edges = 36,
+                                                                    .nonmanifold_vertices = 1,
+                                                                    .components = 1,
+                                                                    .euler = 3,
+                                                                    .closed = true,
+                                                                    .oriented = true}));
 }
 
 TEST(MeshTopology, DegenerateTrianglesAreSetAside) {
@@ -258,7 +304,8 @@ TEST(MeshVolume, SphereAndTorusApproachAnalyticValues) {
   // An inscribed polyhedron falls short of the sphere by O(h^2).
   EXPECT_LT(enclosedVolume(sphere), ball);
   EXPECT_NEAR(enclosedVolume(sphere), ball, 1e-3 * ball);
-  EXPECT_NEAR(surfaceArea(sphere), 4 * std::numbers::pi * radius * radius, 1e-3 * 4 * std::numbers::pi * radius * radius);
+  EXPECT_NEAR(surfaceArea(sphere), 4 * std::numbers::pi * radius * radius,
+              1e-3 * 4 * std::numbers::pi * radius * radius);
   const IndexedMesh uv = test::uvSphere({0, 0, 0}, radius, 90, 180);
   EXPECT_NEAR(enclosedVolume(uv), ball, 1e-3 * ball);
 

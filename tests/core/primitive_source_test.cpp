@@ -8,11 +8,11 @@
 #include <cmath>
 #include <set>
 
-#include "support/mesh_checks.h"
 #include "mi/intercept.h"
 #include "mi/mesh_topology.h"
 #include "mi/parallel.h"
 #include "source_run.h"
+#include "support/mesh_checks.h"
 
 namespace mi {
 namespace {
@@ -35,20 +35,24 @@ std::vector<Case> cases() {
   return {
       {"sphere", Primitive::sphere({0.1, 0.2, 0.3}, 1.0), 0},
       {"box", Primitive::box({-1, -0.5, -0.7}, {1, 0.6, 0.7}), 0},
-      {"rotated box", [] {
+      {"rotated box",
+       [] {
          Primitive p = Primitive::box({-0.8, -0.5, -0.3}, {0.8, 0.5, 0.3});
          p.to_world = compose(tilted(), p.to_world);
          return p;
-       }(), 0},
+       }(),
+       0},
       {"cylinder", Primitive::cylinder(0.6, 1.8, tilted()), 0},
       {"cone", Primitive::cone(0.8, 1.5, tilted()), 0},
       {"torus", Primitive::torus(1.0, 0.35, tilted()), 1},
       {"ellipsoid", Primitive::ellipsoid({1.2, 0.7, 0.5}, tilted()), 0},
-      {"sheared ellipsoid", [] {
+      {"sheared ellipsoid",
+       [] {
          Affine shear;
          shear.linear[0][1] = 0.4;
          return Primitive::ellipsoid({1.0, 0.6, 0.5}, compose(tilted(), shear));
-       }(), 0},
+       }(),
+       0},
   };
 }
 
@@ -159,7 +163,8 @@ TEST(PrimitiveSource, RejectsBadParameters) {
 }
 
 TEST(Affine, InverseAndComposeRoundTrip) {
-  const Affine a = compose(Affine::translation({1, 2, 3}), compose(Affine::rotation({0, 1, 1}, 71), Affine::scaling({2, 3, 0.5})));
+  const Affine a =
+      compose(Affine::translation({1, 2, 3}), compose(Affine::rotation({0, 1, 1}, 71), Affine::scaling({2, 3, 0.5})));
   const Affine inv = a.inverse();
   const Vec3d p{0.3, -1.7, 2.2};
   const Vec3d back = inv.applyPoint(a.applyPoint(p));

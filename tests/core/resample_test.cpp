@@ -96,8 +96,8 @@ TEST(Resample, LatticeShapesThroughNodesEdgesAndVertices) {
   EXPECT_EQ(analyzeTopology(run.mesh).euler, 2);
   expectOnInputSurface(run, octa);
 
-  const std::vector<std::array<int, 3>> cubes = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {2, 1, 0}, {2, 2, 0},
-                                                 {1, 2, 0}, {0, 2, 0}, {0, 1, 0}};  // a ring: genus 1
+  const std::vector<std::array<int, 3>> cubes = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {2, 1, 0},
+                                                 {2, 2, 0}, {1, 2, 0}, {0, 2, 0}, {0, 1, 0}};  // a ring: genus 1
   const IndexedMesh ring = test::scale(test::polycube(cubes), {2, 2, 2});
   const Resampled ring_run = resampleWith(ring, o);
   test::expectWatertightManifoldOriented(ring_run.mesh);
@@ -121,8 +121,8 @@ TEST(Resample, GridShiftMovesTheGridNotTheResult) {
 }
 
 TEST(Resample, SlabsAndThreadsDoNotChangeTheOutput) {
-  const IndexedMesh input = test::merge(test::torus({0, 0, 0}, 2.0, 0.6, 64, 32),
-                                        test::icosphere({0.5, 0.3, 1.1}, 0.9, 4));
+  const IndexedMesh input =
+      test::merge(test::torus({0, 0, 0}, 2.0, 0.6, 64, 32), test::icosphere({0.5, 0.3, 1.1}, 0.9, 4));
   const Resampled reference = resampleWith(input, cells(3e4), 1);
   for (int slabs : {2, 7, 64}) {
     for (int threads : {1, 2}) {

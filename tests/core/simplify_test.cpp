@@ -1,4 +1,6 @@
 // The simplifier after MI keeps the topology of MI's output and reaches the target face count.
+#include "mi/simplify.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,7 +8,6 @@
 #include "mi/mesh_compare.h"
 #include "mi/mesh_topology.h"
 #include "mi/pipeline.h"
-#include "mi/simplify.h"
 #include "support/mesh_checks.h"
 #include "support/test_meshes.h"
 

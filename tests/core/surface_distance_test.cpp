@@ -37,10 +37,14 @@ struct RegionCase {
 TEST(ClosestPointOnTriangle, EveryVoronoiRegion) {
   const Triangle tri = {Vec3d{0, 0, 0}, Vec3d{2, 0, 0}, Vec3d{0, 2, 0}};
   const RegionCase cases[] = {
-      {"vertex a", {-1, -1, 1}, {0, 0, 0}},   {"vertex b", {3, -1, 0}, {2, 0, 0}},
-      {"vertex c", {-0.5, 3, 2}, {0, 2, 0}},  {"edge ab", {1, -1, 1}, {1, 0, 0}},
-      {"edge ac", {-2, 1, 0}, {0, 1, 0}},     {"edge bc", {2, 2, 1}, {1, 1, 0}},
-      {"face below", {0.5, 0.5, -3}, {0.5, 0.5, 0}}, {"face above", {0.25, 1.5, 2}, {0.25, 1.5, 0}},
+      {"vertex a", {-1, -1, 1}, {0, 0, 0}},
+      {"vertex b", {3, -1, 0}, {2, 0, 0}},
+      {"vertex c", {-0.5, 3, 2}, {0, 2, 0}},
+      {"edge ab", {1, -1, 1}, {1, 0, 0}},
+      {"edge ac", {-2, 1, 0}, {0, 1, 0}},
+      {"edge bc", {2, 2, 1}, {1, 1, 0}},
+      {"face below", {0.5, 0.5, -3}, {0.5, 0.5, 0}},
+      {"face above", {0.25, 1.5, 2}, {0.25, 1.5, 0}},
       {"on the face", {0.5, 0.75, 0}, {0.5, 0.75, 0}},
   };
   const SurfaceDistance surface(std::span<const Triangle>(&tri, 1));
@@ -71,8 +75,8 @@ TEST(SurfaceDistance, EmptySurfaceIsInfinitelyFar) {
 }
 
 TEST(SurfaceDistance, MatchesBruteForce) {
-  const IndexedMesh mesh = test::shuffleFaces(
-      test::merge(test::torus({0, 0, 0}, 3, 1, 40, 20), test::icosphere({0, 0, 2.5}, 0.5, 2)), 11);
+  const IndexedMesh mesh =
+      test::shuffleFaces(test::merge(test::torus({0, 0, 0}, 3, 1, 40, 20), test::icosphere({0, 0, 2.5}, 0.5, 2)), 11);
   const SurfaceDistance surface(mesh);
   EXPECT_EQ(surface.triangleCount(), mesh.triangles.size());
   Aabb region = mesh.bounds();

@@ -67,8 +67,8 @@ TEST(AttributesCli, OutputKeepsNamesAndTypesAndTheSelection) {
   EXPECT_EQ(kept.attributes.layout.properties()[1].name, "confidence");
   EXPECT_EQ(kept.positions.size(), out.positions.size());
 
-  const test::CliResult unknown = test::runMimesh(
-      {"resample", path, "-o", dir + "/bad.ply", "--attributes", "quality", "--cells", "1e5", "-q"});
+  const test::CliResult unknown =
+      test::runMimesh({"resample", path, "-o", dir + "/bad.ply", "--attributes", "quality", "--cells", "1e5", "-q"});
   EXPECT_NE(unknown.exit_code, 0);
   EXPECT_NE(unknown.err.find("quality"), std::string::npos) << unknown.err;
   EXPECT_FALSE(test::fileExists(dir + "/bad.ply"));

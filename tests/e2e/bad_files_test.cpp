@@ -16,9 +16,9 @@ namespace mi::test {
 namespace {
 
 struct BadFile {
-  std::string name;     ///< file name, extension included
+  std::string name;  ///< file name, extension included
   std::string content;
-  std::string where;    ///< "line N" or "byte N" expected in the message
+  std::string where;  ///< "line N" or "byte N" expected in the message
 };
 
 std::string binaryPlyHeader(const std::string& vertex_count, const std::string& face_count) {
@@ -47,16 +47,19 @@ std::vector<BadFile> badFiles() {
   return {
       {"truncated.ply", binaryPlyHeader("4", "4") + tetra_vertices.substr(0, 30), "byte"},
       {"truncated.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2", "line 4"},
-      {"lying_header.ply", "ply\nformat ascii 1.0\nelement vertex 1000000\nproperty float x\nproperty float y\n"
-                           "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
-                           "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "line"},
+      {"lying_header.ply",
+       "ply\nformat ascii 1.0\nelement vertex 1000000\nproperty float x\nproperty float y\n"
+       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+       "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+       "line"},
       {"wrong_format.ply", "ply\nformat binary_middle_endian 1.0\nend_header\n", "line 2"},
       {"count_exceeds_file.ply", binaryPlyHeader("4000000000", "1") + tetra_vertices, "byte"},
       {"count_exceeds_file.stl", binaryStl(1000000, 2), "byte"},
       {"count_exceeds_file.off", "OFF\n1000 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "line"},
       {"nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", "line 2"},
-      {"inf.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                  "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n",
+      {"inf.ply",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n",
        "line 11"},
       {"negative_index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", "line 6"},
       {"out_of_range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "line 4"},

@@ -6,7 +6,6 @@
 // make the whole; lists, and the refusals that protect inputs. Last, a folder of a handful of
 // the shared meshes (MIMESH_MESHES), killed half-way and finished.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/stat.h>
 
@@ -98,7 +97,8 @@ std::vector<std::vector<std::string>> parseCsv(const std::string& text) {
 // The figures of a report that describe the result, not the run's timing, memory or paths.
 nlohmann::json resultFigures(nlohmann::json report) {
   // "budget": the default budget is half the memory available at the time of the run.
-  for (const char* volatile_key : {"output", "seconds", "peak_rss_bytes", "batch", "budget"}) report.erase(volatile_key);
+  for (const char* volatile_key : {"output", "seconds", "peak_rss_bytes", "batch", "budget"})
+    report.erase(volatile_key);
   if (report.contains("dereference")) report["dereference"].erase("seconds");
   return report;
 }
@@ -140,7 +140,8 @@ struct Singles {
     for (const std::string& mesh : tree.meshes) {
       const std::string out = (dir / (std::to_string(n) + ".ply")).string(), json = out + ".json";
       ++n;
-      const CliResult r = runMimesh(with({"resample", (tree.dir / mesh).string(), "-o", out, "--json", json, "-q"}, grid));
+      const CliResult r =
+          runMimesh(with({"resample", (tree.dir / mesh).string(), "-o", out, "--json", json, "-q"}, grid));
       EXPECT_EQ(r.exit_code, 0) << mesh << ": " << r.err;
       bytes[mesh] = readFileBytes(out);
       reports[mesh] = readJson(json);
@@ -237,8 +238,9 @@ TEST(Batch, ASecondRunSkipsWhatIsDoneAndRerunsWhatChanged) {
     }
 
   // A replaced input is run again, the others still skipped.
-  ASSERT_TRUE(ooc::writeMesh((tree.dir / "ball.ply").string(), icosphere({0, 0, 0}, 2.0, 3), ooc::OutputFormat::kPlyBinary)
-                  .isOk());
+  ASSERT_TRUE(
+      ooc::writeMesh((tree.dir / "ball.ply").string(), icosphere({0, 0, 0}, 2.0, 3), ooc::OutputFormat::kPlyBinary)
+          .isOk());
   EXPECT_EQ(runMimesh(run).exit_code, 1);
   summary = readJson(out / "summary.json");
   EXPECT_EQ(summary["counts"], (nlohmann::json{{"run", 1}, {"skipped", 3}, {"failed", 1}, {"not run", 0}}));
@@ -312,7 +314,8 @@ TEST(Batch, TwoShardsMakeTheWholeBatchWithoutOverlap) {
   std::set<std::string> inputs;
   size_t rows = 0;
   for (const char* shard : {"0/2", "1/2"}) {
-    const CliResult r = runMimesh(with({"batch", tree.dir.string(), "-o", shards.string(), "--shard", shard, "-q"}, kGrid));
+    const CliResult r =
+        runMimesh(with({"batch", tree.dir.string(), "-o", shards.string(), "--shard", shard, "-q"}, kGrid));
     EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.err;
     const std::string stem = std::string("summary-shard-") + shard[0] + "-of-2.json";
     const nlohmann::json summary = readJson(shards / stem);
@@ -356,7 +359,8 @@ TEST(Batch, TheProgressLineSaysMeshesDoneOfTheTotalAndTheirRate) {
   std::smatch m;
   EXPECT_TRUE(std::regex_search(r.err, m, std::regex(R"(mimesh batch [1-4]/5 done  \S+ \[[^\r\n]*faces/s)"))) << r.err;
   // A line per mesh finished, then the counts.
-  EXPECT_NE(r.err.find("mimesh batch: 5 mesh(es): 4 run, 0 skipped (done earlier), 1 failed, 0 not run"), std::string::npos)
+  EXPECT_NE(r.err.find("mimesh batch: 5 mesh(es): 4 run, 0 skipped (done earlier), 1 failed, 0 not run"),
+            std::string::npos)
       << r.err;
 }
 
@@ -374,7 +378,7 @@ TEST(Batch, AListFileMirrorsItsEntriesUnderTheirCommonFolder) {
   fs::current_path(cwd);
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_EQ(filesUnder(out), (std::vector<std::string>{"deep/egg.ply", "deep/egg.ply.json", "missing.ply.json",
-                                                        "ring.ply", "ring.ply.json", "summary.csv", "summary.json"}));
+                                                       "ring.ply", "ring.ply.json", "summary.csv", "summary.json"}));
   const nlohmann::json missing = readJson(out / "missing.ply.json");
   EXPECT_NE(missing["error"].get<std::string>().find("missing.ply"), std::string::npos) << missing.dump();
   EXPECT_EQ(readJson(out / "summary.json")["counts"],
@@ -390,7 +394,8 @@ TEST(Batch, RefusesOutputsThatWouldReplaceInputsOrEachOther) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("which is an input of the batch"), std::string::npos) << r.err;
   // Two meshes that differ only by their extension would write one output.
-  ASSERT_TRUE(ooc::writeMesh((tree.dir / "ball.stl").string(), icosphere({0, 0, 0}, 1, 2), ooc::OutputFormat::kStl).isOk());
+  ASSERT_TRUE(
+      ooc::writeMesh((tree.dir / "ball.stl").string(), icosphere({0, 0, 0}, 1, 2), ooc::OutputFormat::kStl).isOk());
   r = runMimesh(with({"batch", tree.dir.string(), "-o", out.string(), "-q"}, kGrid));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("ball.ply"), std::string::npos) << r.err;
@@ -415,7 +420,8 @@ TEST(Batch, SharedMeshesKilledHalfWayAndFinishedMatchSingleRuns) {
   if (!dir) GTEST_SKIP() << "shared meshes folder not found (MIMESH_MESHES)";
   std::vector<std::pair<uintmax_t, std::string>> by_size;
   for (const auto& e : fs::directory_iterator(*dir))
-    if (e.is_regular_file() && std::set<std::string>{".ply", ".obj", ".stl", ".off"}.count(e.path().extension().string()))
+    if (e.is_regular_file() &&
+        std::set<std::string>{".ply", ".obj", ".stl", ".off"}.count(e.path().extension().string()))
       by_size.push_back({e.file_size(), e.path().string()});
   std::sort(by_size.begin(), by_size.end());
   by_size.resize(std::min<size_t>(by_size.size(), 6));
@@ -427,8 +433,7 @@ TEST(Batch, SharedMeshesKilledHalfWayAndFinishedMatchSingleRuns) {
 
   const pid_t pid = spawnMimesh(run, freshTempDir("batch-shared-tmp"));
   const auto start = std::chrono::steady_clock::now();
-  while (reportsUnder(out) == 0 &&
-         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 60)
+  while (reportsUnder(out) == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 60)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ::kill(pid, SIGINT);
   ASSERT_EQ(waitExit(pid, 30), 130);

@@ -11,8 +11,8 @@
 namespace mi {
 namespace {
 
-using test::Resampled;
 using test::resampleCells;
+using test::Resampled;
 
 // The zippered scan has holes in its base: lines through them cross the surface an odd number
 // of times, and the cells they cut are non-canonical; hole closing patches them, so the

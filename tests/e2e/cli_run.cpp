@@ -1,6 +1,7 @@
 #include "cli_run.h"
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <pty.h>
 #include <signal.h>
 #include <spawn.h>
@@ -17,8 +18,6 @@
 #include <string_view>
 #include <thread>
 
-#include <gtest/gtest.h>
-
 #include "mi/ooc/mesh_writer.h"
 #include "support/test_env.h"
 
@@ -34,7 +33,8 @@ std::string shellQuote(const std::string& s) {
   return q + "'";
 }
 
-CliResult runCapturing(const std::vector<std::string>& program, const std::vector<std::string>& args, bool keep_stdout) {
+CliResult runCapturing(const std::vector<std::string>& program, const std::vector<std::string>& args,
+                       bool keep_stdout) {
   static int counter = 0;
   const std::string err_path = tempDir() + "/stderr-" + std::to_string(counter) + ".txt";
   const std::string out_path = tempDir() + "/stdout-" + std::to_string(counter++) + ".txt";

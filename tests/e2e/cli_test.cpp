@@ -2,18 +2,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
-#include <nlohmann/json.hpp>
-
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <tuple>
 
 #include "cli_run.h"
-#include "mi/mesh_topology.h"
 #include "mi/grid_sizing.h"
+#include "mi/mesh_topology.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/mesh_writer.h"
 #include "support/mesh_checks.h"
@@ -157,7 +155,8 @@ TEST(Cli, CsgSceneErrorsNameTheFileAndTheNode) {
 // count, so a few million cells overflow the smallest spill buffer (4 MiB, 16 B per record).
 IndexedMesh sphereLattice() {
   IndexedMesh all;
-  for (int i = 0; i < 64; ++i) all = test::merge(all, test::icosphere({double(i % 4), double(i / 4 % 4), double(i / 16)}, 0.45, 3));
+  for (int i = 0; i < 64; ++i)
+    all = test::merge(all, test::icosphere({double(i % 4), double(i / 4 % 4), double(i / 16)}, 0.45, 3));
   return all;
 }
 

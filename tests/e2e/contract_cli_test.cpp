@@ -3,8 +3,8 @@
 // links, FIFOs and devices are written as what they are; grid flags that size no grid are
 // usage errors; an empty result is a failure; problems of the input are input errors naming
 // the file and the place; `check` counts faces of no area as defects.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -12,11 +12,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "cli_run.h"
 #include "mi/ooc/mesh_writer.h"
@@ -108,7 +107,8 @@ TEST(OutputIsInput, BatchRefusesItsInputsAsOutputsThroughHardLinksToo) {
   // Into a folder where the output's name is a hard link of the input: the same inode.
   const std::string out_dir = freshTempDir("same-file-batch-out");
   ASSERT_EQ(::link(in.c_str(), (out_dir + "/sphere.ply").c_str()), 0);
-  const CliResult linked = runMimesh({"batch", write(dir + "/list.txt", in + "\n"), "-o", out_dir, "--cells", "2000", "-q"});
+  const CliResult linked =
+      runMimesh({"batch", write(dir + "/list.txt", in + "\n"), "-o", out_dir, "--cells", "2000", "-q"});
   EXPECT_EQ(linked.exit_code, 1) << linked.err;
   EXPECT_EQ(readFileBytes(in), bytes);
   const nlohmann::json report = nlohmann::json::parse(readFileBytes(out_dir + "/sphere.ply.json"));
@@ -187,12 +187,13 @@ TEST(OutputKinds, DevStdoutIsWrittenInPlaceNeverReplaced) {
       runMimeshKeepingStdout({"resample", in, "-o", "/dev/stdout", "--format", "ply", "--cells", "2000", "-q"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.out == readFileBytes(out)) << r.out.size() << " bytes on stdout";
-  const CliResult j = runMimeshKeepingStdout({"resample", in, "-o", out, "--json", "/dev/stdout", "--cells", "2000", "-q"});
+  const CliResult j =
+      runMimeshKeepingStdout({"resample", in, "-o", out, "--json", "/dev/stdout", "--cells", "2000", "-q"});
   EXPECT_EQ(j.exit_code, 0) << j.err;
   EXPECT_TRUE(nlohmann::json::parse(j.out).contains("output_triangles"));
   EXPECT_TRUE(fs::is_symlink("/dev/stdout"));
-  const CliResult null = runMimesh({"resample", in, "-o", "/dev/null", "--format", "ply", "--json", "/dev/null",
-                                    "--cells", "2000", "-q"});
+  const CliResult null =
+      runMimesh({"resample", in, "-o", "/dev/null", "--format", "ply", "--json", "/dev/null", "--cells", "2000", "-q"});
   EXPECT_EQ(null.exit_code, 0) << null.err;
   EXPECT_TRUE(fs::is_character_file("/dev/null"));
 }
@@ -243,9 +244,9 @@ TEST(GridFlags, ValuesThatSizeNoGridAreUsageErrorsInEveryCommand) {
   };
   write(in + ".list", in + "\n");
   const std::vector<std::vector<std::string>> bad = {
-      {"--cells", "0"},       {"--cells", "-5"},          {"--cells", "nan"},         {"--cells", "inf"},
-      {"--cells", "1e999"},   {"--cells", "12x"},         {"--resolution", "0"},      {"--resolution", "nan"},
-      {"--cell-size", "0"},   {"--cell-size", "-0.01"},   {"--cell-size", "nan"},     {"--cell-size", "inf"},
+      {"--cells", "0"},     {"--cells", "-5"},        {"--cells", "nan"},     {"--cells", "inf"},
+      {"--cells", "1e999"}, {"--cells", "12x"},       {"--resolution", "0"},  {"--resolution", "nan"},
+      {"--cell-size", "0"}, {"--cell-size", "-0.01"}, {"--cell-size", "nan"}, {"--cell-size", "inf"},
   };
   for (const auto& command : commands) {
     for (const auto& flag : bad) {
@@ -258,9 +259,11 @@ TEST(GridFlags, ValuesThatSizeNoGridAreUsageErrorsInEveryCommand) {
           << command[0] << " " << flag[0] << " " << flag[1] << ": " << r.err;
     }
   }
-  for (const auto& flag : std::vector<std::vector<std::string>>{
-           {"--grid-anchor", "inf,0,0"}, {"--grid-anchor", "0,nan,0"}, {"--grid-shift", "1,0,0"},
-           {"--grid-shift", "nan,0,0"}, {"--grid-shift", "-0.5,0,0"}}) {
+  for (const auto& flag : std::vector<std::vector<std::string>>{{"--grid-anchor", "inf,0,0"},
+                                                                {"--grid-anchor", "0,nan,0"},
+                                                                {"--grid-shift", "1,0,0"},
+                                                                {"--grid-shift", "nan,0,0"},
+                                                                {"--grid-shift", "-0.5,0,0"}}) {
     for (const auto& command : {commands[0], commands[1]}) {
       std::vector<std::string> args = command;
       args.insert(args.end(), {flag[0] + "=" + flag[1], "-q"});
@@ -291,8 +294,8 @@ TEST(EmptyResult, AGridTooCoarseFailsWithoutOutput) {
   const std::string dir = freshTempDir("empty-result");
   const std::string in = sphere(dir);
   for (const std::vector<std::string>& extra : {std::vector<std::string>{}, {"--lods", "2"}}) {
-    std::vector<std::string> args = {"resample", in, "-o", dir + "/out.ply", "--json", dir + "/out.json",
-                                     "--cells", "1", "-q"};
+    std::vector<std::string> args = {"resample", in,  "-o", dir + "/out.ply", "--json", dir + "/out.json",
+                                     "--cells",  "1", "-q"};
     args.insert(args.end(), extra.begin(), extra.end());
     const CliResult r = runMimesh(args);
     EXPECT_EQ(r.exit_code, 1) << r.err;
@@ -379,7 +382,7 @@ TEST(SimplifyTargets, MetWithinFivePercentClosedOrAFailureSayingWhy) {
                              ooc::OutputFormat::kPlyBinary)
                   .isOk());
   auto run = [&](std::vector<std::string> extra, nlohmann::json& report) {
-    std::vector<std::string> args = {"resample", in, "-o", dir + "/out.ply", "--cells", "200000", "--json",
+    std::vector<std::string> args = {"resample",        in,  "-o", dir + "/out.ply", "--cells", "200000", "--json",
                                      dir + "/out.json", "-q"};
     args.insert(args.end(), extra.begin(), extra.end());
     const CliResult r = runMimesh(args);

@@ -2,9 +2,8 @@
 // were flipped at random comes out exactly as the clean mesh does; bad values fail cleanly.
 #include <gtest/gtest.h>
 
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 

@@ -3,13 +3,12 @@
 // work after the signal (wall time on the shared test machine mostly measures its load); a run
 // killed outright leaves temporaries that the next run in the same directories removes; a
 // FIFO input is refused at once instead of hanging.
-#include <gtest/gtest.h>
-
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
-#include <sys/stat.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -138,8 +137,10 @@ TEST(Interrupt, FifoInputsAreRefusedAtOnceWithoutTemporaries) {
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   const std::string out = (dir / "out.ply").string();
   const std::vector<std::vector<std::string>> runs = {
-      {"resample", fifo, "-o", out},     {"check", fifo},
-      {"compare", fifo, in.a},           {"compare", in.a, fifo},
+      {"resample", fifo, "-o", out},
+      {"check", fifo},
+      {"compare", fifo, in.a},
+      {"compare", in.a, fifo},
       {"boolean", "union", fifo, in.a, "-o", out},
       {"csg", fifo, "-o", out},
   };

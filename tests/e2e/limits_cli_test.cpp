@@ -2,7 +2,6 @@
 // an uncaught exception; nesting is bounded with a clear error; sizes are refused before any
 // allocation, quickly, with no output and no temporary file left.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <chrono>
@@ -66,9 +65,9 @@ TEST(Limits, DeeplyNestedExpressionsAreRefusedWithTheColumn) {
   const std::string parens = repeat("(", 30000) + "x" + repeat(")", 30000);
   const std::string minus = repeat("-", 200000) + "x";
   for (const auto& [name, expression] : {std::pair{"parentheses", parens}, std::pair{"minus", minus}}) {
-    const std::string scene = writeScene(std::string(name) + ".json",
-                                         R"({"root": {"implicit": ")" + expression +
-                                             R"(", "bounds": [[-1, -1, -1], [1, 1, 1]]}})");
+    const std::string scene =
+        writeScene(std::string(name) + ".json",
+                   R"({"root": {"implicit": ")" + expression + R"(", "bounds": [[-1, -1, -1], [1, 1, 1]]}})");
     expectRefused(name, {"csg", scene, "-o", "OUT"}, 1, "nests deeper than 256 levels");
   }
 }
@@ -80,8 +79,8 @@ TEST(Limits, NumbersBeyondDoubleAreAJsonError) {
 
 TEST(Limits, HugeGridsAreRefusedBeforeAllocation) {
   const std::string sphere = writeScene("sphere.json", R"({"root": {"primitive": "sphere", "radius": 1}})");
-  const std::string in_file = writeScene("sphere-grid.json",
-                                         R"({"grid": {"cells": 1e12}, "root": {"primitive": "sphere", "radius": 1}})");
+  const std::string in_file =
+      writeScene("sphere-grid.json", R"({"grid": {"cells": 1e12}, "root": {"primitive": "sphere", "radius": 1}})");
   const std::string a = writeTempMesh("limits-a.ply", icosphere({0, 0, 0}, 1, 2));
   const std::string b = writeTempMesh("limits-b.ply", icosphere({0.3, 0, 0}, 1, 2));
   expectRefused("csg-cells", {"csg", sphere, "-o", "OUT", "--cells", "1e12"}, 1, "before any intercept");
@@ -111,7 +110,8 @@ TEST(Limits, AFullOutputDiskFailsTheRunCleanly) {
   if (::geteuid() != 0 || std::system(mount.c_str()) != 0) GTEST_SKIP() << "cannot mount a small tmpfs here";
   const std::string input = writeTempMesh("limits_full_output.ply", test::icosphere({0, 0, 0}, 1.0, 4));
   const std::string output = (out_dir / "out.ply").string();
-  const CliResult r = runMimesh({"resample", input, "-o", output, "--resolution", "200", "--tmp-dir", tmp.string(), "-q"});
+  const CliResult r =
+      runMimesh({"resample", input, "-o", output, "--resolution", "200", "--tmp-dir", tmp.string(), "-q"});
   const size_t left = entries(out_dir);
   EXPECT_EQ(std::system(("umount '" + out_dir.string() + "'").c_str()), 0);
   EXPECT_EQ(r.exit_code, 1) << r.err;

@@ -18,9 +18,9 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <string>
-#include <regex>
 #include <thread>
 #include <vector>
 
@@ -45,16 +45,15 @@ std::vector<std::string> mpirun(int ranks, bool with_binary = true) {
 }
 
 // `mpirun ... mimesh-mpi args...`.
-CliResult runRanked(int ranks, const std::vector<std::string>& args) {
-  return runCommand(mpirun(ranks), args);
-}
+CliResult runRanked(int ranks, const std::vector<std::string>& args) { return runCommand(mpirun(ranks), args); }
 
 // A closed blob with holes and an overlapping sheet, as binary STL (mapped, no vertex array:
 // every rank reads only its faces), generated once.
 const std::string& blob() {
   static const std::string path = [] {
     const std::string p = tempDir() + "/blob.stl";
-    const std::string command = std::string(MI_MESHGEN_PATH) + " -n 60000 --holes 2 --sheets 1 --stl '" + p + "' 2>/dev/null";
+    const std::string command =
+        std::string(MI_MESHGEN_PATH) + " -n 60000 --holes 2 --sheets 1 --stl '" + p + "' 2>/dev/null";
     EXPECT_EQ(std::system(command.c_str()), 0);
     return p;
   }();
@@ -69,8 +68,9 @@ const std::vector<std::string> kGrid{"--resolution", "400", "--threads", "1"};
 std::string singleProcessBytes() {
   static const std::string bytes = [] {
     const std::string out = tempDir() + "/single.ply", json = tempDir() + "/single.json";
-    std::vector<std::string> args{"resample", blob(), "-o",     out, "-q", "--max-ram", std::to_string(48 + kSanitizerBudgetMiB) + "M",
-                                  "--slabs",  "12",   "--json", json};
+    std::vector<std::string> args{
+        "resample", blob(), "-o",     out, "-q", "--max-ram", std::to_string(48 + kSanitizerBudgetMiB) + "M",
+        "--slabs",  "12",   "--json", json};
     args.insert(args.end(), kGrid.begin(), kGrid.end());
     const CliResult r = runMimesh(args);
     EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -161,8 +161,7 @@ TEST(Mpi, AttributesCrossRanksWithTheirRecords) {
   ASSERT_EQ(std::system(command.c_str()), 0);
   const std::string single = tempDir() + "/colored-single.ply", ranked = tempDir() + "/colored-ranked.ply";
   ASSERT_EQ(runMimesh({"resample", input, "-o", single, "--resolution", "200", "-q"}).exit_code, 0);
-  const CliResult r =
-      runRanked(2, {"resample", input, "-o", ranked, "--resolution", "200", "--slabs", "6", "-q"});
+  const CliResult r = runRanked(2, {"resample", input, "-o", ranked, "--resolution", "200", "--slabs", "6", "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string bytes = readFileBytes(single);
   EXPECT_NE(bytes.find("property uchar red"), std::string::npos);
@@ -195,8 +194,8 @@ pid_t rankPid(int rank, const std::string& marker) {
 TEST(Mpi, AKilledRankEndsTheJobAndTheNextRunRemovesItsTemporaries) {
   const fs::path out_dir = freshTempDir("mpi-killed-out"), tmp = freshTempDir("mpi-killed-tmp");
   std::vector<std::string> words = mpirun(3);
-  words.insert(words.end(), {"resample", blob(), "-o", (out_dir / "out.ply").string(), "--resolution",
-                             "1200", "--threads", "1", "--tmp-dir", tmp.string(), "-q"});
+  words.insert(words.end(), {"resample", blob(), "-o", (out_dir / "out.ply").string(), "--resolution", "1200",
+                             "--threads", "1", "--tmp-dir", tmp.string(), "-q"});
   std::vector<char*> argv;
   for (std::string& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
@@ -226,7 +225,8 @@ TEST(Mpi, AKilledRankEndsTheJobAndTheNextRunRemovesItsTemporaries) {
   EXPECT_FALSE(fs::exists(out_dir / "out.ply"));
 
   const std::string next = (out_dir / "next.ply").string();
-  const CliResult r = runMimesh({"resample", blob(), "-o", next, "--resolution", "100", "--tmp-dir", tmp.string(), "-q"});
+  const CliResult r =
+      runMimesh({"resample", blob(), "-o", next, "--resolution", "100", "--tmp-dir", tmp.string(), "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::string left;
   for (const auto& entry : fs::directory_iterator(out_dir)) left += " " + entry.path().filename().string();
@@ -242,8 +242,19 @@ TEST(Mpi, AFullSpillDiskFailsTheJobCleanly) {
   const fs::path out_dir = freshTempDir("mpi-full-out"), tmp = freshTempDir("mpi-full-tmp");
   const std::string mount = "mount -t tmpfs -o size=512k tmpfs '" + tmp.string() + "' 2>/dev/null";
   if (::geteuid() != 0 || std::system(mount.c_str()) != 0) GTEST_SKIP() << "cannot mount a small tmpfs here";
-  std::vector<std::string> args{"resample", blob(), "-o", (out_dir / "out.ply").string(), "--resolution", "1200",
-                                "--threads", "1", "--max-ram", "96M", "--tmp-dir", tmp.string(), "-q"};
+  std::vector<std::string> args{"resample",
+                                blob(),
+                                "-o",
+                                (out_dir / "out.ply").string(),
+                                "--resolution",
+                                "1200",
+                                "--threads",
+                                "1",
+                                "--max-ram",
+                                "96M",
+                                "--tmp-dir",
+                                tmp.string(),
+                                "-q"};
   const CliResult r = runRanked(3, args);
   const size_t left = entryCount(tmp.string());
   EXPECT_EQ(std::system(("umount '" + tmp.string() + "'").c_str()), 0);
@@ -271,8 +282,8 @@ std::vector<std::vector<std::string>> summaryRows(const fs::path& out_dir) {
   std::vector<std::vector<std::string>> rows;
   const nlohmann::json summary = readJson((out_dir / "summary.json").string());
   for (const auto& row : summary["rows"])
-    rows.push_back({row["input"].dump(), row["status"].dump(), row["faces"].dump(),
-                    row["output_faces"].dump(), row["closed"].dump(), row["error"].dump()});
+    rows.push_back({row["input"].dump(), row["status"].dump(), row["faces"].dump(), row["output_faces"].dump(),
+                    row["closed"].dump(), row["error"].dump()});
   return rows;
 }
 
@@ -292,8 +303,9 @@ TEST(Mpi, ABatchSharesItsMeshesAcrossRanksEachRunOnceAsTheSingleBatchRunsThem) {
     ASSERT_TRUE(ooc::writeMesh((in / name).string(), mesh, format).isOk()) << name;
   }
   // A broken mesh: recorded as failed by whichever rank takes it, and the batch goes on.
-  writeFileBytes((in / "broken.ply").string(), "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
-                                               "end_header\n0\n");
+  writeFileBytes((in / "broken.ply").string(),
+                 "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                 "end_header\n0\n");
   const size_t total = meshes.size() + 1;
   const std::vector<std::string> grid{"--cells", "4000", "--threads", "1"};
   const auto batchArgs = [&](const fs::path& out) {

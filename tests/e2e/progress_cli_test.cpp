@@ -117,8 +117,7 @@ TEST(ProgressLine, EveryModeShowsItsStages) {
        {"scan", "plan", "discretize", "reconstruct", "write"}},
       {{"resample", obj, "-o", out, "--cells", "20000", "--lods", "2"},
        {"read", "scan", "plan", "discretize", "reconstruct", "write"}},
-      {{"boolean", "union", in, other, "-o", out, "--cells", "20000"},
-       {"read", "discretize", "reconstruct", "write"}},
+      {{"boolean", "union", in, other, "-o", out, "--cells", "20000"}, {"read", "discretize", "reconstruct", "write"}},
       {{"csg", scene, "-o", out}, {"discretize", "reconstruct", "write"}},
   };
   for (const Mode& m : modes) {

@@ -90,7 +90,8 @@ std::vector<Case> cases() {
 
 INSTANTIATE_TEST_SUITE_P(Shared, RealMesh, ::testing::ValuesIn(cases()), [](const auto& info) {
   std::string id = info.param.name.empty() ? "absent" : info.param.name.substr(0, info.param.name.size() - 4);
-  std::replace_if(id.begin(), id.end(), [](char c) { return !std::isalnum(static_cast<unsigned char>(c)); }, '_');
+  std::replace_if(
+      id.begin(), id.end(), [](char c) { return !std::isalnum(static_cast<unsigned char>(c)); }, '_');
   return id + "_" + std::to_string(int(info.param.cells / 1000)) + "k";
 });
 

@@ -38,8 +38,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!opened.isOk()) {
     using mi::StatusCode;
     const StatusCode c = opened.code();
-    require((c == StatusCode::kUnsupported || c == StatusCode::kParseError || c == StatusCode::kIoError) && named(opened),
-            opened);
+    require(
+        (c == StatusCode::kUnsupported || c == StatusCode::kParseError || c == StatusCode::kIoError) && named(opened),
+        opened);
     return 0;
   }
   (void)mesh->knownBounds();

@@ -15,8 +15,7 @@
 
 namespace mi::test {
 
-const uint32_t kCubeQuads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                                   {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
+const uint32_t kCubeQuads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
 
 IndexedMesh cubeMesh() {
   IndexedMesh m;

@@ -83,8 +83,8 @@ TEST(ReaderErrors, LyingCountsDoNotAllocate) {
     std::string faces = binaryTetraPly();
     faces.replace(faces.find("element face 4"), 14, std::string("element face ") + count);
     expectParseError("lying_faces.ply", faces, "byte ", "declares " + std::string(count) + " items");
-    expectParseError("lying_ascii.ply", asciiPlyHeader(count, "1") + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
-                     "line 10", "declares");
+    expectParseError("lying_ascii.ply", asciiPlyHeader(count, "1") + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "line 10",
+                     "declares");
     expectParseError("lying.off", std::string("OFF\n3 ") + count + " 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "line 2",
                      "faces but only");
   }
@@ -104,7 +104,8 @@ TEST(ReaderErrors, MoreVerticesThanUint32CanIndex) {
 }
 
 TEST(ReaderErrors, WrongHeaders) {
-  expectParseError("bad_format.ply", "ply\nformat binary_middle_endian 1.0\nend_header\n", "line 2", "unknown PLY format");
+  expectParseError("bad_format.ply", "ply\nformat binary_middle_endian 1.0\nend_header\n", "line 2",
+                   "unknown PLY format");
   expectParseError("bad_type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty real x\nend_header\n", "line 4",
                    "unknown property type");
   expectParseError("no_z.ply",
@@ -132,7 +133,8 @@ TEST(ReaderErrors, NonFiniteCoordinates) {
 }
 
 TEST(ReaderErrors, NegativeAndOutOfRangeIndices) {
-  expectParseError("range.ply", asciiPlyHeader("8", "1") + "0 0 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n3 0 57 1\n",
+  expectParseError("range.ply",
+                   asciiPlyHeader("8", "1") + "0 0 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n3 0 57 1\n",
                    "line 18", "face index 57 out of range (8 vertices)");
   std::string ply = binaryTetraPly();
   const int32_t minus_one = -1;
@@ -177,7 +179,8 @@ TEST(ReaderErrors, BinaryGarbageInTextFormats) {
                    "malformed vertex coordinate");
   expectParseError("garbage.stl", "solid x\nfacet normal 0 0 1\n" + garbage, "line 3", "unexpected");
   expectParseError("garbage_body.ply", asciiPlyHeader("3", "1") + "0 0 0\n" + garbage, "line 11", "malformed number");
-  expectParseError("garbage_header.ply", "ply\nformat ascii 1.0\n" + garbage + "\nend_header\n", "line 3", "unknown PLY header keyword");
+  expectParseError("garbage_header.ply", "ply\nformat ascii 1.0\n" + garbage + "\nend_header\n", "line 3",
+                   "unknown PLY header keyword");
 }
 
 TEST(ReaderErrors, UnknownOrEmptyFile) {

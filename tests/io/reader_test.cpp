@@ -229,11 +229,12 @@ TEST(TextReaders, LargeAsciiParsesQuickly) {
   // ~1M vertices of ascii PLY (~30 MB): a regression guard for the from_chars path.
   const size_t n = 1 << 20;
   std::string text = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(n) +
-                     "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
-                     std::to_string(n - 2) + "\nproperty list uchar int vertex_indices\nend_header\n";
+                     "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(n - 2) +
+                     "\nproperty list uchar int vertex_indices\nend_header\n";
   text.reserve(48 * n);
   for (size_t i = 0; i < n; ++i) text += std::to_string(i * 0.001) + " 1.25 -3.5e-2\n";
-  for (size_t i = 0; i + 2 < n; ++i) text += "3 " + std::to_string(i) + " " + std::to_string(i + 1) + " " + std::to_string(i + 2) + "\n";
+  for (size_t i = 0; i + 2 < n; ++i)
+    text += "3 " + std::to_string(i) + " " + std::to_string(i + 1) + " " + std::to_string(i + 2) + "\n";
   const std::string path = writeTempFile("large.ply", text);
   const auto start = std::chrono::steady_clock::now();
   const IndexedMesh mesh = readOk(path);
@@ -247,7 +248,7 @@ TEST(TextReaders, LargeAsciiParsesQuickly) {
 // double coordinates, and decodes the triangles the in-RAM reader gives.
 TEST(MappedReader, IntegerFaceListTypesGiveTheInRamTriangles) {
   const IndexedMesh cube = cubeMesh();
-  const std::pair<const char*, const char*> lists[] = {{"uchar", "int"},  {"uchar", "uint"},  {"int", "int"},
+  const std::pair<const char*, const char*> lists[] = {{"uchar", "int"},     {"uchar", "uint"}, {"int", "int"},
                                                        {"ushort", "ushort"}, {"char", "uchar"}, {"short", "uint"}};
   for (const char* coord : {"float", "double"})
     for (const auto& [count, index] : lists) {

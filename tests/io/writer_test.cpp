@@ -87,7 +87,8 @@ TEST(MeshWriter, StlRoundTrip) {
 
 TEST(MeshWriter, OutputIsAPureFunctionOfTheInput) {
   const IndexedMesh mesh = awkwardMesh();
-  for (OutputFormat format : {OutputFormat::kPlyBinary, OutputFormat::kPlyAscii, OutputFormat::kObj, OutputFormat::kStl}) {
+  for (OutputFormat format :
+       {OutputFormat::kPlyBinary, OutputFormat::kPlyAscii, OutputFormat::kObj, OutputFormat::kStl}) {
     const std::string a = tempDir() + "/det_a.out";
     const std::string b = tempDir() + "/det_b.out";
     ASSERT_TRUE(ooc::writeMesh(a, mesh, format).isOk());
@@ -124,7 +125,8 @@ TEST(MeshWriter, BlocksWriteWhatSingleCallsWrite) {
   std::vector<uint32_t> ids;
   for (const auto& t : mesh.triangles) ids.insert(ids.end(), t.begin(), t.end());
   for (bool attributed : {false, true})
-    for (OutputFormat format : {OutputFormat::kPlyBinary, OutputFormat::kPlyAscii, OutputFormat::kObj, OutputFormat::kStl}) {
+    for (OutputFormat format :
+         {OutputFormat::kPlyBinary, OutputFormat::kPlyAscii, OutputFormat::kObj, OutputFormat::kStl}) {
       const std::string one = tempDir() + "/one_by_one.out", block = tempDir() + "/blocks.out";
       std::unique_ptr<ooc::MeshFileWriter> a, b;
       ASSERT_TRUE(ooc::MeshFileWriter::open(one, format, a).isOk());
@@ -135,13 +137,15 @@ TEST(MeshWriter, BlocksWriteWhatSingleCallsWrite) {
       }
       for (size_t v = 0; v < mesh.positions.size(); ++v)
         ASSERT_TRUE((attributed ? a->addAttributedVertex(mesh.positions[v], &attributes[v * layout.stride()])
-                                : a->addVertex(mesh.positions[v])).isOk());
+                                : a->addVertex(mesh.positions[v]))
+                        .isOk());
       for (const auto& t : mesh.triangles) ASSERT_TRUE(a->addTriangle(t[0], t[1], t[2]).isOk());
       // Two vertex blocks, the second empty-sized remainder included, and two triangle blocks.
       const std::span<const Vec3d> positions(mesh.positions);
       const uint8_t* attr = attributed ? attributes.data() : nullptr;
       ASSERT_TRUE(b->addVertices(positions.first(3), attr, layout.stride()).isOk());
-      ASSERT_TRUE(b->addVertices(positions.subspan(3), attr ? attr + 3 * layout.stride() : nullptr, layout.stride()).isOk());
+      ASSERT_TRUE(
+          b->addVertices(positions.subspan(3), attr ? attr + 3 * layout.stride() : nullptr, layout.stride()).isOk());
       ASSERT_TRUE(b->addTriangles(std::span<const uint32_t>(ids).first(6)).isOk());
       ASSERT_TRUE(b->addTriangles(std::span<const uint32_t>(ids).subspan(6)).isOk());
       EXPECT_EQ(b->vertexCount(), mesh.positions.size());

@@ -52,7 +52,8 @@ double worstColourError(const IndexedMesh& mesh) {
   for (size_t v = 0; v < mesh.positions.size(); ++v) {
     const auto expected = colourAt(mesh.positions[v]);
     for (int c = 0; c < 3; ++c)
-      worst = std::max(worst, std::abs(attributeValue(props[size_t(c)], mesh.attributes.vertex(v)) - expected[size_t(c)]));
+      worst =
+          std::max(worst, std::abs(attributeValue(props[size_t(c)], mesh.attributes.vertex(v)) - expected[size_t(c)]));
   }
   return worst;
 }
@@ -191,7 +192,8 @@ TEST(Attributes, NormalsAreInterpolatedAndRenormalized) {
   ASSERT_EQ(props.size(), 3u);
   ASSERT_EQ(out.attributes.layout.normal(2), 2);
   for (size_t v = 0; v < out.positions.size(); ++v) {
-    const Vec3d n{attributeValue(props[0], out.attributes.vertex(v)), attributeValue(props[1], out.attributes.vertex(v)),
+    const Vec3d n{attributeValue(props[0], out.attributes.vertex(v)),
+                  attributeValue(props[1], out.attributes.vertex(v)),
                   attributeValue(props[2], out.attributes.vertex(v))};
     ASSERT_NEAR(length(n), 1.0, 1e-6) << "vertex " << v;
     // On the unit sphere the normal is the position; flat facets of the input bend it a little.
@@ -355,7 +357,8 @@ TEST(Attributes, BooleanTakesTheAttributesOfTheSurfaceEachVertexLiesOn) {
     ASSERT_EQ(props.size(), 2u);
     size_t on_a = 0, on_b = 0;
     for (size_t v = 0; v < out.positions.size(); ++v) {
-      const double da = std::abs(length(out.positions[v] - ca) - 1.0), db = std::abs(length(out.positions[v] - cb) - 1.0);
+      const double da = std::abs(length(out.positions[v] - ca) - 1.0),
+                   db = std::abs(length(out.positions[v] - cb) - 1.0);
       if (std::abs(da - db) < 0.01) continue;  // on the intersection curve, either is right
       const bool near_a = da < db;
       on_a += near_a;

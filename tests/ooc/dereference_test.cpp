@@ -49,7 +49,8 @@ uint64_t budgetBeyondProcess(uint64_t bytes) {
 // A statue from tools/meshgen: patch by patch (scan order), or with its faces shuffled.
 std::string statue(const std::string& dir, const std::string& name, const std::string& flags) {
   const std::string path = dir + "/" + name;
-  const std::string command = std::string(MI_MESHGEN_PATH) + " --statue -n 3000000 " + flags + " " + path + " 2>/dev/null";
+  const std::string command =
+      std::string(MI_MESHGEN_PATH) + " --statue -n 3000000 " + flags + " " + path + " 2>/dev/null";
   EXPECT_EQ(std::system(command.c_str()), 0) << command;
   return path;
 }
@@ -81,9 +82,10 @@ TEST(WindowedMesh, WindowBlocksAndJoinGiveTheCornersAndAttributesOfTheResidentAr
   // nearby vertices, as in a scan-ordered file, and the window serves most of them (the others:
   // batches that reach a third ring); shuffled, almost all are deferred.
   IndexedMesh in_order = withAttributes(test::uvSphere({0, 0, 0}, 1.0, 600, 100));
-  std::stable_sort(in_order.triangles.begin(), in_order.triangles.end(), [](const TriangleIndices& a, const TriangleIndices& b) {
-    return std::min({a[0], a[1], a[2]}) < std::min({b[0], b[1], b[2]});
-  });
+  std::stable_sort(in_order.triangles.begin(), in_order.triangles.end(),
+                   [](const TriangleIndices& a, const TriangleIndices& b) {
+                     return std::min({a[0], a[1], a[2]}) < std::min({b[0], b[1], b[2]});
+                   });
   for (const bool shuffled : {true, false}) {
     SCOPED_TRACE(shuffled ? "shuffled" : "in order");
     const IndexedMesh sphere = shuffled ? test::shuffleFaces(in_order, 3) : in_order;
@@ -99,7 +101,8 @@ TEST(WindowedMesh, WindowBlocksAndJoinGiveTheCornersAndAttributesOfTheResidentAr
     ply->cornerAttributes(0, a.size(), a_attributes.data());
     ply->triangles(0, a.size(), a.data());
     std::vector<std::string> expected;
-    for (size_t i = 0; i < a.size(); ++i) expected.push_back(faceBytes(a[i], a_attributes.data() + i * 3 * stride, stride));
+    for (size_t i = 0; i < a.size(); ++i)
+      expected.push_back(faceBytes(a[i], a_attributes.data() + i * 3 * stride, stride));
     std::sort(expected.begin(), expected.end());
     std::unique_ptr<SpillManager> spill;
     ASSERT_TRUE(SpillManager::create(dir, 0, spill).isOk());
@@ -128,7 +131,8 @@ TEST(WindowedMesh, WindowBlocksAndJoinGiveTheCornersAndAttributesOfTheResidentAr
         for (int c = 0; c < 3; ++c)
           ASSERT_TRUE(a[i][c].x == b[i][c].x && a[i][c].y == b[i][c].y && a[i][c].z == b[i][c].z) << "face " << i;
       for (size_t i = 0; i < a.size(); ++i)
-        ASSERT_EQ(std::memcmp(a_attributes.data() + i * 3 * stride, b_attributes.data() + i * 3 * stride, 3 * stride), 0)
+        ASSERT_EQ(std::memcmp(a_attributes.data() + i * 3 * stride, b_attributes.data() + i * 3 * stride, 3 * stride),
+                  0)
             << "attributes of face " << i;
 
       // A pass (unaligned ranges, in parallel), then the deferred faces: every face once.
@@ -139,7 +143,8 @@ TEST(WindowedMesh, WindowBlocksAndJoinGiveTheCornersAndAttributesOfTheResidentAr
         std::vector<uint8_t> t_attributes(t.size() * 3 * stride);
         const size_t served = view->passTriangles(first, last - first, t.data(), t_attributes.data());
         std::lock_guard lock(mutex);
-        for (size_t i = 0; i < served; ++i) seen.push_back(faceBytes(t[i], t_attributes.data() + i * 3 * stride, stride));
+        for (size_t i = 0; i < served; ++i)
+          seen.push_back(faceBytes(t[i], t_attributes.data() + i * 3 * stride, stride));
       });
       const size_t served = seen.size();
       const Status finished = view->finishPass([&](const FaceBlock& block) {
@@ -167,7 +172,8 @@ TEST(WindowedMesh, WindowBlocksAndJoinGiveTheCornersAndAttributesOfTheResidentAr
       EXPECT_GT(stats.joined_faces, 0u);
       EXPECT_LT(stats.joined_faces, stats.outlier_faces);
       // 12 bytes per face of a block; the join's references and resolved corners besides.
-      EXPECT_EQ(stats.bytes_written, (stats.outlier_faces - stats.joined_faces) * 12 + stats.joined_faces * (24 + 3 * (16 + stride)));
+      EXPECT_EQ(stats.bytes_written,
+                (stats.outlier_faces - stats.joined_faces) * 12 + stats.joined_faces * (24 + 3 * (16 + stride)));
     }
   }
 }

@@ -3,10 +3,11 @@
 // file, a spill file, a dereference file or a decompressed input fails the run with kNoSpace
 // naming the file and the byte, as a device error (EIO) writing a part file or reading a spill
 // file back fails it with kIoError, and neither leaves output nor temporary behind.
-#include <gtest/gtest.h>
-#include <zstd.h>
+#include "mi/ooc/file_io.h"
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
+#include <zstd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -15,7 +16,6 @@
 
 #include "mi/ooc/budget_resample.h"
 #include "mi/ooc/external_dereference.h"
-#include "mi/ooc/file_io.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/mesh_writer.h"
 #include "mi/ooc/spill_slab_store.h"
@@ -180,7 +180,8 @@ TEST(FileLayer, DeviceErrorInAPartFileFailsNamingItAndLeavesNothing) {
 
 // A spilled run under `rule` on the spill files of a fresh `name` folder: fails with `code`, a
 // message naming the spill file and ending in `failure`, and leaves no spill directory.
-void expectSpilledRunFails(const std::string& name, FileFaults::Rule rule, StatusCode code, const std::string& failure) {
+void expectSpilledRunFails(const std::string& name, FileFaults::Rule rule, StatusCode code,
+                           const std::string& failure) {
   const std::string tmp = test::freshTempDir(name);
   rule.match = [](const std::string& file) { return contains(file, ".spill"); };
   FileFaults faults(rule);

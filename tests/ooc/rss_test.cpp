@@ -1,8 +1,7 @@
 // The whole mimesh process stays under --max-ram: peak RSS of a child run (getrusage through
 // wait4, mapped file pages included) on a generated mesh with a budget that forces slabs.
-#include <gtest/gtest.h>
-
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -131,8 +130,8 @@ TEST(MaxRam, PeakRssOfTheWholeProcessStaysUnderTheBudget) {
   ASSERT_TRUE(ooc::writeMesh(input, test::icosphere({0, 0, 0}, 1.0, 8), ooc::OutputFormat::kStl).isOk());
   const uint64_t budget = uint64_t(40) << 20;
   ASSERT_GT(std::filesystem::file_size(input), 3 * budget / 2);
-  const Child c = runMimesh({"resample", input, "-o", output, "--cells", "8000000", "--max-ram", "40M",
-                             "--tmp-dir", dir, "-q", "--threads", "2", "--json", json});
+  const Child c = runMimesh({"resample", input, "-o", output, "--cells", "8000000", "--max-ram", "40M", "--tmp-dir",
+                             dir, "-q", "--threads", "2", "--json", json});
   ASSERT_EQ(c.exit_code, 0);
   EXPECT_LE(c.peak_rss_bytes, budget);
   IndexedMesh out;
@@ -147,8 +146,8 @@ TEST(MaxRam, IndexedPlyStaysUnderTheBudget) {
   const std::string input = dir + "/sphere.ply", output = dir + "/out.ply";
   ASSERT_TRUE(ooc::writeMesh(input, test::icosphere({0, 0, 0}, 1.0, 8), ooc::OutputFormat::kPlyBinary).isOk());
   const uint64_t budget = uint64_t(40) << 20;
-  const Child c = runMimesh({"resample", input, "-o", output, "--cells", "8000000", "--max-ram", "40M",
-                             "--tmp-dir", dir, "-q", "--threads", "2"});
+  const Child c = runMimesh({"resample", input, "-o", output, "--cells", "8000000", "--max-ram", "40M", "--tmp-dir",
+                             dir, "-q", "--threads", "2"});
   ASSERT_EQ(c.exit_code, 0);
   EXPECT_LE(c.peak_rss_bytes, budget);
   EXPECT_TRUE(std::filesystem::exists(output));
@@ -237,9 +236,9 @@ TEST(MaxRam, TextInputCostsItsMeshNotItsSize) {
   const std::string input = writeSphere("text_sphere.obj", 8, ooc::OutputFormat::kObj);
   const std::string output = test::tempDir() + "/text_sphere_out.ply";
   ASSERT_GT(std::filesystem::file_size(input), 64 * kMiB);
-  expectWithinBudgetOrNamed({"resample", input, "-o", output, "--cells", "1000000", "--tmp-dir", test::tempDir(),
-                             "-q", "--threads", "2"},
-                            48 * kMiB, output);
+  expectWithinBudgetOrNamed(
+      {"resample", input, "-o", output, "--cells", "1000000", "--tmp-dir", test::tempDir(), "-q", "--threads", "2"},
+      48 * kMiB, output);
 }
 
 // A grid whose Z-line counters alone are terabytes is refused before any sampling or scan of
@@ -296,8 +295,8 @@ TEST(MaxRam, TargetFacesFitsOrIsRefusedUpFront) {
   MI_SKIP_UNDER_SANITIZER();
   const std::string input = writeSphere("target.stl", 6, ooc::OutputFormat::kStl);
   const std::string output = test::tempDir() + "/target_out.ply";
-  expectWithinBudgetOrNamed({"resample", input, "-o", output, "--cells", "4e6", "--target-faces", "20000",
-                             "--tmp-dir", test::tempDir(), "-q", "--threads", "2"},
+  expectWithinBudgetOrNamed({"resample", input, "-o", output, "--cells", "4e6", "--target-faces", "20000", "--tmp-dir",
+                             test::tempDir(), "-q", "--threads", "2"},
                             24 * kMiB, output);
 }
 
@@ -306,15 +305,15 @@ TEST(MaxRam, BooleanStaysUnderTheBudget) {
   const std::string a = writeSphere("bool_a.ply", 6, ooc::OutputFormat::kPlyBinary);
   const std::string b = writeSphere("bool_b.ply", 6, ooc::OutputFormat::kPlyBinary, {0.7, 0.1, 0});
   const std::string output = test::tempDir() + "/bool_out.ply";
-  const Child c = runMimesh({"boolean", "union", a, b, "-o", output, "--cells", "8e6", "--max-ram", "40M",
-                             "--tmp-dir", test::tempDir(), "-q", "--threads", "2"});
+  const Child c = runMimesh({"boolean", "union", a, b, "-o", output, "--cells", "8e6", "--max-ram", "40M", "--tmp-dir",
+                             test::tempDir(), "-q", "--threads", "2"});
   ASSERT_EQ(c.exit_code, 0) << c.err;
   EXPECT_LE(c.peak_rss_bytes, 40 * kMiB);
   expectClosedOutput(output);
   const std::string tight = test::tempDir() + "/bool_tight.ply";
-  expectWithinBudgetOrNamed({"boolean", "union", a, b, "-o", tight, "--cells", "8e6", "--tmp-dir", test::tempDir(),
-                             "-q", "--threads", "2"},
-                            24 * kMiB, tight);
+  expectWithinBudgetOrNamed(
+      {"boolean", "union", a, b, "-o", tight, "--cells", "8e6", "--tmp-dir", test::tempDir(), "-q", "--threads", "2"},
+      24 * kMiB, tight);
 }
 
 // Binary STL inputs of a boolean are read into RAM: welded through a compact index, with the
@@ -325,9 +324,9 @@ TEST(MaxRam, BooleanReadsStlInputsAtTheCostOfTheirMeshes) {
   const std::string a = writeSphere("bool_stl_a.stl", 7, ooc::OutputFormat::kStl);
   const std::string b = writeSphere("bool_stl_b.stl", 7, ooc::OutputFormat::kStl, {0.7, 0.1, 0});
   const std::string output = test::tempDir() + "/bool_stl_out.ply";
-  expectWithinBudgetOrNamed({"boolean", "union", a, b, "-o", output, "--cells", "1e6", "--tmp-dir", test::tempDir(),
-                             "-q", "--threads", "2"},
-                            40 * kMiB, output);
+  expectWithinBudgetOrNamed(
+      {"boolean", "union", a, b, "-o", output, "--cells", "1e6", "--tmp-dir", test::tempDir(), "-q", "--threads", "2"},
+      40 * kMiB, output);
 }
 
 TEST(MaxRam, CsgSceneStaysUnderTheBudget) {

@@ -1,7 +1,6 @@
 // Spill files and the spill store: round trips, corruption detection, full and unwritable
 // disks, and spilled runs byte-identical to the in-memory run.
 #include <gtest/gtest.h>
-
 #include <sys/stat.h>
 #include <xxhash.h>
 #include <zstd.h>
@@ -111,7 +110,8 @@ TEST(SpillFile, RejectsEveryTruncationEveryBitFlipAndTrailingBytes) {
   EXPECT_EQ(trailing.code(), StatusCode::kCorruption);
   EXPECT_NE(trailing.message().find("spill.x"), std::string::npos) << trailing.message();
   // A different slab's frame is refused too.
-  EXPECT_EQ(decodeSpillFile("t", frame, SpillKey{1, Axis::kZ, 64}, records.size(), out).code(), StatusCode::kCorruption);
+  EXPECT_EQ(decodeSpillFile("t", frame, SpillKey{1, Axis::kZ, 64}, records.size(), out).code(),
+            StatusCode::kCorruption);
 }
 
 struct Spilled {

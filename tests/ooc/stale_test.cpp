@@ -2,7 +2,6 @@
 // manager in the same directory; those of live processes and files mimesh never makes stay.
 // Cancelled runs (cancel.h) leave no output, temporary or spill file.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 #include <unistd.h>
 

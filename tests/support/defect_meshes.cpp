@@ -17,7 +17,8 @@ Vec3d centroid(const IndexedMesh& mesh, const TriangleIndices& t) {
 IndexedMesh punchHoles(const IndexedMesh& mesh, int count, double radius) {
   std::vector<Vec3d> centers;
   const size_t stride = std::max<size_t>(1, mesh.positions.size() / size_t(count));
-  for (int k = 0; k < count; ++k) centers.push_back(mesh.positions[(size_t(k) * stride + stride / 2) % mesh.positions.size()]);
+  for (int k = 0; k < count; ++k)
+    centers.push_back(mesh.positions[(size_t(k) * stride + stride / 2) % mesh.positions.size()]);
   IndexedMesh out;
   out.positions = mesh.positions;
   for (const TriangleIndices& t : mesh.triangles) {

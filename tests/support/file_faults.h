@@ -3,10 +3,10 @@
 // lifetime (one at a time).
 #pragma once
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <functional>
-#include <algorithm>
 #include <mutex>
 #include <string>
 
@@ -20,8 +20,8 @@ class FileFaults final : public ooc::FileFaultInjector {
     /// The files the rule applies to (by File::name(); the path for an open); empty: all.
     std::function<bool(const std::string& name)> match;
     bool reads = false, writes = true, opens = false;  ///< the calls it applies to
-    size_t short_bytes = 0;      ///< > 0: each transfer moves at most this many bytes
-    bool interrupt_every_other = false;  ///< every other call fails with EINTR first
+    size_t short_bytes = 0;                            ///< > 0: each transfer moves at most this many bytes
+    bool interrupt_every_other = false;                ///< every other call fails with EINTR first
     /// A write of a matching file that would cross this byte of it is cut short at it, and one
     /// that starts there or beyond fails with fail_errno (a disk that fills part-way through
     /// the file). UINT64_MAX: never.
@@ -36,7 +36,9 @@ class FileFaults final : public ooc::FileFaultInjector {
   FileFaults& operator=(const FileFaults&) = delete;
 
   ssize_t before(ooc::FileOp op, const std::string& name, uint64_t offset, size_t bytes) override {
-    const bool applies = op == ooc::FileOp::kRead ? rule_.reads : op == ooc::FileOp::kWrite ? rule_.writes : rule_.opens;
+    const bool applies = op == ooc::FileOp::kRead    ? rule_.reads
+                         : op == ooc::FileOp::kWrite ? rule_.writes
+                                                     : rule_.opens;
     if (!applies || (rule_.match && !rule_.match(name))) return 0;
     std::lock_guard lock(mutex_);
     ++calls_;

@@ -50,9 +50,8 @@ double maxVertexDistance(const IndexedMesh& from, const SurfaceDistance& to) {
   std::vector<uint8_t> referenced(from.positions.size(), 0);
   for (const TriangleIndices& f : from.triangles)
     for (uint32_t v : f) referenced[v] = 1;
-  return parallelMax(from.positions.size(), [&](size_t v) {
-    return referenced[v] ? to.distance(from.positions[v]) : 0.0;
-  });
+  return parallelMax(from.positions.size(),
+                     [&](size_t v) { return referenced[v] ? to.distance(from.positions[v]) : 0.0; });
 }
 
 }  // namespace

@@ -19,8 +19,7 @@ std::string fixturePath(const std::string& name) { return std::string(MI_TEST_DA
 
 std::string tempDir() {
   static const std::string dir = [] {
-    std::string base = std::filesystem::temp_directory_path().string() + "/mimesh-test-" +
-                       std::to_string(::getpid());
+    std::string base = std::filesystem::temp_directory_path().string() + "/mimesh-test-" + std::to_string(::getpid());
     std::filesystem::remove_all(base);
     std::filesystem::create_directories(base);
     // The handler runs after `dir` is destroyed (it is registered while `dir` is built), so

@@ -1,9 +1,9 @@
 // Where tests find their inputs.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
-#include <cstddef>
 #include <string>
 
 namespace mi::test {
@@ -45,7 +45,7 @@ inline constexpr double kSanitizerSlowdown = 1;
 #endif
 }  // namespace mi::test
 
-#define MI_REQUIRE_SHARED_MESH(var, name)                                        \
-  const auto var##_dir = ::mi::test::sharedMeshDir();                            \
+#define MI_REQUIRE_SHARED_MESH(var, name)                                           \
+  const auto var##_dir = ::mi::test::sharedMeshDir();                               \
   if (!var##_dir) GTEST_SKIP() << "shared meshes folder not found (MIMESH_MESHES)"; \
   const std::string var = *var##_dir + "/" + (name)

@@ -1,13 +1,13 @@
 // `mimesh check` on meshes with known defects reports exactly those defects, with the exit
 // status scripts rely on: 0 sound, 1 defective, 2 unreadable.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
 
 #include "mi/ooc/mesh_writer.h"
 #include "support/test_env.h"
@@ -97,7 +97,7 @@ TEST(CheckCli, BowTieVertexIsOneNonManifoldVertex) {
   IndexedMesh m = test::merge(tetrahedron({0, 0, 0}), tetrahedron({-1, -1, -1}));
   for (TriangleIndices& t : m.triangles)
     for (uint32_t& v : t)
-      if (v == 4 + 3) v = 0;  // the second one's (0,0,1) corner is the first one's origin
+      if (v == 4 + 3) v = 0;         // the second one's (0,0,1) corner is the first one's origin
   m.positions[7] = {1e9, 1e9, 1e9};  // now unused
   const CheckResult r = check(m, "bowtie");
   EXPECT_EQ(r.exit_code, 1);

@@ -13,7 +13,6 @@
 // row. Consecutive faces then reference nearby vertices, except the faces on a patch's border,
 // which reach into a neighbouring patch written anywhere else in the file.
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -57,7 +56,8 @@ class Permutation {
     while ((uint64_t(1) << (2 * half_bits_)) < n) ++half_bits_;
   }
   uint64_t operator()(uint64_t i) const {
-    do i = round(i); while (i >= n_);
+    do i = round(i);
+    while (i >= n_);
     return i;
   }
 
@@ -217,7 +217,7 @@ class Blob {
     for (uint64_t i = 0; i <= rings_; ++i) {
       const double t = std::numbers::pi * double(i) / double(rings_);
       double* r = &ring_terms_[i * (kStatueTerms + 2)];
-      const double harmonics[6] = {0.22 * std::sin(3 * t), 0.08 * std::cos(2 * t), 0.08 * std::sin(2 * t),
+      const double harmonics[6] = {0.22 * std::sin(3 * t),  0.08 * std::cos(2 * t),  0.08 * std::sin(2 * t),
                                    0.04 * std::cos(11 * t), 0.04 * std::sin(11 * t), 0.015 * std::sin(23 * t)};
       for (int k = 0; k < 6; ++k) r[k] = harmonics[k];
       for (int k = 6; k < kStatueTerms; ++k) {
@@ -397,8 +397,8 @@ int run(const Options& o) {
     const std::string header = "ply\nformat binary_little_endian 1.0\ncomment meshgen\nelement vertex " +
                                std::to_string(vertices) + "\nproperty float x\nproperty float y\nproperty float z\n" +
                                (colors ? "property uchar red\nproperty uchar green\nproperty uchar blue\n" : "") +
-                               "element face " +
-                               std::to_string(total) + "\nproperty list uchar int vertex_indices\nend_header\n";
+                               "element face " + std::to_string(total) +
+                               "\nproperty list uchar int vertex_indices\nend_header\n";
     out.put(header.data(), header.size());
     if (o.soup) {
       forEachFace([&](const auto& p, const auto&) {

@@ -74,7 +74,8 @@ Status runBatch(BatchArgs& b, ooc::BatchRanks* ranks) {
     else bytes_to_run += item.input_bytes;
   }
   if (talks)
-    std::fprintf(stderr, "mimesh batch: %zu mesh(es)%s, %zu done by an earlier run (skipped), %zu to run\n", items.size(),
+    std::fprintf(stderr, "mimesh batch: %zu mesh(es)%s, %zu done by an earlier run (skipped), %zu to run\n",
+                 items.size(),
                  shards > 1 ? fmt::format(" in shard {}/{} of {}", shard, shards, all.size()).c_str() : "", done_before,
                  items.size() - done_before);
 
@@ -106,7 +107,9 @@ Status runBatch(BatchArgs& b, ooc::BatchRanks* ranks) {
     const nlohmann::json row = batchRow(item, &outcome);
     const int shown = ranks ? int(at) + 1 : position.done;  // the mesh's place in the batch order
     switch (outcome.state) {
-      case BatchOutcome::State::kSkipped: ++counts.skipped; break;
+      case BatchOutcome::State::kSkipped:
+        ++counts.skipped;
+        break;
       case BatchOutcome::State::kCancelled:
         interrupted = true;
         ++counts.not_run;
@@ -165,7 +168,8 @@ Status runBatch(BatchArgs& b, ooc::BatchRanks* ranks) {
         else ++counts.not_run;
       }
       if (rows.size() != items.size())
-        return ioError(fmt::format("{}: the ranks returned {} rows for {} meshes", b.source, rows.size(), items.size()));
+        return ioError(
+            fmt::format("{}: the ranks returned {} rows for {} meshes", b.source, rows.size(), items.size()));
     }
   }
 
@@ -180,14 +184,17 @@ Status runBatch(BatchArgs& b, ooc::BatchRanks* ranks) {
   // Every rank exits as rank 0 does: 1 when its summary was not written or a mesh failed.
   if (ranks) {
     written = ranks->agree(written);
-    const Status all_ok = ranks->agree(counts.failed > 0 ? Status(StatusCode::kIoError, "a mesh failed") : Status::ok());
+    const Status all_ok =
+        ranks->agree(counts.failed > 0 ? Status(StatusCode::kIoError, "a mesh failed") : Status::ok());
     if (!all_ok.isOk() && all_ok.code() != StatusCode::kCancelled) counts.failed = std::max<size_t>(counts.failed, 1);
   }
   MI_RETURN_IF_ERROR(written);
   if (talks)
-    std::fprintf(stderr, "mimesh batch: %zu mesh(es): %zu run, %zu skipped (done earlier), %zu failed, %zu not run%s; "
+    std::fprintf(stderr,
+                 "mimesh batch: %zu mesh(es): %zu run, %zu skipped (done earlier), %zu failed, %zu not run%s; "
                  "%.1f s; summary in %s\n",
-                 rows.size(), counts.run, counts.skipped, counts.failed, counts.not_run, interrupted ? " (interrupted)" : "", secondsSince(start),
+                 rows.size(), counts.run, counts.skipped, counts.failed, counts.not_run,
+                 interrupted ? " (interrupted)" : "", secondsSince(start),
                  (std::filesystem::path(b.out_dir) / (stem + ".json")).c_str());
   if (counts.failed > 0) setExitCode(1);
   return Status::ok();
@@ -198,8 +205,9 @@ Status runBatch(BatchArgs& b, ooc::BatchRanks* ranks) {
 void addBatchCommand(CLI::App& app, BatchRanksMaker make_ranks) {
   auto args = std::make_shared<BatchArgs>();
   CLI::App* cmd = app.add_subcommand("batch", "Resample every mesh of a list file or a directory tree, resumably");
-  cmd->add_option("source", args->source,
-                  "A list file (one mesh path per line) or a directory (its *.ply, *.obj, *.stl, *.off, also .gz, .zst)")
+  cmd->add_option(
+         "source", args->source,
+         "A list file (one mesh path per line) or a directory (its *.ply, *.obj, *.stl, *.off, also .gz, .zst)")
       ->required();
   cmd->add_option("-o,--output", args->out_dir,
                   "Output directory: each mesh's output and its JSON report mirror the input's place, with "
@@ -207,8 +215,9 @@ void addBatchCommand(CLI::App& app, BatchRanksMaker make_ranks) {
       ->required();
   addResampleOptions(*cmd, args->resample);
   cmd->get_option("--format")->description("Output format: ply (binary, the default), ply-ascii, obj, stl");
-  cmd->add_option("--shard", args->shard,
-                  "Run only shard I of N (0-based) of the list, largest meshes first: one per job of a scheduler's array");
+  cmd->add_option(
+      "--shard", args->shard,
+      "Run only shard I of N (0-based) of the list, largest meshes first: one per job of a scheduler's array");
   cmd->add_flag("-q,--quiet", args->quiet, "No line per mesh, no summary and no progress line on stderr");
   cmd->add_flag("--progress", args->progress, "Progress on stderr even when it is not a terminal (a line per second)");
   cmd->footer(

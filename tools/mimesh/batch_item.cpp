@@ -61,7 +61,8 @@ BatchOutcome runBatchItem(const BatchItem& item, const ResampleArgs& args, const
   std::error_code ec;
   fs::create_directories(fs::path(item.output).parent_path(), ec);
   if (ec) {
-    outcome.status = ioError(fs::path(item.output).parent_path().string() + ": cannot create the directory: " + ec.message());
+    outcome.status =
+        ioError(fs::path(item.output).parent_path().string() + ": cannot create the directory: " + ec.message());
   } else {
 #ifdef __GLIBC__
     // The heap the previous mesh freed goes back to the system, so that this mesh's peak is

@@ -20,8 +20,8 @@ struct BatchOutcome {
   /// The per-mesh report: what resample writes with --json plus "batch" (run or skipped), or
   /// {"input", "output", "error", "batch"} (failed); empty when cancelled.
   nlohmann::json report;
-  Status status;          ///< the failure (kFailed, kCancelled)
-  double seconds = 0;     ///< wall time of this call
+  Status status;       ///< the failure (kFailed, kCancelled)
+  double seconds = 0;  ///< wall time of this call
 };
 
 /// The record a batch keeps in each report ("batch"): `options` (outputOptionsJson) and the

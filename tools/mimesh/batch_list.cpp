@@ -82,7 +82,8 @@ Status listFile(const std::string& list, std::vector<Found>& out) {
   fs::path root = entries[0].first.parent_path();
   for (const auto& [path, listed] : entries) {
     fs::path common;
-    for (auto a = root.begin(), b = path.begin(); a != root.end() && b != path.end() && *a == *b; ++a, ++b) common /= *a;
+    for (auto a = root.begin(), b = path.begin(); a != root.end() && b != path.end() && *a == *b; ++a, ++b)
+      common /= *a;
     root = common;
   }
   for (size_t i = 0; i < entries.size(); ++i) out[i].relative = entries[i].first.lexically_relative(root);
@@ -108,7 +109,9 @@ Status listBatch(const std::string& source, const std::string& out_dir, const st
   std::map<std::string, size_t> by_output;  // identity of an output -> index in found
   std::set<std::string> inputs;
   for (const Found& f : found) inputs.insert(identity(f.input));
-  auto named = [&](const Found& f) { return f.where.empty() ? f.input : source + ": " + f.where + " (" + f.input + ")"; };
+  auto named = [&](const Found& f) {
+    return f.where.empty() ? f.input : source + ": " + f.where + " (" + f.input + ")";
+  };
   for (size_t i = 0; i < found.size(); ++i) {
     const Found& f = found[i];
     const std::string name = f.relative.filename().string();
@@ -123,7 +126,8 @@ Status listBatch(const std::string& source, const std::string& out_dir, const st
     if (ec) item.input_bytes = 0;
     for (const std::string& written : {item.output, item.report}) {
       const std::string id = identity(written);
-      if (inputs.count(id)) return invalidArgument(named(f) + " would write " + written + ", which is an input of the batch");
+      if (inputs.count(id))
+        return invalidArgument(named(f) + " would write " + written + ", which is an input of the batch");
       const auto [at, inserted] = by_output.emplace(id, i);
       if (!inserted)
         return invalidArgument(named(found[at->second]) + " and " + named(f) + " would both write " + written);
@@ -150,7 +154,8 @@ Status parseShard(const std::string& text, int& index, int& count) {
                       std::from_chars(text.data() + slash + 1, end, count).ptr == end && slash > 0 &&
                       slash + 1 < text.size();
   if (!parsed || count < 1 || index < 0 || index >= count)
-    return invalidArgument("--shard must be I/N with 0 <= I < N (the job's index in an array of N), not '" + text + "'");
+    return invalidArgument("--shard must be I/N with 0 <= I < N (the job's index in an array of N), not '" + text +
+                           "'");
   return Status::ok();
 }
 

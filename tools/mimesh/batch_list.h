@@ -30,8 +30,8 @@ struct BatchItem {
 ///    directory holding every entry. An entry that does not exist is kept (its run fails and
 ///    the batch records it).
 /// Each item writes out_dir/relative with `extension` (".ply", ".obj", ".stl") and its report
-/// beside it, named after the output with ".json" appended. kInvalidArgument when source is neither, names a mesh instead of a list, has no
-/// mesh, or when two items would write one output or an output would replace an input (the
+/// beside it, named after the output with ".json" appended. kInvalidArgument when source is neither, names a mesh
+/// instead of a list, has no mesh, or when two items would write one output or an output would replace an input (the
 /// message names both); kIoError when a directory cannot be read.
 Status listBatch(const std::string& source, const std::string& out_dir, const std::string& extension,
                  std::vector<BatchItem>& out);

@@ -13,10 +13,14 @@ namespace {
 const char* stateName(const BatchOutcome* outcome) {
   if (!outcome) return "not run";
   switch (outcome->state) {
-    case BatchOutcome::State::kRun: return "run";
-    case BatchOutcome::State::kSkipped: return "skipped";
-    case BatchOutcome::State::kFailed: return "failed";
-    case BatchOutcome::State::kCancelled: return "not run";
+    case BatchOutcome::State::kRun:
+      return "run";
+    case BatchOutcome::State::kSkipped:
+      return "skipped";
+    case BatchOutcome::State::kFailed:
+      return "failed";
+    case BatchOutcome::State::kCancelled:
+      return "not run";
   }
   return "failed";
 }
@@ -40,10 +44,10 @@ std::string csvValue(const nlohmann::json& v) {
 }  // namespace
 
 nlohmann::json batchRow(const BatchItem& item, const BatchOutcome* outcome) {
-  nlohmann::json row = {{"input", item.input},       {"output", item.output},         {"report", item.report},
-                        {"status", stateName(outcome)}, {"faces", nullptr},           {"output_faces", nullptr},
-                        {"seconds", nullptr},          {"peak_memory_bytes", nullptr}, {"closed", nullptr},
-                        {"error", nullptr}};
+  nlohmann::json row = {
+      {"input", item.input}, {"output", item.output},   {"report", item.report}, {"status", stateName(outcome)},
+      {"faces", nullptr},    {"output_faces", nullptr}, {"seconds", nullptr},    {"peak_memory_bytes", nullptr},
+      {"closed", nullptr},   {"error", nullptr}};
   if (!outcome || outcome->state == BatchOutcome::State::kCancelled) return row;
   const nlohmann::json& r = outcome->report;
   if (outcome->state == BatchOutcome::State::kFailed) {
@@ -68,8 +72,8 @@ Status writeBatchSummary(const std::string& out_dir, const std::string& stem, nl
                          const std::vector<nlohmann::json>& rows) {
   uint64_t faces = 0, output_faces = 0;
   nlohmann::json counts = {{"run", 0}, {"skipped", 0}, {"failed", 0}, {"not run", 0}};
-  static const char* kColumns[] = {"input", "output", "status", "faces", "output_faces", "seconds", "peak_memory_bytes",
-                                   "closed", "error"};
+  static const char* kColumns[] = {
+      "input", "output", "status", "faces", "output_faces", "seconds", "peak_memory_bytes", "closed", "error"};
   std::string csv;
   for (const char* c : kColumns) csv += std::string(csv.empty() ? "" : ",") + c;
   csv += "\r\n";  // RFC 4180 line breaks

@@ -21,9 +21,9 @@ namespace mi::cli {
 nlohmann::json batchRow(const BatchItem& item, const BatchOutcome* outcome);
 
 /// Writes out_dir/<stem>.json, `header` with "meshes" (the row count), "counts" (of each
-/// status), the triangle totals "faces" and "output_faces" and the "rows", and out_dir/<stem>.csv with the columns input, output,
-/// status, faces, output_faces, seconds, peak_memory_bytes, closed, error; each through a
-/// temporary file renamed when complete.
+/// status), the triangle totals "faces" and "output_faces" and the "rows", and out_dir/<stem>.csv with the columns
+/// input, output, status, faces, output_faces, seconds, peak_memory_bytes, closed, error; each through a temporary file
+/// renamed when complete.
 Status writeBatchSummary(const std::string& out_dir, const std::string& stem, nlohmann::json header,
                          const std::vector<nlohmann::json>& rows);
 

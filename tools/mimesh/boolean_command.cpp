@@ -4,20 +4,20 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <thread>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "commands.h"
+#include "interrupt.h"
 #include "mi/mesh_slab_source.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/ram_budget.h"
 #include "mi/ooc/run_planner.h"
 #include "mi/ooc/spill_slab_store.h"
 #include "mi/parallel.h"
-#include "mi/sources/boolean_source.h"
-#include "interrupt.h"
 #include "mi/progress_view.h"
+#include "mi/sources/boolean_source.h"
 #include "run_result.h"
 #include "solid_run.h"
 
@@ -52,8 +52,8 @@ Status runBoolean(const BooleanArgs& args) {
   MI_RETURN_IF_ERROR(AttributeSelection::parse(args.solid.attributes, attributes));
   ProgressLine line(ProgressLine::modeFor(args.solid.quiet, args.solid.progress));
   RunProgress& progress = line.progress();
-  progress.plan({RunStage::kRead, RunStage::kPlan, RunStage::kDiscretize, RunStage::kReconstruct,
-                 RunStage::kCloseHoles, RunStage::kWrite});
+  progress.plan({RunStage::kRead, RunStage::kPlan, RunStage::kDiscretize, RunStage::kReconstruct, RunStage::kCloseHoles,
+                 RunStage::kWrite});
   progress.begin(RunStage::kRead, 0);
   uint64_t limit = 0;
   MI_RETURN_IF_ERROR(ooc::ramLimitFromFlag(args.max_ram, limit));
@@ -96,8 +96,8 @@ Status runBoolean(const BooleanArgs& args) {
     stores[i] = std::make_unique<ooc::SpillSlabStore>(grid, plan, *managers[i], planned.spill_buffer_bytes,
                                                       meshes[i].attributes.layout.stride());
     counted[i] = std::make_unique<ProgressMeshView>(views[i], &progress);
-    sources[i] = std::make_unique<MeshSlabSource>(*counted[i], grid, plan, *stores[i], InsideRule::kNonZero,
-                                                  &interruptToken());
+    sources[i] =
+        std::make_unique<MeshSlabSource>(*counted[i], grid, plan, *stores[i], InsideRule::kNonZero, &interruptToken());
     const Status s = sources[i]->discretize();
     if (!s.isOk()) return Status(s.code(), *paths[i] + ": " + s.message());
     stats.input_triangles += meshes[i].triangles.size();

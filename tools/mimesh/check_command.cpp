@@ -58,17 +58,19 @@ Status runCheck(const CheckArgs& args, bool& sound) {
   if (!args.quiet && args.json != "-") {
     std::printf("mimesh check %s: %s\n", args.input.c_str(),
                 sound ? "closed, manifold, oriented, no degenerate face" : "DEFECTIVE");
-    std::printf("  %llu vertices, %llu triangles (%llu degenerate: a vertex repeated; %llu of zero area: corners "
-                "collinear or coincident%s), %llu edges, %llu component(s)\n",
-                (unsigned long long)t.vertices, (unsigned long long)t.triangles,
-                (unsigned long long)t.degenerate_triangles, (unsigned long long)zero_area,
-                zero_area ? (", the first is triangle " + std::to_string(first_zero_area)).c_str() : "",
-                (unsigned long long)t.edges, (unsigned long long)t.components);
-    std::printf("  boundary edges %llu in %llu loop(s), non-manifold edges %llu, non-manifold vertices %llu, "
-                "misoriented edges %llu\n",
-                (unsigned long long)t.boundary_edges, (unsigned long long)t.boundary_loops,
-                (unsigned long long)t.nonmanifold_edges, (unsigned long long)t.nonmanifold_vertices,
-                (unsigned long long)t.misoriented_edges);
+    std::printf(
+        "  %llu vertices, %llu triangles (%llu degenerate: a vertex repeated; %llu of zero area: corners "
+        "collinear or coincident%s), %llu edges, %llu component(s)\n",
+        (unsigned long long)t.vertices, (unsigned long long)t.triangles, (unsigned long long)t.degenerate_triangles,
+        (unsigned long long)zero_area,
+        zero_area ? (", the first is triangle " + std::to_string(first_zero_area)).c_str() : "",
+        (unsigned long long)t.edges, (unsigned long long)t.components);
+    std::printf(
+        "  boundary edges %llu in %llu loop(s), non-manifold edges %llu, non-manifold vertices %llu, "
+        "misoriented edges %llu\n",
+        (unsigned long long)t.boundary_edges, (unsigned long long)t.boundary_loops,
+        (unsigned long long)t.nonmanifold_edges, (unsigned long long)t.nonmanifold_vertices,
+        (unsigned long long)t.misoriented_edges);
     std::printf("  Euler characteristic %lld, genus %s\n", (long long)t.euler,
                 t.genus >= 0 ? std::to_string(t.genus).c_str() : "undefined (not closed, manifold and oriented)");
     if (!args.self_intersections.empty())

@@ -33,7 +33,8 @@ CLI::Validator numberCheck(bool (*accepts)(double), const std::string& requireme
 }  // namespace
 
 CLI::Validator positiveFiniteNumber() {
-  return numberCheck([](double v) { return std::isfinite(v) && v > 0; }, "must be a positive finite number", "POSITIVE");
+  return numberCheck([](double v) { return std::isfinite(v) && v > 0; }, "must be a positive finite number",
+                     "POSITIVE");
 }
 
 CLI::Validator finiteNumber() {
@@ -49,8 +50,8 @@ void addGridFlags(CLI::App& cmd, GridFlags& flags) {
   // that sizes a grid, instead of silently meaning "no flag" (gridOptionsFromFlags tests > 0).
   auto* cells = cmd.add_option("--cells", flags.cells, "About N virtual cells over the bounding box")
                     ->check(positiveFiniteNumber());
-  auto* size = cmd.add_option("--cell-size", flags.cell_size, "Cell edge length in input units")
-                   ->check(positiveFiniteNumber());
+  auto* size =
+      cmd.add_option("--cell-size", flags.cell_size, "Cell edge length in input units")->check(positiveFiniteNumber());
   auto* res = cmd.add_option("--resolution", flags.resolution, "Cells along the longest bounding-box axis")
                   ->check(positiveFiniteNumber());
   cells->excludes(size)->excludes(res);

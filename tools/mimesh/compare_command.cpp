@@ -22,17 +22,17 @@ struct CompareArgs {
 };
 
 nlohmann::json statsJson(const DistanceStats& s, const MeshComparison& c) {
-  nlohmann::json j = {{"mean", s.mean},
-                      {"rms", s.rms},
-                      {"max", s.max},
-                      {"face_samples", s.face_samples},
-                      {"feature_samples", s.feature_samples},
-                      {"bbox_fraction",
-                       {{"mean", s.mean / c.bbox_diagonal}, {"rms", s.rms / c.bbox_diagonal}, {"max", s.max / c.bbox_diagonal}}}};
+  nlohmann::json j = {
+      {"mean", s.mean},
+      {"rms", s.rms},
+      {"max", s.max},
+      {"face_samples", s.face_samples},
+      {"feature_samples", s.feature_samples},
+      {"bbox_fraction",
+       {{"mean", s.mean / c.bbox_diagonal}, {"rms", s.rms / c.bbox_diagonal}, {"max", s.max / c.bbox_diagonal}}}};
   if (c.cell_diagonal)
-    j["cell_diagonals"] = {{"mean", s.mean / *c.cell_diagonal},
-                           {"rms", s.rms / *c.cell_diagonal},
-                           {"max", s.max / *c.cell_diagonal}};
+    j["cell_diagonals"] = {
+        {"mean", s.mean / *c.cell_diagonal}, {"rms", s.rms / *c.cell_diagonal}, {"max", s.max / *c.cell_diagonal}};
   return j;
 }
 
@@ -72,9 +72,10 @@ Status runCompare(const CompareArgs& args) {
     const DistanceStats* all[3] = {&c.a_to_b, &c.b_to_a, &c.symmetric};
     for (int i = 0; i < 3; ++i) {
       const DistanceStats& s = *all[i];
-      std::printf("  %-10s mean %.6g  rms %.6g  max %.6g  (max %.3g of bbox diagonal", names[i], s.mean, s.rms,
-                  s.max, s.max / c.bbox_diagonal);
-      if (c.cell_diagonal) std::printf(", mean %.3g max %.3g cell diagonals", s.mean / *c.cell_diagonal, s.max / *c.cell_diagonal);
+      std::printf("  %-10s mean %.6g  rms %.6g  max %.6g  (max %.3g of bbox diagonal", names[i], s.mean, s.rms, s.max,
+                  s.max / c.bbox_diagonal);
+      if (c.cell_diagonal)
+        std::printf(", mean %.3g max %.3g cell diagonals", s.mean / *c.cell_diagonal, s.max / *c.cell_diagonal);
       std::printf(")\n");
     }
   }
@@ -89,7 +90,8 @@ void addCompareCommand(CLI::App& app) {
   cmd->add_option("a", args->a, "First mesh (the reference for relative figures: any readable format)")->required();
   cmd->add_option("b", args->b, "Second mesh")->required();
   // 24 bytes a sample and surface: the bound keeps the samples of both surfaces within 5 GB.
-  cmd->add_option("--samples", args->samples, "Area-weighted samples per surface, plus vertices and edges (default 1000000)")
+  cmd->add_option("--samples", args->samples,
+                  "Area-weighted samples per surface, plus vertices and edges (default 1000000)")
       ->check(CLI::Range(uint64_t(1), uint64_t(100'000'000)));
   cmd->add_option("--cell-size", args->cell_size, "Also give errors in diagonals of cells of this size")
       ->check(CLI::PositiveNumber);

@@ -7,10 +7,10 @@
 
 #include "commands.h"
 #include "csg_scene.h"
+#include "interrupt.h"
 #include "mi/ooc/ram_budget.h"
 #include "mi/ooc/run_planner.h"
 #include "mi/parallel.h"
-#include "interrupt.h"
 #include "run_result.h"
 #include "solid_run.h"
 
@@ -34,8 +34,7 @@ Status runCsg(const CsgArgs& args) {
   // Measured before the inputs are read: they are charged at the size they hold.
   ooc::RunFootprint footprint = ooc::footprintBeforeInputs("the scene's meshes");
   CsgScene scene;
-  MI_RETURN_IF_ERROR(
-      CsgScene::load(args.scene, attributes, limit - std::min(limit, footprint.process_bytes), scene));
+  MI_RETURN_IF_ERROR(CsgScene::load(args.scene, attributes, limit - std::min(limit, footprint.process_bytes), scene));
   std::vector<std::string> inputs = scene.meshFiles();
   inputs.push_back(args.scene);
   MI_RETURN_IF_ERROR(checkRunFiles({args.solid.output, args.solid.json}, inputs));
@@ -70,7 +69,8 @@ Status runCsg(const CsgArgs& args) {
 
 void addCsgCommand(CLI::App& app) {
   auto args = std::make_shared<CsgArgs>();
-  CLI::App* cmd = app.add_subcommand("csg", "Convert a CSG scene (JSON: primitives, implicit surfaces, meshes) into a mesh");
+  CLI::App* cmd =
+      app.add_subcommand("csg", "Convert a CSG scene (JSON: primitives, implicit surfaces, meshes) into a mesh");
   cmd->add_option("scene", args->scene, "Scene file (see docs/csg.md)")->required();
   addSolidOptions(*cmd, args->solid);
   cmd->add_option("--max-ram", args->max_ram,

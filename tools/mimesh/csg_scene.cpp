@@ -45,9 +45,9 @@ struct Reader {
   std::string file;
   std::filesystem::path folder;
   AttributeSelection attributes;
-  uint64_t max_mesh_bytes;  ///< what the scene's meshes may take in all
+  uint64_t max_mesh_bytes;               ///< what the scene's meshes may take in all
   std::vector<std::string>* mesh_files;  ///< every mesh file read, in order
-  mutable uint64_t mesh_bytes = 0;  ///< what the meshes read so far take (a tally of the const walk)
+  mutable uint64_t mesh_bytes = 0;       ///< what the meshes read so far take (a tally of the const walk)
 
   Status fail(const std::string& where, const std::string& what) const {
     return parseError(file + ": " + (where.empty() ? "/" : where) + ": " + what);
@@ -90,7 +90,8 @@ struct Reader {
     for (size_t i = 0; i < steps.size(); ++i) {
       const json& step = steps[i];
       const std::string w = at + "/" + std::to_string(i);
-      if (!step.is_object() || step.size() != 1) return fail(w, "expected one of {\"translate\"}, {\"rotate\"}, {\"scale\"}");
+      if (!step.is_object() || step.size() != 1)
+        return fail(w, "expected one of {\"translate\"}, {\"rotate\"}, {\"scale\"}");
       Affine m;
       if (step.contains("translate")) {
         Vec3d t;
@@ -145,7 +146,8 @@ struct Reader {
       MI_RETURN_IF_ERROR(vec3(node["radii"], where + "/radii", radii));
       out = Primitive::ellipsoid(radii);
     } else {
-      return fail(where + "/primitive", "unknown primitive \"" + kind + "\" (sphere, box, cylinder, cone, torus, ellipsoid)");
+      return fail(where + "/primitive",
+                  "unknown primitive \"" + kind + "\" (sphere, box, cylinder, cone, torus, ellipsoid)");
     }
     out.to_world = compose(to_world, out.to_world);
     const Status valid = out.validate();
@@ -162,8 +164,8 @@ struct Reader {
     MI_RETURN_IF_ERROR(transform(j, where, local));
     out.to_world = compose(parent, local);
     if (std::abs(out.to_world.determinant()) == 0) return fail(where, "the transform is singular");
-    const int kinds = int(j.contains("primitive")) + int(j.contains("implicit")) + int(j.contains("mesh")) +
-                      int(j.contains("op"));
+    const int kinds =
+        int(j.contains("primitive")) + int(j.contains("implicit")) + int(j.contains("mesh")) + int(j.contains("op"));
     if (kinds != 1) return fail(where, "a node has exactly one of \"primitive\", \"implicit\", \"mesh\", \"op\"");
 
     if (j.contains("primitive")) {
@@ -200,7 +202,8 @@ struct Reader {
       if (!j["mesh"].is_string()) return fail(where + "/mesh", "expected a file name");
       const std::filesystem::path p = folder / j["mesh"].get<std::string>();
       mesh_files->push_back(p.string());
-      const Status read = ooc::readMesh(p.string(), out.mesh, nullptr, max_mesh_bytes - std::min(max_mesh_bytes, mesh_bytes));
+      const Status read =
+          ooc::readMesh(p.string(), out.mesh, nullptr, max_mesh_bytes - std::min(max_mesh_bytes, mesh_bytes));
       mesh_bytes += ooc::heldMeshBytes(out.mesh);
       if (!read.isOk()) return Status(read.code(), file + ": " + where + "/mesh: " + read.message());
       if (out.mesh.triangles.empty()) return fail(where + "/mesh", p.string() + " has no triangles");
@@ -233,7 +236,8 @@ struct Reader {
   Status grid(const json& j, std::optional<GridOptions>& out) const {
     if (!j.contains("grid")) return Status::ok();
     const json& g = j["grid"];
-    if (!g.is_object() || g.size() != 1) return fail("/grid", "expected one of {\"cells\"}, {\"cell_size\"}, {\"resolution\"}");
+    if (!g.is_object() || g.size() != 1)
+      return fail("/grid", "expected one of {\"cells\"}, {\"cell_size\"}, {\"resolution\"}");
     GridOptions o;
     const std::string key = g.begin().key();
     if (key == "cells") o.sizing = GridOptions::Sizing::kCells;

@@ -26,15 +26,24 @@ constexpr double kEtaWarmupSeconds = 1.0, kEtaWarmupFraction = 0.02;
 // ETA weighs the stages of the plan with these.
 double stageWeight(RunStage s) {
   switch (s) {
-    case RunStage::kRead: return 2;
-    case RunStage::kDereference: return 4;
-    case RunStage::kScan: return 3;
-    case RunStage::kPlan: return 0.2;
-    case RunStage::kDiscretize: return 4;
-    case RunStage::kReconstruct: return 2;
-    case RunStage::kCloseHoles: return 1;
-    case RunStage::kSimplify: return 4;
-    case RunStage::kWrite: return 0.5;
+    case RunStage::kRead:
+      return 2;
+    case RunStage::kDereference:
+      return 4;
+    case RunStage::kScan:
+      return 3;
+    case RunStage::kPlan:
+      return 0.2;
+    case RunStage::kDiscretize:
+      return 4;
+    case RunStage::kReconstruct:
+      return 2;
+    case RunStage::kCloseHoles:
+      return 1;
+    case RunStage::kSimplify:
+      return 4;
+    case RunStage::kWrite:
+      return 0.5;
   }
   return 1;
 }
@@ -42,7 +51,8 @@ double stageWeight(RunStage s) {
 // A batch of small meshes goes at thousands of faces a second, a large scan at millions.
 std::string faceRate(double per_second) {
   if (per_second >= 1e6) return fmt::format("{:.1f}M faces/s", per_second / 1e6);
-  return per_second >= 1e3 ? fmt::format("{:.1f}k faces/s", per_second / 1e3) : fmt::format("{:.0f} faces/s", per_second);
+  return per_second >= 1e3 ? fmt::format("{:.1f}k faces/s", per_second / 1e3)
+                           : fmt::format("{:.0f} faces/s", per_second);
 }
 
 std::string rate(RunStage s, double per_second) {
@@ -50,19 +60,23 @@ std::string rate(RunStage s, double per_second) {
     case RunStage::kDiscretize:
     case RunStage::kScan:
       return fmt::format("{:.1f}M faces/s", per_second / 1e6);
-    case RunStage::kReconstruct: return fmt::format("{:.0f} layers/s", per_second);
-    case RunStage::kCloseHoles: return fmt::format("{:.0f} loops/s", per_second);
+    case RunStage::kReconstruct:
+      return fmt::format("{:.0f} layers/s", per_second);
+    case RunStage::kCloseHoles:
+      return fmt::format("{:.0f} loops/s", per_second);
     case RunStage::kRead:
     case RunStage::kDereference:
     case RunStage::kWrite:
       return fmt::format("{:.1f} MiB/s", per_second / (1024.0 * 1024.0));
-    default: return {};
+    default:
+      return {};
   }
 }
 
 std::string clock(double seconds) {
   const long s = long(seconds + 0.5);
-  return s >= 3600 ? fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60) : fmt::format("{}:{:02}", s / 60, s % 60);
+  return s >= 3600 ? fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
+                   : fmt::format("{}:{:02}", s / 60, s % 60);
 }
 
 }  // namespace

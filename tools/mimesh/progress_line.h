@@ -17,12 +17,12 @@ namespace mi::cli {
 /// Where a batch stands as one of its meshes starts (batch_command.cpp). Fixed for the mesh:
 /// the batch thread fills it before the mesh's line starts and after the previous one ended.
 struct BatchPosition {
-  std::string name;                               ///< the mesh being run
-  int done = 0, total = 0;                        ///< meshes finished (run, skipped or failed) and in all
-  std::chrono::steady_clock::time_point start;    ///< of the batch
-  double seconds_run = 0;                         ///< spent on the meshes run so far
-  uint64_t bytes_run = 0, faces_run = 0;          ///< input of those meshes
-  uint64_t bytes_current = 0, bytes_after = 0;    ///< input of this mesh, and of the meshes still to run after it
+  std::string name;                             ///< the mesh being run
+  int done = 0, total = 0;                      ///< meshes finished (run, skipped or failed) and in all
+  std::chrono::steady_clock::time_point start;  ///< of the batch
+  double seconds_run = 0;                       ///< spent on the meshes run so far
+  uint64_t bytes_run = 0, faces_run = 0;        ///< input of those meshes
+  uint64_t bytes_current = 0, bytes_after = 0;  ///< input of this mesh, and of the meshes still to run after it
 };
 
 class ProgressLine {

@@ -12,13 +12,13 @@ namespace mi::cli {
 
 struct PyramidRequest {
   std::string input, output, json;
-  GridOptions grid;             ///< the grid of level 0
+  GridOptions grid;  ///< the grid of level 0
   ooc::OutputFormat format = ooc::OutputFormat::kPlyBinary;
-  ooc::BudgetOptions budget;    ///< --max-ram, --slabs (0: planned), --tmp-dir
-  int lods = 1;                 ///< levels written: output, then lodOutputPath(output, L)
-  int lod_level = -1;           ///< >= 0: write only this level, by a separate run on its grid
+  ooc::BudgetOptions budget;  ///< --max-ram, --slabs (0: planned), --tmp-dir
+  int lods = 1;               ///< levels written: output, then lodOutputPath(output, L)
+  int lod_level = -1;         ///< >= 0: write only this level, by a separate run on its grid
   bool quiet = false;
-  bool progress = false;        ///< --progress: a progress line even when stderr is no terminal
+  bool progress = false;  ///< --progress: a progress line even when stderr is no terminal
 };
 
 /// Under the budget of `budget` (ooc/budget_resample.h: mapped or read input, slabs planned

@@ -1,3 +1,5 @@
+#include "resample_command.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,22 +13,21 @@
 
 #include "cli_options.h"
 #include "commands.h"
-#include "resample_command.h"
+#include "interrupt.h"
+#include "mi/lod.h"
+#include "mi/mesh_topology.h"
 #include "mi/ooc/budget_resample.h"
 #include "mi/ooc/mesh_reader.h"
-#include "mi/ooc/ram_budget.h"
 #include "mi/ooc/mesh_writer.h"
+#include "mi/ooc/ram_budget.h"
 #include "mi/parallel.h"
 #include "mi/pipeline.h"
-#include "mi/mesh_topology.h"
 #include "mi/simplify.h"
-#include "interrupt.h"
+#include "mi/version.h"
 #include "progress_line.h"
 #include "pyramid_run.h"
 #include "run_report.h"
 #include "run_result.h"
-#include "mi/lod.h"
-#include "mi/version.h"
 #if MI_WITH_MPI
 #include "mi/dist/mpi_session.h"
 #include "mi/dist/mpi_slab_ranks.h"
@@ -60,15 +61,15 @@ Status refuseMissedTarget(const std::string& input, const SimplifyGoal& goal, co
   if (goal.triangles == 0 || r.met_target) return Status::ok();
   const std::string grid = "; a coarser grid (--cells, --resolution, --cell-size) gives fewer triangles from MI itself";
   if (r.kept_input)
-    return {StatusCode::kUnsupported,
-            input + ": no simplification of MI's " + std::to_string(r.input_triangles) + " triangles towards " +
-                std::to_string(goal.triangles) + " kept the output closed and manifold, of its genus and components (" +
-                std::to_string(r.attempts) + " attempts)" + grid};
-  return {StatusCode::kUnsupported,
-          input + ": the simplification stopped at " + std::to_string(r.output_triangles) + " triangles, more than 5% above the target " +
-              std::to_string(goal.triangles) + ": no further collapse keeps the output closed and manifold (" +
-              std::to_string(r.locked_vertices) + " vertices locked around defects, " + std::to_string(r.attempts) +
-              " attempts)" + grid};
+    return {StatusCode::kUnsupported, input + ": no simplification of MI's " + std::to_string(r.input_triangles) +
+                                          " triangles towards " + std::to_string(goal.triangles) +
+                                          " kept the output closed and manifold, of its genus and components (" +
+                                          std::to_string(r.attempts) + " attempts)" + grid};
+  return {StatusCode::kUnsupported, input + ": the simplification stopped at " + std::to_string(r.output_triangles) +
+                                        " triangles, more than 5% above the target " + std::to_string(goal.triangles) +
+                                        ": no further collapse keeps the output closed and manifold (" +
+                                        std::to_string(r.locked_vertices) + " vertices locked around defects, " +
+                                        std::to_string(r.attempts) + " attempts)" + grid};
 }
 
 // Under mpirun every rank runs the command; only rank 0 writes the output and reports, unless
@@ -94,9 +95,10 @@ nlohmann::json ranksJson(const std::vector<dist::RankFigures>& figures) {
                      {"messages", f.messages},
                      {"records_spilled", f.records_spilled},
                      {"peak_rss_bytes", f.peak_rss_bytes},
-                     {"seconds", {{"discretize", f.discretize_seconds},
-                                  {"exchange", f.exchange_seconds},
-                                  {"seal_send", f.seal_send_seconds}}}});
+                     {"seconds",
+                      {{"discretize", f.discretize_seconds},
+                       {"exchange", f.exchange_seconds},
+                       {"seal_send", f.seal_send_seconds}}}});
   return ranks;
 }
 #endif
@@ -110,21 +112,24 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   MI_RETURN_IF_ERROR(outputFormatFromFlag(a.format, a.output, format));
   std::vector<std::string> outputs = {a.output, a.json};
   if (a.lods > 1 && a.lod_level < 0) {
-    if (a.output == "-") return invalidArgument("--lods writes OUT_lod1, OUT_lod2, ... beside OUT: give a file, not -o -");
+    if (a.output == "-")
+      return invalidArgument("--lods writes OUT_lod1, OUT_lod2, ... beside OUT: give a file, not -o -");
     for (int l = 1; l < a.lods; ++l) outputs.push_back(lodOutputPath(a.output, l));
   }
   MI_RETURN_IF_ERROR(checkRunFiles(outputs, {a.input}));
   const ThreadLimit threads(a.threads);
   InsideRule inside;
-  if (!parseInsideRule(a.inside, inside)) return invalidArgument("--inside must be nonzero or evenodd, not '" + a.inside + "'");
+  if (!parseInsideRule(a.inside, inside))
+    return invalidArgument("--inside must be nonzero or evenodd, not '" + a.inside + "'");
   AttributeSelection attributes;
   MI_RETURN_IF_ERROR(AttributeSelection::parse(a.attributes, attributes));
 #if MI_WITH_MPI
   // These keep the whole output in one process, or write levels beside it.
   const bool across_ranks = dist::MpiSession::active() && !hooks.alone;
   if (across_ranks && (a.lods > 1 || a.lod_level >= 0 || a.simplifies() || a.topology))
-    return invalidArgument("--lods, --lod-level, --target-* and --topology do not run across MPI ranks "
-                           "(run them without mpirun)");
+    return invalidArgument(
+        "--lods, --lod-level, --target-* and --topology do not run across MPI ranks "
+        "(run them without mpirun)");
 #endif
   ooc::BudgetOptions budget;
 #if MI_WITH_MPI
@@ -149,9 +154,11 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   if (a.lods > 1 || a.lod_level >= 0) {
     MI_RETURN_IF_ERROR(run);
     if (a.simplifies())
-      return invalidArgument("--target-faces, --target-ratio and --target-error cannot be combined with --lods or --lod-level");
+      return invalidArgument(
+          "--target-faces, --target-ratio and --target-error cannot be combined with --lods or --lod-level");
     // The pyramid seals its levels with the default rule only (lod.h).
-    if (inside != InsideRule::kNonZero) return invalidArgument("--inside evenodd cannot be combined with --lods or --lod-level");
+    if (inside != InsideRule::kNonZero)
+      return invalidArgument("--inside evenodd cannot be combined with --lods or --lod-level");
     return runPyramid(
         {a.input, a.output, a.json, grid_options, format, budget, a.lods, a.lod_level, a.quiet, a.progress});
   }
@@ -186,10 +193,11 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   if (a.simplifies()) {
     progress.begin(RunStage::kSimplify, 0);
     const auto simplify_start = std::chrono::steady_clock::now();
-    goal.triangles = a.target_faces > 0 ? a.target_faces
-                     : a.target_ratio > 0
-                         ? std::max<uint64_t>(1, uint64_t(std::ceil(a.target_ratio * double(in_ram.mesh.triangles.size()))))
-                         : 0;
+    goal.triangles =
+        a.target_faces > 0 ? a.target_faces
+        : a.target_ratio > 0
+            ? std::max<uint64_t>(1, uint64_t(std::ceil(a.target_ratio * double(in_ram.mesh.triangles.size()))))
+            : 0;
     goal.max_error = a.target_error;
     IndexedMesh out;
     MI_RETURN_IF_ERROR(simplifyMesh(in_ram.mesh, goal, out, simplified, budget.cancel));
@@ -263,7 +271,8 @@ void addResampleOptions(CLI::App& cmd, ResampleArgs& args) {
   cmd.add_option("--threads", args.threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd.add_option("--slabs", args.slabs, "Slabs the grid is cut into along Z (default: planned from --max-ram)")
       ->check(CLI::PositiveNumber);
-  cmd.add_option("--max-ram", args.max_ram, "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory)");
+  cmd.add_option("--max-ram", args.max_ram,
+                 "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory)");
   cmd.add_option("--tmp-dir", args.tmp_dir, "Directory for spill files (default: $TMPDIR or /tmp)");
   cmd.add_option("--inside", args.inside,
                  "Inside rule along grid lines: nonzero (default: overlapping sheets merge) or evenodd (ignores "
@@ -292,7 +301,8 @@ Status outputOptionsJson(const ResampleArgs& a, nlohmann::json& out) {
   ooc::OutputFormat format;
   MI_RETURN_IF_ERROR(outputFormatFromFlag(a.format, a.output, format));
   InsideRule inside;
-  if (!parseInsideRule(a.inside, inside)) return invalidArgument("--inside must be nonzero or evenodd, not '" + a.inside + "'");
+  if (!parseInsideRule(a.inside, inside))
+    return invalidArgument("--inside must be nonzero or evenodd, not '" + a.inside + "'");
   AttributeSelection attributes;
   MI_RETURN_IF_ERROR(AttributeSelection::parse(a.attributes, attributes));
   // The kept properties come in the input's order whatever the order named.
@@ -300,18 +310,19 @@ Status outputOptionsJson(const ResampleArgs& a, nlohmann::json& out) {
   // Named as the flags name them, in the order of the enums (grid.h, mesh_writer.h).
   constexpr const char* kSizing[] = {"cells", "cell-size", "resolution", "output-triangles", "from-input"};
   constexpr const char* kFormat[] = {"ply", "ply-ascii", "obj", "stl"};
-  out = {{"grid_sizing", kSizing[int(grid.sizing)]},
-         {"grid_value", grid.sizing == GridOptions::Sizing::kFromInput ? 0.0 : grid.value},
-         {"grid_shift", {grid.shift.x, grid.shift.y, grid.shift.z}},
-         {"grid_anchor", grid.anchor ? nlohmann::json{grid.anchor->x, grid.anchor->y, grid.anchor->z} : nlohmann::json()},
-         {"format", kFormat[int(format)]},
-         {"inside", insideRuleName(inside)},
-         {"attributes", attributes.mode == AttributeSelection::Mode::kAll    ? nlohmann::json("all")
-                        : attributes.mode == AttributeSelection::Mode::kNone ? nlohmann::json("none")
-                                                                              : nlohmann::json(attributes.names)},
-         {"target_faces", a.target_faces},
-         {"topology", a.topology},
-         {"mimesh_version", MIMESH_VERSION}};
+  out = {
+      {"grid_sizing", kSizing[int(grid.sizing)]},
+      {"grid_value", grid.sizing == GridOptions::Sizing::kFromInput ? 0.0 : grid.value},
+      {"grid_shift", {grid.shift.x, grid.shift.y, grid.shift.z}},
+      {"grid_anchor", grid.anchor ? nlohmann::json{grid.anchor->x, grid.anchor->y, grid.anchor->z} : nlohmann::json()},
+      {"format", kFormat[int(format)]},
+      {"inside", insideRuleName(inside)},
+      {"attributes", attributes.mode == AttributeSelection::Mode::kAll    ? nlohmann::json("all")
+                     : attributes.mode == AttributeSelection::Mode::kNone ? nlohmann::json("none")
+                                                                          : nlohmann::json(attributes.names)},
+      {"target_faces", a.target_faces},
+      {"topology", a.topology},
+      {"mimesh_version", MIMESH_VERSION}};
   // Only when given, so that the records of earlier batches stay equal.
   if (a.target_ratio > 0) out["target_ratio"] = a.target_ratio;
   if (a.target_error > 0) out["target_error"] = a.target_error;

@@ -1,9 +1,8 @@
 #include "run_report.h"
 
+#include <fmt/format.h>
 #include <sys/resource.h>
 #include <unistd.h>
-
-#include <fmt/format.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -62,12 +61,13 @@ nlohmann::json resampleJson(const std::string& input, const std::string& output,
       {"peak_rss_bytes", peakRssBytes()},
   };
   std::error_code ec;
-  if (std::filesystem::is_regular_file(input, ec)) report["input_bytes"] = uint64_t(std::filesystem::file_size(input, ec));
+  if (std::filesystem::is_regular_file(input, ec))
+    report["input_bytes"] = uint64_t(std::filesystem::file_size(input, ec));
   if (output_bytes) report["output_bytes"] = *output_bytes;
   report["warnings"] = nlohmann::json::array();
   if (r.triangles > stats.input_triangles && stats.input_triangles > 0)
-    report["warnings"].push_back("the output has more triangles than the input (" + std::to_string(r.triangles) + " > " +
-                                 std::to_string(stats.input_triangles) +
+    report["warnings"].push_back("the output has more triangles than the input (" + std::to_string(r.triangles) +
+                                 " > " + std::to_string(stats.input_triangles) +
                                  "): a coarser grid (--cells, --resolution, --cell-size) shrinks it");
   return report;
 }
@@ -82,14 +82,15 @@ void addBudgetFigures(const ooc::BudgetStats& stats, nlohmann::json& report) {
                       {"spill_buffer_bytes", stats.spill_buffer_bytes},
                       {"estimated_intercepts", stats.estimated_records},
                       {"mapped_input", stats.mapped}};
-  report["spill"] = {{"intercepts_spilled", spill.records_spilled},
-                     {"intercepts_in_ram", spill.records_in_ram},
-                     {"files", stats.spill_files},
-                     {"frames", spill.frames},
-                     {"bytes", spill.encoded_bytes},
-                     {"peak_disk_bytes", stats.spill_peak_disk_bytes},
-                     {"compression_ratio", spilled ? record_bytes / double(spill.encoded_bytes) : 0.0},
-                     {"bytes_per_intercept", spilled ? double(spill.encoded_bytes) / double(spill.records_spilled) : 0.0}};
+  report["spill"] = {
+      {"intercepts_spilled", spill.records_spilled},
+      {"intercepts_in_ram", spill.records_in_ram},
+      {"files", stats.spill_files},
+      {"frames", spill.frames},
+      {"bytes", spill.encoded_bytes},
+      {"peak_disk_bytes", stats.spill_peak_disk_bytes},
+      {"compression_ratio", spilled ? record_bytes / double(spill.encoded_bytes) : 0.0},
+      {"bytes_per_intercept", spilled ? double(spill.encoded_bytes) / double(spill.records_spilled) : 0.0}};
   const ooc::DereferenceStats& d = stats.dereference;
   report["dereference"] = {{"vertex_array_bytes", stats.dereferenced_vertex_bytes},
                            {"window_vertices", d.window_vertices},
@@ -171,25 +172,26 @@ std::string resampleSummary(const nlohmann::json& j) {
   s += fmt::format("  intercepts  {} found, {} kept after removing discordant pairs (inside rule {})\n",
                    count(u64(j["intercepts"], "found")), count(u64(j["intercepts"], "kept")),
                    j["inside"].get<std::string>());
-  s += fmt::format("  repair      {} non-canonical cells, {} holes closed with {} triangles, {} boundary edges left open\n",
-                   count(u64(j["cells"], "noncanonical")), count(u64(j["holes"], "loops")),
-                   count(u64(j["holes"], "triangles")), count(u64(j["holes"], "open_edges")));
+  s += fmt::format(
+      "  repair      {} non-canonical cells, {} holes closed with {} triangles, {} boundary edges left open\n",
+      count(u64(j["cells"], "noncanonical")), count(u64(j["holes"], "loops")), count(u64(j["holes"], "triangles")),
+      count(u64(j["holes"], "open_edges")));
 
   std::string memory = fmt::format("peak {}", bytes(u64(j, "peak_rss_bytes")));
   if (j.contains("budget")) {
     memory += fmt::format(" of a {} budget", bytes(u64(j["budget"], "max_ram_bytes")));
     const auto& sp = j["spill"];
     if (u64(sp, "files") > 0)
-      memory += fmt::format("; spilled {} intercepts to {} file(s), {} on disk at most", count(u64(sp, "intercepts_spilled")),
-                            count(u64(sp, "files")), bytes(u64(sp, "peak_disk_bytes")));
-    else
-      memory += "; every intercept stayed in RAM, nothing spilled";
+      memory +=
+          fmt::format("; spilled {} intercepts to {} file(s), {} on disk at most", count(u64(sp, "intercepts_spilled")),
+                      count(u64(sp, "files")), bytes(u64(sp, "peak_disk_bytes")));
+    else memory += "; every intercept stayed in RAM, nothing spilled";
     const auto& d = j["dereference"];
     if (u64(d, "vertex_array_bytes") > 0)
-      memory += fmt::format("; vertex array of {} read through a window of {} vertices, {} outlier faces joined "
-                            "out of core",
-                            bytes(u64(d, "vertex_array_bytes")), count(u64(d, "window_vertices")),
-                            count(u64(d, "outlier_faces")));
+      memory += fmt::format(
+          "; vertex array of {} read through a window of {} vertices, {} outlier faces joined "
+          "out of core",
+          bytes(u64(d, "vertex_array_bytes")), count(u64(d, "window_vertices")), count(u64(d, "outlier_faces")));
     memory += fmt::format("; {} written to disk", bytes(u64(j, "disk_bytes_written")));
   }
   s += "  memory      " + memory + "\n";

@@ -7,9 +7,9 @@
 #include <optional>
 #include <string>
 
+#include "mi/mesh_topology.h"
 #include "mi/ooc/budget_resample.h"
 #include "mi/ooc/output_file.h"
-#include "mi/mesh_topology.h"
 #include "mi/pipeline.h"
 #include "mi/status.h"
 

@@ -26,12 +26,12 @@ Status commitResult(const std::vector<ooc::MeshFileWriter*>& meshes, ooc::Output
 
 Status refuseEmptyOutput(const std::string& input, const GridSpec& grid, uint64_t triangles, int level) {
   if (triangles > 0) return Status::ok();
-  return {StatusCode::kUnsupported,
-          fmt::format("{}: the {} is empty on a grid of {} x {} x {} cells (cell size {:g}), too coarse for this "
-                      "surface: use a finer grid (--cells, --resolution, --cell-size){}",
-                      input, level >= 0 ? fmt::format("output of level {}", level) : std::string("output"),
-                      grid.cells(0), grid.cells(1), grid.cells(2), grid.cell_size,
-                      level > 0 ? " or fewer --lods" : "")};
+  return {
+      StatusCode::kUnsupported,
+      fmt::format("{}: the {} is empty on a grid of {} x {} x {} cells (cell size {:g}), too coarse for this "
+                  "surface: use a finer grid (--cells, --resolution, --cell-size){}",
+                  input, level >= 0 ? fmt::format("output of level {}", level) : std::string("output"), grid.cells(0),
+                  grid.cells(1), grid.cells(2), grid.cell_size, level > 0 ? " or fewer --lods" : "")};
 }
 
 std::optional<uint64_t> outputBytes(const ooc::MeshFileWriter& writer) {

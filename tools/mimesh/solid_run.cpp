@@ -25,19 +25,22 @@ Status checkGridFitsInRam(const GridSpec& grid, const SlabPlan& plan, uint64_t l
   if (needed <= limit) return Status::ok();
   return {StatusCode::kBudgetExceeded,
           "a grid of " + std::to_string(grid.cells(0)) + " x " + std::to_string(grid.cells(1)) + " x " +
-              std::to_string(grid.cells(2)) + " cells in " + std::to_string(plan.slabCount()) +
-              " slab(s) needs " + ooc::formatByteSize(needed) + " before any intercept, more than " +
-              ooc::formatByteSize(limit) + " (--max-ram): use a coarser grid or more --slabs"};
+              std::to_string(grid.cells(2)) + " cells in " + std::to_string(plan.slabCount()) + " slab(s) needs " +
+              ooc::formatByteSize(needed) + " before any intercept, more than " + ooc::formatByteSize(limit) +
+              " (--max-ram): use a coarser grid or more --slabs"};
 }
 
 void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
   cmd.add_option("-o,--output", args.output, "Output mesh (.ply binary, .obj, .stl)")->required();
   addGridFlags(cmd, args.grid);
-  cmd.footer("Grid: about 100,000 cells over the bounding box of the inputs unless --cells, --resolution or "
-             "--cell-size is given (csg: or the scene's \"grid\").");
+  cmd.footer(
+      "Grid: about 100,000 cells over the bounding box of the inputs unless --cells, --resolution or "
+      "--cell-size is given (csg: or the scene's \"grid\").");
   addFormatFlag(cmd, args.format);
   cmd.add_option("--threads", args.threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
-  cmd.add_option("--slabs", args.slabs, "Slabs the grid is cut into along Z; each source holds one slab at a time (default: planned from the budget)")
+  cmd.add_option(
+         "--slabs", args.slabs,
+         "Slabs the grid is cut into along Z; each source holds one slab at a time (default: planned from the budget)")
       ->check(CLI::PositiveNumber);
   cmd.add_option("--json", args.json, "Also write the run's figures to this JSON file");
   cmd.add_flag("-q,--quiet", args.quiet, "No summary and no progress line on stderr");

@@ -7,10 +7,10 @@
 #include <string>
 
 #include "cli_options.h"
-#include "progress_line.h"
 #include "mi/grid.h"
 #include "mi/pipeline.h"
 #include "mi/slab_source.h"
+#include "progress_line.h"
 
 namespace mi::cli {
 

@@ -30,8 +30,8 @@ struct MeshComparison {
   /// The larger of the two directions, field by field (max is the symmetric Hausdorff distance).
   DistanceStats symmetric;
   double area_a = 0, area_b = 0;
-  double bbox_diagonal = 0;               ///< of the union of both bounding boxes
-  std::optional<double> cell_diagonal;   ///< cell_size * sqrt(3) when a cell size was given
+  double bbox_diagonal = 0;             ///< of the union of both bounding boxes
+  std::optional<double> cell_diagonal;  ///< cell_size * sqrt(3) when a cell size was given
 };
 
 /// Compares `a` and `b`. Every figure is deterministic: distances are computed in parallel into
@@ -40,7 +40,6 @@ struct MeshComparison {
 /// Fails with kInvalidArgument when a mesh has no triangle of positive area, when
 /// options.samples is 0, or when options.cell_size is negative or not finite.
 /// Preconditions: every index of both meshes is < positions.size().
-Status compareMeshes(const IndexedMesh& a, const IndexedMesh& b, const CompareOptions& options,
-                     MeshComparison& out);
+Status compareMeshes(const IndexedMesh& a, const IndexedMesh& b, const CompareOptions& options, MeshComparison& out);
 
 }  // namespace mi

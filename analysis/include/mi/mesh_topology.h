@@ -31,7 +31,7 @@ struct TopologyReport {
   /// Closed chains of boundary edges. At a vertex two boundary edges are on the same chain only
   /// when their faces are in the same fan, so the two loops of a bow-tie stay two.
   uint64_t boundary_loops = 0;
-  int64_t euler = 0;  ///< vertices - edges + non-degenerate triangles
+  int64_t euler = 0;      ///< vertices - edges + non-degenerate triangles
   bool closed = false;    ///< no boundary edge and no non-manifold edge
   bool manifold = false;  ///< no non-manifold edge or vertex (boundary allowed)
   bool oriented = false;  ///< no misoriented edge

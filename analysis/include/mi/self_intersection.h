@@ -20,8 +20,8 @@ namespace mi {
 enum class VertexSharing { kIndexOrPosition, kIndex };
 
 struct SelfIntersectionReport {
-  uint64_t pairs = 0;  ///< intersecting pairs of triangles
-  uint64_t triangles = 0;  ///< distinct triangles in at least one pair
+  uint64_t pairs = 0;                                 ///< intersecting pairs of triangles
+  uint64_t triangles = 0;                             ///< distinct triangles in at least one pair
   std::vector<std::pair<uint32_t, uint32_t>> listed;  ///< the first pairs, (i < j) in increasing order
   /// With VertexSharing::kIndex: vertices used by triangles that share their position with
   /// another used vertex (0 otherwise).
@@ -32,12 +32,11 @@ struct SelfIntersectionReport {
 /// triangles sharing no corner (by the rule `sharing`) when they have any common point
 /// (trianglesIntersect), triangles sharing corners when they have one besides those corners and
 /// the edge between two of them: a face given twice, two faces folded onto each other across
-/// their edge, two faces around a vertex crossing (adjacentTrianglesIntersect). Candidates come from a hierarchy of sparse grids (cells of twice the
-/// median triangle size, and 4, 16, ... times that for larger triangles), so the work stays
-/// about linear in the triangle count whatever the spread of sizes; cells are tested in parallel
-/// and the pairs sorted, so the report does not depend on the thread count. Lists at most
-/// `max_listed` pairs.
-/// Preconditions: every index is < mesh.positions.size(); positions are finite.
+/// their edge, two faces around a vertex crossing (adjacentTrianglesIntersect). Candidates come from a hierarchy of
+/// sparse grids (cells of twice the median triangle size, and 4, 16, ... times that for larger triangles), so the work
+/// stays about linear in the triangle count whatever the spread of sizes; cells are tested in parallel and the pairs
+/// sorted, so the report does not depend on the thread count. Lists at most `max_listed` pairs. Preconditions: every
+/// index is < mesh.positions.size(); positions are finite.
 SelfIntersectionReport findSelfIntersections(const IndexedMesh& mesh,
                                              VertexSharing sharing = VertexSharing::kIndexOrPosition,
                                              size_t max_listed = 100);

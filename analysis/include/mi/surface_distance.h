@@ -60,8 +60,8 @@ class SurfaceDistance {
   void build(BuildScratch& scratch, size_t count);
 
   std::vector<Node> nodes_;
-  std::vector<Triangle> triangles_;      // in leaf order
-  std::vector<uint32_t> input_index_;    // leaf order -> input order
+  std::vector<Triangle> triangles_;    // in leaf order
+  std::vector<uint32_t> input_index_;  // leaf order -> input order
 };
 
 }  // namespace mi

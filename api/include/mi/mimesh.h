@@ -45,9 +45,9 @@ struct Progress {
 /// What a run does. Defaults are those of the command line.
 struct ResampleOptions {
   // The grid (exactly one sizing: cell_size if > 0, else resolution if > 0, else cells).
-  double cells = 100000;   ///< about this many virtual cells over the bounding box (the paper's measure)
-  double cell_size = 0;    ///< > 0: the cell edge, in input units
-  double resolution = 0;   ///< > 0: cells along the longest axis of the bounding box
+  double cells = 100000;  ///< about this many virtual cells over the bounding box (the paper's measure)
+  double cell_size = 0;   ///< > 0: the cell edge, in input units
+  double resolution = 0;  ///< > 0: cells along the longest axis of the bounding box
   std::array<double, 3> grid_shift{0, 0, 0};  ///< moves the grid by -shift cells, each in [0, 1)
 
   Inside inside = Inside::kNonZero;  ///< the inside rule along grid lines
@@ -56,8 +56,8 @@ struct ResampleOptions {
   /// need, intercepts spill to compressed files in tmp_dir. 0: half the available memory.
   /// In-memory runs keep everything in RAM and ignore it.
   uint64_t max_ram_bytes = 0;
-  std::string tmp_dir;     ///< spill folder; empty: $TMPDIR, else /tmp
-  int threads = 0;         ///< worker threads; 0: every core
+  std::string tmp_dir;  ///< spill folder; empty: $TMPDIR, else /tmp
+  int threads = 0;      ///< worker threads; 0: every core
 
   /// Called on the calling thread about twenty times a second while the run goes (the run
   /// itself then goes on a worker thread); may be empty.
@@ -77,7 +77,7 @@ struct ResampleReport {
   uint64_t intercepts_found = 0, intercepts_kept = 0;  ///< before and after removal of discordant pairs
   uint64_t noncanonical_cells = 0;  ///< cells fitting no Marching-Cubes case, repaired by the hole closer
   uint64_t output_vertices = 0, output_triangles = 0;
-  uint64_t spilled_bytes = 0;       ///< compressed intercepts written to disk (0: all in RAM)
+  uint64_t spilled_bytes = 0;         ///< compressed intercepts written to disk (0: all in RAM)
   std::vector<std::string> warnings;  ///< non-fatal findings of the reader
 };
 
@@ -101,7 +101,7 @@ struct MeshRef {
   size_t vertex_stride = 0;  ///< bytes from one vertex to the next; 0: three scalars
   const void* indices = nullptr;
   Scalar index_type = Scalar::kUInt32;
-  size_t index_count = 0;    ///< 3 per triangle
+  size_t index_count = 0;  ///< 3 per triangle
 };
 
 template <class T>
@@ -126,7 +126,9 @@ MeshRef meshRef(const Real* vertices, size_t vertex_count, const Index* indices,
   return {vertices, meshScalar<Real>(), vertex_count, 3 * sizeof(Real), indices, meshScalar<Index>(), index_count};
 }
 
-inline MeshRef meshRef(const Mesh& m) { return meshRef(m.vertices.data(), m.vertexCount(), m.indices.data(), m.indices.size()); }
+inline MeshRef meshRef(const Mesh& m) {
+  return meshRef(m.vertices.data(), m.vertexCount(), m.indices.data(), m.indices.size());
+}
 
 /// Resamples the mesh file `input` (PLY, OBJ, STL, OFF; .gz/.zst) into `output` (.ply binary,
 /// .obj, .stl, from the extension) within options.max_ram_bytes. `output` appears complete or
@@ -159,9 +161,9 @@ class Solid {
  public:
   static Solid sphere(const std::array<double, 3>& center, double radius);
   static Solid box(const std::array<double, 3>& min, const std::array<double, 3>& max);
-  static Solid cylinder(double radius, double height);  ///< axis z, centered on the origin
-  static Solid cone(double radius, double height);      ///< base disc at z = 0, apex at z = height
-  static Solid torus(double major, double minor);       ///< around the z axis
+  static Solid cylinder(double radius, double height);         ///< axis z, centered on the origin
+  static Solid cone(double radius, double height);             ///< base disc at z = 0, apex at z = height
+  static Solid torus(double major, double minor);              ///< around the z axis
   static Solid ellipsoid(const std::array<double, 3>& radii);  ///< centered on the origin
   /// The implicit surface f(x, y, z) < 0 (syntax of docs/csg.md). Unbounded: intersect it with
   /// a bounded solid before meshing.

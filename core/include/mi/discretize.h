@@ -42,8 +42,8 @@ using HitWeights = std::array<double, 3>;
 /// When `weights` is not null, each hit's barycentric weights are appended to it as well
 /// (runs without attributes pass null and pay nothing).
 /// Precondition: the triangle lies inside the grid.
-void discretizeTriangle(const GridSpec& grid, const std::array<GridPoint, 3>& tri,
-                        std::vector<LineHit>& out, std::vector<HitWeights>* weights = nullptr);
+void discretizeTriangle(const GridSpec& grid, const std::array<GridPoint, 3>& tri, std::vector<LineHit>& out,
+                        std::vector<HitWeights>* weights = nullptr);
 
 /// The same for a triangle in world coordinates. Most triangles of a fine input meet no grid
 /// line; a conservative floating-point test on the projected bounding boxes skips them before

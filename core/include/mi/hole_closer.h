@@ -104,12 +104,11 @@ class HoleCloser {
     BoundaryEnd from, to;
   };
   static uint64_t key(uint32_t from, uint32_t to) { return uint64_t(from) << 32 | to; }
-  Status closeLoop(std::span<const uint32_t> ids, std::span<const Vec3d> positions, MeshSink& sink,
-                         HoleStats& stats);
+  Status closeLoop(std::span<const uint32_t> ids, std::span<const Vec3d> positions, MeshSink& sink, HoleStats& stats);
 
   std::unordered_map<uint64_t, Pending> pending_;
   std::unordered_set<uint64_t> surface_edges_;
-  PatchObstacles nearby_;  // the surface near the holes, then the patches made
+  PatchObstacles nearby_;                           // the surface near the holes, then the patches made
   std::vector<std::array<uint32_t, 3>> triangles_;  // scratch of closeLoop
   uint64_t doubled_ = 0;
 };

@@ -43,7 +43,6 @@ int32_t windingChange(std::span<const Intercept> line);
 /// `total[l]` is the winding change of the whole line l, all tables together; an empty span
 /// means the lines are complete in this table. Lines with an odd total are left unchanged. Sizes must
 /// be 0 or table.lineCount(). Output does not depend on the thread count.
-void applyInsideRule(InsideRule rule, std::span<int32_t> winding, std::span<const int32_t> total,
-                     FamilyTable& table);
+void applyInsideRule(InsideRule rule, std::span<int32_t> winding, std::span<const int32_t> total, FamilyTable& table);
 
 }  // namespace mi

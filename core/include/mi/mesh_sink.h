@@ -55,7 +55,8 @@ class MemoryMeshSink final : public MeshSink {
   }
   Status addAttributedVertex(const Vec3d& position, const uint8_t* attributes) override {
     mesh.positions.push_back(position);
-    mesh.attributes.values.insert(mesh.attributes.values.end(), attributes, attributes + mesh.attributes.layout.stride());
+    mesh.attributes.values.insert(mesh.attributes.values.end(), attributes,
+                                  attributes + mesh.attributes.layout.stride());
     return Status::ok();
   }
   Status addTriangle(uint32_t a, uint32_t b, uint32_t c) override {

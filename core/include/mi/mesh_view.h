@@ -103,7 +103,9 @@ class FaceRangeView final : public MeshView {
  public:
   FaceRangeView(const MeshView& whole, size_t first, size_t count) : whole_(whole), first_(first), count_(count) {}
   size_t triangleCount() const override { return count_; }
-  void triangles(size_t first, size_t count, Triangle* out) const override { whole_.triangles(first_ + first, count, out); }
+  void triangles(size_t first, size_t count, Triangle* out) const override {
+    whole_.triangles(first_ + first, count, out);
+  }
   std::optional<Aabb> knownBounds() const override { return whole_.knownBounds(); }
   const AttributeLayout& attributeLayout() const override { return whole_.attributeLayout(); }
   void cornerAttributes(size_t first, size_t count, uint8_t* out) const override {

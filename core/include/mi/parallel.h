@@ -28,8 +28,7 @@ class ThreadLimit {
 /// is larger than one grain. No subrange holds more than `grain` elements (the out-of-core
 /// stages size their per-batch memory by it). The body must not throw and must not depend on which subranges
 /// run together: callers merge results by index, never by completion order.
-void forEachRange(size_t begin, size_t end, size_t grain,
-                  const std::function<void(size_t, size_t)>& body);
+void forEachRange(size_t begin, size_t end, size_t grain, const std::function<void(size_t, size_t)>& body);
 
 /// forEachRange that stops handing out subranges once `cancel` is requested: each body call
 /// first checks the token, so a cancelled stage returns within one batch per thread.

@@ -7,7 +7,6 @@
 #include <cstdint>
 
 #include "mi/cancel.h"
-
 #include "mi/grid.h"
 #include "mi/line_rule.h"
 #include "mi/mesh_sink.h"
@@ -31,8 +30,8 @@ struct ResampleStats {
   uint64_t aimed_output_triangles = 0;
   int slabs = 0;
   InsideRule inside = InsideRule::kNonZero;  ///< the rule the run sealed its lines with
-  uint64_t intercepts_found = 0;  ///< found by the discretizer
-  uint64_t intercepts_kept = 0;   ///< left after removal of discordant pairs
+  uint64_t intercepts_found = 0;             ///< found by the discretizer
+  uint64_t intercepts_kept = 0;              ///< left after removal of discordant pairs
   ReconstructStats reconstruct;
   StageSeconds seconds;
 };
@@ -56,9 +55,9 @@ Status reconstructSlabs(SlabSource& source, const GridSpec& grid, const SlabPlan
 
 /// Resamples a mesh on `grid` through `store`: discretize, then seal (with the inside rule
 /// `inside`, line_rule.h) and reconstruct; the stages are published to `progress` when given.
-Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store,
-                MeshSink& sink, ResampleStats& stats, InsideRule inside = InsideRule::kNonZero,
-                const CancelToken* cancel = nullptr, RunProgress* progress = nullptr);
+Status resample(const MeshView& mesh, const GridSpec& grid, const SlabPlan& plan, SlabStore& store, MeshSink& sink,
+                ResampleStats& stats, InsideRule inside = InsideRule::kNonZero, const CancelToken* cancel = nullptr,
+                RunProgress* progress = nullptr);
 
 /// The in-memory run: scan, then the same pipeline with every slab kept in a MemorySlabStore.
 Status resampleInMemory(const MeshView& mesh, const GridOptions& options, int slab_count, MeshSink& sink,

@@ -39,11 +39,11 @@ class RunProgress {
   void advance(uint64_t units) { done_.fetch_add(units, std::memory_order_relaxed); }
 
   struct Snapshot {
-    int stage = -1;        ///< index in the plan of the current stage; -1 before the first
-    int stages = 0;        ///< stages in the plan
+    int stage = -1;  ///< index in the plan of the current stage; -1 before the first
+    int stages = 0;  ///< stages in the plan
     RunStage current = RunStage::kRead;
     uint64_t done = 0, total = 0;
-    uint32_t entered = 0;  ///< number of begin() calls so far (a reader sees every change)
+    uint32_t entered = 0;       ///< number of begin() calls so far (a reader sees every change)
     uint32_t entered_mask = 0;  ///< bit i: plan stage i was entered (however briefly)
   };
   Snapshot snapshot() const;

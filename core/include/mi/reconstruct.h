@@ -94,7 +94,7 @@ class SlabReconstructor {
   std::vector<DeferredTriangle> deferred_triangles_;
   std::vector<CellCoord> noncanonical_;
   std::vector<uint32_t> carry_x_, carry_y_;  ///< vertex ids of the shared plane's X/Y intercepts
-  struct Scratch;  ///< per-thread working memory of the layer builder, kept across slabs
+  struct Scratch;                            ///< per-thread working memory of the layer builder, kept across slabs
   std::unique_ptr<Scratch> scratch_;
 };
 

@@ -41,9 +41,12 @@ struct LineLayout {
   uint32_t lineCount(Axis family) const {
     const uint32_t planes = uint32_t(end - begin + 1);
     switch (family) {
-      case Axis::kX: return planes * uint32_t(ny);
-      case Axis::kY: return planes * uint32_t(nx);
-      case Axis::kZ: return uint32_t(nx) * uint32_t(ny);
+      case Axis::kX:
+        return planes * uint32_t(ny);
+      case Axis::kY:
+        return planes * uint32_t(nx);
+      case Axis::kZ:
+        return uint32_t(nx) * uint32_t(ny);
     }
     return 0;
   }

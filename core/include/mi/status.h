@@ -45,9 +45,9 @@ inline Status ioError(std::string m) { return {StatusCode::kIoError, std::move(m
 
 }  // namespace mi
 
-#define MI_RETURN_IF_ERROR(expr)              \
-  do {                                        \
-    ::mi::Status mi_status_ = (expr);         \
+#define MI_RETURN_IF_ERROR(expr)               \
+  do {                                         \
+    ::mi::Status mi_status_ = (expr);          \
     if (!mi_status_.isOk()) return mi_status_; \
   } while (0)
 

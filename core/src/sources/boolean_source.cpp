@@ -10,10 +10,14 @@ bool combined(BoolOp op, std::span<const int> winding) {
   size_t inside = 0;
   for (int w : winding) inside += w > 0;
   switch (op) {
-    case BoolOp::kUnion: return inside > 0;
-    case BoolOp::kIntersection: return inside == winding.size();
-    case BoolOp::kDifference: return winding[0] > 0 && inside == 1;
-    case BoolOp::kSymmetricDifference: return inside % 2 == 1;
+    case BoolOp::kUnion:
+      return inside > 0;
+    case BoolOp::kIntersection:
+      return inside == winding.size();
+    case BoolOp::kDifference:
+      return winding[0] > 0 && inside == 1;
+    case BoolOp::kSymmetricDifference:
+      return inside % 2 == 1;
   }
   return false;
 }

@@ -21,10 +21,14 @@ Aabb infiniteBox() {
 
 Aabb csgBounds(const CsgNode& n) {
   switch (n.kind) {
-    case CsgNode::Kind::kPrimitive: return n.primitive.bounds();
-    case CsgNode::Kind::kImplicit: return infiniteBox();
-    case CsgNode::Kind::kMesh: return n.mesh.bounds();
-    case CsgNode::Kind::kOperator: break;
+    case CsgNode::Kind::kPrimitive:
+      return n.primitive.bounds();
+    case CsgNode::Kind::kImplicit:
+      return infiniteBox();
+    case CsgNode::Kind::kMesh:
+      return n.mesh.bounds();
+    case CsgNode::Kind::kOperator:
+      break;
   }
   Aabb out = csgBounds(n.children[0]);
   for (size_t i = 1; i < n.children.size() && n.op != BoolOp::kDifference; ++i) {
@@ -62,8 +66,8 @@ Status CsgSources::build(const CsgNode& node, const GridSpec& grid, const SlabPl
     case CsgNode::Kind::kMesh: {
       views_.push_back(std::make_unique<IndexedMeshView>(node.mesh));
       stores_.push_back(std::make_unique<MemorySlabStore>(plan.slabCount()));
-      auto mesh = std::make_unique<MeshSlabSource>(*views_.back(), grid, plan, *stores_.back(), InsideRule::kNonZero,
-                                                   cancel);
+      auto mesh =
+          std::make_unique<MeshSlabSource>(*views_.back(), grid, plan, *stores_.back(), InsideRule::kNonZero, cancel);
       const Status status = mesh->discretize();
       if (!status.isOk()) return Status(status.code(), context + ": " + node.where + ": " + status.message());
       sources_.push_back(std::move(mesh));

@@ -8,8 +8,26 @@
 namespace mi {
 
 enum class Expression::Op : uint8_t {
-  kConst, kX, kY, kZ, kAdd, kSub, kMul, kDiv, kPow, kNeg,
-  kSqrt, kAbs, kSin, kCos, kTan, kExp, kLog, kMin, kMax, kAtan2,
+  kConst,
+  kX,
+  kY,
+  kZ,
+  kAdd,
+  kSub,
+  kMul,
+  kDiv,
+  kPow,
+  kNeg,
+  kSqrt,
+  kAbs,
+  kSin,
+  kCos,
+  kTan,
+  kExp,
+  kLog,
+  kMin,
+  kMax,
+  kAtan2,
 };
 
 namespace {
@@ -24,8 +42,8 @@ struct Function {
 };
 
 constexpr Function kFunctions[] = {
-    {"sqrt", Op::kSqrt, 1}, {"abs", Op::kAbs, 1}, {"sin", Op::kSin, 1},   {"cos", Op::kCos, 1},
-    {"tan", Op::kTan, 1},   {"exp", Op::kExp, 1}, {"log", Op::kLog, 1},   {"min", Op::kMin, 2},
+    {"sqrt", Op::kSqrt, 1}, {"abs", Op::kAbs, 1}, {"sin", Op::kSin, 1},     {"cos", Op::kCos, 1},
+    {"tan", Op::kTan, 1},   {"exp", Op::kExp, 1}, {"log", Op::kLog, 1},     {"min", Op::kMin, 2},
     {"max", Op::kMax, 2},   {"pow", Op::kPow, 2}, {"atan2", Op::kAtan2, 2},
 };
 
@@ -199,30 +217,70 @@ double Expression::value(const Vec3d& p) const {
   int top = 0;
   for (const Instruction& in : code_) {
     switch (in.op) {
-      case Op::kConst: stack[top++] = in.constant; break;
-      case Op::kX: stack[top++] = p.x; break;
-      case Op::kY: stack[top++] = p.y; break;
-      case Op::kZ: stack[top++] = p.z; break;
-      case Op::kNeg: stack[top - 1] = -stack[top - 1]; break;
-      case Op::kSqrt: stack[top - 1] = std::sqrt(stack[top - 1]); break;
-      case Op::kAbs: stack[top - 1] = std::abs(stack[top - 1]); break;
-      case Op::kSin: stack[top - 1] = std::sin(stack[top - 1]); break;
-      case Op::kCos: stack[top - 1] = std::cos(stack[top - 1]); break;
-      case Op::kTan: stack[top - 1] = std::tan(stack[top - 1]); break;
-      case Op::kExp: stack[top - 1] = std::exp(stack[top - 1]); break;
-      case Op::kLog: stack[top - 1] = std::log(stack[top - 1]); break;
+      case Op::kConst:
+        stack[top++] = in.constant;
+        break;
+      case Op::kX:
+        stack[top++] = p.x;
+        break;
+      case Op::kY:
+        stack[top++] = p.y;
+        break;
+      case Op::kZ:
+        stack[top++] = p.z;
+        break;
+      case Op::kNeg:
+        stack[top - 1] = -stack[top - 1];
+        break;
+      case Op::kSqrt:
+        stack[top - 1] = std::sqrt(stack[top - 1]);
+        break;
+      case Op::kAbs:
+        stack[top - 1] = std::abs(stack[top - 1]);
+        break;
+      case Op::kSin:
+        stack[top - 1] = std::sin(stack[top - 1]);
+        break;
+      case Op::kCos:
+        stack[top - 1] = std::cos(stack[top - 1]);
+        break;
+      case Op::kTan:
+        stack[top - 1] = std::tan(stack[top - 1]);
+        break;
+      case Op::kExp:
+        stack[top - 1] = std::exp(stack[top - 1]);
+        break;
+      case Op::kLog:
+        stack[top - 1] = std::log(stack[top - 1]);
+        break;
       default: {
         const double b = stack[--top];
         double& a = stack[top - 1];
         switch (in.op) {
-          case Op::kAdd: a += b; break;
-          case Op::kSub: a -= b; break;
-          case Op::kMul: a *= b; break;
-          case Op::kDiv: a /= b; break;
-          case Op::kPow: a = std::pow(a, b); break;
-          case Op::kMin: a = std::fmin(a, b); break;
-          case Op::kMax: a = std::fmax(a, b); break;
-          default: a = std::atan2(a, b); break;
+          case Op::kAdd:
+            a += b;
+            break;
+          case Op::kSub:
+            a -= b;
+            break;
+          case Op::kMul:
+            a *= b;
+            break;
+          case Op::kDiv:
+            a /= b;
+            break;
+          case Op::kPow:
+            a = std::pow(a, b);
+            break;
+          case Op::kMin:
+            a = std::fmin(a, b);
+            break;
+          case Op::kMax:
+            a = std::fmax(a, b);
+            break;
+          default:
+            a = std::atan2(a, b);
+            break;
         }
       }
     }

@@ -43,9 +43,12 @@ struct LineScratch {
 
 Vec3d GridLine::at(double t) const {
   switch (axis) {
-    case Axis::kX: return grid->toWorld(t, double(a), double(b));
-    case Axis::kY: return grid->toWorld(double(a), t, double(b));
-    case Axis::kZ: break;
+    case Axis::kX:
+      return grid->toWorld(t, double(a), double(b));
+    case Axis::kY:
+      return grid->toWorld(double(a), t, double(b));
+    case Axis::kZ:
+      break;
   }
   return grid->toWorld(double(a), double(b), t);
 }
@@ -75,17 +78,20 @@ Status NodeFieldSource::slab(int slab, SlabTables& out) {
   const int32_t z_lo = std::max(begin, range.lo[2]), z_hi = std::min(end, range.hi[2]);
   const int32_t rows_y = range.hi[1] - range.lo[1] + 1;
   if (z_lo <= z_hi && rows_y > 0 && range.lo[0] <= range.hi[0]) {
-    MI_RETURN_IF_ERROR(forEachRange(0, size_t(z_hi - z_lo + 1) * size_t(rows_y), 16, cancel_, [&](size_t lo, size_t hi) {
-      for (size_t row = lo; row < hi; ++row) {
-        const int32_t z = z_lo + int32_t(row / size_t(rows_y));
-        const int32_t y = range.lo[1] + int32_t(row % size_t(rows_y));
-        uint8_t* s = state.data() + size_t(z - begin) * plane_nodes + size_t(y) * size_t(nx);
-        for (int32_t x = range.lo[0]; x <= range.hi[0]; ++x)
-          s[x] = inside(grid_.toWorld(double(x), double(y), double(z))) ? 1 : 0;
-      }
-    }));
+    MI_RETURN_IF_ERROR(
+        forEachRange(0, size_t(z_hi - z_lo + 1) * size_t(rows_y), 16, cancel_, [&](size_t lo, size_t hi) {
+          for (size_t row = lo; row < hi; ++row) {
+            const int32_t z = z_lo + int32_t(row / size_t(rows_y));
+            const int32_t y = range.lo[1] + int32_t(row % size_t(rows_y));
+            uint8_t* s = state.data() + size_t(z - begin) * plane_nodes + size_t(y) * size_t(nx);
+            for (int32_t x = range.lo[0]; x <= range.hi[0]; ++x)
+              s[x] = inside(grid_.toWorld(double(x), double(y), double(z))) ? 1 : 0;
+          }
+        }));
   }
-  auto node = [&](int32_t x, int32_t y, int32_t z) { return state[size_t(z - begin) * plane_nodes + size_t(y) * size_t(nx) + size_t(x)]; };
+  auto node = [&](int32_t x, int32_t y, int32_t z) {
+    return state[size_t(z - begin) * plane_nodes + size_t(y) * size_t(nx) + size_t(x)];
+  };
 
   for (int f = 0; f < kAxisCount; ++f) {
     MI_RETURN_IF_ERROR(checkCancel(cancel_));
@@ -118,9 +124,12 @@ Status NodeFieldSource::slab(int slab, SlabTables& out) {
       last_edge = std::min(last_edge, range.hi[w] + 1);
       auto stateAt = [&](int32_t t) {
         switch (family) {
-          case Axis::kX: return node(t, line.a, line.b);
-          case Axis::kY: return node(line.a, t, line.b);
-          case Axis::kZ: break;
+          case Axis::kX:
+            return node(t, line.a, line.b);
+          case Axis::kY:
+            return node(line.a, t, line.b);
+          case Axis::kZ:
+            break;
         }
         return node(line.a, line.b, t);
       };

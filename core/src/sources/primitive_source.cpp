@@ -56,7 +56,8 @@ Poly operator-(const Poly& a, double v) { return a - Poly::constant(v); }
 
 // Simple (sign-changing) roots of p in (lo, hi), sorted; at most the degree many. Roots are
 // isolated between consecutive roots of the derivative, where p is monotone, and bisected
-// until the bracket is below kLocateTolerance (or cannot shrink). Double roots (tangencies) never change sign and are dropped.
+// until the bracket is below kLocateTolerance (or cannot shrink). Double roots (tangencies) never change sign and are
+// dropped.
 int simpleRoots(const Poly& p, double lo, double hi, double* roots) {
   const int n = p.degree();
   if (n == 0) return 0;
@@ -140,7 +141,8 @@ int constraints(const Primitive& prim, const Vec3d& o, const Vec3d& d, Poly* g) 
 double localField(const Primitive& prim, const Vec3d& q) {
   const double rho = std::hypot(q.x, q.y);
   switch (prim.kind) {
-    case PrimitiveKind::kSphere: return length(q) - prim.radius;
+    case PrimitiveKind::kSphere:
+      return length(q) - prim.radius;
     case PrimitiveKind::kEllipsoid: {
       const Vec3d s{q.x / prim.radii.x, q.y / prim.radii.y, q.z / prim.radii.z};
       return (length(s) - 1) * std::min({prim.radii.x, prim.radii.y, prim.radii.z});
@@ -155,7 +157,8 @@ double localField(const Primitive& prim, const Vec3d& q) {
       const double lateral = (rho - prim.radius * (1 - q.z / prim.height)) * cos_half;
       return std::max({lateral, q.z - prim.height, -q.z});
     }
-    case PrimitiveKind::kTorus: return std::hypot(rho - prim.major, q.z) - prim.minor;
+    case PrimitiveKind::kTorus:
+      return std::hypot(rho - prim.major, q.z) - prim.minor;
   }
   return 0;
 }
@@ -164,15 +167,25 @@ Aabb localBounds(const Primitive& prim) {
   Vec3d h;
   double z0 = 0, z1 = 0;
   switch (prim.kind) {
-    case PrimitiveKind::kSphere: h = {prim.radius, prim.radius, prim.radius}; break;
-    case PrimitiveKind::kEllipsoid: h = prim.radii; break;
-    case PrimitiveKind::kBox: h = prim.half_extents; break;
-    case PrimitiveKind::kCylinder: h = {prim.radius, prim.radius, 0.5 * prim.height}; break;
+    case PrimitiveKind::kSphere:
+      h = {prim.radius, prim.radius, prim.radius};
+      break;
+    case PrimitiveKind::kEllipsoid:
+      h = prim.radii;
+      break;
+    case PrimitiveKind::kBox:
+      h = prim.half_extents;
+      break;
+    case PrimitiveKind::kCylinder:
+      h = {prim.radius, prim.radius, 0.5 * prim.height};
+      break;
     case PrimitiveKind::kCone:
       h = {prim.radius, prim.radius, 0};
       z1 = prim.height;
       break;
-    case PrimitiveKind::kTorus: h = {prim.major + prim.minor, prim.major + prim.minor, prim.minor}; break;
+    case PrimitiveKind::kTorus:
+      h = {prim.major + prim.minor, prim.major + prim.minor, prim.minor};
+      break;
   }
   Aabb b;
   b.add(Vec3d{-h.x, -h.y, -h.z + z0});
@@ -266,12 +279,24 @@ double Primitive::volume() const {
   constexpr double pi = std::numbers::pi;
   double local = 0;
   switch (kind) {
-    case PrimitiveKind::kSphere: local = 4.0 / 3.0 * pi * radius * radius * radius; break;
-    case PrimitiveKind::kEllipsoid: local = 4.0 / 3.0 * pi * radii.x * radii.y * radii.z; break;
-    case PrimitiveKind::kBox: local = 8 * half_extents.x * half_extents.y * half_extents.z; break;
-    case PrimitiveKind::kCylinder: local = pi * radius * radius * height; break;
-    case PrimitiveKind::kCone: local = pi * radius * radius * height / 3; break;
-    case PrimitiveKind::kTorus: local = 2 * pi * pi * major * minor * minor; break;
+    case PrimitiveKind::kSphere:
+      local = 4.0 / 3.0 * pi * radius * radius * radius;
+      break;
+    case PrimitiveKind::kEllipsoid:
+      local = 4.0 / 3.0 * pi * radii.x * radii.y * radii.z;
+      break;
+    case PrimitiveKind::kBox:
+      local = 8 * half_extents.x * half_extents.y * half_extents.z;
+      break;
+    case PrimitiveKind::kCylinder:
+      local = pi * radius * radius * height;
+      break;
+    case PrimitiveKind::kCone:
+      local = pi * radius * radius * height / 3;
+      break;
+    case PrimitiveKind::kTorus:
+      local = 2 * pi * pi * major * minor * minor;
+      break;
   }
   return local * std::abs(to_world.determinant());
 }

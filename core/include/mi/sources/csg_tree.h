@@ -24,9 +24,9 @@ namespace mi {
 struct CsgNode {
   enum class Kind { kPrimitive, kImplicit, kMesh, kOperator };
   Kind kind = Kind::kPrimitive;
-  std::string where;  ///< names the node in messages (a JSON pointer for scene files)
-  Primitive primitive;     ///< kPrimitive, placed in the world; validated
-  Expression expression;   ///< kImplicit, evaluated through to_world^-1
+  std::string where;      ///< names the node in messages (a JSON pointer for scene files)
+  Primitive primitive;    ///< kPrimitive, placed in the world; validated
+  Expression expression;  ///< kImplicit, evaluated through to_world^-1
   Affine to_world;
   IndexedMesh mesh;  ///< kMesh, in world coordinates, oriented outward
   BoolOp op = BoolOp::kUnion;

@@ -32,7 +32,7 @@ class ScalarField {
 };
 
 struct ImplicitOptions {
-  int substeps = 4;  ///< samples per cell edge when bracketing (>= 1)
+  int substeps = 4;                     ///< samples per cell edge when bracketing (>= 1)
   const CancelToken* cancel = nullptr;  ///< slab() fails with kCancelled once it is requested
 };
 

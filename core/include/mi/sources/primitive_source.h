@@ -24,8 +24,8 @@ enum class PrimitiveKind {
 /// A primitive in its local frame; the lengths are in world units before `to_world`.
 struct Primitive {
   PrimitiveKind kind = PrimitiveKind::kSphere;
-  double radius = 1;  ///< sphere, cylinder, cone
-  double height = 1;  ///< cylinder, cone
+  double radius = 1;               ///< sphere, cylinder, cone
+  double height = 1;               ///< cylinder, cone
   double major = 1, minor = 0.25;  ///< torus
   Vec3d radii{1, 1, 1};            ///< ellipsoid
   Vec3d half_extents{1, 1, 1};     ///< box

@@ -16,14 +16,14 @@ namespace mi::dist {
 /// What one rank did, for the report of rank 0.
 struct RankFigures {
   int rank = 0;
-  uint64_t faces = 0;               ///< faces it discretized
-  int first_slab = 0, end_slab = 0; ///< the slabs it owned
-  uint64_t records_sent = 0;        ///< intercept records routed to the owners of their slabs
-  uint64_t record_bytes_sent = 0;   ///< the messages that carried them (16 B per record and message)
-  uint64_t slab_bytes_sent = 0;     ///< sealed slab tables sent to rank 0
+  uint64_t faces = 0;                ///< faces it discretized
+  int first_slab = 0, end_slab = 0;  ///< the slabs it owned
+  uint64_t records_sent = 0;         ///< intercept records routed to the owners of their slabs
+  uint64_t record_bytes_sent = 0;    ///< the messages that carried them (16 B per record and message)
+  uint64_t slab_bytes_sent = 0;      ///< sealed slab tables sent to rank 0
   uint64_t messages = 0;
-  uint64_t records_spilled = 0;     ///< by its spill store (its faces' records, then its slabs')
-  uint64_t peak_rss_bytes = 0;      ///< at the end of its part of the run
+  uint64_t records_spilled = 0;  ///< by its spill store (its faces' records, then its slabs')
+  uint64_t peak_rss_bytes = 0;   ///< at the end of its part of the run
   double discretize_seconds = 0, exchange_seconds = 0, seal_send_seconds = 0;
 };
 
@@ -40,8 +40,9 @@ class MpiSlabRanks final : public ooc::SlabRanks {
   Status reduceLoad(ooc::LayerLoad& load) override;
   Status agreePlan(const GridSpec& grid, SlabPlan& plan) override;
   uint64_t messageBytes(uint32_t attribute_bytes) const override;
-  Status resample(const MeshView& faces, const GridSpec& grid, const SlabPlan& plan, ooc::SpillSlabStore& store, MeshSink& sink,
-                  ResampleStats& stats, InsideRule inside, const CancelToken* cancel, RunProgress* progress) override;
+  Status resample(const MeshView& faces, const GridSpec& grid, const SlabPlan& plan, ooc::SpillSlabStore& store,
+                  MeshSink& sink, ResampleStats& stats, InsideRule inside, const CancelToken* cancel,
+                  RunProgress* progress) override;
   Status finish(const Status& local) override;
 
   /// Every rank's figures, in rank order, on rank 0 after resample() (empty elsewhere).

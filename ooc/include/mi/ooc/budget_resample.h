@@ -27,21 +27,21 @@
 namespace mi::ooc {
 
 struct BudgetOptions {
-  uint64_t max_ram_bytes = 0;     ///< 0: defaultRamBudgetBytes()
-  std::string tmp_dir;            ///< empty: $TMPDIR, else /tmp
-  int threads = 0;                ///< as given to ThreadLimit (0 = every core); for estimates
-  int slabs = 0;                  ///< 0: planned from the budget; else this many slabs
-  uint64_t spill_disk_cap_bytes = 0;  ///< 0: no cap (the disk's own size)
-  double safety = 1.5;            ///< factor on the sampled intercept estimate of each slab
-  RunProgress* progress = nullptr;  ///< the run's stages are planned and published here
+  uint64_t max_ram_bytes = 0;                ///< 0: defaultRamBudgetBytes()
+  std::string tmp_dir;                       ///< empty: $TMPDIR, else /tmp
+  int threads = 0;                           ///< as given to ThreadLimit (0 = every core); for estimates
+  int slabs = 0;                             ///< 0: planned from the budget; else this many slabs
+  uint64_t spill_disk_cap_bytes = 0;         ///< 0: no cap (the disk's own size)
+  double safety = 1.5;                       ///< factor on the sampled intercept estimate of each slab
+  RunProgress* progress = nullptr;           ///< the run's stages are planned and published here
   InsideRule inside = InsideRule::kNonZero;  ///< how lines are sealed (line_rule.h)
   /// >= 0: the run is on coarsenGrid(grid, lod_level) (lod.h), the reference of a pyramid level.
   int lod_level = -1;
   /// The sink keeps the output in RAM for a simplifier that runs after (--target-faces): the
   /// output and the simplifier's working set are charged up front (run_planner.h).
   bool output_kept_for_simplify = false;
-  AttributeSelection attributes;  ///< vertex attributes carried to the output (vertex_attributes.h)
-  const CancelToken* cancel = nullptr;       ///< every stage stops with kCancelled once requested
+  AttributeSelection attributes;        ///< vertex attributes carried to the output (vertex_attributes.h)
+  const CancelToken* cancel = nullptr;  ///< every stage stops with kCancelled once requested
   /// Null: this process runs alone. Else one rank of a run split over processes
   /// (slab_ranks.h): it discretizes its range of the faces, and only rank 0's sink receives the
   /// output. Must outlive the call.
@@ -50,13 +50,13 @@ struct BudgetOptions {
 
 struct BudgetStats {
   ResampleStats resample;
-  bool mapped = false;            ///< the input was mapped, not read into RAM
-  double read_seconds = 0;        ///< reading into RAM (0 when mapped)
+  bool mapped = false;      ///< the input was mapped, not read into RAM
+  double read_seconds = 0;  ///< reading into RAM (0 when mapped)
   uint64_t budget_bytes = 0;
   uint64_t reserved_peak_bytes = 0;
   uint64_t spill_buffer_bytes = 0;
   double estimated_records = 0;
-  DereferenceStats dereference;   ///< outlier_faces == 0 when nothing was dereferenced
+  DereferenceStats dereference;            ///< outlier_faces == 0 when nothing was dereferenced
   uint64_t dereferenced_vertex_bytes = 0;  ///< the vertex array that did not stay resident
   SpillStoreStats spill;
   uint64_t spill_files = 0;

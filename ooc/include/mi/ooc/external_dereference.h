@@ -1,8 +1,7 @@
 // External dereferencing of the faces of an indexed mesh whose corners lie in two or more
-// vertex blocks (windowed_mesh.h serves the others from its vertex window or per block): a bucketed hash join with sequential
-// I/O only, after Lindstrom 2000 ("Out-of-core simplification of large polygonal models", which
-// turns indexed faces into coordinate triples before streaming them) and the partitioned joins
-// of external-memory databases.
+// vertex blocks (windowed_mesh.h serves the others from its vertex window or per block): a bucketed hash join with
+// sequential I/O only, after Lindstrom 2000 ("Out-of-core simplification of large polygonal models", which turns
+// indexed faces into coordinate triples before streaming them) and the partitioned joins of external-memory databases.
 //
 //   1. partition: each corner reference (outlier ordinal, corner, vertex) goes to the bucket
 //      file of its vertex block (addFace, called during the discretizer's pass);
@@ -34,10 +33,10 @@
 #include <mutex>
 #include <vector>
 
-#include "mi/parallel.h"
 #include "mi/cancel.h"
 #include "mi/ooc/mapped_mesh.h"
 #include "mi/ooc/spill_slab_store.h"
+#include "mi/parallel.h"
 #include "mi/status.h"
 
 namespace mi::ooc {
@@ -47,9 +46,9 @@ struct DereferenceStats {
   uint64_t outlier_faces = 0;    ///< faces the window does not serve: per vertex block, or joined
   uint64_t joined_faces = 0;     ///< outlier faces whose corners span vertex blocks, through the join
   uint64_t vertex_blocks = 0;
-  uint64_t face_blocks = 0;      ///< of the join
-  uint64_t bytes_written = 0;    ///< to disk: block faces, the join's references and resolved corners
-  double seconds = 0;            ///< the deferred faces' blocks and the join, discretizer included
+  uint64_t face_blocks = 0;    ///< of the join
+  uint64_t bytes_written = 0;  ///< to disk: block faces, the join's references and resolved corners
+  double seconds = 0;          ///< the deferred faces' blocks and the join, discretizer included
 };
 
 struct DereferenceOptions {

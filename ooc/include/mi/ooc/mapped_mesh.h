@@ -164,9 +164,9 @@ class MappedMesh final : public MeshView {
   size_t vertex_offset_ = 0, vertex_stride_ = 0;
   int coord_offset_[3] = {0, 0, 0};
   bool coord_double_ = false;
-  VertexAttributes file_attributes_;         ///< every vertex property besides x, y, z (layout only)
-  std::vector<uint32_t> file_offset_;        ///< of each of them in a vertex record
-  AttributeLayout attributes_;               ///< the kept ones
+  VertexAttributes file_attributes_;   ///< every vertex property besides x, y, z (layout only)
+  std::vector<uint32_t> file_offset_;  ///< of each of them in a vertex record
+  AttributeLayout attributes_;         ///< the kept ones
   /// The kept properties as runs of bytes contiguous both in a vertex record and packed (red,
   /// green, blue side by side are one run), so a vertex's attributes take one or two copies.
   struct AttributeRun {

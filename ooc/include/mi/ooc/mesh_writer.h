@@ -6,8 +6,8 @@
 #include <string>
 
 #include "mi/cancel.h"
-#include "mi/ooc/output_file.h"
 #include "mi/mesh_sink.h"
+#include "mi/ooc/output_file.h"
 #include "mi/status.h"
 #include "mi/types.h"
 

@@ -67,10 +67,10 @@ class OutputFile {
   OutputFile(std::string path, std::string target, bool in_place, File file, std::string tmp_path);
   Status flush();
 
-  std::string path_;      ///< as the user named it
-  std::string target_;    ///< the file the path leads to, through symbolic links
+  std::string path_;    ///< as the user named it
+  std::string target_;  ///< the file the path leads to, through symbolic links
   bool in_place_;
-  File file_;            ///< named as the user named the output
+  File file_;             ///< named as the user named the output
   std::string tmp_path_;  ///< empty in place
   std::string buffer_;
   uint64_t bytes_written_ = 0;

@@ -44,7 +44,7 @@ struct RunFootprint {
   /// plane with the most intercepts (estimateKeptSurfaceBytes): 1 per reconstructor, a coarse
   /// level's plane crossing about half the lines of the level below.
   double kept_surface_factor = 1;
-  int spill_stores = 1;           ///< stores sharing the spill buffers (one per discretized input; 0: none)
+  int spill_stores = 1;  ///< stores sharing the spill buffers (one per discretized input; 0: none)
   /// Attribute payload of every record in the slabs and spill buffers (vertex_attributes.h): the
   /// input's stride, or for a combination the sum of its inputs' (the result's records).
   uint32_t attribute_bytes = 0;

@@ -48,8 +48,7 @@ double slabRecords(const LayerLoad& load, int32_t begin, int32_t end, double saf
 /// even one layer per slab does not fit; `needed_bytes` then holds what one-layer slabs need.
 /// `attribute_bytes`: the attribute payload of every record, `bytes_per_line` the charge per
 /// line (estimateSlabBytes).
-Status planSlabs(const GridSpec& grid, const LayerLoad& load, uint64_t slab_budget_bytes, double safety,
-                 SlabPlan& out, uint64_t& needed_bytes, uint32_t attribute_bytes = 0,
-                 uint32_t bytes_per_line = kSlabBytesPerLine);
+Status planSlabs(const GridSpec& grid, const LayerLoad& load, uint64_t slab_budget_bytes, double safety, SlabPlan& out,
+                 uint64_t& needed_bytes, uint32_t attribute_bytes = 0, uint32_t bytes_per_line = kSlabBytesPerLine);
 
 }  // namespace mi::ooc

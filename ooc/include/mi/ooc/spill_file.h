@@ -69,9 +69,8 @@ class SpillFrameEncoder {
 /// version, a header that does not match `key`, a checksum mismatch, a truncated frame,
 /// trailing bytes, a payload that does not decode to its record count, or a total other than
 /// `expected_records` (which catches a file cut at a frame boundary).
-Status decodeSpillFile(std::string_view name, std::string_view bytes, const SpillKey& key,
-                       uint64_t expected_records, std::vector<LineRecord>& out,
-                       std::vector<uint8_t>* payload = nullptr);
+Status decodeSpillFile(std::string_view name, std::string_view bytes, const SpillKey& key, uint64_t expected_records,
+                       std::vector<LineRecord>& out, std::vector<uint8_t>* payload = nullptr);
 
 /// Appends `frame` to the file at `path` (created with mode 0600 if missing). Fails with
 /// kNoSpace when the disk is full and kIoError otherwise, naming the path; a failed append

@@ -74,8 +74,8 @@ class SpillManager {
 struct SpillStoreStats {
   uint64_t records_spilled = 0;
   uint64_t frames = 0;
-  uint64_t encoded_bytes = 0;  ///< frame bytes written (headers included)
-  uint64_t records_in_ram = 0; ///< records never spilled (taken straight from the buffers)
+  uint64_t encoded_bytes = 0;   ///< frame bytes written (headers included)
+  uint64_t records_in_ram = 0;  ///< records never spilled (taken straight from the buffers)
 };
 
 /// A SlabStore that keeps at most `buffer_bytes` of records in RAM (16 B each, plus their

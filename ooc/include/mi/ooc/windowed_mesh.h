@@ -126,8 +126,8 @@ class WindowedMesh final : public MeshView {
   Options options_;
   uint32_t window_ = 0;  ///< W (when not resident)
   bool resident_ = false;
-  uint64_t block_vertices_ = 0;  ///< B, a power of two
-  int block_shift_ = 0;          ///< log2(B)
+  uint64_t block_vertices_ = 0;       ///< B, a power of two
+  int block_shift_ = 0;               ///< log2(B)
   uint64_t bucket_buffer_bytes_ = 0;  ///< per worker and block
   // Replaced by new files once a pass has read them back (finishPass is const, as MeshView's).
   mutable std::vector<std::unique_ptr<SpillBucket>> blocks_;
