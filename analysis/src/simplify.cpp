@@ -28,18 +28,23 @@ bool noWorseThan(const TopologyReport& r, const TopologyReport& in) {
          r.misoriented_edges <= in.misoriented_edges && r.euler == in.euler && r.components == in.components;
 }
 
-// The triangles of `indices` over the vertices of `in` still used, kept in input order;
-// `input_of` receives the input index of every output vertex.
+// The triangles of `indices` over the vertices of `in` still used, kept in input order, with
+// their attributes; `input_of` receives the input index of every output vertex.
 IndexedMesh compacted(const IndexedMesh& in, const std::vector<unsigned int>& indices,
                       std::vector<uint32_t>& input_of) {
   std::vector<uint32_t> remap(in.positions.size(), kUnused);
   for (unsigned int v : indices) remap[v] = 0;
   IndexedMesh out;
+  out.attributes.layout = in.attributes.layout;
+  const size_t stride = in.attributes.layout.stride();
   input_of.clear();
   for (size_t v = 0; v < remap.size(); ++v)
     if (remap[v] != kUnused) {
       remap[v] = uint32_t(out.positions.size());
       out.positions.push_back(in.positions[v]);
+      if (stride)
+        out.attributes.values.insert(out.attributes.values.end(), in.attributes.vertex(v),
+                                     in.attributes.vertex(v) + stride);
       input_of.push_back(uint32_t(v));
     }
   out.triangles.reserve(indices.size() / 3);

@@ -225,10 +225,6 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   footprint.process_bytes = estimateProcessBytes(threads);
   footprint.slab_factor = shape.slab_factor;
   footprint.bytes_per_line = shape.bytes_per_line;
-  if (shape.output_kept_for_simplify) {
-    footprint.held_bytes_per_record = estimateHeldOutputBytes();
-    footprint.after_bytes_per_record = estimateSimplifyBytes();
-  }
 
   std::string tmp_dir = options.tmp_dir;
   if (tmp_dir.empty()) {
@@ -270,6 +266,12 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   run.scan_seconds = secondsSince(start);
 
   footprint.attribute_bytes = run.input.view->attributeLayout().stride();
+  if (shape.output_kept_for_simplify) {
+    // The held output's vertices carry their attributes, in a growing vector (up to twice
+    // their bytes), and the simplifier's candidate copies those it keeps.
+    footprint.held_bytes_per_record = estimateHeldOutputBytes() + 2.0 * footprint.attribute_bytes;
+    footprint.after_bytes_per_record = estimateSimplifyBytes() + footprint.attribute_bytes;
+  }
   stats.attributes = run.input.view->attributeLayout();
   footprint.discretize_bytes = estimateDiscretizeBytes(run.grid, threads, footprint.attribute_bytes);
   if (ranks) footprint.message_bytes = ranks->messageBytes(footprint.attribute_bytes);

@@ -1,6 +1,10 @@
 // `mimesh resample` with vertex attributes: --attributes none gives the bytes of an input
-// without them, and the output PLY keeps the input's property names and types.
+// without them, the output PLY keeps the input's property names and types, and a simplified
+// output keeps them too.
 #include <gtest/gtest.h>
+
+#include <cstring>
+#include <map>
 
 #include "cli_run.h"
 #include "mi/ooc/mesh_reader.h"
@@ -72,6 +76,38 @@ TEST(AttributesCli, OutputKeepsNamesAndTypesAndTheSelection) {
   EXPECT_NE(unknown.exit_code, 0);
   EXPECT_NE(unknown.err.find("quality"), std::string::npos) << unknown.err;
   EXPECT_FALSE(test::fileExists(dir + "/bad.ply"));
+}
+
+// The simplifier only picks among MI's output vertices, so each vertex of a simplified output
+// must carry the attribute bytes of the vertex at its position in the unsimplified output.
+TEST(AttributesCli, TargetFacesKeepsEachVertexsAttributes) {
+  const IndexedMesh input = withAttributes(test::torus({0, 0, 0}, 1.0, 0.35, 64, 32));
+  const std::string path = test::writeTempMesh("attributed.ply", input);
+  const std::string dir = test::tempDir();
+  const test::CliResult full = test::runMimesh({"resample", path, "-o", dir + "/full.ply", "--cells", "1e5", "-q"});
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+  const test::CliResult simplified = test::runMimesh(
+      {"resample", path, "-o", dir + "/simplified.ply", "--cells", "1e5", "--target-faces", "2000", "-q"});
+  ASSERT_EQ(simplified.exit_code, 0) << simplified.err;
+  IndexedMesh all, out;
+  ASSERT_TRUE(ooc::readMesh(dir + "/full.ply", all).isOk());
+  ASSERT_TRUE(ooc::readMesh(dir + "/simplified.ply", out).isOk());
+  EXPECT_TRUE(test::isWatertightManifoldOriented(out));
+  ASSERT_LE(double(out.triangles.size()), 1.05 * 2000);
+  ASSERT_LT(out.triangles.size(), all.triangles.size() / 4);
+  ASSERT_TRUE(out.attributes.layout == input.attributes.layout);
+  const size_t stride = all.attributes.layout.stride();
+  auto key = [](const Vec3d& p) { return std::array<double, 3>{p.x, p.y, p.z}; };
+  std::map<std::array<double, 3>, size_t> at;
+  for (size_t v = 0; v < all.positions.size(); ++v) at.emplace(key(all.positions[v]), v);
+  size_t matched = 0;
+  for (size_t v = 0; v < out.positions.size(); ++v) {
+    const auto it = at.find(key(out.positions[v]));
+    ASSERT_NE(it, at.end()) << "vertex " << v << " is not a vertex of the unsimplified output";
+    EXPECT_EQ(std::memcmp(out.attributes.vertex(v), all.attributes.vertex(it->second), stride), 0) << "vertex " << v;
+    ++matched;
+  }
+  EXPECT_EQ(matched, out.positions.size());
 }
 
 }  // namespace

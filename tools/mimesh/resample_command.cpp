@@ -203,7 +203,10 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
     MI_RETURN_IF_ERROR(simplifyMesh(in_ram.mesh, goal, out, simplified, budget.cancel));
     simplify_seconds = secondsSince(simplify_start);
     MI_RETURN_IF_ERROR(refuseMissedTarget(a.input, goal, simplified));
-    for (const Vec3d& p : out.positions) MI_RETURN_IF_ERROR(writer->addVertex(p));
+    const VertexAttributes& attributes = out.attributes;
+    if (!attributes.empty()) MI_RETURN_IF_ERROR(writer->setAttributeLayout(attributes.layout));
+    MI_RETURN_IF_ERROR(writer->addVertices(out.positions, attributes.empty() ? nullptr : attributes.values.data(),
+                                           attributes.layout.stride()));
     for (const TriangleIndices& t : out.triangles) MI_RETURN_IF_ERROR(writer->addTriangle(t[0], t[1], t[2]));
   }
   const auto start = std::chrono::steady_clock::now();

@@ -44,7 +44,8 @@ struct SimplifyGoal {
 /// The simplifier may stop above the target when no collapse preserves the topology:
 /// met_target says whether the output is within 5% of it.
 /// Vertices of `out` are those of `in` still used, in their input order, at their input
-/// positions (collapses only pick among existing vertices). Deterministic.
+/// positions (collapses only pick among existing vertices), with their attributes unchanged.
+/// Deterministic.
 /// Fails with kInvalidArgument when the goal has neither a count nor an error, and
 /// kUnsupported beyond 2^31 - 1 vertices or 2^32 - 1 indices. Preconditions: every index is
 /// < in.positions.size(). kCancelled once `cancel` (may be null) is requested, checked before
