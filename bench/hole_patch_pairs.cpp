@@ -6,7 +6,9 @@
 // by edges). For the patch-surface pairs, also how far the surface triangle is from the holes
 // ("ring" r: r edges of the surface from the nearest corner of a closing triangle; ring 0
 // touches a loop) and how long the loop of the patch is (corners). Usage: hole_patch_pairs
-// CELLS MESH...; one line per mesh, with the CPU seconds of resampleInMemory (all threads).
+// CELLS MESH...; one line per mesh, with the CPU seconds of resampleInMemory (all threads), and how many
+// patch-surface and patch-patch pairs share a corner (the two triangles have a vertex id in common);
+// float_pairs counts the output with its coordinates rounded to floats, as a written file holds them.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -101,6 +103,10 @@ int main(int argc, char** argv) {
     const size_t first = sink.mesh.triangles.size() - stats.reconstruct.holes.triangles;
     const std::vector<int> patch = patchOf(sink.mesh, first);
     const auto report = mi::findSelfIntersections(sink.mesh, mi::VertexSharing::kIndex, size_t(-1));
+    // As written to a file (coordinates as floats): the pairs `mimesh check` finds in the output file.
+    mi::IndexedMesh rounded = sink.mesh;
+    for (mi::Vec3d& v : rounded.positions) v = {double(float(v.x)), double(float(v.y)), double(float(v.z))};
+    const uint64_t float_pairs = mi::findSelfIntersections(rounded, mi::VertexSharing::kIndex, 0).pairs;
     constexpr int kRings = 4;
     const std::vector<int> ring = ringOf(sink.mesh, first, kRings);
     std::vector<size_t> patch_size;
@@ -108,14 +114,22 @@ int main(int argc, char** argv) {
       if (size_t(p) >= patch_size.size()) patch_size.resize(size_t(p) + 1, 0);
       ++patch_size[size_t(p)];
     }
-    uint64_t patch_surface = 0, patch_patch = 0, inside_one = 0;
+    uint64_t patch_surface = 0, patch_patch = 0, inside_one = 0, surface_sharing = 0, patch_sharing = 0;
+    auto share = [&](uint32_t i, uint32_t j) {
+      for (uint32_t a : sink.mesh.triangles[i])
+        for (uint32_t b : sink.mesh.triangles[j])
+          if (a == b) return true;
+      return false;
+    };
     uint64_t by_ring[kRings + 1] = {}, by_loop[3] = {};
     for (const auto& [i, j] : report.listed) {
       if (i >= first && j >= first) {
         ++patch_patch;
         inside_one += patch[i - first] == patch[j - first];
+        patch_sharing += share(i, j);
       } else if (i >= first || j >= first) {
         ++patch_surface;
+        surface_sharing += share(i, j);
         const uint32_t surface = i >= first ? j : i, closing = i >= first ? i : j;
         int r = kRings;
         for (uint32_t v : sink.mesh.triangles[surface]) r = std::min(r, ring[v]);
@@ -126,12 +140,15 @@ int main(int argc, char** argv) {
     }
     const mi::TopologyReport topology = mi::analyzeTopology(sink.mesh);
     std::printf(
-        "%s triangles %zu loops %llu strict_pairs %llu patch_surface %llu patch_patch %llu inside_one_patch %llu "
-        "closed %d manifold %d rings %llu/%llu/%llu/%llu/%llu loops<=96/<=200/more %llu/%llu/%llu resample_cpu_s "
+        "%s triangles %zu loops %llu strict_pairs %llu float_pairs %llu patch_surface %llu patch_patch %llu "
+        "inside_one_patch %llu "
+        "patch_surface_sharing %llu patch_patch_sharing %llu closed %d manifold %d rings %llu/%llu/%llu/%llu/%llu "
+        "loops<=96/<=200/more %llu/%llu/%llu resample_cpu_s "
         "%.3f\n",
         argv[a], sink.mesh.triangles.size(), (unsigned long long)stats.reconstruct.holes.loops,
-        (unsigned long long)report.pairs, (unsigned long long)patch_surface, (unsigned long long)patch_patch,
-        (unsigned long long)inside_one, topology.closed, topology.manifold, (unsigned long long)by_ring[0],
+        (unsigned long long)report.pairs, (unsigned long long)float_pairs, (unsigned long long)patch_surface,
+        (unsigned long long)patch_patch, (unsigned long long)inside_one, (unsigned long long)surface_sharing,
+        (unsigned long long)patch_sharing, topology.closed, topology.manifold, (unsigned long long)by_ring[0],
         (unsigned long long)by_ring[1], (unsigned long long)by_ring[2], (unsigned long long)by_ring[3],
         (unsigned long long)by_ring[4], (unsigned long long)by_loop[0], (unsigned long long)by_loop[1],
         (unsigned long long)by_loop[2], resample_cpu);

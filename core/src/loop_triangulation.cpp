@@ -608,10 +608,15 @@ void PatchObstacles::clear() {
 bool PatchObstacles::meets(const Entry& e, const TriangleIndices& ids, const Triangle& t, const Aabb& box,
                            uint64_t* tests) const {
   if (!boxesMeet(box, e.box)) return false;
-  for (uint32_t a : ids)
-    if (a == e.ids[0] || a == e.ids[1] || a == e.ids[2]) return false;
+  // By the index rule of findSelfIntersections: triangles sharing corners meet where they fold
+  // onto each other across their edge or cross around their vertex (adjacentTrianglesIntersect).
+  std::array<int, 3> shared{-1, -1, -1};
+  bool adjacent = false;
+  for (int c = 0; c < 3; ++c)
+    for (int d = 0; d < 3; ++d)
+      if (shared[c] < 0 && ids[c] == e.ids[d]) shared[c] = d, adjacent = true;
   if (tests) ++*tests;
-  return trianglesIntersect(t, e.t);
+  return adjacent ? adjacentTrianglesIntersect(t, e.t, shared) : trianglesIntersect(t, e.t);
 }
 
 template <class F>

@@ -2,6 +2,7 @@
 // oriented, close to the output of the same surface without holes, and deterministic.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <ctime>
@@ -202,9 +203,63 @@ TEST(LoopTriangulation, PatchAvoidsTheSurfaceItWouldCross) {
   expectEveryEdgeOnceOrTwice(ids, tris, {});
   for (const auto& t : tris)
     EXPECT_EQ(obstacles.crossings({ids[t[0]], ids[t[1]], ids[t[2]]}, {p[t[0]], p[t[1]], p[t[2]]}), 0u);
-  // A triangle sharing an id with the obstacle never counts, as in the strict check.
+  // A triangle sharing an id with the obstacle counts only where it meets it besides the shared
+  // corners (as in the strict check): this one does not reach it.
   EXPECT_EQ(obstacles.crossings({10, 1, 3}, {p[0], p[1], p[3]}), 0u);
   EXPECT_EQ(obstacles.crossings({0, 1, 3}, {p[0], p[1], p[3]}), 1u);
+}
+
+// The patch of a four-corner loop without obstacles.
+std::vector<std::array<uint32_t, 3>> twoTrianglePatch(const std::vector<uint32_t>& ids, const std::vector<Vec3d>& p) {
+  std::vector<std::array<uint32_t, 3>> tris;
+  EXPECT_TRUE(triangulateLoop(ids, p, nullptr, tris));
+  return tris;
+}
+
+// The patch of the loop with one surface triangle to avoid (added to `obstacles` and indexed):
+// n - 2 triangles, every edge once or twice.
+std::vector<std::array<uint32_t, 3>> patchAvoiding(const std::vector<uint32_t>& ids, const std::vector<Vec3d>& p,
+                                                   const TriangleIndices& surface_ids, const Triangle& surface,
+                                                   PatchObstacles& obstacles) {
+  obstacles.add(surface_ids, surface);
+  obstacles.index();
+  std::vector<std::array<uint32_t, 3>> tris;
+  EXPECT_TRUE(triangulateLoop(ids, p, nullptr, tris, &obstacles));
+  EXPECT_EQ(tris.size(), ids.size() - 2);
+  expectEveryEdgeOnceOrTwice(ids, tris, {});
+  return tris;
+}
+
+// A surface triangle with a corner on the loop that pierces the patch around that corner is a
+// self-intersection by the strict rule (two faces around a vertex crossing), although the two
+// triangles share a vertex: the closer counts it and takes the other diagonal.
+TEST(LoopTriangulation, PatchAvoidsASurfaceTriangleCrossingItAroundTheirCommonCorner) {
+  const std::vector<uint32_t> ids{0, 1, 2, 3};
+  const std::vector<Vec3d> p{{0, 0, 0}, {1, 0, 1}, {1, 1, 0}, {0, 1, 1}};
+  const auto plain = twoTrianglePatch(ids, p);
+  ASSERT_EQ(plain.size(), 2u);
+  // The surface triangle runs from corner 0 to a short segment through the middle of a patch
+  // triangle at corner 0, across it.
+  const auto& at0 = plain[0][0] == 0 || plain[0][1] == 0 || plain[0][2] == 0 ? plain[0] : plain[1];
+  const Vec3d centre = (p[at0[0]] + p[at0[1]] + p[at0[2]]) * (1.0 / 3);
+  const Vec3d normal = cross(p[at0[1]] - p[at0[0]], p[at0[2]] - p[at0[0]]) * 0.05;
+  const TriangleIndices surface_ids{0, 20, 21};
+  const Triangle surface{p[0], centre + normal, centre - normal};
+  auto strictPairs = [&](const std::vector<std::array<uint32_t, 3>>& patch) {
+    IndexedMesh mesh;
+    mesh.positions = p;
+    mesh.positions.push_back(surface[1]);
+    mesh.positions.push_back(surface[2]);
+    mesh.triangles.push_back({0, 4, 5});
+    for (const auto& t : patch) mesh.triangles.push_back({ids[t[0]], ids[t[1]], ids[t[2]]});
+    return findSelfIntersections(mesh, VertexSharing::kIndex, 0).pairs;
+  };
+  ASSERT_GE(strictPairs(plain), 1u) << "the case must start from a patch that the surface triangle crosses";
+
+  PatchObstacles obstacles;
+  const auto tris = patchAvoiding(ids, p, surface_ids, surface, obstacles);
+  EXPECT_EQ(strictPairs(tris), 0u);
+  EXPECT_EQ(obstacles.crossings({ids[at0[0]], ids[at0[1]], ids[at0[2]]}, {p[at0[0]], p[at0[1]], p[at0[2]]}), 1u);
 }
 
 TEST(LoopTriangulation, RejectsLoopsWithoutAValidTriangulation) {
@@ -244,12 +299,9 @@ TEST_P(HoleSizes, SphereWithHolesComesOutClosedNearTheCleanResult) {
 
 INSTANTIATE_TEST_SUITE_P(RadiusInCells, HoleSizes, ::testing::Values(0.7, 1.5, 3.0));
 
-// A slab 0.4 thick with holes punched in its faces and around its rims: the patches of holes
-// near the edges used to fold through the surface next to them (30 strict pairs, 25 of them
-// patch-surface, at 3e4 cells and 3 slabs before the closer kept that surface); they now meet
-// nothing, for any slab count, with the same bytes.
-TEST(HoleClosing, PatchesDoNotCutThroughTheSurfaceAroundTheirHoles) {
-  const IndexedMesh holed = test::punchHoles(test::subdividedBox({-1, -1, -0.2}, {1, 1, 0.2}, 40), 8, 0.15);
+// Closes the holes of `holed` at 3e4 cells and 3 slabs: closed, manifold, oriented, no strict
+// pair, and the same bytes for 1 and 7 slabs.
+void expectPairFreeForAnySlabCount(const IndexedMesh& holed) {
   const Resampled three = resampleCells(holed, 3e4, 3);
   EXPECT_GT(three.stats.reconstruct.holes.loops, 0u);
   EXPECT_EQ(three.stats.reconstruct.holes.open_edges, 0u);
@@ -259,6 +311,27 @@ TEST(HoleClosing, PatchesDoNotCutThroughTheSurfaceAroundTheirHoles) {
     SCOPED_TRACE(slabs);
     EXPECT_TRUE(test::areIdenticalMeshes(resampleCells(holed, 3e4, slabs).mesh, three.mesh));
   }
+}
+
+// A slab 0.4 thick with holes punched in its faces and around its rims: the patches of holes
+// near the edges used to fold through the surface next to them (30 strict pairs, 25 of them
+// patch-surface, at 3e4 cells and 3 slabs before the closer kept that surface); they now meet
+// nothing, for any slab count, with the same bytes.
+TEST(HoleClosing, PatchesDoNotCutThroughTheSurfaceAroundTheirHoles) {
+  expectPairFreeForAnySlabCount(test::punchHoles(test::subdividedBox({-1, -1, -0.2}, {1, 1, 0.2}, 40), 8, 0.15));
+}
+
+// Wider holes in the same slab, and in a torus: their patches met the surface triangles that
+// share a corner with them (crossing them around the corner, or folded onto them across a loop
+// edge), which the closer did not count as meeting (slab: 2,261 strict pairs at 3e4 cells and 3
+// slabs; torus: 16); they now meet nothing, for any slab count, with the same bytes.
+TEST(HoleClosing, PatchesDoNotCrossTheSurfaceTrianglesTheyShareACornerWith) {
+  {
+    SCOPED_TRACE("slab");
+    expectPairFreeForAnySlabCount(test::punchHoles(test::subdividedBox({-1, -1, -0.2}, {1, 1, 0.2}, 40), 8, 0.5));
+  }
+  SCOPED_TRACE("torus");
+  expectPairFreeForAnySlabCount(test::punchHoles(test::torus({0, 0, 0}, 1.0, 0.4, 64, 32), 9, 0.3));
 }
 
 TEST(HoleClosing, HolesAcrossSlabsGiveTheSameBytesForAnySlabAndThreadCount) {

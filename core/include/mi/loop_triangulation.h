@@ -46,8 +46,9 @@ class PatchObstacles {
   void add(const TriangleIndices& ids, const Triangle& t);
   /// Builds the grid over the triangles added so far; later add() calls go straight into it.
   void index();
-  /// Triangles added that `t` (corner ids `ids`) meets while sharing no id with it (a
-  /// self-intersection of the output by the index rule of findSelfIntersections), counted up
+  /// Triangles added that `t` (corner ids `ids`) meets by the index rule of
+  /// findSelfIntersections (a self-intersection of the output): anywhere when they share no id,
+  /// besides their shared corners and edge when they do (adjacentTrianglesIntersect), counted up
   /// to `limit`. Needs index(). Adds to `*tests` (may be null) the exact tests it made.
   uint32_t crossings(const TriangleIndices& ids, const Triangle& t, uint32_t limit = UINT32_MAX,
                      uint64_t* tests = nullptr) const;
