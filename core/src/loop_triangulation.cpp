@@ -51,6 +51,26 @@ struct TriangleCost {
   }
 };
 
+// A binary PLY holds the coordinates as floats, which moves the vertices of a patch and of the
+// surface around it by up to 2^-24 of their magnitude: enough to make nearly touching triangles
+// cross. The closer tests its patches as computed and as written.
+Vec3d asWritten(const Vec3d& c) { return {double(float(c.x)), double(float(c.y)), double(float(c.z))}; }
+// Grows `box` by the point as computed and as written.
+void addAsWritten(Aabb& box, const Vec3d& c) {
+  box.add(c);
+  box.add(asWritten(c));
+}
+// Whether two triangles of the output meet where they should not, by the index rule of
+// findSelfIntersections (`shared[c]`: the corner of u that is corner c of t, or -1), as computed
+// or as written.
+bool outputTrianglesMeet(const Triangle& t, const Triangle& u, const std::array<int, 3>& shared, bool adjacent) {
+  auto meet = [&](const Triangle& a, const Triangle& b) {
+    return adjacent ? adjacentTrianglesIntersect(a, b, shared) : trianglesIntersect(a, b);
+  };
+  return meet(t, u) ||
+         meet({asWritten(t[0]), asWritten(t[1]), asWritten(t[2])}, {asWritten(u[0]), asWritten(u[1]), asWritten(u[2])});
+}
+
 // Which corner pairs may be joined by a new edge: distinct ids, not already a loop edge or an
 // edge of the surface around (joining them again would give that edge three triangles), and
 // not banned. With `tips_at_repeats`, no corner whose id repeats either: each passage of the
@@ -409,7 +429,7 @@ uint32_t patchSelfPairs(std::span<const uint32_t> ids, std::span<const Vec3d> p,
   std::vector<Aabb> boxes(triangles.size());
   std::vector<uint32_t> order(triangles.size());
   for (size_t i = 0; i < triangles.size(); ++i) {
-    for (uint32_t c : triangles[i]) boxes[i].add(p[c]);
+    for (uint32_t c : triangles[i]) addAsWritten(boxes[i], p[c]);
     order[i] = uint32_t(i);
   }
   std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return boxes[a].min.x < boxes[b].min.x; });
@@ -429,8 +449,7 @@ uint32_t patchSelfPairs(std::span<const uint32_t> ids, std::span<const Vec3d> p,
             adjacent = true;
           }
       const Triangle tt{p[t[0]], p[t[1]], p[t[2]]}, uu{p[u[0]], p[u[1]], p[u[2]]};
-      if ((adjacent ? adjacentTrianglesIntersect(tt, uu, shared) : trianglesIntersect(tt, uu)) && ++pairs >= limit)
-        return pairs;
+      if (outputTrianglesMeet(tt, uu, shared, adjacent) && ++pairs >= limit) return pairs;
     }
   }
   return pairs;
@@ -526,7 +545,7 @@ void avoidObstacles(std::span<const uint32_t> ids, std::span<const Vec3d> p, con
   // Every candidate lies in the loop's box: the obstacles there are searched one by one.
   constexpr size_t kScanned = 256;
   Aabb box;
-  for (const Vec3d& c : p) box.add(c);
+  for (const Vec3d& c : p) addAsWritten(box, c);
   std::vector<uint32_t> near;
   obstacles.within(box, near);
   // The search is guided within a fixed number of exact tests (nearly coplanar surfaces make
@@ -566,7 +585,7 @@ std::array<int64_t, 3> PatchObstacles::cellOf(const Vec3d& p) const {
 
 void PatchObstacles::add(const TriangleIndices& ids, const Triangle& t) {
   Entry e{ids, t, {}};
-  for (const Vec3d& c : t) e.box.add(c);
+  for (const Vec3d& c : t) addAsWritten(e.box, c);
   triangles_.push_back(e);
   if (cell_ > 0) insert(uint32_t(triangles_.size() - 1));
 }
@@ -616,7 +635,7 @@ bool PatchObstacles::meets(const Entry& e, const TriangleIndices& ids, const Tri
     for (int d = 0; d < 3; ++d)
       if (shared[c] < 0 && ids[c] == e.ids[d]) shared[c] = d, adjacent = true;
   if (tests) ++*tests;
-  return adjacent ? adjacentTrianglesIntersect(t, e.t, shared) : trianglesIntersect(t, e.t);
+  return outputTrianglesMeet(t, e.t, shared, adjacent);
 }
 
 template <class F>
@@ -649,7 +668,7 @@ void PatchObstacles::forEachNear(const Aabb& box, F&& f) const {
 uint32_t PatchObstacles::crossings(const TriangleIndices& ids, const Triangle& t, uint32_t limit,
                                    uint64_t* tests) const {
   Aabb box;
-  for (const Vec3d& c : t) box.add(c);
+  for (const Vec3d& c : t) addAsWritten(box, c);
   uint32_t count = 0;
   forEachNear(box, [&](uint32_t k) { return meets(triangles_[k], ids, t, box, tests) && ++count >= limit; });
   return count;
@@ -658,7 +677,7 @@ uint32_t PatchObstacles::crossings(const TriangleIndices& ids, const Triangle& t
 uint32_t PatchObstacles::crossings(std::span<const uint32_t> subset, const TriangleIndices& ids, const Triangle& t,
                                    uint32_t limit, uint64_t* tests) const {
   Aabb box;
-  for (const Vec3d& c : t) box.add(c);
+  for (const Vec3d& c : t) addAsWritten(box, c);
   uint32_t count = 0;
   for (uint32_t k : subset)
     if (meets(triangles_[k], ids, t, box, tests) && ++count >= limit) break;

@@ -262,6 +262,46 @@ TEST(LoopTriangulation, PatchAvoidsASurfaceTriangleCrossingItAroundTheirCommonCo
   EXPECT_EQ(obstacles.crossings({ids[at0[0]], ids[at0[1]], ids[at0[2]]}, {p[at0[0]], p[at0[1]], p[at0[2]]}), 1u);
 }
 
+// A file holds the coordinates as floats: a surface triangle 1e-9 above the patch meets nothing
+// in doubles, but its corner rounds onto the patch's diagonal. The closer tests both, and takes
+// the other diagonal.
+TEST(LoopTriangulation, PatchAvoidsTheSurfaceItWouldTouchOnceWrittenAsFloats) {
+  const std::vector<uint32_t> ids{0, 1, 2, 3};
+  const std::vector<Vec3d> p{{0, 0, 1}, {1, 0, 2}, {1, 1, 1}, {0, 1, 2}};
+  const auto plain = twoTrianglePatch(ids, p);
+  ASSERT_EQ(plain.size(), 2u);
+  // The diagonal: the one corner pair both triangles hold besides a loop edge.
+  std::array<uint32_t, 2> diagonal{};
+  for (uint32_t a = 0; a < 4; ++a)
+    for (uint32_t b = a + 2; b < 4; ++b)
+      if (a + 4 - b != 1) {
+        int both = 0;
+        for (const auto& t : plain) both += std::count(t.begin(), t.end(), a) && std::count(t.begin(), t.end(), b);
+        if (both == 2) diagonal = {a, b};
+      }
+  const Vec3d m = (p[diagonal[0]] + p[diagonal[1]]) * 0.5;  // z = 1 (valley) or 2 (ridge): 1e-9 rounds away
+  const TriangleIndices surface_ids{10, 11, 12};
+  const Triangle surface{m + Vec3d{0, 0, 1e-9}, m + Vec3d{0, 0, 0.5}, m + Vec3d{0.1, 0, 0.5}};
+  auto rounded = [](Triangle t) {
+    for (Vec3d& c : t) c = {double(float(c.x)), double(float(c.y)), double(float(c.z))};
+    return t;
+  };
+  auto meets = [&](const std::vector<std::array<uint32_t, 3>>& tris, bool as_floats) {
+    for (const auto& t : tris) {
+      const Triangle u{p[t[0]], p[t[1]], p[t[2]]};
+      if (as_floats ? trianglesIntersect(rounded(u), rounded(surface)) : trianglesIntersect(u, surface)) return true;
+    }
+    return false;
+  };
+  ASSERT_FALSE(meets(plain, false));
+  ASSERT_TRUE(meets(plain, true)) << "the case must start from a patch that the rounded surface touches";
+
+  PatchObstacles obstacles;
+  const auto tris = patchAvoiding(ids, p, surface_ids, surface, obstacles);
+  EXPECT_FALSE(meets(tris, false));
+  EXPECT_FALSE(meets(tris, true));
+}
+
 TEST(LoopTriangulation, RejectsLoopsWithoutAValidTriangulation) {
   const std::vector<uint32_t> ids{1, 2, 1};
   const std::vector<Vec3d> p{{0, 0, 0}, {1, 0, 0}, {0, 0, 0}};
