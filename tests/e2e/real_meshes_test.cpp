@@ -12,6 +12,7 @@
 #include "mi/mesh_topology.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/pipeline.h"
+#include "mi/self_intersection.h"
 #include "support/mesh_checks.h"
 #include "support/test_env.h"
 
@@ -64,21 +65,49 @@ TEST_P(RealMesh, OutputIsClosedManifoldOriented) {
   EXPECT_TRUE(test::isFreeOfSelfIntersections(cells));
 }
 
+// Reads the mesh at `path` and resamples it in memory at `cells` cells, 3 slabs.
+void resampleFile(const std::string& path, double cells, MemoryMeshSink& sink, ResampleStats& stats) {
+  IndexedMesh input;
+  ASSERT_TRUE(ooc::readMesh(path, input).isOk());
+  GridOptions options;
+  options.value = cells;
+  const IndexedMeshView view(input);
+  ASSERT_TRUE(resampleInMemory(view, options, 3, sink, stats).isOk());
+}
+
 // cgal_boeing is an open CAD soup of 122 parts: the default rule seals the lines that cross
 // its parts an even number of times by parity, so every closed component faces outward.
 TEST(RealMeshOrientation, OpenCadSoupComponentsFaceOutward) {
   MI_REQUIRE_SHARED_MESH(path, "cgal_boeing.ply");
-  IndexedMesh input;
-  ASSERT_TRUE(ooc::readMesh(path, input).isOk());
-  GridOptions options;
-  options.value = 1e5;
   MemoryMeshSink sink;
   ResampleStats stats;
-  const IndexedMeshView view(input);
-  ASSERT_TRUE(resampleInMemory(view, options, 3, sink, stats).isOk());
+  ASSERT_NO_FATAL_FAILURE(resampleFile(path, 1e5, sink, stats));
   const std::vector<double> volumes = test::componentVolumes(sink.mesh);
   ASSERT_FALSE(volumes.empty());
   for (double v : volumes) EXPECT_GT(v, 0) << volumes.size() << " components";
+}
+
+// Meshes whose hole patches met the surface at 10k cells on main at 8e12a85 (strict pairs in
+// memory / in the written file: acj_teapot 6/6, assimp_regr01 0/42, assimp_wuson 2/2,
+// cgal_mech_holes_shark 4/4, od_lionstatue 2/2, od_plane_holes 67/67) and meet nothing now, as
+// computed and with the coordinates rounded to floats as a binary PLY holds them.
+TEST(RealMeshHolePatches, MeetNothingAsComputedAndAsWritten) {
+  constexpr double kCells[] = {MI_REAL_MESH_CELLS};
+  if (kCells[0] != 1e4) GTEST_SKIP() << "run by e2e_real_meshes_test";
+  for (const char* name : {"acj_teapot.ply", "assimp_regr01.ply", "assimp_wuson.ply", "cgal_mech_holes_shark.ply",
+                           "od_lionstatue.ply", "od_plane_holes.ply"}) {
+    SCOPED_TRACE(name);
+    MI_REQUIRE_SHARED_MESH(path, name);
+    MemoryMeshSink sink;
+    ResampleStats stats;
+    ASSERT_NO_FATAL_FAILURE(resampleFile(path, 1e4, sink, stats));
+    EXPECT_GT(stats.reconstruct.holes.loops, 0u);
+    EXPECT_TRUE(analyzeTopology(sink.mesh).closed);
+    EXPECT_EQ(findSelfIntersections(sink.mesh, VertexSharing::kIndex, 0).pairs, 0u);
+    IndexedMesh written = sink.mesh;
+    for (Vec3d& v : written.positions) v = {double(float(v.x)), double(float(v.y)), double(float(v.z))};
+    EXPECT_EQ(findSelfIntersections(written, VertexSharing::kIndex, 0).pairs, 0u);
+  }
 }
 
 std::vector<Case> cases() {
