@@ -20,6 +20,7 @@ add_library(mi_ooc
   src/windowed_mesh.cpp
   src/slab_planner.cpp
   src/budget_resample.cpp
+  src/budgeted_read.cpp
 )
 target_include_directories(mi_ooc PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 set_target_properties(mi_ooc PROPERTIES OUTPUT_NAME mimesh_ooc EXPORT_NAME ooc)

@@ -44,6 +44,15 @@ DistanceStats oneSided(const SurfaceSamples& from, const SurfaceDistance& to) {
 
 }  // namespace
 
+uint64_t compareMeshesWorkingBytes(uint64_t vertices, uint64_t triangles, const CompareOptions& options) {
+  // Each surface's samples (24 B a face point, its distance, the vertex and edge points, which
+  // grow by doubling) and each surface's distance tree (its triangles copied as doubles, 72 B,
+  // with boxes and the build's items). Measured peaks beyond the meshes (meshgen blobs of 1M
+  // against 4M faces, 1e5 to 4e6 samples): 139 B a triangle of both meshes, 112-116 B per
+  // requested sample.
+  return 150 * triangles + 48 * vertices + 128 * options.samples;
+}
+
 Status compareMeshes(const IndexedMesh& a, const IndexedMesh& b, const CompareOptions& options, MeshComparison& out) {
   if (options.samples == 0) return invalidArgument("the sample count must be positive");
   if (!(options.cell_size >= 0) || !std::isfinite(options.cell_size))

@@ -181,6 +181,15 @@ TopologyReport analyzeTopology(const IndexedMesh& mesh) {
   return report;
 }
 
+uint64_t analyzeTopologyWorkingBytes(uint64_t vertices, uint64_t triangles) {
+  // Per vertex: the two disjoint-set forests' parents, the component labels and their counts,
+  // the edge buckets and the fan counts (4 + 1 + 4 + 8 + 4 + 4 B); per triangle: three 8 B
+  // half-edges and three 4 B corner parents. Boundary edges add theirs; measured on meshgen
+  // blobs of 1M and 4M faces (closed) the whole stays under 40 B a triangle, and 48 B covers
+  // boundaries on one edge in eight.
+  return 25 * vertices + 48 * triangles;
+}
+
 double enclosedVolume(const IndexedMesh& mesh) {
   const Aabb bounds = mesh.bounds();
   if (bounds.empty()) return 0.0;

@@ -32,6 +32,14 @@ uint64_t coincidentVertices(const IndexedMesh& mesh) {
 
 }  // namespace
 
+uint64_t findSelfIntersectionsWorkingBytes(uint64_t vertices, uint64_t triangles) {
+  // Per triangle: its box and size (48 + 8 B), a copy of the sizes for the median, its level,
+  // and its grid entries (16 B each, up to 8, typically 1-2) with the cells' starts. Measured
+  // peaks beyond the mesh: 130-158 B a triangle on meshgen blobs (1M, 4M faces) and a 2M-face
+  // statue. The strict rule's coincident-vertex check sorts 4 B per corner and 24 B positions.
+  return 160 * triangles + 32 * vertices;
+}
+
 SelfIntersectionReport findSelfIntersections(const IndexedMesh& mesh, VertexSharing sharing, size_t max_listed) {
   SelfIntersectionReport report;
   if (sharing == VertexSharing::kIndex) report.coincident_vertices = coincidentVertices(mesh);

@@ -14,6 +14,7 @@
 #include "mi/elapsed.h"
 #include "mi/face_batch.h"
 #include "mi/grid_sizing.h"
+#include "mi/ooc/budgeted_read.h"
 #include "mi/ooc/external_dereference.h"
 #include "mi/ooc/mapped_mesh.h"
 #include "mi/ooc/mesh_reader.h"
@@ -32,9 +33,6 @@ constexpr uint64_t kMiB = uint64_t(1) << 20;
 // the budget left beside the process (1/4); beyond it the workers share that much as vertex
 // windows and the faces outside them are dereferenced first (windowed_mesh.h).
 constexpr uint64_t kMaxVertexArrayShare = 4;
-// What a text input keeps mapped while it is parsed: the cursor's window and a fault-around
-// folio (reader_detail.h gives pages back 4 MiB behind the cursor, in steps of 4 MiB).
-constexpr uint64_t kTextWindowBytes = 12 * kMiB;
 // The least the stages after the read take beside the input (discretizer, output, a slab), for
 // the budget named when a text input's mesh alone is already too large.
 constexpr uint64_t kLaterStagesFloorBytes = 16 * kMiB;
@@ -140,7 +138,7 @@ Status openInput(const std::string& input, const BudgetOptions& options, uint64_
   // The text is parsed a window at a time (the window and its fault-around stay mapped); the
   // mesh may take what the budget leaves beside the process, that window and the smallest
   // spill buffer, and the parse stops as soon as it takes more.
-  const uint64_t window = kTextWindowBytes;
+  const uint64_t window = kReadWindowBytes;
   const uint64_t floor = process_bytes + window + kMinSpillBufferBytes;
   uint64_t text_bytes = 0;
   if (inflated.isOpen()) {
@@ -152,10 +150,8 @@ Status openInput(const std::string& input, const BudgetOptions& options, uint64_
   const Status read =
       readMeshWithinCap(input, std::move(inflated), name, limit - std::min(limit, floor), held.in_ram, &read_report);
   if (read.code() == StatusCode::kBudgetExceeded && read_report.mesh_over_cap_offset > 0) {
-    // The whole mesh's data, extrapolated from the share of the text read; while its vectors
-    // grow they take up to 2.5 times that (a growing vector holds its old and new buffers).
-    const double share = double(text_bytes) / double(read_report.mesh_over_cap_offset);
-    const uint64_t mesh = uint64_t(2.5 * share * double(read_report.mesh_over_cap_bytes));
+    const uint64_t mesh =
+        extrapolatedMeshBytes(read_report.mesh_over_cap_bytes, read_report.mesh_over_cap_offset, text_bytes);
     return budgetTooSmall(limit, floor + mesh + kLaterStagesFloorBytes,
                           "process " + formatByteSize(process_bytes) + ", " + read.message());
   }

@@ -87,6 +87,9 @@ Status parseOff(std::string_view name, std::string_view bytes, IndexedMesh& out,
                          " faces but only " + std::to_string(cursor.remaining()) + " bytes follow");
   }
 
+  report.declared_vertices = nv;
+  report.declared_triangles = nf;
+  report.declared_mesh_bytes = nv * sizeof(Vec3d) + nf * sizeof(TriangleIndices);
   out.positions.reserve(nv);
   for (uint64_t v = 0; v < nv; ++v) {
     Vec3d p;

@@ -310,6 +310,13 @@ Status parsePly(std::string_view name, std::string_view bytes, IndexedMesh& out,
   report.variant = header.format;
   uint64_t vertex_count = 0;
   MI_RETURN_IF_ERROR(assignRoles(name, header, vertex_count, out.attributes.layout));
+  for (const PlyElement& element : header.elements)
+    if (std::any_of(element.props.begin(), element.props.end(),
+                    [](const PlyProperty& p) { return p.role == Role::kIndices; }))
+      report.declared_triangles += element.count;
+  report.declared_vertices = vertex_count;
+  report.declared_mesh_bytes = report.declared_triangles * sizeof(TriangleIndices) +
+                               vertex_count * (sizeof(Vec3d) + out.attributes.layout.stride());
   if (header.format == "ascii") {
     AsciiSource src(name, bytes, header.body_offset, header.body_line);
     return parseBody(name, header, vertex_count, true, src, out, report);

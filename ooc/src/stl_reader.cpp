@@ -100,6 +100,9 @@ Status parseStlBinary(std::string_view name, std::string_view bytes, IndexedMesh
                      "binary STL declares " + std::to_string(count) + " triangles (" + std::to_string(needed) +
                          " bytes) but the file has " + std::to_string(bytes.size()) + " bytes");
   }
+  report.declared_triangles = count;
+  report.declared_vertices = count / 2 + 8;
+  report.declared_mesh_bytes = count * sizeof(TriangleIndices) + report.declared_vertices * sizeof(Vec3d);
   out.triangles.reserve(count);
   // A closed mesh has about half as many vertices as faces: no doubling of the positions then.
   out.positions.reserve(count / 2 + 8);

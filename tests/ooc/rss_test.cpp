@@ -300,6 +300,38 @@ TEST(MaxRam, TargetFacesFitsOrIsRefusedUpFront) {
                             24 * kMiB, output);
 }
 
+// `check` and `compare` read whole meshes and analyse them in RAM: under a budget too small
+// they are refused before the analysis (or, when the mesh alone passes the budget, during the
+// read), within the budget and naming one at which they then run, within it.
+void expectAnalysisRefusedThenRunsAtTheNamedBudget(std::vector<std::string> args, uint64_t budget, int refused_exit) {
+  args.push_back("--max-ram");
+  args.push_back(ooc::formatByteSize(budget));
+  const Child c = runMimesh(args);
+  ASSERT_EQ(c.exit_code, refused_exit) << c.err;
+  EXPECT_LE(c.peak_rss_bytes, budget) << c.err;
+  EXPECT_LE(c.seconds, 5) << c.err;
+  const uint64_t named = namedBudget(c.err);
+  ASSERT_GT(named, budget) << c.err;
+  args.back() = ooc::formatByteSize(named);
+  const Child at_named = runMimesh(args);
+  ASSERT_EQ(at_named.exit_code, 0) << "the named budget " << ooc::formatByteSize(named) << " fails: " << at_named.err;
+  EXPECT_LE(at_named.peak_rss_bytes, named);
+}
+
+TEST(MaxRam, CheckAndCompareRunUnderTheBudgetOrNameOneThatWorks) {
+  MI_SKIP_UNDER_SANITIZER();
+  // 1.3M faces: the 32 MiB meshes pass 40M beside the process and the read's window, so the
+  // read stops; 327k faces: the 8 MiB meshes fit, their analysis does not.
+  for (const int subdivisions : {8, 7}) {
+    SCOPED_TRACE(subdivisions);
+    const std::string ply = writeSphere("analysed.ply", subdivisions, ooc::OutputFormat::kPlyBinary);
+    const std::string stl = writeSphere("analysed.stl", subdivisions, ooc::OutputFormat::kStl, {0.01, 0, 0});
+    expectAnalysisRefusedThenRunsAtTheNamedBudget({"check", ply, "--self-intersections", "-q"}, 40 * kMiB, 2);
+    expectAnalysisRefusedThenRunsAtTheNamedBudget({"check", stl, "-q"}, 40 * kMiB, 2);
+    expectAnalysisRefusedThenRunsAtTheNamedBudget({"compare", ply, stl, "--samples", "200000", "-q"}, 40 * kMiB, 1);
+  }
+}
+
 TEST(MaxRam, BooleanStaysUnderTheBudget) {
   MI_SKIP_UNDER_SANITIZER();
   const std::string a = writeSphere("bool_a.ply", 6, ooc::OutputFormat::kPlyBinary);

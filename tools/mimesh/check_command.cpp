@@ -1,13 +1,19 @@
 // `mimesh check MESH`: topology report with an exit status for scripts: 0 when the mesh is
 // closed, manifold and oriented (and, with --self-intersections, free of them), 1 otherwise,
 // 2 on bad usage or an unreadable file.
+#include <tbb/task_arena.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "commands.h"
 #include "mi/mesh_topology.h"
+#include "mi/ooc/budgeted_read.h"
 #include "mi/ooc/mesh_reader.h"
+#include "mi/ooc/ram_budget.h"
+#include "mi/ooc/run_planner.h"
 #include "mi/parallel.h"
 #include "mi/self_intersection.h"
 #include "run_report.h"
@@ -17,7 +23,7 @@ namespace mi::cli {
 namespace {
 
 struct CheckArgs {
-  std::string input, json;
+  std::string input, json, max_ram;
   std::string self_intersections;  // empty, "position" or "strict"
   int threads = 0;
   bool quiet = false;
@@ -27,8 +33,17 @@ struct CheckArgs {
 // successful check that sets the exit status to 1.
 Status runCheck(const CheckArgs& args, bool& sound) {
   const ThreadLimit threads(args.threads);
+  uint64_t limit = 0;
+  MI_RETURN_IF_ERROR(ooc::ramLimitFromFlag(args.max_ram, limit));
+  // The topology pass and the self-intersection search run one after the other.
+  const bool self_intersections = !args.self_intersections.empty();
+  const ooc::WorkAfterRead analysis = [&](uint64_t vertices, uint64_t triangles) {
+    return std::max(analyzeTopologyWorkingBytes(vertices, triangles),
+                    self_intersections ? findSelfIntersectionsWorkingBytes(vertices, triangles) : 0);
+  };
   IndexedMesh mesh;
-  MI_RETURN_IF_ERROR(ooc::readMesh(args.input, mesh));
+  MI_RETURN_IF_ERROR(ooc::readMeshWithinBudget(
+      args.input, limit, ooc::estimateProcessBytes(tbb::this_task_arena::max_concurrency()), analysis, mesh));
   const TopologyReport t = analyzeTopology(mesh);
   nlohmann::json report = topologyJson(t);
   report["input"] = args.input;
@@ -93,6 +108,10 @@ void addCheckCommand(CLI::App& app) {
                 "Also look for triangles that meet without sharing a vertex (a defect too): by index or "
                 "position (default), or =strict: by index only (CGAL's rule), and no two vertices at one position")
       ->check(CLI::IsMember({"position", "strict"}));
+  cmd->add_option("--max-ram", args->max_ram,
+                  "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory): a mesh "
+                  "whose read and analysis would take more is refused before the analysis, naming a budget that "
+                  "would do");
   cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on stdout");
   cmd->callback([args] {

@@ -1,11 +1,17 @@
 // `mimesh compare A B`: Metro-style distances between two meshes (mesh_compare.h).
+#include <sys/stat.h>
+#include <tbb/task_arena.h>
+
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "commands.h"
 #include "mi/mesh_compare.h"
+#include "mi/ooc/budgeted_read.h"
 #include "mi/ooc/mesh_reader.h"
+#include "mi/ooc/ram_budget.h"
+#include "mi/ooc/run_planner.h"
 #include "mi/parallel.h"
 #include "run_report.h"
 
@@ -14,12 +20,17 @@ namespace mi::cli {
 namespace {
 
 struct CompareArgs {
-  std::string a, b, json;
+  std::string a, b, json, max_ram;
   uint64_t samples = 1'000'000;
   double cell_size = 0;
   int threads = 0;
   bool quiet = false;
 };
+
+uint64_t fileBytes(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 ? uint64_t(st.st_size) : 0;
+}
 
 nlohmann::json statsJson(const DistanceStats& s, const MeshComparison& c) {
   nlohmann::json j = {
@@ -38,12 +49,31 @@ nlohmann::json statsJson(const DistanceStats& s, const MeshComparison& c) {
 
 Status runCompare(const CompareArgs& args) {
   const ThreadLimit threads(args.threads);
-  IndexedMesh a, b;
-  MI_RETURN_IF_ERROR(ooc::readMesh(args.a, a));
-  MI_RETURN_IF_ERROR(ooc::readMesh(args.b, b));
   CompareOptions options;
   options.samples = args.samples;
   options.cell_size = args.cell_size;
+  uint64_t limit = 0;
+  MI_RETURN_IF_ERROR(ooc::ramLimitFromFlag(args.max_ram, limit));
+  const uint64_t process = ooc::estimateProcessBytes(tbb::this_task_arena::max_concurrency());
+  // The first mesh's refusal does not know the second yet: it counts it as the first's like per
+  // byte of file, so that the budget it names holds both and their comparison.
+  const double second_per_first = fileBytes(args.a) > 0 ? double(fileBytes(args.b)) / double(fileBytes(args.a)) : 1;
+  IndexedMesh a, b;
+  MI_RETURN_IF_ERROR(ooc::readMeshWithinBudget(
+      args.a, limit, process,
+      [&](uint64_t vertices, uint64_t triangles) {
+        const double both = 1 + second_per_first;
+        return uint64_t(double(24 * vertices + 12 * triangles) * second_per_first) +
+               compareMeshesWorkingBytes(uint64_t(double(vertices) * both), uint64_t(double(triangles) * both),
+                                         options);
+      },
+      a));
+  MI_RETURN_IF_ERROR(ooc::readMeshWithinBudget(
+      args.b, limit, process + ooc::heldMeshBytes(a),
+      [&](uint64_t vertices, uint64_t triangles) {
+        return compareMeshesWorkingBytes(a.positions.size() + vertices, a.triangles.size() + triangles, options);
+      },
+      b));
   MeshComparison c;
   MI_RETURN_IF_ERROR(compareMeshes(a, b, options, c));
 
@@ -95,6 +125,10 @@ void addCompareCommand(CLI::App& app) {
       ->check(CLI::Range(uint64_t(1), uint64_t(100'000'000)));
   cmd->add_option("--cell-size", args->cell_size, "Also give errors in diagonals of cells of this size")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-ram", args->max_ram,
+                  "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory): meshes "
+                  "whose reads and comparison would take more are refused before the comparison, naming a budget "
+                  "that would do");
   cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--json", args->json, "Also write the figures to this JSON file");
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on stdout");

@@ -42,4 +42,8 @@ struct MeshComparison {
 /// Preconditions: every index of both meshes is < positions.size().
 Status compareMeshes(const IndexedMesh& a, const IndexedMesh& b, const CompareOptions& options, MeshComparison& out);
 
+/// RAM compareMeshes takes beyond its two meshes, of these counts together, an upper estimate
+/// to check a budget with before the call (`mimesh compare --max-ram`).
+uint64_t compareMeshesWorkingBytes(uint64_t vertices, uint64_t triangles, const CompareOptions& options);
+
 }  // namespace mi

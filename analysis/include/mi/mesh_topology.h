@@ -48,6 +48,10 @@ struct TopologyReport {
 /// Preconditions: every index is < mesh.positions.size(); 3 * mesh.triangles.size() < 2^32.
 TopologyReport analyzeTopology(const IndexedMesh& mesh);
 
+/// RAM analyzeTopology takes beyond a mesh of these counts itself, an upper estimate to check a
+/// budget with before the call (`mimesh check --max-ram`).
+uint64_t analyzeTopologyWorkingBytes(uint64_t vertices, uint64_t triangles);
+
 /// The components of a mesh: face sets connected through shared vertices, degenerate triangles
 /// left out as in TopologyReport. `of[v]` numbers vertex v's component, in the order of each
 /// component's smallest vertex index, or is kNone for a vertex no such triangle references.

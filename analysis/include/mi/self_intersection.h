@@ -41,4 +41,8 @@ SelfIntersectionReport findSelfIntersections(const IndexedMesh& mesh,
                                              VertexSharing sharing = VertexSharing::kIndexOrPosition,
                                              size_t max_listed = 100);
 
+/// RAM findSelfIntersections takes beyond a mesh of these counts itself, an upper estimate to
+/// check a budget with before the call (`mimesh check --max-ram`); the pairs found add 8 B each.
+uint64_t findSelfIntersectionsWorkingBytes(uint64_t vertices, uint64_t triangles);
+
 }  // namespace mi

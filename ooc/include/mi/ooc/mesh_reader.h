@@ -32,10 +32,19 @@ struct ReadReport {
   /// text (0 otherwise).
   uint64_t mesh_over_cap_bytes = 0;
   uint64_t mesh_over_cap_offset = 0;
+  /// The counts the header declares, one triangle a face (PLY, OFF; binary STL with half as
+  /// many vertices as faces), and the mesh's bytes by them; 0 for formats that declare none
+  /// (OBJ, ASCII STL).
+  uint64_t declared_vertices = 0, declared_triangles = 0, declared_mesh_bytes = 0;
 };
 
 /// Bytes `mesh` holds (its vectors' capacity), to charge an input read into RAM.
 uint64_t heldMeshBytes(const IndexedMesh& mesh);
+
+/// What a read keeps mapped of its uncompressed input while it parses, to charge beside the mesh:
+/// the cursor's window and a fault-around folio (pages are given back 4 MiB behind the cursor,
+/// in steps of 4 MiB).
+inline constexpr uint64_t kReadWindowBytes = uint64_t(12) << 20;
 
 /// Reads the mesh at `path` into `out` (replacing its contents).
 ///
