@@ -95,6 +95,17 @@ void expectClosedOutput(const std::string& path) {
   EXPECT_TRUE(test::isWatertightManifoldOriented(out)) << path;
 }
 
+// The budget named in the refusal `err` of `args` under `budget` is larger, and `args` run
+// under it (their last argument: the --max-ram value) succeed within it.
+void expectNamedBudgetWorks(std::vector<std::string> args, uint64_t budget, const std::string& err) {
+  const uint64_t named = namedBudget(err);
+  ASSERT_GT(named, budget) << err;
+  args.back() = ooc::formatByteSize(named);
+  const Child at_named = runMimesh(args);
+  ASSERT_EQ(at_named.exit_code, 0) << "the named budget " << ooc::formatByteSize(named) << " fails: " << at_named.err;
+  EXPECT_LE(at_named.peak_rss_bytes, named);
+}
+
 // A run either stays under `budget` with exit 0, or is refused up front (exit 1, in
 // `refusal_seconds`) naming a budget that then works and keeps its own peak.
 void expectWithinBudgetOrNamed(std::vector<std::string> args, uint64_t budget, const std::string& output,
@@ -111,12 +122,7 @@ void expectWithinBudgetOrNamed(std::vector<std::string> args, uint64_t budget, c
   EXPECT_LE(c.peak_rss_bytes, budget) << "refused after the memory was spent: " << c.err;
   EXPECT_LE(c.seconds, refusal_seconds) << "refused after the time was spent: " << c.err;
   EXPECT_FALSE(std::filesystem::exists(output));
-  const uint64_t named = namedBudget(c.err);
-  ASSERT_GT(named, budget) << c.err;
-  args.back() = ooc::formatByteSize(named);
-  const Child at_named = runMimesh(args);
-  ASSERT_EQ(at_named.exit_code, 0) << "the named budget " << ooc::formatByteSize(named) << " fails: " << at_named.err;
-  EXPECT_LE(at_named.peak_rss_bytes, named);
+  expectNamedBudgetWorks(args, budget, c.err);
   expectClosedOutput(output);
 }
 
@@ -310,12 +316,7 @@ void expectAnalysisRefusedThenRunsAtTheNamedBudget(std::vector<std::string> args
   ASSERT_EQ(c.exit_code, refused_exit) << c.err;
   EXPECT_LE(c.peak_rss_bytes, budget) << c.err;
   EXPECT_LE(c.seconds, 5) << c.err;
-  const uint64_t named = namedBudget(c.err);
-  ASSERT_GT(named, budget) << c.err;
-  args.back() = ooc::formatByteSize(named);
-  const Child at_named = runMimesh(args);
-  ASSERT_EQ(at_named.exit_code, 0) << "the named budget " << ooc::formatByteSize(named) << " fails: " << at_named.err;
-  EXPECT_LE(at_named.peak_rss_bytes, named);
+  expectNamedBudgetWorks(args, budget, c.err);
 }
 
 TEST(MaxRam, CheckAndCompareRunUnderTheBudgetOrNameOneThatWorks) {
