@@ -46,7 +46,8 @@ struct BatchCounts {
 };
 
 // The single-process batch over `items`, or, with `ranks`, this rank's share of it.
-Status runBatch(BatchArgs& b, ooc::BatchRanks* ranks) {
+// `any_failed`: a mesh failed (recorded in its report and the summary; the batch went on).
+Status runBatch(BatchArgs& b, ooc::BatchRanks* ranks, bool& any_failed) {
   const bool is_main = !ranks || ranks->rank() == 0;
   // Each rank prints the lines of its meshes; the header and the summary line are rank 0's.
   const bool talks = !b.quiet && is_main;
@@ -196,13 +197,13 @@ Status runBatch(BatchArgs& b, ooc::BatchRanks* ranks) {
                  rows.size(), counts.run, counts.skipped, counts.failed, counts.not_run,
                  interrupted ? " (interrupted)" : "", secondsSince(start),
                  (std::filesystem::path(b.out_dir) / (stem + ".json")).c_str());
-  if (counts.failed > 0) setExitCode(1);
+  any_failed = counts.failed > 0;
   return Status::ok();
 }
 
 }  // namespace
 
-void addBatchCommand(CLI::App& app, BatchRanksMaker make_ranks) {
+void addBatchCommand(CLI::App& app, Outcome& outcome, BatchRanksMaker make_ranks) {
   auto args = std::make_shared<BatchArgs>();
   CLI::App* cmd = app.add_subcommand("batch", "Resample every mesh of a list file or a directory tree, resumably");
   cmd->add_option(
@@ -230,11 +231,10 @@ void addBatchCommand(CLI::App& app, BatchRanksMaker make_ranks) {
       "      every mesh under archive/, each within 8 GiB, outputs as resampled/<same path>.ply\n"
       "  mimesh batch list.txt -o out/ --cells 1e6 --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT\n"
       "      one job of an array splits the list with the others");
-  cmd->callback([args, make_ranks] {
+  cmd->callback([args, &outcome, make_ranks] {
     installInterruptHandlers();
     std::unique_ptr<ooc::BatchRanks> ranks = make_ranks ? make_ranks() : nullptr;
-    const Status status = runBatch(*args, ranks.get());
-    if (!status.isOk()) reportFailure(status);
+    outcome.status = runBatch(*args, ranks.get(), outcome.found_defects);
   });
 }
 

@@ -26,23 +26,12 @@ namespace mi::cli {
 namespace {
 
 struct BooleanArgs {
-  std::string op, a, b;
+  std::string op, a, b;  ///< op: a name of boolOpNames(), checked by CLI11
   std::string max_ram, tmp_dir;
   SolidArgs solid;
 };
 
-Status opFromName(const std::string& name, BoolOp& op) {
-  if (name == "union") op = BoolOp::kUnion;
-  else if (name == "intersection") op = BoolOp::kIntersection;
-  else if (name == "difference") op = BoolOp::kDifference;
-  else if (name == "xor") op = BoolOp::kSymmetricDifference;
-  else return invalidArgument("unknown operation '" + name + "' (union, intersection, difference, xor)");
-  return Status::ok();
-}
-
 Status runBoolean(const BooleanArgs& args) {
-  BoolOp op = BoolOp::kUnion;
-  MI_RETURN_IF_ERROR(opFromName(args.op, op));
   GridOptions grid_options;
   MI_RETURN_IF_ERROR(gridOptionsFromFlags(args.solid.grid, std::nullopt, grid_options));
   MI_RETURN_IF_ERROR(checkRunFiles({args.solid.output, args.solid.json}, {args.a, args.b}));
@@ -104,7 +93,7 @@ Status runBoolean(const BooleanArgs& args) {
     stats.intercepts_found += sources[i]->interceptsFound();
   }
   stats.seconds.discretize = secondsSince(start);
-  BooleanSource result(op, {sources[0].get(), sources[1].get()});
+  BooleanSource result(boolOpNames().at(args.op), {sources[0].get(), sources[1].get()});
   MI_RETURN_IF_ERROR(writeSolid(result, grid, plan, args.solid,
                                 "mimesh boolean " + args.op + " " + args.a + " " + args.b, stats, line));
   if (!args.solid.quiet)
@@ -116,10 +105,12 @@ Status runBoolean(const BooleanArgs& args) {
 
 }  // namespace
 
-void addBooleanCommand(CLI::App& app) {
+void addBooleanCommand(CLI::App& app, Outcome& outcome) {
   auto args = std::make_shared<BooleanArgs>();
   CLI::App* cmd = app.add_subcommand("boolean", "Union, intersection, difference or xor of two closed meshes");
-  cmd->add_option("operation", args->op, "union | intersection | difference (A - B) | xor")->required();
+  cmd->add_option("operation", args->op, "union | intersection | difference (A - B) | xor")
+      ->required()
+      ->check(CLI::IsMember(boolOpNames()));
   cmd->add_option("a", args->a, "First mesh (PLY, OBJ, STL, OFF; .gz/.zst accepted)")->required();
   cmd->add_option("b", args->b, "Second mesh")->required();
   addSolidOptions(*cmd, args->solid);
@@ -127,10 +118,9 @@ void addBooleanCommand(CLI::App& app) {
                   "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory): plans the "
                   "slabs and spills intercepts to disk (inputs stay in RAM and are charged)");
   cmd->add_option("--tmp-dir", args->tmp_dir, "Directory for spill files (default: $TMPDIR or /tmp)");
-  cmd->callback([args] {
+  cmd->callback([args, &outcome] {
     installInterruptHandlers();
-    const Status status = runBoolean(*args);
-    if (!status.isOk()) reportFailure(status);
+    outcome.status = runBoolean(*args);
   });
 }
 

@@ -98,7 +98,7 @@ Status runCheck(const CheckArgs& args, bool& sound) {
 
 }  // namespace
 
-void addCheckCommand(CLI::App& app) {
+void addCheckCommand(CLI::App& app, Outcome& outcome) {
   auto args = std::make_shared<CheckArgs>();
   CLI::App* cmd = app.add_subcommand(
       "check", "Topology of a mesh; exit 0 when closed, manifold and oriented, 1 when not, 2 on error");
@@ -114,16 +114,12 @@ void addCheckCommand(CLI::App& app) {
                   "would do");
   cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on stdout");
-  cmd->callback([args] {
+  cmd->callback([args, &outcome] {
     bool sound = false;
-    const Status status = runCheck(*args, sound);
-    if (!status.isOk()) {
-      // An unreadable file is a usage error for scripts (2), like a bad option: 1 means defective.
-      reportFailure(status);
-      setExitCode(2);
-    } else if (!sound) {
-      setExitCode(1);
-    }
+    outcome.status = runCheck(*args, sound);
+    // An unreadable file is a usage error for scripts (2), like a bad option: 1 means defective.
+    outcome.usage_failure = true;
+    outcome.found_defects = outcome.status.isOk() && !sound;
   });
 }
 

@@ -114,7 +114,7 @@ Status runCompare(const CompareArgs& args) {
 
 }  // namespace
 
-void addCompareCommand(CLI::App& app) {
+void addCompareCommand(CLI::App& app, Outcome& outcome) {
   auto args = std::make_shared<CompareArgs>();
   CLI::App* cmd = app.add_subcommand("compare", "Metro-style distances between two meshes (mean, RMS, max, both ways)");
   cmd->add_option("a", args->a, "First mesh (the reference for relative figures: any readable format)")->required();
@@ -132,10 +132,7 @@ void addCompareCommand(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--json", args->json, "Also write the figures to this JSON file");
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on stdout");
-  cmd->callback([args] {
-    const Status status = runCompare(*args);
-    if (!status.isOk()) reportFailure(status);
-  });
+  cmd->callback([args, &outcome] { outcome.status = runCompare(*args); });
 }
 
 }  // namespace mi::cli

@@ -67,7 +67,7 @@ Status runCsg(const CsgArgs& args) {
 
 }  // namespace
 
-void addCsgCommand(CLI::App& app) {
+void addCsgCommand(CLI::App& app, Outcome& outcome) {
   auto args = std::make_shared<CsgArgs>();
   CLI::App* cmd =
       app.add_subcommand("csg", "Convert a CSG scene (JSON: primitives, implicit surfaces, meshes) into a mesh");
@@ -76,10 +76,9 @@ void addCsgCommand(CLI::App& app) {
   cmd->add_option("--max-ram", args->max_ram,
                   "RAM budget of the whole process, e.g. 256M, 4G (default: half the available memory): plans the "
                   "slabs (the scene's meshes and their intercepts stay in RAM and are charged)");
-  cmd->callback([args] {
+  cmd->callback([args, &outcome] {
     installInterruptHandlers();
-    const Status status = runCsg(*args);
-    if (!status.isOk()) reportFailure(status);
+    outcome.status = runCsg(*args);
   });
 }
 

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "mi/ooc/mesh_reader.h"
+#include "solid_run.h"
 
 namespace mi::cli {
 
@@ -217,11 +218,10 @@ struct Reader {
       return Status::ok();
     }
     const std::string op = j["op"].is_string() ? j["op"].get<std::string>() : "";
-    if (op == "union") out.op = BoolOp::kUnion;
-    else if (op == "intersection") out.op = BoolOp::kIntersection;
-    else if (op == "difference") out.op = BoolOp::kDifference;
-    else if (op == "xor") out.op = BoolOp::kSymmetricDifference;
-    else return fail(where + "/op", "expected \"union\", \"intersection\", \"difference\" or \"xor\"");
+    const auto named = boolOpNames().find(op);
+    if (named == boolOpNames().end())
+      return fail(where + "/op", "expected \"union\", \"intersection\", \"difference\" or \"xor\"");
+    out.op = named->second;
     out.kind = CsgNode::Kind::kOperator;
     if (!j.contains("children") || !j["children"].is_array() || j["children"].empty())
       return fail(where, "an operator needs a non-empty \"children\" array");

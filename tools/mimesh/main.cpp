@@ -1,6 +1,7 @@
-// mimesh: Marching Intersections resampling from the command line. Every subcommand turns a
-// Status into a message on stderr and an exit code: 0 success, 1 failure, 2 bad usage, 128 +
-// the signal after SIGINT (130) or SIGTERM (143), whatever the run returned.
+// mimesh: Marching Intersections resampling from the command line. Every subcommand hands its
+// outcome here (commands.h), which turns it into a message on stderr and an exit code: 0
+// success, 1 failure, 2 bad usage, 128 + the signal after SIGINT (130) or SIGTERM (143),
+// whatever the run returned.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -14,6 +15,18 @@
 #include "mi/dist/mpi_batch_ranks.h"
 #include "mi/dist/mpi_session.h"
 #endif
+
+namespace {
+
+// Prints a failure (once per job: under mpirun rank 0 tells what the ranks agreed on) and
+// gives the exit code: 0 success, 1 failure or defects found, 2 usage error.
+int exitCodeOf(const mi::cli::Outcome& outcome) {
+  if (outcome.status.isOk()) return outcome.found_defects ? 1 : 0;
+  if (mi::cli::isReportingRank()) std::fprintf(stderr, "mimesh: %s\n", outcome.status.toString().c_str());
+  return outcome.usage_failure || outcome.status.code() == mi::StatusCode::kInvalidArgument ? 2 : 1;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
 #if MI_WITH_MPI
@@ -29,18 +42,19 @@ int main(int argc, char** argv) {
   CLI::App app{"mimesh: Marching Intersections resampling of triangle meshes"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "mimesh " MIMESH_VERSION);
-  mi::cli::addResampleCommand(app);
-  mi::cli::addCompareCommand(app);
-  mi::cli::addCheckCommand(app);
-  mi::cli::addBooleanCommand(app);
-  mi::cli::addCsgCommand(app);
+  mi::cli::Outcome outcome;
+  mi::cli::addResampleCommand(app, outcome);
+  mi::cli::addCompareCommand(app, outcome);
+  mi::cli::addCheckCommand(app, outcome);
+  mi::cli::addBooleanCommand(app, outcome);
+  mi::cli::addCsgCommand(app, outcome);
 #if MI_WITH_MPI
-  mi::cli::addBatchCommand(app, []() -> std::unique_ptr<mi::ooc::BatchRanks> {
+  mi::cli::addBatchCommand(app, outcome, []() -> std::unique_ptr<mi::ooc::BatchRanks> {
     if (!mi::dist::MpiSession::active()) return nullptr;
     return std::make_unique<mi::dist::MpiBatchRanks>(&mi::cli::interruptToken());
   });
 #else
-  mi::cli::addBatchCommand(app);
+  mi::cli::addBatchCommand(app, outcome);
 #endif
   try {
     app.parse(argc, argv);
@@ -57,11 +71,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mimesh: internal error: %s\n", e.what());
     return 1;
   }
+  const int code = exitCodeOf(outcome);
   if (const int signo = mi::cli::interruptSignal()) {
 #if MI_WITH_MPI
     mpi.abandon();  // the other ranks may be waiting for this one
 #endif
     return 128 + signo;
   }
-  return mi::cli::exitCode();
+  return code;
 }

@@ -37,8 +37,6 @@ namespace mi::cli {
 
 namespace {
 
-int g_exit_code = 0;
-
 Status readTopology(const std::string& path, TopologyReport& out) {
   IndexedMesh mesh;
   MI_RETURN_IF_ERROR(ooc::readMesh(path, mesh));
@@ -70,16 +68,6 @@ Status refuseMissedTarget(const std::string& input, const SimplifyGoal& goal, co
                                         ": no further collapse keeps the output closed and manifold (" +
                                         std::to_string(r.locked_vertices) + " vertices locked around defects, " +
                                         std::to_string(r.attempts) + " attempts)" + grid};
-}
-
-// Under mpirun every rank runs the command; only rank 0 writes the output and reports, unless
-// each rank runs its own mesh (`alone`).
-bool isReportingRank(bool alone = false) {
-#if MI_WITH_MPI
-  return alone || dist::MpiSession::worldRank() == 0;
-#else
-  return true;
-#endif
 }
 
 #if MI_WITH_MPI
@@ -249,15 +237,15 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   return Status::ok();
 }
 
-void reportFailure(const Status& status) {
-  // One message for the job: the ranks agreed on the failure (slab_ranks.h), rank 0 tells it.
-  if (isReportingRank()) std::fprintf(stderr, "mimesh: %s\n", status.toString().c_str());
-  g_exit_code = status.code() == StatusCode::kInvalidArgument ? 2 : 1;
+// Under mpirun every rank runs the command; only rank 0 writes the output and reports, unless
+// each rank runs its own mesh (`alone`).
+bool isReportingRank(bool alone) {
+#if MI_WITH_MPI
+  return alone || dist::MpiSession::worldRank() == 0;
+#else
+  return true;
+#endif
 }
-
-int exitCode() { return g_exit_code; }
-
-void setExitCode(int code) { g_exit_code = code; }
 
 void addResampleOptions(CLI::App& cmd, ResampleArgs& args) {
   addGridFlags(cmd, args.grid);
@@ -332,7 +320,7 @@ Status outputOptionsJson(const ResampleArgs& a, nlohmann::json& out) {
   return Status::ok();
 }
 
-void addResampleCommand(CLI::App& app) {
+void addResampleCommand(CLI::App& app, Outcome& outcome) {
   auto args = std::make_shared<ResampleArgs>();
   CLI::App* cmd = app.add_subcommand("resample", "Resample a triangle mesh into a watertight, manifold mesh");
   cmd->add_option("input", args->input, "Input mesh (PLY, OBJ, STL, OFF; .gz/.zst accepted)")->required();
@@ -360,10 +348,9 @@ void addResampleCommand(CLI::App& app) {
       "      shrink a scan to about a quarter of its triangles (at most 1M) within 256 MiB of RAM\n"
       "  mimesh resample scan.ply -o scan_500k.ply --cells 500000 --target-faces 100000 --json run.json\n"
       "      resample on a 500k-cell grid, simplify to 100k triangles, and keep the figures");
-  cmd->callback([args] {
+  cmd->callback([args, &outcome] {
     installInterruptHandlers();
-    const Status status = runResample(*args);
-    if (!status.isOk()) reportFailure(status);
+    outcome.status = runResample(*args);
   });
 }
 

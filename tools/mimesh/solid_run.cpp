@@ -30,6 +30,14 @@ Status checkGridFitsInRam(const GridSpec& grid, const SlabPlan& plan, uint64_t l
               " (--max-ram): use a coarser grid or more --slabs"};
 }
 
+const std::map<std::string, BoolOp>& boolOpNames() {
+  static const std::map<std::string, BoolOp> names{{"union", BoolOp::kUnion},
+                                                   {"intersection", BoolOp::kIntersection},
+                                                   {"difference", BoolOp::kDifference},
+                                                   {"xor", BoolOp::kSymmetricDifference}};
+  return names;
+}
+
 void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
   cmd.add_option("-o,--output", args.output, "Output mesh (.ply binary, .obj, .stl)")->required();
   addGridFlags(cmd, args.grid);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -10,6 +11,7 @@
 #include "mi/grid.h"
 #include "mi/pipeline.h"
 #include "mi/slab_source.h"
+#include "mi/sources/boolean_source.h"
 #include "progress_line.h"
 
 namespace mi::cli {
@@ -22,6 +24,10 @@ struct SolidArgs {
   bool quiet = false, progress = false;
   std::string attributes = "all";  ///< --attributes of the mesh operands
 };
+
+/// The boolean operations by name: `mimesh boolean OP` (checked by CLI11) and the "op" of a CSG
+/// scene's operator (docs/csg.md) take these names and no others.
+const std::map<std::string, BoolOp>& boolOpNames();
 
 /// Adds -o, --cells | --cell-size | --resolution, --format, --threads, --slabs, --json, -q,
 /// --progress, --attributes.
