@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mi/ooc/mesh_reader.h"
+
 namespace mi::ooc {
 
 namespace {
@@ -31,6 +33,27 @@ uint64_t scaled(uint64_t bytes, double factor) { return uint64_t(std::ceil(doubl
 
 uint64_t fixedBytes(const RunFootprint& f) {
   return f.process_bytes + f.input_bytes + f.discretize_bytes + f.output_bytes + f.message_bytes;
+}
+
+// Refuses, with kBudgetExceeded, a grid of a boolean or a scene whose working set passes `limit`
+// (the run's --max-ram) before a single intercept: one slab's node classification (a byte per
+// node) and the line tables of two inputs and their result, plus the discretizer's per-thread
+// Z-line sums. Checked once the slabs are planned and before anything is allocated, so that a
+// huge --cells or --resolution fails at once with a clear message, no output and no temporary
+// file, never with bad_alloc.
+Status checkGridFitsInRam(const GridSpec& grid, const SlabPlan& plan, uint64_t limit) {
+  int32_t layers = 0;
+  for (int s = 0; s < plan.slabCount(); ++s) layers = std::max(layers, plan.end(s) - plan.begin(s));
+  const uint64_t plane = uint64_t(grid.nodes[0]) * uint64_t(grid.nodes[1]);
+  const int threads = tbb::this_task_arena::max_concurrency();
+  const uint64_t needed =
+      plane * uint64_t(layers + 1) + 3 * estimateSlabBytes(grid, layers, 0) + estimateDiscretizeBytes(grid, threads);
+  if (needed <= limit) return Status::ok();
+  return {StatusCode::kBudgetExceeded, "a grid of " + std::to_string(grid.cells(0)) + " x " +
+                                           std::to_string(grid.cells(1)) + " x " + std::to_string(grid.cells(2)) +
+                                           " cells in " + std::to_string(plan.slabCount()) + " slab(s) needs " +
+                                           formatByteSize(needed) + " before any intercept, more than " +
+                                           formatByteSize(limit) + " (--max-ram): use a coarser grid or more --slabs"};
 }
 
 // Intercepts charged per grid line through an analytic leaf's bounds (planSceneRun).
@@ -93,6 +116,19 @@ Status ramLimitFromFlag(const std::string& max_ram, uint64_t& limit) {
     return Status::ok();
   }
   return parseByteSize(max_ram, limit);
+}
+
+Status readInputsWithinBudget(std::span<const std::string> paths, const AttributeSelection& attributes, uint64_t limit,
+                              RunFootprint& footprint, std::span<IndexedMesh> meshes) {
+  MI_ASSERT(paths.size() == meshes.size());
+  for (size_t i = 0; i < paths.size(); ++i) {
+    const uint64_t held = footprint.process_bytes + footprint.input_bytes;
+    MI_RETURN_IF_ERROR(readMesh(paths[i], meshes[i], nullptr, limit - std::min(limit, held)));
+    MI_RETURN_IF_ERROR(selectAttributes(attributes, paths[i], meshes[i].attributes));
+    if (meshes[i].triangles.empty()) return invalidArgument(paths[i] + ": the input has no triangles");
+    footprint.input_bytes += heldMeshBytes(meshes[i]);
+  }
+  return Status::ok();
 }
 
 RunFootprint footprintBeforeInputs(std::string input_what) {
@@ -226,7 +262,8 @@ Status planMeshesRun(const GridSpec& grid, std::span<const MeshView* const> inpu
     MI_RETURN_IF_ERROR(estimateLoadFor(*input, grid, fits, one));
     addLoad(one, load);
   }
-  return planRun(grid, load, footprint, budget, requested_slabs, kDefaultSafety, out);
+  MI_RETURN_IF_ERROR(planRun(grid, load, footprint, budget, requested_slabs, kDefaultSafety, out));
+  return checkGridFitsInRam(grid, out.slabs, budget.limitBytes());
 }
 
 Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFootprint& base, RamBudget& budget,
@@ -255,7 +292,8 @@ Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFo
   if (!leaves.meshes.empty()) footprint.input_what += " and their intercepts";
   for (const Aabb& box : leaves.analytic) addLoad(analyticLoad(grid, box), load);
   if (load.z_edges.empty()) load = analyticLoad(grid, Aabb{});
-  return planRun(grid, load, footprint, budget, requested_slabs, kDefaultSafety, out);
+  MI_RETURN_IF_ERROR(planRun(grid, load, footprint, budget, requested_slabs, kDefaultSafety, out));
+  return checkGridFitsInRam(grid, out.slabs, budget.limitBytes());
 }
 
 }  // namespace mi::ooc

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <climits>
+#include <cstdlib>
 #include <cstring>
 
 #include "mi/ooc/stale_temporaries.h"
@@ -23,7 +24,15 @@ std::atomic<uint64_t> g_dir_counter{0};
 
 SpillManager::SpillManager(std::string dir, uint64_t cap) : dir_(std::move(dir)), cap_(cap) {}
 
-Status SpillManager::create(const std::string& tmp_dir, uint64_t disk_cap_bytes, std::unique_ptr<SpillManager>& out) {
+std::string tmpDirOrDefault(const std::string& tmp_dir) {
+  if (!tmp_dir.empty()) return tmp_dir;
+  const char* env = std::getenv("TMPDIR");
+  return env && *env ? env : "/tmp";
+}
+
+Status SpillManager::create(const std::string& requested_tmp_dir, uint64_t disk_cap_bytes,
+                            std::unique_ptr<SpillManager>& out) {
+  const std::string tmp_dir = tmpDirOrDefault(requested_tmp_dir);
   struct stat st {};
   if (::stat(tmp_dir.c_str(), &st) != 0) return ioError("temporary directory " + tmp_dir + ": " + std::strerror(errno));
   if (!S_ISDIR(st.st_mode)) return ioError("temporary directory " + tmp_dir + ": not a directory");

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <string>
 #include <thread>
@@ -50,16 +49,10 @@ Status runBoolean(const BooleanArgs& args) {
   // Measured before the inputs are read: they are charged at the size they hold.
   ooc::RunFootprint footprint = ooc::footprintBeforeInputs("both inputs read into RAM");
   IndexedMesh meshes[2];
+  const std::string paths[2] = {args.a, args.b};
+  MI_RETURN_IF_ERROR(ooc::readInputsWithinBudget(paths, attributes, limit, footprint, meshes));
   Aabb bounds;
-  const std::string* paths[2] = {&args.a, &args.b};
-  for (int i = 0; i < 2; ++i) {
-    const uint64_t held = footprint.process_bytes + footprint.input_bytes;
-    MI_RETURN_IF_ERROR(ooc::readMesh(*paths[i], meshes[i], nullptr, limit - std::min(limit, held)));
-    MI_RETURN_IF_ERROR(selectAttributes(attributes, *paths[i], meshes[i].attributes));
-    if (meshes[i].triangles.empty()) return invalidArgument(*paths[i] + ": the input has no triangles");
-    bounds.add(meshes[i].bounds());
-    footprint.input_bytes += ooc::heldMeshBytes(meshes[i]);
-  }
+  for (const IndexedMesh& mesh : meshes) bounds.add(mesh.bounds());
   GridSpec grid;
   MI_RETURN_IF_ERROR(makeGrid(bounds, grid_options, grid));
   const IndexedMeshView views[2] = {IndexedMeshView(meshes[0]), IndexedMeshView(meshes[1])};
@@ -68,7 +61,6 @@ Status runBoolean(const BooleanArgs& args) {
   progress.begin(RunStage::kPlan, 0);
   MI_RETURN_IF_ERROR(ooc::planMeshesRun(grid, inputs, footprint, budget, args.solid.slabs, planned));
   const SlabPlan& plan = planned.slabs;
-  MI_RETURN_IF_ERROR(checkGridFitsInRam(grid, plan, budget.limitBytes()));
 
   ResampleStats stats;
   const auto start = std::chrono::steady_clock::now();
@@ -79,16 +71,14 @@ Status runBoolean(const BooleanArgs& args) {
   std::unique_ptr<SlabStore> stores[2];
   std::unique_ptr<MeshSlabSource> sources[2];
   for (int i = 0; i < 2; ++i) {
-    std::string tmp = args.tmp_dir;
-    if (tmp.empty()) tmp = std::getenv("TMPDIR") && *std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
-    MI_RETURN_IF_ERROR(ooc::SpillManager::create(tmp, 0, managers[i]));
+    MI_RETURN_IF_ERROR(ooc::SpillManager::create(args.tmp_dir, 0, managers[i]));
     stores[i] = std::make_unique<ooc::SpillSlabStore>(grid, plan, *managers[i], planned.spill_buffer_bytes,
                                                       meshes[i].attributes.layout.stride());
     counted[i] = std::make_unique<ProgressMeshView>(views[i], &progress);
     sources[i] =
         std::make_unique<MeshSlabSource>(*counted[i], grid, plan, *stores[i], InsideRule::kNonZero, &interruptToken());
     const Status s = sources[i]->discretize();
-    if (!s.isOk()) return Status(s.code(), *paths[i] + ": " + s.message());
+    if (!s.isOk()) return Status(s.code(), paths[i] + ": " + s.message());
     stats.input_triangles += meshes[i].triangles.size();
     stats.intercepts_found += sources[i]->interceptsFound();
   }

@@ -51,7 +51,6 @@ Status runCsg(const CsgArgs& args) {
   ooc::RunPlan planned;
   MI_RETURN_IF_ERROR(ooc::planSceneRun(grid, leaves, footprint, budget, args.solid.slabs, planned));
   const SlabPlan& plan = planned.slabs;
-  MI_RETURN_IF_ERROR(checkGridFitsInRam(grid, plan, budget.limitBytes()));
 
   ProgressLine line(ProgressLine::modeFor(args.solid.quiet, args.solid.progress));
   line.progress().plan({RunStage::kDiscretize, RunStage::kReconstruct, RunStage::kCloseHoles, RunStage::kWrite});

@@ -1,7 +1,5 @@
 #include "solid_run.h"
 
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,21 +12,6 @@
 #include "run_result.h"
 
 namespace mi::cli {
-
-Status checkGridFitsInRam(const GridSpec& grid, const SlabPlan& plan, uint64_t limit) {
-  int32_t layers = 0;
-  for (int s = 0; s < plan.slabCount(); ++s) layers = std::max(layers, plan.end(s) - plan.begin(s));
-  const uint64_t plane = uint64_t(grid.nodes[0]) * uint64_t(grid.nodes[1]);
-  const int threads = tbb::this_task_arena::max_concurrency();
-  const uint64_t needed = plane * uint64_t(layers + 1) + 3 * ooc::estimateSlabBytes(grid, layers, 0) +
-                          ooc::estimateDiscretizeBytes(grid, threads);
-  if (needed <= limit) return Status::ok();
-  return {StatusCode::kBudgetExceeded,
-          "a grid of " + std::to_string(grid.cells(0)) + " x " + std::to_string(grid.cells(1)) + " x " +
-              std::to_string(grid.cells(2)) + " cells in " + std::to_string(plan.slabCount()) + " slab(s) needs " +
-              ooc::formatByteSize(needed) + " before any intercept, more than " + ooc::formatByteSize(limit) +
-              " (--max-ram): use a coarser grid or more --slabs"};
-}
 
 const std::map<std::string, BoolOp>& boolOpNames() {
   static const std::map<std::string, BoolOp> names{{"union", BoolOp::kUnion},

@@ -33,13 +33,6 @@ const std::map<std::string, BoolOp>& boolOpNames();
 /// --progress, --attributes.
 void addSolidOptions(CLI::App& cmd, SolidArgs& args);
 
-/// Refuses, with kBudgetExceeded, a grid whose working set passes `limit` (the run's --max-ram)
-/// before a single intercept: one slab's node classification (a byte per node)
-/// and the line tables of two inputs and their result, plus the discretizer's per-thread Z-line
-/// sums. Called before anything is allocated, so that a huge --cells or --resolution fails at
-/// once with a clear message, no output and no temporary file, never with bad_alloc.
-Status checkGridFitsInRam(const GridSpec& grid, const SlabPlan& plan, uint64_t limit);
-
 /// Reconstructs `source` slab by slab into args.output (nothing is left there on failure),
 /// then writes the JSON report (with `stats` completed) and the summary. `title` heads the
 /// summary, e.g. "mimesh boolean union a.ply b.ply". Publishes the reconstruct, close-holes

@@ -16,6 +16,8 @@
 #include "mi/ooc/slab_planner.h"
 #include "mi/slab.h"
 #include "mi/status.h"
+#include "mi/types.h"
+#include "mi/vertex_attributes.h"
 
 namespace mi::ooc {
 
@@ -59,6 +61,15 @@ Status ramLimitFromFlag(const std::string& max_ram, uint64_t& limit);
 /// next (they are then charged at the size they hold, in input_bytes); `input_what` names them.
 RunFootprint footprintBeforeInputs(std::string input_what);
 
+/// Reads each of `paths` into `meshes` (as many) for a run that holds its inputs whole in RAM (a
+/// boolean's operands), each within what `limit` leaves beside footprint.process_bytes and the
+/// meshes read before it, with the vertex attributes `attributes` selects, and charges each in
+/// footprint.input_bytes at the size it holds (heldMeshBytes). Fails as readMesh does
+/// (kBudgetExceeded once a mesh passes its share), as selectAttributes does, or with
+/// kInvalidArgument naming the file of a mesh without triangles.
+Status readInputsWithinBudget(std::span<const std::string> paths, const AttributeSelection& attributes, uint64_t limit,
+                              RunFootprint& footprint, std::span<IndexedMesh> meshes);
+
 /// The plan: slabs, what each spill store may buffer, and the reservations that hold it all.
 struct RunPlan {
   SlabPlan slabs;
@@ -94,7 +105,8 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
 /// Plans a run that discretizes each of `inputs` (meshes already held in RAM and charged in
 /// `base`: process_bytes measured before they were read, input_bytes, input_what) into its
 /// own spill store on `grid`, and holds one slab of every input plus their combination at once
-/// (a boolean, section 3.2): samplingFits, the summed loads, then planRun. Fails as planRun does.
+/// (a boolean, section 3.2): samplingFits, the summed loads, then planRun. Fails as planRun does,
+/// and with kBudgetExceeded when the grid's own working set (below) passes the budget.
 Status planMeshesRun(const GridSpec& grid, std::span<const MeshView* const> inputs, const RunFootprint& base,
                      RamBudget& budget, int requested_slabs, RunPlan& out);
 
@@ -109,7 +121,7 @@ struct SceneLeaves {
 /// mesh leaves' intercepts are estimated by sampling and kept in RAM; an analytic leaf is
 /// charged 4 intercepts per grid line through its bounds (a convex primitive crosses a line at
 /// most twice, a torus four times; an implicit surface with more crossings per line than that
-/// is under-charged). Fails as planRun does.
+/// is under-charged). Fails as planMeshesRun does.
 Status planSceneRun(const GridSpec& grid, const SceneLeaves& leaves, const RunFootprint& base, RamBudget& budget,
                     int requested_slabs, RunPlan& out);
 

@@ -19,13 +19,17 @@
 
 namespace mi::ooc {
 
+/// `tmp_dir` itself, or when it is empty the temporary directory of the environment: $TMPDIR
+/// when set and not empty, else /tmp. The one default of every mode's --tmp-dir.
+std::string tmpDirOrDefault(const std::string& tmp_dir);
+
 /// Owns one private directory "<tmp_dir>/mimesh-<pid>-<n>" with the spill files of a run:
 /// their names, the bytes on disk (with an optional cap), and their removal. The directory and
 /// everything in it are removed when the manager is destroyed, whether the run succeeded or
 /// failed (a cancelled run unwinds through the same path, cancel.h).
 class SpillManager {
  public:
-  /// Creates the private directory under `tmp_dir` (which must exist), after removing the
+  /// Creates the private directory under tmpDirOrDefault(tmp_dir) (which must exist), after removing the
   /// spill directories of dead processes there (stale_temporaries.h). Fails with kIoError
   /// naming `tmp_dir` when it cannot be created (missing, read-only, not a directory).
   /// `disk_cap_bytes` (0 = none) bounds the bytes on disk: a write beyond it fails with
