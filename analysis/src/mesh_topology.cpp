@@ -66,54 +66,51 @@ MeshComponents findComponents(const IndexedMesh& mesh) {
   return out;
 }
 
-TopologyReport analyzeTopology(const IndexedMesh& mesh) {
-  const std::vector<TriangleIndices>& tris = mesh.triangles;
-  const size_t vertex_slots = mesh.positions.size();
-  MI_ASSERT(3 * tris.size() < (uint64_t{1} << 32));
-  auto vertexAt = [&](uint32_t corner) { return tris[corner / 3][corner % 3]; };
+namespace {
 
-  TopologyReport report;
-  report.triangles = tris.size();
-  for (const TriangleIndices& f : tris) report.degenerate_triangles += isDegenerate(f) ? 1 : 0;
+// The mesh's non-degenerate half-edges, bucketed by their smaller endpoint (a counting sort)
+// without hashing: bucket u is half_edges[bucket_end[u - 1] .. bucket_end[u]), each entry
+// (larger endpoint << 32 | half-edge), unsorted within its bucket.
+struct HalfEdgeBuckets {
+  std::vector<uint32_t> bucket_end;
+  std::vector<uint64_t> half_edges;
+};
 
-  // Per-component V, E, F give each component's Euler characteristic, and so the genus.
-  const MeshComponents components = findComponents(mesh);
-  const std::vector<uint32_t>& component_of = components.of;
-  std::vector<int64_t> component_chi(components.count, 0);
-  for (uint32_t v = 0; v < vertex_slots; ++v) {
-    if (component_of[v] == MeshComponents::kNone) continue;
-    ++report.vertices;
-    ++component_chi[component_of[v]];
-  }
-  report.components = component_chi.size();
-  for (const TriangleIndices& f : tris)
-    if (!isDegenerate(f)) ++component_chi[component_of[f[0]]];
-
-  // Edges without hashing: bucket the half-edges by their smaller endpoint (a counting sort),
-  // then sort each small bucket by (larger endpoint, half-edge). Equal runs are the edges.
-  std::vector<uint32_t> bucket_end(vertex_slots + 1, 0);
+HalfEdgeBuckets bucketHalfEdges(const std::vector<TriangleIndices>& tris, size_t vertex_slots) {
+  HalfEdgeBuckets out;
+  std::vector<uint32_t>& bucket_end = out.bucket_end;
+  bucket_end.assign(vertex_slots + 1, 0);
   for (const TriangleIndices& f : tris) {
     if (isDegenerate(f)) continue;
     for (int c = 0; c < 3; ++c) ++bucket_end[std::min(f[c], f[(c + 1) % 3]) + 1];
   }
   std::partial_sum(bucket_end.begin(), bucket_end.end(), bucket_end.begin());
-  std::vector<uint64_t> half_edges(bucket_end[vertex_slots]);
+  out.half_edges.resize(bucket_end[vertex_slots]);
   for (uint32_t t = 0; t < tris.size(); ++t) {
     const TriangleIndices& f = tris[t];
     if (isDegenerate(f)) continue;
     for (uint32_t c = 0; c < 3; ++c) {
       const uint32_t u = f[c], w = f[(c + 1) % 3];
-      half_edges[bucket_end[std::min(u, w)]++] = (uint64_t{std::max(u, w)} << 32) | (3 * t + c);
+      out.half_edges[bucket_end[std::min(u, w)]++] = (uint64_t{std::max(u, w)} << 32) | (3 * t + c);
     }
   }
   // The fill advanced every bucket_end[v] from the start of bucket v to its end.
+  return out;
+}
 
-  // Corners around a vertex that an edge links belong to one fan.
-  DisjointSets corner_sets(3 * tris.size());
-  std::vector<uint32_t> boundary_half_edges;
+// What the edges tell: each bucket sorted by (larger endpoint, half-edge), an equal run is one
+// edge, counted as boundary, non-manifold or misoriented (and off its component's Euler
+// characteristic); the corners around a vertex that an edge links are joined into one fan in
+// `corner_sets`; the boundary half-edges are collected in order.
+void classifyEdges(const std::vector<TriangleIndices>& tris, HalfEdgeBuckets& buckets,
+                   const std::vector<uint32_t>& component_of, TopologyReport& report,
+                   std::vector<int64_t>& component_chi, DisjointSets& corner_sets,
+                   std::vector<uint32_t>& boundary_half_edges) {
+  auto vertexAt = [&](uint32_t corner) { return tris[corner / 3][corner % 3]; };
+  std::vector<uint64_t>& half_edges = buckets.half_edges;
   uint32_t begin = 0;
-  for (uint32_t u = 0; u < vertex_slots; ++u) {
-    const uint32_t end = bucket_end[u];
+  for (uint32_t u = 0; u + 1 < buckets.bucket_end.size(); ++u) {
+    const uint32_t end = buckets.bucket_end[u];
     std::sort(half_edges.begin() + begin, half_edges.begin() + end);
     for (uint32_t i = begin; i < end;) {
       const uint32_t w = static_cast<uint32_t>(half_edges[i] >> 32);
@@ -145,16 +142,20 @@ TopologyReport analyzeTopology(const IndexedMesh& mesh) {
     }
     begin = end;
   }
-  half_edges = {};
+}
 
+// Vertices with more than one fan of corners.
+uint64_t countNonmanifoldVertices(const std::vector<TriangleIndices>& tris, size_t vertex_slots,
+                                  DisjointSets& corner_sets) {
   std::vector<uint32_t> fans_at(vertex_slots, 0);
   for (uint32_t corner = 0; corner < 3 * tris.size(); ++corner)
-    if (!isDegenerate(tris[corner / 3]) && corner_sets.isRoot(corner)) ++fans_at[vertexAt(corner)];
-  report.nonmanifold_vertices =
-      static_cast<uint64_t>(std::count_if(fans_at.begin(), fans_at.end(), [](uint32_t n) { return n > 1; }));
+    if (!isDegenerate(tris[corner / 3]) && corner_sets.isRoot(corner)) ++fans_at[tris[corner / 3][corner % 3]];
+  return static_cast<uint64_t>(std::count_if(fans_at.begin(), fans_at.end(), [](uint32_t n) { return n > 1; }));
+}
 
-  // Boundary edges meeting in the same fan continue one loop; sorting (fan, edge) pairs finds
-  // them without a table over all corners.
+// Boundary edges meeting in the same fan continue one loop; sorting (fan, edge) pairs finds
+// them without a table over all corners.
+uint64_t countBoundaryLoops(const std::vector<uint32_t>& boundary_half_edges, DisjointSets& corner_sets) {
   std::vector<std::pair<uint32_t, uint32_t>> fan_edge;
   fan_edge.reserve(2 * boundary_half_edges.size());
   for (uint32_t b = 0; b < boundary_half_edges.size(); ++b) {
@@ -166,8 +167,44 @@ TopologyReport analyzeTopology(const IndexedMesh& mesh) {
   DisjointSets loop_sets(boundary_half_edges.size());
   for (size_t k = 1; k < fan_edge.size(); ++k)
     if (fan_edge[k].first == fan_edge[k - 1].first) loop_sets.unite(fan_edge[k - 1].second, fan_edge[k].second);
+  uint64_t loops = 0;
   for (uint32_t b = 0; b < boundary_half_edges.size(); ++b)
-    if (loop_sets.isRoot(b)) ++report.boundary_loops;
+    if (loop_sets.isRoot(b)) ++loops;
+  return loops;
+}
+
+}  // namespace
+
+TopologyReport analyzeTopology(const IndexedMesh& mesh) {
+  const std::vector<TriangleIndices>& tris = mesh.triangles;
+  const size_t vertex_slots = mesh.positions.size();
+  MI_ASSERT(3 * tris.size() < (uint64_t{1} << 32));
+
+  TopologyReport report;
+  report.triangles = tris.size();
+  for (const TriangleIndices& f : tris) report.degenerate_triangles += isDegenerate(f) ? 1 : 0;
+
+  // Per-component V, E, F give each component's Euler characteristic, and so the genus.
+  const MeshComponents components = findComponents(mesh);
+  const std::vector<uint32_t>& component_of = components.of;
+  std::vector<int64_t> component_chi(components.count, 0);
+  for (uint32_t v = 0; v < vertex_slots; ++v) {
+    if (component_of[v] == MeshComponents::kNone) continue;
+    ++report.vertices;
+    ++component_chi[component_of[v]];
+  }
+  report.components = component_chi.size();
+  for (const TriangleIndices& f : tris)
+    if (!isDegenerate(f)) ++component_chi[component_of[f[0]]];
+
+  DisjointSets corner_sets(3 * tris.size());
+  std::vector<uint32_t> boundary_half_edges;
+  {
+    HalfEdgeBuckets buckets = bucketHalfEdges(tris, vertex_slots);
+    classifyEdges(tris, buckets, component_of, report, component_chi, corner_sets, boundary_half_edges);
+  }
+  report.nonmanifold_vertices = countNonmanifoldVertices(tris, vertex_slots, corner_sets);
+  report.boundary_loops = countBoundaryLoops(boundary_half_edges, corner_sets);
 
   report.euler = static_cast<int64_t>(report.vertices) - static_cast<int64_t>(report.edges) +
                  static_cast<int64_t>(report.triangles - report.degenerate_triangles);

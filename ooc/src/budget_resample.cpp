@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <utility>
 
@@ -95,49 +94,48 @@ Status inflateInput(const std::string& input, const BudgetOptions& options, Spil
   return Status::ok();
 }
 
-Status openInput(const std::string& input, const BudgetOptions& options, uint64_t limit, uint64_t process_bytes,
-                 int threads, SpillManager& manager, BudgetStats& stats, HeldInput& held) {
-  RunProgress* progress = options.progress;
-  const AttributeSelection& attributes = options.attributes;
-  File inflated;  // closed on every way out
-  MI_RETURN_IF_ERROR(inflateInput(input, options, manager, stats, inflated));
-  const std::string name = inflated.isOpen() ? input + " (decompressed)" : input;
-  Status status =
-      inflated.isOpen() ? MappedMesh::open(inflated.fd(), name, held.mapped) : MappedMesh::open(input, held.mapped);
-  if (status.isOk()) MI_RETURN_IF_ERROR(held.mapped->keepAttributes(attributes));
-  if (status.isOk() && held.mapped->isPly()) {
-    WindowPlan window = planWindow(*held.mapped, limit - std::min(limit, process_bytes), threads);
-    window.options.dereference.cancel = options.cancel;
-    stats.mapped = true;
-    held.bytes = window.input_bytes;
-    held.what = "mapped input: " +
-                (window.resident
-                     ? "vertex array " + formatByteSize(held.mapped->vertexBytes())
-                     : "vertex window of " + std::to_string(window.options.window_vertices) + " vertices per thread");
-    // Checked before the join, which may take a while: the rest is checked after planning.
-    const uint64_t held_floor = process_bytes + held.bytes + kMinSpillBufferBytes;
-    if (held_floor > limit)
-      return budgetTooSmall(limit, held_floor, "process " + formatByteSize(process_bytes) + ", " + held.what);
-    if (!window.resident) stats.dereferenced_vertex_bytes = held.mapped->vertexBytes();
-    MI_RETURN_IF_ERROR(WindowedMesh::open(*held.mapped, manager, window.options, held.windowed));
-    held.view = held.windowed.get();
-    return Status::ok();
-  }
-  if (status.isOk()) {
-    stats.mapped = true;
+// An input opened by the mapped reader (binary PLY or STL, or such a file decompressed to the
+// spill disk). An indexed PLY is served through vertex windows sized from the budget
+// (planWindow); its floor (the process, the windows, the smallest spill buffer) is checked
+// before the join of the faces outside them, which may take a while: the rest is checked after
+// planning.
+Status serveMappedInput(const BudgetOptions& options, uint64_t limit, uint64_t process_bytes, int threads,
+                        SpillManager& manager, BudgetStats& stats, HeldInput& held) {
+  MI_RETURN_IF_ERROR(held.mapped->keepAttributes(options.attributes));
+  stats.mapped = true;
+  if (!held.mapped->isPly()) {
     held.bytes = uint64_t(threads) * held.mapped->residentWindowBytes(kFaceBatch);
     held.what = "mapped input";
     held.view = held.mapped.get();
     return Status::ok();
   }
-  if (status.code() != StatusCode::kUnsupported) return status;
+  WindowPlan window = planWindow(*held.mapped, limit - std::min(limit, process_bytes), threads);
+  window.options.dereference.cancel = options.cancel;
+  held.bytes = window.input_bytes;
+  held.what =
+      "mapped input: " +
+      (window.resident ? "vertex array " + formatByteSize(held.mapped->vertexBytes())
+                       : "vertex window of " + std::to_string(window.options.window_vertices) + " vertices per thread");
+  const uint64_t held_floor = process_bytes + held.bytes + kMinSpillBufferBytes;
+  if (held_floor > limit)
+    return budgetTooSmall(limit, held_floor, "process " + formatByteSize(process_bytes) + ", " + held.what);
+  if (!window.resident) stats.dereferenced_vertex_bytes = held.mapped->vertexBytes();
+  MI_RETURN_IF_ERROR(WindowedMesh::open(*held.mapped, manager, window.options, held.windowed));
+  held.view = held.windowed.get();
+  return Status::ok();
+}
+
+// A text input (or one the mapped reader does not take) read into RAM. The text is parsed a
+// window at a time (the window and its fault-around stay mapped); the mesh may take what the
+// budget leaves beside the process, that window and the smallest spill buffer, and the parse
+// stops as soon as it takes more, naming a budget extrapolated from the share of the text read.
+Status readTextInput(const std::string& input, const BudgetOptions& options, uint64_t limit, uint64_t process_bytes,
+                     File inflated, const std::string& name, BudgetStats& stats, HeldInput& held) {
+  RunProgress* progress = options.progress;
   if (progress) progress->plan({RunStage::kRead});
   beginStage(progress, RunStage::kRead, 0);
   const auto start = std::chrono::steady_clock::now();
   ReadReport read_report;
-  // The text is parsed a window at a time (the window and its fault-around stay mapped); the
-  // mesh may take what the budget leaves beside the process, that window and the smallest
-  // spill buffer, and the parse stops as soon as it takes more.
   const uint64_t window = kReadWindowBytes;
   const uint64_t floor = process_bytes + window + kMinSpillBufferBytes;
   uint64_t text_bytes = 0;
@@ -156,7 +154,7 @@ Status openInput(const std::string& input, const BudgetOptions& options, uint64_
                           "process " + formatByteSize(process_bytes) + ", " + read.message());
   }
   MI_RETURN_IF_ERROR(read);
-  MI_RETURN_IF_ERROR(selectAttributes(attributes, input, held.in_ram.attributes));
+  MI_RETURN_IF_ERROR(selectAttributes(options.attributes, input, held.in_ram.attributes));
   stats.read_seconds += secondsSince(start);
   stats.reader_warnings = std::move(read_report.warnings);
   held.bytes = heldMeshBytes(held.in_ram);
@@ -164,6 +162,20 @@ Status openInput(const std::string& input, const BudgetOptions& options, uint64_
   held.in_ram_view = std::make_unique<IndexedMeshView>(held.in_ram);
   held.view = held.in_ram_view.get();
   return Status::ok();
+}
+
+// The input as the run holds it: decompressed to the spill disk first when compressed, then
+// mapped when the mapped reader takes it, else read into RAM.
+Status openInput(const std::string& input, const BudgetOptions& options, uint64_t limit, uint64_t process_bytes,
+                 int threads, SpillManager& manager, BudgetStats& stats, HeldInput& held) {
+  File inflated;  // closed on every way out
+  MI_RETURN_IF_ERROR(inflateInput(input, options, manager, stats, inflated));
+  const std::string name = inflated.isOpen() ? input + " (decompressed)" : input;
+  const Status mapped =
+      inflated.isOpen() ? MappedMesh::open(inflated.fd(), name, held.mapped) : MappedMesh::open(input, held.mapped);
+  if (mapped.isOk()) return serveMappedInput(options, limit, process_bytes, threads, manager, stats, held);
+  if (mapped.code() != StatusCode::kUnsupported) return mapped;
+  return readTextInput(input, options, limit, process_bytes, std::move(inflated), name, stats, held);
 }
 
 // An input whose vertices all lie on one plane (or line, or point) encloses no volume: its
@@ -208,35 +220,22 @@ struct PreparedRun {
   size_t first_face = 0;
 };
 
-Status prepareRun(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
-                  const RunShape& shape, BudgetStats& stats, PreparedRun& run) {
-  stats = BudgetStats();
-  const uint64_t limit = options.max_ram_bytes ? options.max_ram_bytes : defaultRamBudgetBytes();
-  stats.budget_bytes = limit;
-  run.budget = std::make_unique<RamBudget>(limit);
-  const int threads = tbb::this_task_arena::max_concurrency();
-  RunProgress* progress = options.progress;
+// The footprint's parts known before the input is opened: the process, measured before the
+// input is mapped (its pages are charged separately), and what the mode's shape holds.
+RunFootprint footprintOfShape(const RunShape& shape, int threads) {
   RunFootprint footprint;
-  // Measured before the input is mapped: its pages are charged separately.
   footprint.process_bytes = estimateProcessBytes(threads);
   footprint.slab_factor = shape.slab_factor;
   footprint.bytes_per_line = shape.bytes_per_line;
+  return footprint;
+}
 
-  std::string tmp_dir = options.tmp_dir;
-  if (tmp_dir.empty()) {
-    const char* env = std::getenv("TMPDIR");
-    tmp_dir = env && *env ? env : "/tmp";
-  }
-  MI_RETURN_IF_ERROR(SpillManager::create(tmp_dir, options.spill_disk_cap_bytes, run.manager));
-  MI_RETURN_IF_ERROR(
-      openInput(input, options, limit, footprint.process_bytes, threads, *run.manager, stats, run.input));
-  footprint.input_bytes = run.input.bytes;
-  footprint.input_what = run.input.what;
-  if (progress) {
-    progress->plan({RunStage::kScan, RunStage::kPlan, RunStage::kDiscretize, RunStage::kReconstruct});
-    if (shape.publishes_close_holes) progress->plan({RunStage::kCloseHoles});
-  }
-  // A rank discretizes its range of the faces; the grid is sized from the whole view.
+// Scan: this process's faces (its rank's range under ranks, the grid sized from the whole
+// view's bounds), their bounds refused when flat, then the grid they size, coarsened to the
+// pyramid level asked for.
+Status scanGrid(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
+                BudgetStats& stats, PreparedRun& run) {
+  RunProgress* progress = options.progress;
   SlabRanks* ranks = options.ranks;
   const size_t all_faces = run.input.view->triangleCount();
   const auto [first_face, face_count] = ranks ? ranks->faceRange(all_faces) : std::pair<size_t, size_t>(0, all_faces);
@@ -260,7 +259,14 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   MI_RETURN_IF_ERROR(makeGrid(bounds, sized, run.grid));
   if (options.lod_level >= 0) run.grid = coarsenGrid(run.grid, options.lod_level);
   run.scan_seconds = secondsSince(start);
+  return Status::ok();
+}
 
+// The footprint's parts that depend on the grid or the input's attributes: an output kept for
+// the simplifier, the discretizer, the message buffers of ranks, and every output the mode
+// writes (level l of a pyramid on a grid 2^l coarser).
+void chargeGridStages(const PreparedRun& run, const RunShape& shape, const BudgetOptions& options, int threads,
+                      BudgetStats& stats, RunFootprint& footprint) {
   footprint.attribute_bytes = run.input.view->attributeLayout().stride();
   if (shape.output_kept_for_simplify) {
     // The held output's vertices carry their attributes, in a growing vector (up to twice
@@ -270,30 +276,62 @@ Status prepareRun(const std::string& input, const GridOptions& grid_options, con
   }
   stats.attributes = run.input.view->attributeLayout();
   footprint.discretize_bytes = estimateDiscretizeBytes(run.grid, threads, footprint.attribute_bytes);
-  if (ranks) footprint.message_bytes = ranks->messageBytes(footprint.attribute_bytes);
+  if (options.ranks) footprint.message_bytes = options.ranks->messageBytes(footprint.attribute_bytes);
   footprint.output_bytes = 0;
   footprint.kept_surface_factor = 0;
   for (int l = 0; l < shape.outputs; ++l) {
     footprint.output_bytes += estimateOutputBytes(coarsenGrid(run.grid, l));
     footprint.kept_surface_factor += std::ldexp(1.0, -l);
   }
-  beginStage(progress, RunStage::kPlan, 0);
-  MI_RETURN_IF_ERROR(estimateLoadFor(*run.faces, run.grid, samplingFits(run.grid, limit), run.load, options.cancel));
-  if (ranks) MI_RETURN_IF_ERROR(ranks->reduceLoad(run.load));
+}
+
+// Plan: the load on the grid (sampled when that fits, summed over the ranks), then the slab
+// plan in the budget (run_planner.h).
+Status planSlabs(const RunFootprint& footprint, const BudgetOptions& options, BudgetStats& stats, PreparedRun& run) {
+  beginStage(options.progress, RunStage::kPlan, 0);
+  MI_RETURN_IF_ERROR(estimateLoadFor(*run.faces, run.grid, samplingFits(run.grid, run.budget->limitBytes()), run.load,
+                                     options.cancel));
+  if (options.ranks) MI_RETURN_IF_ERROR(options.ranks->reduceLoad(run.load));
   stats.estimated_records = run.load.total;
-  MI_RETURN_IF_ERROR(planRun(run.grid, run.load, footprint, *run.budget, options.slabs, options.safety, run.plan));
-  if (ranks) {
-    // Each rank seals the slabs it owns: a slab for every rank when that takes no more RAM.
-    const SlabPlan per_rank(run.grid, ranks->rankCount());
-    auto largest = [&](const SlabPlan& p) {
-      return largestSlabBytes(run.grid, run.load, p, options.safety, footprint.attribute_bytes,
-                              footprint.bytes_per_line);
-    };
-    if (options.slabs == 0 && run.plan.slabs.slabCount() < per_rank.slabCount() &&
-        largest(per_rank) <= largest(run.plan.slabs))
-      run.plan.slabs = per_rank;
-    MI_RETURN_IF_ERROR(ranks->agreePlan(run.grid, run.plan.slabs));
+  return planRun(run.grid, run.load, footprint, *run.budget, options.slabs, options.safety, run.plan);
+}
+
+// Under ranks each rank seals the slabs it owns: a slab for every rank when that takes no more
+// RAM than the plan's largest slab, then the plan every rank agrees on.
+Status agreeRankSlabs(const RunFootprint& footprint, const BudgetOptions& options, SlabRanks& ranks, PreparedRun& run) {
+  const SlabPlan per_rank(run.grid, ranks.rankCount());
+  auto largest = [&](const SlabPlan& p) {
+    return largestSlabBytes(run.grid, run.load, p, options.safety, footprint.attribute_bytes, footprint.bytes_per_line);
+  };
+  if (options.slabs == 0 && run.plan.slabs.slabCount() < per_rank.slabCount() &&
+      largest(per_rank) <= largest(run.plan.slabs))
+    run.plan.slabs = per_rank;
+  return ranks.agreePlan(run.grid, run.plan.slabs);
+}
+
+// Everything between the input file and the discretization, in the pipeline's words: the
+// budget, the spill directory, the input opened and charged, scan, plan.
+Status prepareRun(const std::string& input, const GridOptions& grid_options, const BudgetOptions& options,
+                  const RunShape& shape, BudgetStats& stats, PreparedRun& run) {
+  stats = BudgetStats();
+  const uint64_t limit = options.max_ram_bytes ? options.max_ram_bytes : defaultRamBudgetBytes();
+  stats.budget_bytes = limit;
+  run.budget = std::make_unique<RamBudget>(limit);
+  const int threads = tbb::this_task_arena::max_concurrency();
+  RunFootprint footprint = footprintOfShape(shape, threads);
+  MI_RETURN_IF_ERROR(SpillManager::create(options.tmp_dir, options.spill_disk_cap_bytes, run.manager));
+  MI_RETURN_IF_ERROR(
+      openInput(input, options, limit, footprint.process_bytes, threads, *run.manager, stats, run.input));
+  footprint.input_bytes = run.input.bytes;
+  footprint.input_what = run.input.what;
+  if (RunProgress* progress = options.progress) {
+    progress->plan({RunStage::kScan, RunStage::kPlan, RunStage::kDiscretize, RunStage::kReconstruct});
+    if (shape.publishes_close_holes) progress->plan({RunStage::kCloseHoles});
   }
+  MI_RETURN_IF_ERROR(scanGrid(input, grid_options, options, stats, run));
+  chargeGridStages(run, shape, options, threads, stats, footprint);
+  MI_RETURN_IF_ERROR(planSlabs(footprint, options, stats, run));
+  if (options.ranks) MI_RETURN_IF_ERROR(agreeRankSlabs(footprint, options, *options.ranks, run));
   stats.spill_buffer_bytes = run.plan.spill_buffer_bytes;
   stats.reserved_peak_bytes = run.budget->peakReservedBytes();
   return Status::ok();
