@@ -44,7 +44,6 @@ Status resampleFile(const std::string& input, const std::string& output, const R
   ooc::BudgetOptions budget;
   budget.max_ram_bytes = options.max_ram_bytes;
   budget.tmp_dir = options.tmp_dir;
-  budget.threads = options.threads;
   budget.inside = api::insideRuleOf(options);
   budget.progress = &progress;
   ooc::BudgetStats stats;

@@ -130,7 +130,6 @@ Status runResample(const ResampleArgs& a, const ResampleHooks& hooks) {
   const bool writes = isReportingRank(hooks.alone);
   if (!a.max_ram.empty()) MI_RETURN_IF_ERROR(ooc::parseByteSize(a.max_ram, budget.max_ram_bytes));
   budget.tmp_dir = a.tmp_dir;
-  budget.threads = a.threads;
   budget.slabs = a.slabs;
   budget.inside = inside;
   budget.attributes = attributes;

@@ -69,8 +69,6 @@ class SlabReconstructor {
   Status addSlab(const SlabTables& slab);
 
   const ReconstructStats& stats() const { return stats_; }
-  /// Non-canonical cells seen so far, in (z, y, x) visiting order; for hole closing.
-  const std::vector<CellCoord>& noncanonicalCells() const { return noncanonical_; }
 
  private:
   const GridSpec grid_;

@@ -29,7 +29,6 @@ namespace mi::ooc {
 struct BudgetOptions {
   uint64_t max_ram_bytes = 0;                ///< 0: defaultRamBudgetBytes()
   std::string tmp_dir;                       ///< empty: $TMPDIR, else /tmp
-  int threads = 0;                           ///< as given to ThreadLimit (0 = every core); for estimates
   int slabs = 0;                             ///< 0: planned from the budget; else this many slabs
   uint64_t spill_disk_cap_bytes = 0;         ///< 0: no cap (the disk's own size)
   double safety = 1.5;                       ///< factor on the sampled intercept estimate of each slab

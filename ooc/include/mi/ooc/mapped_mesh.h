@@ -70,9 +70,6 @@ class MappedMesh final : public MeshView {
   /// Most face pages one worker holds resident while it decodes a batch of `batch_faces`:
   /// the batch plus a fault-around window on either side.
   uint64_t residentWindowBytes(uint64_t batch_faces) const;
-  uint64_t fileBytes() const { return region_.size(); }
-  /// "ply" or "stl".
-  const char* formatName() const { return is_ply_ ? "ply" : "stl"; }
 
   // Indexed PLY access (preconditions: isPly()). All thread-safe.
   size_t vertexCount() const { return vertex_count_; }
