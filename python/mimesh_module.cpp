@@ -10,7 +10,6 @@
 #include <string>
 
 #include "mi/mimesh.h"
-#include "mi/ooc/ram_budget.h"
 
 namespace py = pybind11;
 
@@ -160,7 +159,7 @@ uint64_t maxRamBytes(const py::object& max_ram) {
   if (max_ram.is_none()) return 0;
   if (py::isinstance<py::str>(max_ram)) {
     uint64_t bytes = 0;
-    const mi::Status s = mi::ooc::parseByteSize(max_ram.cast<std::string>(), bytes);
+    const mi::Status s = mi::parseByteSize(max_ram.cast<std::string>(), bytes);
     if (!s.isOk()) throw py::value_error(s.message());
     return bytes;
   }

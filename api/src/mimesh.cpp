@@ -9,6 +9,7 @@
 #include "mi/ooc/budget_resample.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/mesh_writer.h"
+#include "mi/ooc/ram_budget.h"
 #include "mi/pipeline.h"
 #include "run_control.h"
 
@@ -33,6 +34,8 @@ void fillReport(const ResampleStats& s, ResampleReport& r) {
 }  // namespace
 
 const char* libraryVersion() { return MIMESH_VERSION; }
+
+Status parseByteSize(std::string_view text, uint64_t& bytes) { return ooc::parseByteSize(text, bytes); }
 
 Status resampleFile(const std::string& input, const std::string& output, const ResampleOptions& options,
                     ResampleReport* report) {

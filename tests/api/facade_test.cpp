@@ -222,5 +222,21 @@ TEST(Facade, ACancelledRunFailsAndLeavesNoFile) {
 
 TEST(Facade, VersionIsTheBuildVersion) { EXPECT_STREQ(libraryVersion(), MIMESH_VERSION); }
 
+// One rule for --max-ram, max_ram_bytes and Python's max_ram: binary suffixes, fractions.
+TEST(Facade, ParsesByteSizesByTheCommandLineRule) {
+  uint64_t bytes = 0;
+  ASSERT_TRUE(parseByteSize("256M", bytes).isOk());
+  EXPECT_EQ(bytes, uint64_t(256) << 20);
+  ASSERT_TRUE(parseByteSize("1.5g", bytes).isOk());
+  EXPECT_EQ(bytes, uint64_t(3) << 29);
+  ASSERT_TRUE(parseByteSize("4KiB", bytes).isOk());
+  EXPECT_EQ(bytes, uint64_t(4096));
+  for (const char* bad : {"", "12Q", "0", "-1M", "1e99G"}) {
+    const Status s = parseByteSize(bad, bytes);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(s.message().find(std::string("'") + bad + "'"), std::string::npos) << s.message();
+  }
+}
+
 }  // namespace
 }  // namespace mi

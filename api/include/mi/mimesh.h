@@ -21,6 +21,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -31,6 +32,13 @@ namespace mi {
 
 /// The library's version, MIMESH_VERSION of the build it was compiled in.
 const char* libraryVersion();
+
+/// Parses a byte size, for ResampleOptions::max_ram_bytes, by the one rule of `mimesh --max-ram`
+/// and the Python module's max_ram: a decimal number (fractions allowed) with an optional binary
+/// suffix K, M, G or T (powers of 1024, case-insensitive, an optional trailing B or iB), e.g.
+/// "256M", "1.5G", "65536". kInvalidArgument quoting `text` for anything else, for zero, and for
+/// sizes of 2^63 bytes or more.
+Status parseByteSize(std::string_view text, uint64_t& bytes);
 
 /// Which parts of a grid line are inside: kNonZero merges overlapping sheets; kEvenOdd ignores
 /// face orientation, for inputs whose orientation cannot be trusted.
