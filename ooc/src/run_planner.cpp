@@ -168,11 +168,61 @@ Status estimateLoadFor(const MeshView& mesh, const GridSpec& grid, bool sample, 
   return Status::ok();
 }
 
+namespace {
+
+// The smallest slab working set (one slab's estimateSlabBytes) this request allows: a slab of
+// the requested slabs, which are then `slabs`, else of one layer each.
+uint64_t thinnestSlabBytes(const GridSpec& grid, const LayerLoad& load, const RunFootprint& footprint,
+                           int requested_slabs, double safety, SlabPlan& slabs) {
+  uint64_t thinnest = 0;
+  if (requested_slabs > 0) {
+    slabs = SlabPlan(grid, requested_slabs);
+    thinnest = largestSlabBytes(grid, load, slabs, safety, footprint.attribute_bytes, footprint.bytes_per_line);
+  } else {
+    SlabPlan unused;
+    (void)planSlabs(grid, load, UINT64_MAX, safety, unused, thinnest, footprint.attribute_bytes,
+                    footprint.bytes_per_line);
+  }
+  return thinnest;
+}
+
+// The parts of a refused run, in the order of the budget message.
+std::string refusedParts(const RunFootprint& footprint, int requested_slabs, uint64_t thinnest, uint64_t kept,
+                         uint64_t held, uint64_t after) {
+  std::string what = describeFootprint(footprint) + ", " +
+                     (requested_slabs > 0 ? "a slab of the requested --slabs " + std::to_string(requested_slabs)
+                                          : std::string("thinnest slab")) +
+                     " " + formatByteSize(thinnest);
+  if (kept) what += ", surface kept for the hole closer " + formatByteSize(kept);
+  if (held) what += ", output kept in RAM " + formatByteSize(held);
+  if (after > footprint.process_bytes + held)
+    what += ", then simplifying it " + formatByteSize(after - footprint.process_bytes);
+  return what;
+}
+
+// The slabs planned in what the fixed parts leave: the spill buffers hold everything (no disk
+// at all) when that fits, else the slabs get half of what is left; never thinner than one layer.
+Status planSlabsInWhatIsLeft(const GridSpec& grid, const LayerLoad& load, const RunFootprint& footprint, double safety,
+                             uint64_t thinnest_one, const RamBudget& budget, SlabPlan& slabs) {
+  const uint64_t stores = uint64_t(footprint.spill_stores);
+  const uint64_t stores_min = stores * kMinSpillBufferBytes;
+  const uint64_t left = budget.availableBytes();
+  const uint64_t spill_need =
+      stores ? std::max(recordsBytes(load, safety, double(sizeof(LineRecord) + footprint.attribute_bytes)), stores_min)
+             : 0;
+  const uint64_t keep_all = left > spill_need ? left - spill_need : 0;
+  const uint64_t slab_budget = std::max(keep_all, (left - stores_min) / 2);
+  uint64_t needed = 0;
+  const uint64_t per_slab = std::max(uint64_t(double(slab_budget) / footprint.slab_factor), thinnest_one);
+  return planSlabs(grid, load, per_slab, safety, slabs, needed, footprint.attribute_bytes, footprint.bytes_per_line);
+}
+
+}  // namespace
+
 Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& footprint, RamBudget& budget,
                int requested_slabs, double safety, RunPlan& out) {
   const uint64_t limit = budget.limitBytes();
   const uint64_t stores = uint64_t(footprint.spill_stores);
-  const uint64_t stores_min = stores * kMinSpillBufferBytes;
   const uint64_t held = recordsBytes(load, safety, footprint.held_bytes_per_record);
   // A reconstructor keeps the triangles of one shared plane at a time (any plan's boundary).
   const double densest_plane =
@@ -181,30 +231,12 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
       scaled(estimateKeptSurfaceBytes(uint64_t(std::ceil(densest_plane * safety))), footprint.kept_surface_factor);
   const uint64_t after = footprint.process_bytes + held + recordsBytes(load, safety, footprint.after_bytes_per_record);
 
-  // The smallest slab working set this request allows: the requested slabs, else one layer each.
-  uint64_t thinnest = 0;
-  if (requested_slabs > 0) {
-    out.slabs = SlabPlan(grid, requested_slabs);
-    thinnest = largestSlabBytes(grid, load, out.slabs, safety, footprint.attribute_bytes, footprint.bytes_per_line);
-  } else {
-    SlabPlan unused;
-    (void)planSlabs(grid, load, UINT64_MAX, safety, unused, thinnest, footprint.attribute_bytes,
-                    footprint.bytes_per_line);
-  }
-  const uint64_t thinnest_one = thinnest;
-  thinnest = scaled(thinnest, footprint.slab_factor);
-  const uint64_t during = fixedBytes(footprint) + held + kept + thinnest + stores_min;
-  if (std::max(during, after) > limit) {
-    std::string what = describeFootprint(footprint) + ", " +
-                       (requested_slabs > 0 ? "a slab of the requested --slabs " + std::to_string(requested_slabs)
-                                            : std::string("thinnest slab")) +
-                       " " + formatByteSize(thinnest);
-    if (kept) what += ", surface kept for the hole closer " + formatByteSize(kept);
-    if (held) what += ", output kept in RAM " + formatByteSize(held);
-    if (after > footprint.process_bytes + held)
-      what += ", then simplifying it " + formatByteSize(after - footprint.process_bytes);
-    return budgetTooSmall(limit, std::max(during, after), what);
-  }
+  const uint64_t thinnest_one = thinnestSlabBytes(grid, load, footprint, requested_slabs, safety, out.slabs);
+  const uint64_t thinnest = scaled(thinnest_one, footprint.slab_factor);
+  const uint64_t during = fixedBytes(footprint) + held + kept + thinnest + stores * kMinSpillBufferBytes;
+  if (std::max(during, after) > limit)
+    return budgetTooSmall(limit, std::max(during, after),
+                          refusedParts(footprint, requested_slabs, thinnest, kept, held, after));
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kProcess, footprint.process_bytes, out.process));
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kInputPages, footprint.input_bytes, out.input));
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kDiscretize, footprint.discretize_bytes, out.discretize));
@@ -215,21 +247,8 @@ Status planRun(const GridSpec& grid, const LayerLoad& load, const RunFootprint& 
   MI_RETURN_IF_ERROR(budget.reserve(MemoryTag::kSlab, kept, out.kept_surface));
   out.kept_surface_bytes = kept;
 
-  if (requested_slabs <= 0) {
-    // Aim for the spill buffers to hold everything (no disk at all) when that fits, else give
-    // the slabs half of what is left.
-    const uint64_t left = budget.availableBytes();
-    const uint64_t spill_need =
-        stores
-            ? std::max(recordsBytes(load, safety, double(sizeof(LineRecord) + footprint.attribute_bytes)), stores_min)
-            : 0;
-    const uint64_t keep_all = left > spill_need ? left - spill_need : 0;
-    const uint64_t slab_budget = std::max(keep_all, (left - stores_min) / 2);
-    uint64_t needed = 0;
-    const uint64_t per_slab = std::max(uint64_t(double(slab_budget) / footprint.slab_factor), thinnest_one);
-    MI_RETURN_IF_ERROR(planSlabs(grid, load, per_slab, safety, out.slabs, needed, footprint.attribute_bytes,
-                                 footprint.bytes_per_line));
-  }
+  if (requested_slabs <= 0)
+    MI_RETURN_IF_ERROR(planSlabsInWhatIsLeft(grid, load, footprint, safety, thinnest_one, budget, out.slabs));
   out.slab_bytes =
       scaled(largestSlabBytes(grid, load, out.slabs, safety, footprint.attribute_bytes, footprint.bytes_per_line),
              footprint.slab_factor);
