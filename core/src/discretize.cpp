@@ -32,6 +32,10 @@ struct Projected {
 };
 
 // Scan conversion of one triangle against the lines parallel to axis w.
+// Longer than 60 lines on purpose: it is the exact predicate discretize.h documents, one loop
+// nest over the nodes of the triangle's projected box whose every step reads the setup before
+// it (projected corners, area and its sign, tie sign); its parts are commented where they are.
+// Cut, its parts would pass a dozen of those values per node, in the hottest loop of a run.
 void scanFamily(const GridSpec& grid, const std::array<GridPoint, 3>& tri, int w, std::vector<LineHit>& out,
                 std::vector<HitWeights>* weights) {
   // (u, v, w) is a cyclic permutation of (x, y, z), so the u-v orientation is the sign of the

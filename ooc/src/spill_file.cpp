@@ -108,31 +108,37 @@ SpillFrameEncoder::SpillFrameEncoder(int zstd_level) : cctx_(ZSTD_createCCtx()),
 
 SpillFrameEncoder::~SpillFrameEncoder() { ZSTD_freeCCtx(static_cast<ZSTD_CCtx*>(cctx_)); }
 
-Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> records, std::span<uint8_t> payload_in,
-                                 std::string& frame) {
-  MI_ASSERT(!records.empty() && payload_in.size() == records.size() * key.stride);
+namespace {
+
+// Sorts a slab's records by (line, intercept); with attributes (`stride` bytes each in
+// `payload`) through a permutation, so that each record's attributes follow it. `order`,
+// `sorted` and `attributes` are the encoder's scratch.
+void sortRecords(std::span<LineRecord> records, std::span<uint8_t> payload, size_t stride, std::vector<uint32_t>& order,
+                 std::vector<LineRecord>& sorted, std::vector<uint8_t>& attributes) {
   auto before = [](const LineRecord& a, const LineRecord& b) {
     return a.line != b.line ? a.line < b.line : a.intercept < b.intercept;
   };
-  const size_t stride = key.stride;
   if (stride == 0) {
     std::sort(records.begin(), records.end(), before);
-  } else {
-    // Sorted through a permutation so each record's attributes follow it.
-    order_.resize(records.size());
-    for (uint32_t i = 0; i < order_.size(); ++i) order_[i] = i;
-    std::sort(order_.begin(), order_.end(), [&](uint32_t a, uint32_t b) { return before(records[a], records[b]); });
-    sorted_.assign(records.begin(), records.end());
-    attributes_.assign(payload_in.begin(), payload_in.end());
-    for (size_t i = 0; i < order_.size(); ++i) {
-      records[i] = sorted_[order_[i]];
-      std::memcpy(payload_in.data() + i * stride, attributes_.data() + order_[i] * stride, stride);
-    }
+    return;
   }
-  // Structure stream first (it compresses well), positions after (they barely do).
-  std::string& structure = payload_;
+  order.resize(records.size());
+  for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return before(records[a], records[b]); });
+  sorted.assign(records.begin(), records.end());
+  attributes.assign(payload.begin(), payload.end());
+  for (size_t i = 0; i < order.size(); ++i) {
+    records[i] = sorted[order[i]];
+    std::memcpy(payload.data() + i * stride, attributes.data() + order[i] * stride, stride);
+  }
+}
+
+// The structure stream of sorted records (per line: the line gap, the record count - 1, then
+// per record the edge gap and the entering bit, as varints) and their fractions, 4 bytes each
+// little-endian (docs/spill_format.md).
+void encodeStructure(std::span<const LineRecord> records, std::string& structure, std::string& fracs) {
   structure.clear();
-  fracs_.resize(records.size() * 4);
+  fracs.resize(records.size() * 4);
   uint64_t next_line = 0;
   for (size_t i = 0; i < records.size();) {
     const uint32_t line = records[i].line;
@@ -145,11 +151,38 @@ Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> reco
       const Intercept v = records[k].intercept;
       putVarint(structure, (uint64_t(interceptEdge(v) - edge) << 1) | uint64_t(isEntering(v)));
       edge = interceptEdge(v);
-      storeLittleEndian<uint32_t>(fracs_.data() + 4 * k, interceptFrac(v));
+      storeLittleEndian<uint32_t>(fracs.data() + 4 * k, interceptFrac(v));
     }
     next_line = uint64_t(line) + 1;
     i = j;
   }
+}
+
+// The frame's header (docs/spill_format.md) in front of `compressed` bytes of a payload of
+// `payload_bytes`, with its checksum.
+void writeHeader(const SpillKey& key, uint64_t records, uint64_t payload_bytes, size_t compressed, char* h) {
+  storeLittleEndian<uint32_t>(h + 0, kSpillMagic);
+  storeLittleEndian<uint16_t>(h + 4, kSpillVersion);
+  h[6] = char(key.family);
+  h[7] = 0;
+  storeLittleEndian<uint32_t>(h + 8, key.slab);
+  storeLittleEndian<uint32_t>(h + 12, key.stride);
+  storeLittleEndian<uint64_t>(h + 16, records);
+  storeLittleEndian<uint64_t>(h + 24, payload_bytes);
+  storeLittleEndian<uint64_t>(h + 32, compressed);
+  storeLittleEndian<uint64_t>(h + kChecksumOffset, frameChecksum(h, h + kSpillHeaderBytes, compressed));
+}
+
+}  // namespace
+
+Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> records, std::span<uint8_t> payload_in,
+                                 std::string& frame) {
+  MI_ASSERT(!records.empty() && payload_in.size() == records.size() * key.stride);
+  const size_t stride = key.stride;
+  sortRecords(records, payload_in, stride, order_, sorted_, attributes_);
+  // Structure stream first (it compresses well), positions after (they barely do).
+  std::string& structure = payload_;
+  encodeStructure(records, structure, fracs_);
   std::string payload;
   payload.reserve(10 + structure.size() + fracs_.size() + payload_in.size());
   putVarint(payload, structure.size());
@@ -169,17 +202,7 @@ Status SpillFrameEncoder::encode(const SpillKey& key, std::span<LineRecord> reco
   if (ZSTD_isError(compressed))
     return ioError(std::string("zstd compression failed: ") + ZSTD_getErrorName(compressed));
   frame.resize(kSpillHeaderBytes + compressed);
-  char* h = frame.data();
-  storeLittleEndian<uint32_t>(h + 0, kSpillMagic);
-  storeLittleEndian<uint16_t>(h + 4, kSpillVersion);
-  h[6] = char(key.family);
-  h[7] = 0;
-  storeLittleEndian<uint32_t>(h + 8, key.slab);
-  storeLittleEndian<uint32_t>(h + 12, key.stride);
-  storeLittleEndian<uint64_t>(h + 16, records.size());
-  storeLittleEndian<uint64_t>(h + 24, payload.size());
-  storeLittleEndian<uint64_t>(h + 32, compressed);
-  storeLittleEndian<uint64_t>(h + kChecksumOffset, frameChecksum(h, h + kSpillHeaderBytes, compressed));
+  writeHeader(key, records.size(), payload.size(), compressed, frame.data());
   return Status::ok();
 }
 

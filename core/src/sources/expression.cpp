@@ -212,6 +212,8 @@ Status Expression::parse(const std::string& text, Expression& out) {
   return Status::ok();
 }
 
+// Longer than 60 lines on purpose: one switch of the stack machine with a short case per
+// instruction, evaluated at every grid node the expression's leaf covers.
 double Expression::value(const Vec3d& p) const {
   double stack[kMaxStack];
   int top = 0;
