@@ -103,6 +103,42 @@ class Router {
   const SlabPlan& plan_;
 };
 
+// Discretizes `count` triangles (and their corners' attributes, `layout`) into the thread's
+// scratch: each hit counted, a Z hit's winding summed per line, the records routed to their
+// slabs and flushed to `store` every kThreadRecords.
+void discretizeFaces(const GridSpec& grid, const Router& router, const AttributeLayout& layout, SlabStore& store,
+                     const CancelToken* cancel, DiscretizeScratch& s, const Triangle* triangles, const uint8_t* corners,
+                     size_t count) {
+  const uint32_t stride = layout.stride();
+  if (stride) s.value.resize(stride);
+  for (size_t t = 0; t < count; ++t) {
+    // A batch is a fixed count of faces but its cost grows with the faces' size in cells
+    // (a coarse mesh on a fine grid crosses thousands of lines per face): check per face.
+    if (cancel && cancel->requested()) return;
+    s.hits.clear();
+    s.weights.clear();
+    discretizeTriangle(grid, triangles[t], s.hits, stride ? &s.weights : nullptr);
+    for (size_t h = 0; h < s.hits.size(); ++h) {
+      const LineHit& hit = s.hits[h];
+      ++s.found;
+      if (hit.axis == Axis::kZ)
+        s.z_winding[size_t(hit.b) * size_t(grid.nodes[0]) + size_t(hit.a)] += isEntering(hit.intercept) ? 1 : -1;
+      if (stride) {
+        const uint8_t* corner = corners + t * 3 * stride;
+        interpolateAttributes(layout, {corner, corner + stride, corner + 2 * stride}, s.weights[h], s.value.data());
+      }
+      router.route(hit, [&](int slab, uint32_t line) {
+        s.records.push_back({uint32_t(slab) * kAxisCount + uint32_t(hit.axis), line, hit.intercept});
+        if (stride) s.payload.insert(s.payload.end(), s.value.begin(), s.value.end());
+      });
+    }
+    if (s.records.size() >= kThreadRecords) {
+      s.status = flushRecords(store, stride, s);
+      if (!s.status.isOk()) return;
+    }
+  }
+}
+
 }  // namespace
 
 Status MeshSlabSource::discretize() {
@@ -118,35 +154,8 @@ Status MeshSlabSource::discretize() {
 
   const AttributeLayout& layout = mesh_.attributeLayout();
   const uint32_t stride = layout.stride();
-  // Discretizes `count` triangles (and their corners' attributes) into the thread's scratch.
-  auto discretizeFaces = [&](DiscretizeScratch& s, const Triangle* triangles, const uint8_t* corners, size_t count) {
-    if (stride) s.value.resize(stride);
-    for (size_t t = 0; t < count; ++t) {
-      // A batch is a fixed count of faces but its cost grows with the faces' size in cells
-      // (a coarse mesh on a fine grid crosses thousands of lines per face): check per face.
-      if (cancel_ && cancel_->requested()) return;
-      s.hits.clear();
-      s.weights.clear();
-      discretizeTriangle(grid_, triangles[t], s.hits, stride ? &s.weights : nullptr);
-      for (size_t h = 0; h < s.hits.size(); ++h) {
-        const LineHit& hit = s.hits[h];
-        ++s.found;
-        if (hit.axis == Axis::kZ)
-          s.z_winding[size_t(hit.b) * size_t(grid_.nodes[0]) + size_t(hit.a)] += isEntering(hit.intercept) ? 1 : -1;
-        if (stride) {
-          const uint8_t* corner = corners + t * 3 * stride;
-          interpolateAttributes(layout, {corner, corner + stride, corner + 2 * stride}, s.weights[h], s.value.data());
-        }
-        router.route(hit, [&](int slab, uint32_t line) {
-          s.records.push_back({uint32_t(slab) * kAxisCount + uint32_t(hit.axis), line, hit.intercept});
-          if (stride) s.payload.insert(s.payload.end(), s.value.begin(), s.value.end());
-        });
-      }
-      if (s.records.size() >= kThreadRecords) {
-        s.status = flushRecords(store_, stride, s);
-        if (!s.status.isOk()) return;
-      }
-    }
+  auto discretizeBatch = [&](DiscretizeScratch& s, const Triangle* triangles, const uint8_t* corners, size_t count) {
+    discretizeFaces(grid_, router, layout, store_, cancel_, s, triangles, corners, count);
   };
   // One pass over the faces the view gives at once, then over the ones it deferred (an
   // out-of-core view's faces outside its vertex window): the records do not depend on the order.
@@ -156,12 +165,12 @@ Status MeshSlabSource::discretize() {
     if (stride) s.corners.resize((hi - lo) * 3 * stride);
     s.batch.resize(hi - lo);
     const size_t served = mesh_.passTriangles(lo, hi - lo, s.batch.data(), stride ? s.corners.data() : nullptr);
-    discretizeFaces(s, s.batch.data(), s.corners.data(), served);
+    discretizeBatch(s, s.batch.data(), s.corners.data(), served);
   });
   if (run.isOk()) {
     run = mesh_.finishPass([&](const FaceBlock& block) {
       DiscretizeScratch& s = scratch.local();
-      if (s.status.isOk()) discretizeFaces(s, block.triangles, block.attributes, block.count);
+      if (s.status.isOk()) discretizeBatch(s, block.triangles, block.attributes, block.count);
     });
   }
   if (run.isOk()) run = checkCancel(cancel_);
