@@ -49,6 +49,57 @@ size_t plyTypeSize(PlyType t) {
   return 1;
 }
 
+namespace {
+
+// The rest of a "format <format> <version>" line.
+Status parseFormatLine(std::string_view name, uint64_t line, TextCursor& cursor, PlyHeader& header) {
+  std::string_view tok;
+  if (!cursor.lineToken(tok)) return lineError(name, line, "format line without a format");
+  header.format = std::string(tok);
+  if (tok != "ascii" && tok != "binary_little_endian" && tok != "binary_big_endian")
+    return lineError(name, line, "unknown PLY format '" + header.format + "'");
+  return Status::ok();
+}
+
+// The rest of an "element <name> <count>" line.
+Status parseElementLine(std::string_view name, uint64_t line, TextCursor& cursor, PlyHeader& header) {
+  PlyElement element;
+  std::string_view tok, count_tok;
+  int64_t count = 0;
+  if (!cursor.lineToken(tok) || !cursor.lineToken(count_tok) || !parseInt64(count_tok, count) || count < 0)
+    return lineError(name, line, "malformed element line (expected: element <name> <count>)");
+  element.name = std::string(tok);
+  element.count = static_cast<uint64_t>(count);
+  element.line = line;
+  header.elements.push_back(std::move(element));
+  return Status::ok();
+}
+
+// The rest of a "property <type> <name>" or "property list <count type> <type> <name>" line,
+// added to the last element.
+Status parsePropertyLine(std::string_view name, uint64_t line, TextCursor& cursor, PlyHeader& header) {
+  if (header.elements.empty()) return lineError(name, line, "property before any element");
+  PlyProperty prop;
+  std::string_view type_tok, tok;
+  if (!cursor.lineToken(type_tok)) return lineError(name, line, "property without a type");
+  if (type_tok == "list") {
+    std::string_view count_tok;
+    prop.is_list = true;
+    if (!cursor.lineToken(count_tok) || !cursor.lineToken(type_tok))
+      return lineError(name, line, "malformed list property (expected: property list <count type> <type> <name>)");
+    if (!plyTypeFromName(count_tok, prop.count_type) || isFloatType(prop.count_type))
+      return lineError(name, line, "list count type '" + std::string(count_tok) + "' is not an integer type");
+  }
+  if (!plyTypeFromName(type_tok, prop.type))
+    return lineError(name, line, "unknown property type '" + std::string(type_tok) + "'");
+  if (!cursor.lineToken(tok)) return lineError(name, line, "property without a name");
+  prop.name = std::string(tok);
+  header.elements.back().props.push_back(std::move(prop));
+  return Status::ok();
+}
+
+}  // namespace
+
 Status parseHeader(std::string_view name, std::string_view bytes, PlyHeader& header) {
   // Checked first so a header cut mid-line is reported as such, not as a bad keyword.
   if (bytes.find("end_header") == std::string_view::npos) {
@@ -75,47 +126,10 @@ Status parseHeader(std::string_view name, std::string_view bytes, PlyHeader& hea
       cursor.skipLine();
       continue;
     }
-    if (tok == "format") {
-      if (!cursor.lineToken(tok)) return lineError(name, line, "format line without a format");
-      header.format = std::string(tok);
-      if (tok != "ascii" && tok != "binary_little_endian" && tok != "binary_big_endian") {
-        return lineError(name, line, "unknown PLY format '" + header.format + "'");
-      }
-    } else if (tok == "element") {
-      PlyElement element;
-      std::string_view count_tok;
-      int64_t count = 0;
-      if (!cursor.lineToken(tok) || !cursor.lineToken(count_tok) || !parseInt64(count_tok, count) || count < 0) {
-        return lineError(name, line, "malformed element line (expected: element <name> <count>)");
-      }
-      element.name = std::string(tok);
-      element.count = static_cast<uint64_t>(count);
-      element.line = line;
-      header.elements.push_back(std::move(element));
-    } else if (tok == "property") {
-      if (header.elements.empty()) return lineError(name, line, "property before any element");
-      PlyProperty prop;
-      std::string_view type_tok;
-      if (!cursor.lineToken(type_tok)) return lineError(name, line, "property without a type");
-      if (type_tok == "list") {
-        std::string_view count_tok;
-        prop.is_list = true;
-        if (!cursor.lineToken(count_tok) || !cursor.lineToken(type_tok)) {
-          return lineError(name, line, "malformed list property (expected: property list <count type> <type> <name>)");
-        }
-        if (!plyTypeFromName(count_tok, prop.count_type) || isFloatType(prop.count_type)) {
-          return lineError(name, line, "list count type '" + std::string(count_tok) + "' is not an integer type");
-        }
-      }
-      if (!plyTypeFromName(type_tok, prop.type)) {
-        return lineError(name, line, "unknown property type '" + std::string(type_tok) + "'");
-      }
-      if (!cursor.lineToken(tok)) return lineError(name, line, "property without a name");
-      prop.name = std::string(tok);
-      header.elements.back().props.push_back(std::move(prop));
-    } else {
-      return lineError(name, line, "unknown PLY header keyword " + quoted(tok));
-    }
+    if (tok == "format") MI_RETURN_IF_ERROR(parseFormatLine(name, line, cursor, header));
+    else if (tok == "element") MI_RETURN_IF_ERROR(parseElementLine(name, line, cursor, header));
+    else if (tok == "property") MI_RETURN_IF_ERROR(parsePropertyLine(name, line, cursor, header));
+    else return lineError(name, line, "unknown PLY header keyword " + quoted(tok));
     cursor.skipLine();
   }
   if (header.format.empty()) return lineError(name, 2, "PLY header has no format line");
