@@ -17,10 +17,10 @@ namespace mi::ooc {
 using WorkAfterRead = std::function<uint64_t(uint64_t vertices, uint64_t triangles)>;
 
 /// Reads `path` into `out` when the mesh fits in `limit` beside `taken` bytes already spoken for
-/// (the process, meshes read before) and the read's window (kReadWindowBytes), and the work after it (`after`) fits too. Otherwise
-/// kBudgetExceeded, with the message of budgetTooSmall (run_planner.h): the smallest budget that
-/// would work, from the mesh read or, when the read stopped at the cap, extrapolated from how far
-/// into the file it got. Other failures as readMesh.
+/// (the process, meshes read before) and the read's window (kReadWindowBytes), and the work after it (`after`) fits
+/// too. Otherwise kBudgetExceeded, with the message of budgetTooSmall (run_planner.h): the smallest budget that would
+/// work, from the mesh read or, when the read stopped at the cap, extrapolated from how far into the file it got. Other
+/// failures as readMesh.
 Status readMeshWithinBudget(const std::string& path, uint64_t limit, uint64_t taken, const WorkAfterRead& after,
                             IndexedMesh& out);
 
