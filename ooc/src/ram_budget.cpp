@@ -1,12 +1,17 @@
 #include "mi/ooc/ram_budget.h"
 
+#include <link.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "mi/face_batch.h"
 
@@ -178,14 +183,95 @@ void RamBudget::give(uint64_t bytes) {
   reserved_ -= std::min(reserved_, bytes);
 }
 
+namespace {
+
+// The objects loaded with the executable, which dl_iterate_phdr lists first: the libraries an
+// MPI rank opens later (its transports' plugins) are not among them.
+const size_t kStartupObjects = [] {
+  size_t n = 0;
+  dl_iterate_phdr([](dl_phdr_info*, size_t, void* count) { return ++*static_cast<size_t*>(count), 0; }, &n);
+  return n;
+}();
+
+struct Range {
+  uint64_t lo, hi;
+};
+
+// The address ranges of the objects loaded with the executable (its own and its libraries').
+std::vector<Range> startupObjectRanges() {
+  struct Walk {
+    std::vector<Range> ranges;
+    size_t seen = 0;
+  } walk;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void* data) {
+        Walk& w = *static_cast<Walk*>(data);
+        if (w.seen++ >= kStartupObjects) return 1;
+        for (int i = 0; i < info->dlpi_phnum; ++i) {
+          const auto& ph = info->dlpi_phdr[i];
+          if (ph.p_type == PT_LOAD)
+            w.ranges.push_back(
+                {uint64_t(info->dlpi_addr + ph.p_vaddr), uint64_t(info->dlpi_addr + ph.p_vaddr + ph.p_memsz)});
+        }
+        return 0;
+      },
+      &walk);
+  return walk.ranges;
+}
+
+}  // namespace
+
 uint64_t estimateProcessBytes(int threads) {
-  uint64_t resident = 0;
-  std::ifstream statm("/proc/self/statm");
-  uint64_t size_pages = 0, resident_pages = 0;
-  if (statm >> size_pages >> resident_pages) resident = resident_pages * uint64_t(sysconf(_SC_PAGESIZE));
-  // Allocator arenas and stacks grow with the workers (under 1/2 MiB each measured here), plus
-  // 2 MiB for the libraries' lazily touched pages.
-  return std::max<uint64_t>(resident, 4 * kMiB) + 2 * kMiB + uint64_t(std::max(threads, 1)) * kMiB / 2;
+  // Per mapping of /proc/self/smaps, its resident pages; but the code and read-only data of the
+  // executable and of the libraries loaded with it at their whole size. How many of those file
+  // pages are resident depends on the page cache, not on the run (the kernel maps the cached
+  // pages around each fault): they measured 5.8 to 6.2 MiB at plan time from run to run and copy
+  // to copy of one binary, and MaxRam.LodPyramidStaysUnderTheBudget, whose 40M was that close to
+  // a refusal, was refused in some runs. Their whole size bounds them whatever is cached, so the
+  // plan is the same for the same binary, input and options. The libraries opened later (an MPI
+  // rank's plugins, large and little used) count as resident. The main thread's stack is charged
+  // kStackBytes: its resident pages vary with where the kernel puts its top.
+  constexpr uint64_t kStackBytes = 256 * 1024;
+  const std::vector<Range> objects = startupObjectRanges();
+  const uint64_t page = uint64_t(sysconf(_SC_PAGESIZE));
+  uint64_t bytes = 0;
+  bool measured = false, in_object = false, stack = false;
+  std::ifstream smaps("/proc/self/smaps");
+  std::string line;
+  while (std::getline(smaps, line)) {
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos || colon > line.find(' ')) {
+      // A mapping's header: "start-end perms offset dev inode [path]".
+      std::istringstream header(line);
+      std::string range, perms, offset, dev, inode, path;
+      header >> range >> perms >> offset >> dev >> inode;
+      std::getline(header >> std::ws, path);
+      const uint64_t lo = std::strtoull(range.c_str(), nullptr, 16);  // up to the '-'
+      // An object's code and read-only data, not the gaps between its segments (no access,
+      // never resident) nor its writable data: the pages written there are the process's own,
+      // and its anonymous tail may have merged with the next anonymous mapping.
+      in_object =
+          perms.size() > 1 && perms[0] == 'r' && perms[1] != 'w' &&
+          std::any_of(objects.begin(), objects.end(), [&](Range r) { return lo >= r.lo / page * page && lo < r.hi; });
+      stack = path == "[stack]";
+      continue;
+    }
+    const std::string key = line.substr(0, colon);
+    if (stack || key != (in_object ? "Size" : "Rss")) continue;
+    bytes += std::strtoull(line.c_str() + colon + 1, nullptr, 10) * 1024;
+    measured = true;
+  }
+  if (measured) {
+    bytes += kStackBytes;
+  } else {
+    // Resident pages, with room for the libraries' lazily touched pages.
+    std::ifstream statm("/proc/self/statm");
+    uint64_t size_pages = 0, resident_pages = 0;
+    if (statm >> size_pages >> resident_pages) bytes = resident_pages * page;
+    bytes += 2 * kMiB;
+  }
+  // Allocator arenas and stacks grow with the workers (under 1/2 MiB each measured here).
+  return std::max<uint64_t>(bytes, 4 * kMiB) + uint64_t(std::max(threads, 1)) * kMiB / 2;
 }
 
 uint64_t estimateDiscretizeBytes(const GridSpec& grid, int threads, uint32_t attribute_bytes) {

@@ -151,10 +151,14 @@ TEST(MaxRam, IndexedPlyStaysUnderTheBudget) {
   const std::string dir = test::tempDir();
   const std::string input = dir + "/sphere.ply", output = dir + "/out.ply";
   ASSERT_TRUE(ooc::writeMesh(input, test::icosphere({0, 0, 0}, 1.0, 8), ooc::OutputFormat::kPlyBinary).isOk());
-  const uint64_t budget = uint64_t(40) << 20;
-  const Child c = runMimesh({"resample", input, "-o", output, "--cells", "8000000", "--max-ram", "40M", "--tmp-dir",
+  // The process part is charged 10.9M, which leaves the 7.5 MiB vertex array resident (it
+  // takes at most a quarter of the rest, planWindow). At 40M the array no longer fitted from a
+  // process part of 10.0M on (then a windowed run, refused), inside the 9.7M to 10.0M the
+  // process part was measured at from run to run.
+  const uint64_t budget = uint64_t(44) << 20;
+  const Child c = runMimesh({"resample", input, "-o", output, "--cells", "8000000", "--max-ram", "44M", "--tmp-dir",
                              dir, "-q", "--threads", "2"});
-  ASSERT_EQ(c.exit_code, 0);
+  ASSERT_EQ(c.exit_code, 0) << c.err;
   EXPECT_LE(c.peak_rss_bytes, budget);
   EXPECT_TRUE(std::filesystem::exists(output));
 }
@@ -272,14 +276,17 @@ TEST(MaxRam, BudgetNamedForRequestedSlabsWorks) {
                             24 * kMiB, output);
 }
 
+// The plan needs about 41.6M (the process part charged 10.9M). At 40M it was refused or not
+// as the measured process part varied, 9.7M to 10.0M with the pages the kernel had mapped of
+// the executable (RamBudget.ProcessPartDoesNotDependOnTheResidentPagesOfTheExecutable).
 TEST(MaxRam, LodPyramidStaysUnderTheBudget) {
   MI_SKIP_UNDER_SANITIZER();
   const std::string input = writeSphere("lods.stl", 6, ooc::OutputFormat::kStl);
   const std::string output = test::tempDir() + "/lods.ply";
-  const Child c = runMimesh({"resample", input, "-o", output, "--cells", "3e7", "--lods", "3", "--max-ram", "40M",
+  const Child c = runMimesh({"resample", input, "-o", output, "--cells", "3e7", "--lods", "3", "--max-ram", "44M",
                              "--tmp-dir", test::tempDir(), "-q", "--threads", "2"});
   ASSERT_EQ(c.exit_code, 0) << c.err;
-  EXPECT_LE(c.peak_rss_bytes, 40 * kMiB);
+  EXPECT_LE(c.peak_rss_bytes, 44 * kMiB);
   for (int level = 0; level < 3; ++level) expectClosedOutput(lodOutputPath(output, level));
 }
 

@@ -1,11 +1,15 @@
 // Spill files and the spill store: round trips, corruption detection, full and unwritable
 // disks, and spilled runs byte-identical to the in-memory run.
 #include <gtest/gtest.h>
+#include <link.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <xxhash.h>
 #include <zstd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "mi/ooc/budget_resample.h"
@@ -239,6 +243,39 @@ TEST(RamBudget, ParsesSizes) {
   EXPECT_EQ(budget.reserve(MemoryTag::kSlab, 600, r2).code(), StatusCode::kBudgetExceeded);
   r1.release();
   EXPECT_TRUE(budget.reserve(MemoryTag::kSlab, 600, r2).isOk());
+}
+
+uint64_t residentBytes() {
+  std::ifstream statm("/proc/self/statm");
+  uint64_t size = 0, resident = 0;
+  statm >> size >> resident;
+  return resident * uint64_t(sysconf(_SC_PAGESIZE));
+}
+
+// A plan's process part is the same whatever the kernel happens to have mapped of the
+// executable's pages (the cached pages around each fault): with this binary's read-only
+// segments unmapped (MADV_DONTNEED; they fault back in from the page cache as they run), the
+// estimate does not move. It used to measure them resident, and MaxRam.LodPyramidStaysUnderTheBudget
+// was refused in some runs and not in others.
+TEST(RamBudget, ProcessPartDoesNotDependOnTheResidentPagesOfTheExecutable) {
+  (void)estimateProcessBytes(2);
+  const uint64_t before = estimateProcessBytes(2), resident_before = residentBytes();
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void*) {
+        const uint64_t page = uint64_t(sysconf(_SC_PAGESIZE));
+        for (int i = 0; i < info->dlpi_phnum; ++i) {
+          const auto& ph = info->dlpi_phdr[i];
+          if (ph.p_type != PT_LOAD || (ph.p_flags & PF_W)) continue;
+          const uint64_t lo = (info->dlpi_addr + ph.p_vaddr + page - 1) / page * page;
+          const uint64_t hi = (info->dlpi_addr + ph.p_vaddr + ph.p_memsz) / page * page;
+          if (hi > lo) EXPECT_EQ(::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_DONTNEED), 0);
+        }
+        return 1;  // the executable only
+      },
+      nullptr);
+  const uint64_t resident_after = residentBytes();
+  ASSERT_LT(resident_after + (uint64_t(256) << 10), resident_before) << "no code page was unmapped";
+  EXPECT_EQ(estimateProcessBytes(2), before);
 }
 
 }  // namespace

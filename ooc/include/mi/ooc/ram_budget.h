@@ -91,8 +91,12 @@ class RamBudget {
   uint64_t peak_ = 0;
 };
 
-/// Resident bytes of the process before any stage allocates (measured from /proc/self/statm
-/// where available) plus allocator and stack slack for `threads` workers.
+/// What the process holds before any stage allocates, from /proc/self/smaps: the code and
+/// read-only data of the executable and of the libraries loaded with it at their whole size (how
+/// many of those pages are resident depends on the page cache, so that a measure of them would
+/// make the plan vary from run to run), every other mapping but the main stack as resident,
+/// plus 256 KiB of main stack and allocator and stack slack for `threads` workers. Without
+/// /proc/self/smaps: the resident size (statm) plus 2 MiB.
 uint64_t estimateProcessBytes(int threads);
 
 /// Working set of the discretizer: per thread a batch of triangles, its record buffers and
