@@ -2,6 +2,7 @@
 // one place a test's FileFaultInjector is consulted.
 #include "mi/ooc/file_io.h"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -11,6 +12,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <string_view>
 #include <utility>
 
 namespace mi::ooc {
@@ -202,6 +204,34 @@ Status File::close() {
 
 Status renameFile(const std::string& from, const std::string& to, const std::string& name) {
   if (::rename(from.c_str(), to.c_str()) != 0) return fileError(name, "rename onto " + to, errno);
+  return Status::ok();
+}
+
+Status makeDirectory(const std::string& path, const std::string& name) {
+  for (;;) {
+    size_t none = 0;
+    if (allowed(FileOp::kOpen, path, 0, none) && ::mkdir(path.c_str(), 0700) == 0) return Status::ok();
+    if (errno != EINTR) return fileError(name.empty() ? path : name, "create directory", errno);
+  }
+}
+
+bool removePath(const std::string& path) { return ::unlink(path.c_str()) == 0 || ::rmdir(path.c_str()) == 0; }
+
+Status listDirectory(const std::string& path, std::vector<std::string>& names) {
+  names.clear();
+  File dir;
+  MI_RETURN_IF_ERROR(File::open(path, O_RDONLY | O_DIRECTORY | O_NOFOLLOW, dir, 0, path, "list directory"));
+  DIR* stream = ::fdopendir(dir.fd());
+  if (stream == nullptr) return fileError(path, "list directory", errno);
+  dir.release();  // closedir closes it
+  errno = 0;
+  while (const dirent* entry = ::readdir(stream)) {
+    const std::string_view name = entry->d_name;
+    if (name != "." && name != "..") names.emplace_back(name);
+  }
+  const int err = errno;
+  ::closedir(stream);
+  if (err != 0) return fileError(path, "list directory", err);
   return Status::ok();
 }
 

@@ -171,7 +171,7 @@ class MeshFileWriter::PartFile {
   PartFile& operator=(const PartFile&) = delete;
   ~PartFile() {
     file_ = File();
-    ::unlink(path_.c_str());
+    removePath(path_);
   }
 
   static Status create(const std::string& path, std::unique_ptr<PartFile>& out) {

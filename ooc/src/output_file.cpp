@@ -125,7 +125,7 @@ OutputFile::OutputFile(std::string path, std::string target, bool in_place, File
 
 OutputFile::~OutputFile() {
   file_ = File();
-  if (!committed_ && !tmp_path_.empty()) ::unlink(tmp_path_.c_str());
+  if (!committed_ && !tmp_path_.empty()) removePath(tmp_path_);
 }
 
 Status OutputFile::open(const std::string& path, std::unique_ptr<OutputFile>& out, const CancelToken* cancel) {
@@ -182,7 +182,7 @@ Status OutputFile::commit() {
 }
 
 void OutputFile::removeCommitted() {
-  if (committed_ && !in_place_) ::unlink(target_.c_str());
+  if (committed_ && !in_place_) removePath(target_);
 }
 
 Status writeOutputFile(const std::string& path, const std::string& text) {

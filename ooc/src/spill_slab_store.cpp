@@ -39,8 +39,7 @@ Status SpillManager::create(const std::string& requested_tmp_dir, uint64_t disk_
   removeStaleSpillDirectories(tmp_dir);
   const std::string dir = spillDirectoryPath(tmp_dir, ::getpid(), g_dir_counter.fetch_add(1));
   if (dir.size() + 32 >= PATH_MAX) return ioError("temporary directory " + tmp_dir + ": path too long");
-  if (::mkdir(dir.c_str(), 0700) != 0)
-    return ioError("cannot create spill directory " + dir + ": " + std::strerror(errno));
+  MI_RETURN_IF_ERROR(makeDirectory(dir, "spill directory " + dir));
   out.reset(new SpillManager(dir, disk_cap_bytes));
   return Status::ok();
 }
@@ -94,7 +93,7 @@ Status SpillManager::takeFile(uint32_t slab, Axis family, std::string& bytes) {
   }
   const std::string path = filePath(slab, family);
   MI_RETURN_IF_ERROR(readWholeFile(path, bytes));
-  ::unlink(path.c_str());
+  removePath(path);
   std::lock_guard lock(mutex_);
   exists_[index] = 0;
   on_disk_ -= std::min<uint64_t>(on_disk_.load(), bytes.size());
@@ -104,9 +103,9 @@ Status SpillManager::takeFile(uint32_t slab, Axis family, std::string& bytes) {
 void SpillManager::removeAll() {
   std::lock_guard lock(mutex_);
   for (size_t i = 0; i < exists_.size(); ++i)
-    if (exists_[i]) ::unlink(filePath(uint32_t(i / kAxisCount), Axis(i % kAxisCount)).c_str());
+    if (exists_[i]) removePath(filePath(uint32_t(i / kAxisCount), Axis(i % kAxisCount)));
   exists_.clear();
-  ::rmdir(dir_.c_str());
+  removePath(dir_);
 }
 
 struct SpillSlabStore::Bucket {

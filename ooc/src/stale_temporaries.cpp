@@ -5,16 +5,15 @@
 
 #include <cerrno>
 #include <charconv>
-#include <filesystem>
 #include <optional>
 #include <string_view>
-#include <system_error>
+#include <vector>
+
+#include "mi/ooc/file_io.h"
 
 namespace mi::ooc {
 
 namespace {
-
-namespace fs = std::filesystem;
 
 constexpr std::string_view kOutputMarker = ".tmp-";
 constexpr std::string_view kSpillPrefix = "mimesh-";
@@ -45,11 +44,6 @@ std::optional<long> stalePid(std::string_view stem) {
   return pid;
 }
 
-bool removeFile(const fs::path& p) {
-  std::error_code ec;
-  return fs::remove(p, ec);
-}
-
 // Spill files are "s<slab>-<x|y|z>.spill"; "faces.stl" is the dereferenced input of runs
 // before the dereference files became unnamed (O_TMPFILE).
 bool isSpillName(std::string_view name) {
@@ -74,16 +68,18 @@ std::string spillDirectoryPath(const std::string& tmp_dir, long pid, uint64_t n)
 bool processIsGone(long pid) { return ::kill(pid_t(pid), 0) != 0 && errno == ESRCH; }
 
 uint64_t removeStaleOutputTemporaries(const std::string& output_path) {
-  fs::path dir = fs::path(output_path).parent_path();
-  if (dir.empty()) dir = ".";
-  std::error_code ec;
+  const size_t slash = output_path.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : output_path.substr(0, slash);
+  const std::string prefix = slash == std::string::npos ? "" : output_path.substr(0, slash + 1);
+  std::vector<std::string> names;
+  if (!listDirectory(dir, names).isOk()) return 0;
   uint64_t removed = 0;
-  const std::string own_temporary = fs::path(output_path).filename().string() + std::string(kOutputMarker);
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
+  const std::string own_temporary =
+      (slash == std::string::npos ? output_path : output_path.substr(slash + 1)) + std::string(kOutputMarker);
+  for (const std::string& name : names) {
     // This very output's temporary (a report has no parts to identify it by).
     if (name.size() > own_temporary.size() && name.rfind(own_temporary, 0) == 0 && stalePid(name)) {
-      removed += removeFile(it->path());
+      removed += removePath(prefix + name);
       continue;
     }
     for (std::string_view part : {kVertexPartSuffix, kTrianglePartSuffix}) {
@@ -91,30 +87,30 @@ uint64_t removeStaleOutputTemporaries(const std::string& output_path) {
       const std::string stem = name.substr(0, name.size() - part.size());
       if (!stalePid(stem)) continue;
       // The part, and the assembled file when the run died while assembling it.
-      removed += removeFile(it->path());
-      removed += removeFile(dir / stem);
+      removed += removePath(prefix + name);
+      removed += removePath(prefix + stem);
     }
   }
   return removed;
 }
 
 uint64_t removeStaleSpillDirectories(const std::string& tmp_dir) {
-  std::error_code ec;
+  std::vector<std::string> names, files;
+  if (!listDirectory(tmp_dir, names).isOk()) return 0;
   uint64_t removed = 0;
-  for (fs::directory_iterator it(tmp_dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
+  for (const std::string& name : names) {
     if (name.rfind(kSpillPrefix, 0) != 0) continue;
     const std::string_view rest = std::string_view(name).substr(kSpillPrefix.size());
     const size_t dash = rest.find('-');
     if (dash == std::string_view::npos || !parseNumber(rest.substr(dash + 1))) continue;
     const auto pid = parsePid(rest.substr(0, dash));
-    std::error_code type_ec;
-    if (!pid || *pid == long(::getpid()) || !fs::is_directory(it->symlink_status(type_ec)) || !processIsGone(*pid))
-      continue;
-    std::error_code inner_ec;
-    for (fs::directory_iterator f(it->path(), inner_ec); !inner_ec && f != end; f.increment(inner_ec))
-      if (isSpillName(f->path().filename().string())) removed += removeFile(f->path());
-    removed += removeFile(it->path());  // only once empty: a stranger's file keeps it
+    if (!pid || *pid == long(::getpid()) || !processIsGone(*pid)) continue;
+    // Not a directory, or a symbolic link (not followed): not a spill directory.
+    const std::string dir = tmp_dir + "/" + name;
+    if (!listDirectory(dir, files).isOk()) continue;
+    for (const std::string& file : files)
+      if (isSpillName(file)) removed += removePath(dir + "/" + file);
+    removed += removePath(dir);  // only once empty: a stranger's file keeps it
   }
   return removed;
 }

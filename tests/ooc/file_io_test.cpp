@@ -9,10 +9,12 @@
 #include <gtest/gtest.h>
 #include <zstd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include "mi/ooc/budget_resample.h"
 #include "mi/ooc/external_dereference.h"
@@ -207,6 +209,57 @@ TEST(FileLayer, DeviceErrorReadingASpillFileBackFailsNamingIt) {
   rule.writes = false;
   rule.read_errno = EIO;
   expectSpilledRunFails("eio-spill-read", rule, StatusCode::kIoError, "read failed at byte 0: Input/output error");
+}
+
+TEST(FileLayer, SpillDirectoryThatCannotBeMadeFailsTheRunNamingIt) {
+  const Fixture f = makeFixture("mkdir-refused");
+  FileFaults::Rule rule;
+  rule.writes = false;
+  rule.opens = true;
+  rule.open_errno = EACCES;
+  rule.match = [&](const std::string& name) { return name.rfind(f.tmp + "/mimesh-", 0) == 0; };
+  Status s;
+  {
+    const FileFaults faults(rule);
+    s = runFile(f.input, f.output, f.tmp);
+  }
+  EXPECT_EQ(s.code(), StatusCode::kIoError) << s.message();
+  EXPECT_TRUE(contains(s.message(), "spill directory " + f.tmp + "/mimesh-")) << s.message();
+  EXPECT_TRUE(contains(s.message(), "create directory failed: Permission denied")) << s.message();
+  expectNothingLeft(f);
+}
+
+TEST(FileLayer, DirectoriesAreMadeListedAndRemovedThroughTheLayer) {
+  const std::string tmp = test::freshTempDir("directories");
+  const std::string dir = tmp + "/made";
+  FileFaults::Rule rule;
+  rule.writes = false;
+  rule.opens = true;
+  rule.interrupt_every_other = true;
+  {
+    const FileFaults faults(rule);
+    ASSERT_TRUE(makeDirectory(dir).isOk());  // its first call is interrupted, then retried
+    EXPECT_GE(faults.interrupted(), 1u);
+  }
+  EXPECT_EQ(makeDirectory(dir).code(), StatusCode::kIoError);  // exists
+  for (const char* name : {"a", "b"}) std::ofstream(dir + "/" + name) << name;
+  std::vector<std::string> names;
+  ASSERT_TRUE(listDirectory(dir, names).isOk());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"a", "b"}));
+  // A symbolic link to a directory is not followed; a file is not a directory.
+  fs::create_directory_symlink(dir, tmp + "/link");
+  const Status link = listDirectory(tmp + "/link", names);
+  EXPECT_EQ(link.code(), StatusCode::kIoError);
+  EXPECT_TRUE(contains(link.message(), tmp + "/link: list directory failed")) << link.message();
+  EXPECT_FALSE(listDirectory(dir + "/a", names).isOk());
+  EXPECT_FALSE(removePath(dir));  // still holds a and b
+  EXPECT_TRUE(removePath(dir + "/a"));
+  EXPECT_TRUE(removePath(dir + "/b"));
+  EXPECT_TRUE(removePath(dir));
+  EXPECT_FALSE(removePath(dir));
+  EXPECT_TRUE(removePath(tmp + "/link"));
+  EXPECT_EQ(test::entryCount(tmp), 0u) << othersIn(tmp);
 }
 
 TEST(FileLayer, FullDiskInADereferenceFileFailsNamingIt) {

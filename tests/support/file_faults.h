@@ -28,6 +28,7 @@ class FileFaults final : public ooc::FileFaultInjector {
     uint64_t fail_at_byte = UINT64_MAX;
     int fail_errno = ENOSPC;
     int read_errno = 0;  ///< non-zero: every matching read fails with it (a failing device)
+    int open_errno = 0;  ///< non-zero: every matching open or mkdir fails with it (EACCES, EMFILE...)
   };
 
   explicit FileFaults(Rule rule) : rule_(std::move(rule)) { previous_ = ooc::setFileFaultInjector(this); }
@@ -45,6 +46,11 @@ class FileFaults final : public ooc::FileFaultInjector {
     if (rule_.interrupt_every_other && (calls_ & 1)) {
       ++interrupted_;
       return -EINTR;
+    }
+    if (op == ooc::FileOp::kOpen && rule_.open_errno != 0) {
+      ++failed_;
+      failed_names_ += name + "\n";
+      return -rule_.open_errno;
     }
     if (op == ooc::FileOp::kRead && rule_.read_errno != 0) {
       ++failed_;

@@ -1,6 +1,7 @@
-// The file layer of mi_ooc: every read, write, rename and mapping of a file mimesh makes goes
-// through here (outputs and their part files, spill files, the dereference's unnamed files,
-// decompressed inputs, mapped inputs). The loops continue short transfers and interrupted calls
+// The file layer of mi_ooc: every read, write, rename, removal and mapping of a file mimesh makes,
+// and the directories it makes and lists, go through here (outputs and their part files, spill
+// files and their directory, the dereference's unnamed files, decompressed inputs, mapped inputs,
+// the sweep for a dead run's temporaries). The loops continue short transfers and interrupted calls
 // (EINTR); a refusal of the system is a Status naming the file and the byte it happened at
 // (kNoSpace for a full disk or quota, else kIoError). Tests make the layer fail through a
 // FileFaultInjector (below). Internal to mi_ooc: not an installed header.
@@ -11,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "mi/status.h"
 
@@ -79,6 +81,17 @@ class File {
 /// rename(2) `from` onto `to`; errors name `name` ("<name>: rename onto <to> failed: ...").
 Status renameFile(const std::string& from, const std::string& to, const std::string& name);
 
+/// mkdir(2) of `path`, private to the user (0700); errors name `name` (default: the path).
+Status makeDirectory(const std::string& path, const std::string& name = {});
+/// Removes the file, or else the empty directory, at `path` (unlink(2), then rmdir(2)): true
+/// when it did. For cleanup after a run succeeded or failed, where a failure has no one to be
+/// reported to: a missing path or a directory still holding files is left as it is.
+bool removePath(const std::string& path);
+/// The names of the entries of the directory `path` (without "." and ".."), in the order the
+/// file system gives them. A symbolic link is not followed: it fails as a non-directory does
+/// ("<path>: list directory failed: ...").
+Status listDirectory(const std::string& path, std::vector<std::string>& names);
+
 /// How a mapping will be read (madvise(2) advice).
 enum class Access { kSequential, kPopulate, kDrop };
 
@@ -115,7 +128,7 @@ void dropPagesWithin(const char* from, const char* to);
 
 // ---- Fault injection (tests) -----------------------------------------------------------------
 
-/// The transfer about to be made.
+/// The call about to be made: kOpen for open(2) and mkdir(2), which make or find a file.
 enum class FileOp { kOpen, kRead, kWrite };
 
 /// A test's way to make the layer fail. Installed, it is asked before every system call of the
