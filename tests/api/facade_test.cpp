@@ -160,7 +160,9 @@ TEST(Facade, LodLevelZeroIsThePlainRunAndLevelsShrink) {
   EXPECT_EQ(levels[0].indices, plain.indices);
   for (size_t l = 0; l < levels.size(); ++l) {
     test::expectWatertightManifoldOriented(toIndexed(levels[l]));
-    if (l > 0) EXPECT_LT(levels[l].triangleCount(), levels[l - 1].triangleCount());
+    if (l > 0) {
+      EXPECT_LT(levels[l].triangleCount(), levels[l - 1].triangleCount());
+    }
   }
   EXPECT_EQ(resampleLods(refOf(input), 9, options, levels).code(), StatusCode::kInvalidArgument);
 }

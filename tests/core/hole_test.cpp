@@ -136,7 +136,9 @@ TEST(LoopTriangulation, GreedyFallbackIsNearLinearAndClosesTheLoopExactly) {
     const uint32_t a = uint32_t(key >> 32), b = uint32_t(key);
     EXPECT_EQ(count, 1) << "edge " << a << "-" << b << " doubled";
     const bool loop_edge = b == (a + 1) % n;
-    if (!loop_edge) EXPECT_EQ(directed.count(uint64_t(b) << 32 | a), 1u) << "diagonal " << a << "-" << b << " open";
+    if (!loop_edge) {
+      EXPECT_EQ(directed.count(uint64_t(b) << 32 | a), 1u) << "diagonal " << a << "-" << b << " open";
+    }
   }
   for (size_t k = 0; k < n; ++k) EXPECT_EQ(directed.count(uint64_t(k) << 32 | (k + 1) % n), 1u) << "loop edge " << k;
 }

@@ -84,7 +84,9 @@ TEST_P(BadFileCase, FailsCleanlyNamingTheFileAndPlace) {
   EXPECT_NE(r.exit_code, 0) << r.err;
   EXPECT_LT(r.exit_code, 128) << "killed by a signal: " << r.err;
   EXPECT_NE(r.err.find(input), std::string::npos) << r.err;
-  if (!bad.where.empty()) EXPECT_NE(r.err.find(": " + bad.where), std::string::npos) << r.err;
+  if (!bad.where.empty()) {
+    EXPECT_NE(r.err.find(": " + bad.where), std::string::npos) << r.err;
+  }
   EXPECT_FALSE(fileExists(output));
 }
 

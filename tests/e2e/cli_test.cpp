@@ -169,7 +169,9 @@ int smallestBudgetMiB(const std::vector<std::string>& args) {
     std::vector<std::string> a = args;
     a.insert(a.end(), {"--max-ram", std::to_string(mib) + "M"});
     const test::CliResult r = test::runMimesh(a);
-    if (r.exit_code != 0) EXPECT_NE(r.err.find("too small"), std::string::npos) << r.err;
+    if (r.exit_code != 0) {
+      EXPECT_NE(r.err.find("too small"), std::string::npos) << r.err;
+    }
     return std::pair<bool, std::string>(r.exit_code == 0, r.err);
   };
   int lo = 1, hi = 1;  // lo fails, hi runs

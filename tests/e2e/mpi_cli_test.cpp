@@ -75,7 +75,9 @@ std::string singleProcessBytes() {
     const CliResult r = runMimesh(args);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     // It spills at 48M; under AddressSanitizer the budget it needs holds every slab in RAM.
-    if (kSanitizerBudgetMiB == 0) EXPECT_GT(readJson(json)["spill"]["intercepts_spilled"].get<uint64_t>(), 0u);
+    if (kSanitizerBudgetMiB == 0) {
+      EXPECT_GT(readJson(json)["spill"]["intercepts_spilled"].get<uint64_t>(), 0u);
+    }
     return readFileBytes(out);
   }();
   return bytes;

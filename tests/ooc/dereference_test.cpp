@@ -161,7 +161,9 @@ TEST(WindowedMesh, WindowBlocksAndJoinGiveTheCornersAndAttributesOfTheResidentAr
       if (shuffled) {
         EXPECT_GT(stats.outlier_faces, sphere.triangles.size() * 9 / 10);
         // One thread: blocks of 128 vertices, most faces span two, more than one face block.
-        if (threads == 1) EXPECT_GE(stats.face_blocks, 2u);
+        if (threads == 1) {
+          EXPECT_GE(stats.face_blocks, 2u);
+        }
       } else {
         EXPECT_GT(stats.outlier_faces, 0u);
         EXPECT_LT(stats.outlier_faces, sphere.triangles.size() / 2);  // both paths serve many

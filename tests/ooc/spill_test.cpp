@@ -268,7 +268,9 @@ TEST(RamBudget, ProcessPartDoesNotDependOnTheResidentPagesOfTheExecutable) {
           if (ph.p_type != PT_LOAD || (ph.p_flags & PF_W)) continue;
           const uint64_t lo = (info->dlpi_addr + ph.p_vaddr + page - 1) / page * page;
           const uint64_t hi = (info->dlpi_addr + ph.p_vaddr + ph.p_memsz) / page * page;
-          if (hi > lo) EXPECT_EQ(::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_DONTNEED), 0);
+          if (hi > lo) {
+            EXPECT_EQ(::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_DONTNEED), 0);
+          }
         }
         return 1;  // the executable only
       },
