@@ -257,7 +257,10 @@ uint64_t residentBytes() {
 // segments unmapped (MADV_DONTNEED; they fault back in from the page cache as they run), the
 // estimate does not move. It used to measure them resident, and MaxRam.LodPyramidStaysUnderTheBudget
 // was refused in some runs and not in others.
+// Under AddressSanitizer the estimate's anonymous part moves with the runtime's own allocations
+// (116 KiB between two calls in the CI's ASan build), so the equality does not apply there.
 TEST(RamBudget, ProcessPartDoesNotDependOnTheResidentPagesOfTheExecutable) {
+  MI_SKIP_UNDER_SANITIZER();
   (void)estimateProcessBytes(2);
   const uint64_t before = estimateProcessBytes(2), resident_before = residentBytes();
   dl_iterate_phdr(
