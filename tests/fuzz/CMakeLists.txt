@@ -6,7 +6,8 @@ foreach(target ply_fuzz obj_fuzz off_fuzz stl_fuzz spill_fuzz mapped_fuzz expres
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
 # The scene parser lives with the CLI: the target compiles it in.
-add_executable(csg_scene_fuzz csg_scene_fuzz.cpp ${PROJECT_SOURCE_DIR}/tools/mimesh/csg_scene.cpp)
+add_executable(csg_scene_fuzz csg_scene_fuzz.cpp ${PROJECT_SOURCE_DIR}/tools/mimesh/csg_scene.cpp
+                              ${PROJECT_SOURCE_DIR}/tools/mimesh/bool_op_names.cpp)
 target_include_directories(csg_scene_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/tools/mimesh)
 target_link_libraries(csg_scene_fuzz PRIVATE mi_ooc mi_core nlohmann_json::nlohmann_json mi_warnings)
 target_link_options(csg_scene_fuzz PRIVATE -fsanitize=fuzzer)

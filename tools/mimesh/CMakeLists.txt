@@ -1,7 +1,7 @@
 # The subcommands, shared by mimesh and mimesh-mpi; main.cpp and resample_command.cpp differ
 # between the two (MI_WITH_MPI) and are compiled for each.
 add_library(mimesh_cli OBJECT cli_options.cpp progress_line.cpp run_report.cpp compare_command.cpp
-  check_command.cpp pyramid_run.cpp boolean_command.cpp csg_command.cpp csg_scene.cpp solid_run.cpp interrupt.cpp
+  check_command.cpp pyramid_run.cpp boolean_command.cpp csg_command.cpp csg_scene.cpp bool_op_names.cpp solid_run.cpp interrupt.cpp
   batch_command.cpp batch_item.cpp batch_list.cpp batch_summary.cpp run_result.cpp)
 target_link_libraries(mimesh_cli PUBLIC mi_ooc mi_analysis mi_core CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
   PRIVATE mi_warnings)

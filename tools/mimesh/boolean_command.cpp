@@ -7,6 +7,7 @@
 #include <string>
 #include <thread>
 
+#include "bool_op_names.h"
 #include "commands.h"
 #include "interrupt.h"
 #include "mi/mesh_slab_source.h"

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "bool_op_names.h"
 #include "mi/ooc/mesh_reader.h"
 #include "solid_run.h"
 

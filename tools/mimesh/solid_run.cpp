@@ -13,14 +13,6 @@
 
 namespace mi::cli {
 
-const std::map<std::string, BoolOp>& boolOpNames() {
-  static const std::map<std::string, BoolOp> names{{"union", BoolOp::kUnion},
-                                                   {"intersection", BoolOp::kIntersection},
-                                                   {"difference", BoolOp::kDifference},
-                                                   {"xor", BoolOp::kSymmetricDifference}};
-  return names;
-}
-
 void addSolidOptions(CLI::App& cmd, SolidArgs& args) {
   cmd.add_option("-o,--output", args.output, "Output mesh (.ply binary, .obj, .stl)")->required();
   addGridFlags(cmd, args.grid);

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <map>
 #include <optional>
 #include <string>
 
@@ -24,10 +23,6 @@ struct SolidArgs {
   bool quiet = false, progress = false;
   std::string attributes = "all";  ///< --attributes of the mesh operands
 };
-
-/// The boolean operations by name: `mimesh boolean OP` (checked by CLI11) and the "op" of a CSG
-/// scene's operator (docs/csg.md) take these names and no others.
-const std::map<std::string, BoolOp>& boolOpNames();
 
 /// Adds -o, --cells | --cell-size | --resolution, --format, --threads, --slabs, --json, -q,
 /// --progress, --attributes.
