@@ -56,6 +56,15 @@ TEST(Expression, ErrorsNameTheColumn) {
   EXPECT_NE(s.message().find("2 arguments"), std::string::npos) << s.message();
   EXPECT_EQ(Expression::parse("", e).code(), StatusCode::kParseError);
   EXPECT_EQ(Expression::parse("x y", e).code(), StatusCode::kParseError);
+  // An evaluation stack deeper than 64 values (here 65 operands waiting for their '+') names
+  // the column just past the operand that made it too deep (the 65th x, column 193); the fuzzer
+  // found it named none.
+  std::string deep;
+  for (int i = 0; i < 65; ++i) deep += "x+(";
+  deep += "x" + std::string(65, ')');
+  s = Expression::parse(deep, e);
+  EXPECT_EQ(s.code(), StatusCode::kParseError);
+  EXPECT_NE(s.message().find("expression, column 194: nests deeper than 64 values"), std::string::npos) << s.message();
 }
 
 IndexedMesh convert(const ScalarField& f, const Affine& to_world, const Aabb& box, double h, int slabs = 2) {

@@ -52,6 +52,9 @@ constexpr Function kFunctions[] = {
 // sensible expression gets there.
 constexpr int kMaxNesting = 256;
 
+// Evaluation stacks are this deep at most; deeper expressions are refused at parse time.
+constexpr int kMaxStack = 64;
+
 // Recursive descent over the grammar of expression.h, emitting postfix code.
 class Parser {
  public:
@@ -61,6 +64,10 @@ class Parser {
     MI_RETURN_IF_ERROR(expr());
     skipSpace();
     if (pos_ != text_.size()) return error("unexpected '" + std::string(1, text_[pos_]) + "'");
+    if (too_deep_at_ > 0) {
+      pos_ = too_deep_at_ - 1;
+      return error("nests deeper than " + std::to_string(kMaxStack) + " values on the evaluation stack");
+    }
     code = std::move(code_);
     max_depth = max_depth_;
     return Status::ok();
@@ -86,6 +93,7 @@ class Parser {
     code_.push_back({op, constant});
     depth_ += 1 - pops;
     max_depth_ = std::max(max_depth_, depth_);
+    if (depth_ > kMaxStack && too_deep_at_ == 0) too_deep_at_ = pos_ + 1;
   }
 
   Status expr() {
@@ -197,17 +205,14 @@ class Parser {
   std::vector<Instruction> code_;
   int depth_ = 0, max_depth_ = 0;
   int nesting_ = 0;
+  size_t too_deep_at_ = 0;  // 1 + the position where the stack first passed kMaxStack; 0: never
 };
-
-// Evaluation stacks are this deep at most; deeper expressions are refused at parse time.
-constexpr int kMaxStack = 64;
 
 }  // namespace
 
 Status Expression::parse(const std::string& text, Expression& out) {
   Expression e;
   MI_RETURN_IF_ERROR(Parser(text).run(e.code_, e.max_depth_));
-  if (e.max_depth_ > kMaxStack) return parseError("expression nests deeper than " + std::to_string(kMaxStack));
   out = std::move(e);
   return Status::ok();
 }
