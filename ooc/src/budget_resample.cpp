@@ -1,6 +1,5 @@
 #include "mi/ooc/budget_resample.h"
 
-#include <sys/stat.h>
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
@@ -142,8 +141,7 @@ Status readTextInput(const std::string& input, const BudgetOptions& options, uin
   if (inflated.isOpen()) {
     (void)inflated.size(text_bytes);
   } else {
-    struct stat st {};
-    if (::stat(input.c_str(), &st) == 0) text_bytes = uint64_t(st.st_size);
+    text_bytes = fileBytes(input);
   }
   const Status read =
       readMeshWithinCap(input, std::move(inflated), name, limit - std::min(limit, floor), held.in_ram, &read_report);

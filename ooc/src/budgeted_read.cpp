@@ -1,10 +1,9 @@
 #include "mi/ooc/budgeted_read.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cmath>
 
+#include "mi/ooc/file_io.h"
 #include "mi/ooc/ram_budget.h"
 #include "mi/ooc/run_planner.h"
 
@@ -14,9 +13,13 @@ namespace {
 
 // An indexed mesh of a closed surface has about half as many vertices as triangles: 24 B of
 // position per vertex and 12 B of indices per triangle make 24 B a triangle.
-constexpr double kMeshBytesPerTriangle = 24;
+constexpr double kMeshBytesPerTriangle = double(sizeof(Vec3d)) / 2 + double(sizeof(TriangleIndices));
 
 }  // namespace
+
+uint64_t meshBytes(uint64_t vertices, uint64_t triangles) {
+  return vertices * sizeof(Vec3d) + triangles * sizeof(TriangleIndices);
+}
 
 uint64_t extrapolatedMeshBytes(uint64_t mesh_bytes, uint64_t offset, uint64_t file_bytes) {
   // While its vectors grow the mesh takes up to 2.5 times its data (a growing vector holds its
@@ -42,9 +45,7 @@ Status readMeshWithinBudget(const std::string& path, uint64_t limit, uint64_t ta
   // name a budget that works.
   const Status read = readMesh(path, out, &report, std::max<uint64_t>(1, limit - std::min(limit, taken)));
   if (read.code() == StatusCode::kBudgetExceeded && report.mesh_over_cap_offset > 0) {
-    struct stat st {};
-    const uint64_t file_bytes = ::stat(path.c_str(), &st) == 0 ? uint64_t(st.st_size) : 0;
-    const uint64_t mesh = extrapolatedMeshBytes(report, file_bytes);
+    const uint64_t mesh = extrapolatedMeshBytes(report, fileBytes(path));
     uint64_t triangles = report.declared_triangles, vertices = report.declared_vertices;
     if (report.declared_mesh_bytes == 0) {
       triangles = uint64_t(double(mesh) / kMeshBytesPerTriangle);

@@ -207,6 +207,11 @@ Status renameFile(const std::string& from, const std::string& to, const std::str
   return Status::ok();
 }
 
+uint64_t fileBytes(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 ? uint64_t(st.st_size) : 0;
+}
+
 Status makeDirectory(const std::string& path, const std::string& name) {
   for (;;) {
     size_t none = 0;

@@ -1,5 +1,4 @@
 // `mimesh compare A B`: Metro-style distances between two meshes (mesh_compare.h).
-#include <sys/stat.h>
 #include <tbb/task_arena.h>
 
 #include <cstdio>
@@ -9,6 +8,7 @@
 #include "commands.h"
 #include "mi/mesh_compare.h"
 #include "mi/ooc/budgeted_read.h"
+#include "mi/ooc/file_io.h"
 #include "mi/ooc/mesh_reader.h"
 #include "mi/ooc/ram_budget.h"
 #include "mi/ooc/run_planner.h"
@@ -26,11 +26,6 @@ struct CompareArgs {
   int threads = 0;
   bool quiet = false;
 };
-
-uint64_t fileBytes(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0 ? uint64_t(st.st_size) : 0;
-}
 
 nlohmann::json statsJson(const DistanceStats& s, const MeshComparison& c) {
   nlohmann::json j = {
@@ -57,13 +52,14 @@ Status runCompare(const CompareArgs& args) {
   const uint64_t process = ooc::estimateProcessBytes(tbb::this_task_arena::max_concurrency());
   // The first mesh's refusal does not know the second yet: it counts it as the first's like per
   // byte of file, so that the budget it names holds both and their comparison.
-  const double second_per_first = fileBytes(args.a) > 0 ? double(fileBytes(args.b)) / double(fileBytes(args.a)) : 1;
+  const uint64_t first_bytes = ooc::fileBytes(args.a);
+  const double second_per_first = first_bytes > 0 ? double(ooc::fileBytes(args.b)) / double(first_bytes) : 1;
   IndexedMesh a, b;
   MI_RETURN_IF_ERROR(ooc::readMeshWithinBudget(
       args.a, limit, process,
       [&](uint64_t vertices, uint64_t triangles) {
         const double both = 1 + second_per_first;
-        return uint64_t(double(24 * vertices + 12 * triangles) * second_per_first) +
+        return uint64_t(double(ooc::meshBytes(vertices, triangles)) * second_per_first) +
                compareMeshesWorkingBytes(uint64_t(double(vertices) * both), uint64_t(double(triangles) * both),
                                          options);
       },

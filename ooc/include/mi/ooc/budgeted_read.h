@@ -24,6 +24,9 @@ using WorkAfterRead = std::function<uint64_t(uint64_t vertices, uint64_t triangl
 Status readMeshWithinBudget(const std::string& path, uint64_t limit, uint64_t taken, const WorkAfterRead& after,
                             IndexedMesh& out);
 
+/// The data of an indexed mesh of these counts (positions and indices, no attributes).
+uint64_t meshBytes(uint64_t vertices, uint64_t triangles);
+
 /// The mesh a read stopped at the cap would have held whole: `mesh_bytes` held after `offset`
 /// of the file's `file_bytes`, scaled to the whole file, with the doubling of growing vectors.
 uint64_t extrapolatedMeshBytes(uint64_t mesh_bytes, uint64_t offset, uint64_t file_bytes);

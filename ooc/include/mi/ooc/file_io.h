@@ -81,6 +81,9 @@ class File {
 /// rename(2) `from` onto `to`; errors name `name` ("<name>: rename onto <to> failed: ...").
 Status renameFile(const std::string& from, const std::string& to, const std::string& name);
 
+/// The size of the file at `path` by stat(2), 0 when it cannot be had (for estimates only).
+uint64_t fileBytes(const std::string& path);
+
 /// mkdir(2) of `path`, private to the user (0700); errors name `name` (default: the path).
 Status makeDirectory(const std::string& path, const std::string& name = {});
 /// Removes the file, or else the empty directory, at `path` (unlink(2), then rmdir(2)): true
